@@ -1,0 +1,330 @@
+"""The question model: one frozen pydantic class per item type, a discriminated union on ``type``.
+
+All text fields are Markdown (CommonMark subset) with LaTeX math in ``$…$`` / ``$$…$$``;
+:mod:`quizgen.markup` is the one parser every renderer and exporter uses.
+
+Option ``fraction`` is a percentage of the item's marks (Moodle's convention): for
+``single_choice`` the correct option is worth 100 and the others 0 (or a negative
+penalty); for ``multiple_choice`` the fractions of the correct options sum to 100.
+"""
+
+from __future__ import annotations
+
+import math
+from datetime import datetime
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
+
+from quizgen.domain.figure import Figure
+
+Bloom = Literal["remember", "understand", "apply", "analyze", "evaluate", "create"]
+ItemType = Literal[
+    "single_choice",
+    "multiple_choice",
+    "true_false",
+    "numeric",
+    "short_answer",
+    "matching",
+    "essay",
+]
+ParamValue = float | int | str | bool
+
+_FRACTION_EPS = 1e-6
+
+
+class Model(BaseModel):
+    """Frozen, strict about unknown fields."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+
+class Option(Model):
+    text: str
+    correct: bool = False
+    fraction: float | None = Field(
+        default=None,
+        ge=-100,
+        le=100,
+        description="Credit in percent of the item's marks; None = derived from `correct`.",
+    )
+    feedback: str = ""
+    misconception: str | None = Field(
+        default=None, description="Catalogue name of the error this distractor models."
+    )
+    fixed_position: bool = Field(
+        default=False,
+        description="Keep this option where it is when options are shuffled "
+        "(e.g. 'All of these', 'Both (a) and (b)').",
+    )
+
+
+class NumericAnswer(Model):
+    value: float
+    tolerance_abs: float | None = Field(default=None, ge=0)
+    tolerance_rel: float | None = Field(default=None, ge=0, description="Fraction, e.g. 0.01 = 1 %.")
+    unit: str = Field(default="", description="Unit as text, e.g. 'm/s^2', 'kg', 'N m'.")
+    sig_figs: int | None = Field(default=None, ge=1, le=15)
+
+    @field_validator("value")
+    @classmethod
+    def _finite(cls, v: float) -> float:
+        if not math.isfinite(v):
+            raise ValueError("numeric answer must be finite")
+        return v
+
+    def tolerance(self) -> float:
+        """The absolute half-width of the accepted interval (largest of the two rules)."""
+        abs_tol = self.tolerance_abs or 0.0
+        rel_tol = (self.tolerance_rel or 0.0) * abs(self.value)
+        return max(abs_tol, rel_tol)
+
+    def accepts(self, x: float) -> bool:
+        return abs(x - self.value) <= self.tolerance() + 1e-12 * max(1.0, abs(self.value))
+
+
+class ShortAnswer(Model):
+    accepted: list[str] = Field(min_length=1)
+    case_sensitive: bool = False
+
+    @field_validator("accepted")
+    @classmethod
+    def _nonempty(cls, v: list[str]) -> list[str]:
+        if any(not a.strip() for a in v):
+            raise ValueError("accepted answers must not be empty")
+        return v
+
+
+class MatchPair(Model):
+    prompt: str
+    match: str
+
+
+class MatchingAnswer(Model):
+    pairs: list[MatchPair] = Field(min_length=2)
+    distractors: list[str] = Field(default_factory=list, description="Extra wrong matches.")
+
+    @model_validator(mode="after")
+    def _distinct(self) -> MatchingAnswer:
+        prompts = [p.prompt.strip() for p in self.pairs]
+        if len(set(prompts)) != len(prompts):
+            raise ValueError("matching prompts must be distinct")
+        return self
+
+
+class EssayAnswer(Model):
+    grader_info: str = Field(default="", description="Notes for the marker (never shown to students).")
+    response_template: str = ""
+    min_words: int | None = Field(default=None, ge=0)
+    max_words: int | None = Field(default=None, ge=0)
+
+
+class TrueFalseAnswer(Model):
+    value: bool
+
+
+class Source(Model):
+    document: str = ""
+    label: str = Field(default="", description="The label as printed, e.g. '13' or '(9)'.")
+    position: int | None = Field(default=None, ge=1, description="1-based order in the document.")
+    line: int | None = Field(default=None, ge=1)
+
+
+class Asset(Model):
+    path: str = Field(description="Path relative to the bank folder (no '..', not absolute).")
+    media_type: str = ""
+    alt: str = ""
+
+    @field_validator("path")
+    @classmethod
+    def _relative(cls, v: str) -> str:
+        p = v.replace("\\", "/")
+        if p.startswith("/") or ":" in p.split("/")[0] or any(seg == ".." for seg in p.split("/")):
+            raise ValueError("asset paths must be relative to the bank folder, without '..'")
+        return p
+
+
+class Variant(Model):
+    generator: str
+    version: str
+    seed: int
+    index: int = 0
+    params: dict[str, ParamValue] = Field(default_factory=dict)
+    variant_id: str = ""
+    form: Literal["mcq", "numeric"] = "mcq"
+
+
+class ItemBase(Model):
+    id: str = Field(default="", description="Stable identity; derived from content if omitted.")
+    stem: str
+    explanation: str = Field(default="", description="Worked solution (Markdown + LaTeX).")
+    general_feedback: str = ""
+    marks: float = Field(default=1.0, ge=0)
+    negative_marks: float = Field(default=0.0, ge=0)
+    topic: str = Field(default="", description="Slash path, e.g. classical-mechanics/lagrange/atwood.")
+    tags: list[str] = Field(default_factory=list)
+    difficulty: int | None = Field(default=None, ge=1, le=5)
+    bloom: Bloom | None = None
+    outcomes: list[str] = Field(default_factory=list)
+    language: str = "en"
+    licence: str = ""
+    source: Source | None = None
+    assets: list[Asset] = Field(default_factory=list)
+    figure: Figure | None = None
+    variant: Variant | None = None
+    version: int = Field(default=1, ge=1)
+    created: datetime | None = None
+    updated: datetime | None = None
+
+    @field_validator("stem")
+    @classmethod
+    def _stem_nonempty(cls, v: str) -> str:
+        if not v.strip():
+            raise ValueError("stem must not be empty")
+        return v
+
+    @field_validator("topic")
+    @classmethod
+    def _topic_path(cls, v: str) -> str:
+        v = v.strip().strip("/")
+        if any(not seg.strip() for seg in v.split("/")) and v:
+            raise ValueError("topic path has an empty segment")
+        return v
+
+    @field_validator("tags")
+    @classmethod
+    def _tags_clean(cls, v: list[str]) -> list[str]:
+        if any(not t.strip() for t in v):
+            raise ValueError("tags must not be empty")
+        return v
+
+
+def _check_distinct_options(options: list[Option]) -> None:
+    texts = [" ".join(o.text.split()) for o in options]
+    if any(not t for t in texts):
+        raise ValueError("option text must not be empty")
+    seen: set[str] = set()
+    for t in texts:
+        if t in seen:
+            raise ValueError(f"duplicate option text: {t!r}")
+        seen.add(t)
+
+
+class SingleChoiceItem(ItemBase):
+    type: Literal["single_choice"] = "single_choice"
+    options: list[Option] = Field(min_length=2)
+    shuffle: bool = True
+
+    @model_validator(mode="after")
+    def _one_correct(self) -> SingleChoiceItem:
+        _check_distinct_options(self.options)
+        n = sum(o.correct for o in self.options)
+        if n == 0:
+            raise ValueError("single_choice needs exactly one correct option; none is marked")
+        if n > 1:
+            raise ValueError(f"single_choice needs exactly one correct option; {n} are marked")
+        for o in self.options:
+            if o.correct and o.fraction is not None and abs(o.fraction - 100) > _FRACTION_EPS:
+                raise ValueError("the correct option of a single_choice item is worth 100 %")
+            if not o.correct and o.fraction is not None and o.fraction > 0:
+                raise ValueError("a wrong option cannot carry positive credit in single_choice")
+        return self
+
+    def correct_index(self) -> int:
+        return next(i for i, o in enumerate(self.options) if o.correct)
+
+
+class MultipleChoiceItem(ItemBase):
+    type: Literal["multiple_choice"] = "multiple_choice"
+    options: list[Option] = Field(min_length=2)
+    shuffle: bool = True
+
+    @model_validator(mode="after")
+    def _fractions(self) -> MultipleChoiceItem:
+        _check_distinct_options(self.options)
+        correct = [o for o in self.options if o.correct]
+        if not correct:
+            raise ValueError("multiple_choice needs at least one correct option")
+        given = [o.fraction for o in correct if o.fraction is not None]
+        if given:
+            if len(given) != len(correct):
+                raise ValueError("give a fraction for every correct option or for none")
+            if abs(sum(given) - 100) > 0.01:
+                raise ValueError(
+                    f"fractions of the correct options sum to {sum(given):g} %, not 100 %"
+                )
+            if any(f <= 0 for f in given):
+                raise ValueError("a correct option must carry positive credit")
+        for o in self.options:
+            if not o.correct and o.fraction is not None and o.fraction > 0:
+                raise ValueError("a wrong option cannot carry positive credit")
+        return self
+
+    def fractions(self) -> list[float]:
+        """Credit per option in percent, with equal shares where not given explicitly."""
+        correct = [o for o in self.options if o.correct]
+        share = 100.0 / len(correct)
+        wrong_default = -share
+        out: list[float] = []
+        for o in self.options:
+            if o.fraction is not None:
+                out.append(o.fraction)
+            else:
+                out.append(share if o.correct else wrong_default)
+        return out
+
+
+class TrueFalseItem(ItemBase):
+    type: Literal["true_false"] = "true_false"
+    answer: TrueFalseAnswer
+    feedback_true: str = ""
+    feedback_false: str = ""
+
+
+class NumericItem(ItemBase):
+    type: Literal["numeric"] = "numeric"
+    answer: NumericAnswer
+
+
+class ShortAnswerItem(ItemBase):
+    type: Literal["short_answer"] = "short_answer"
+    answer: ShortAnswer
+
+
+class MatchingItem(ItemBase):
+    type: Literal["matching"] = "matching"
+    answer: MatchingAnswer
+    shuffle: bool = True
+
+
+class EssayItem(ItemBase):
+    type: Literal["essay"] = "essay"
+    answer: EssayAnswer = EssayAnswer()
+
+
+Item = Annotated[
+    SingleChoiceItem
+    | MultipleChoiceItem
+    | TrueFalseItem
+    | NumericItem
+    | ShortAnswerItem
+    | MatchingItem
+    | EssayItem,
+    Field(discriminator="type"),
+]
+ChoiceItem = SingleChoiceItem | MultipleChoiceItem
+
+ITEM_ADAPTER: TypeAdapter[Item] = TypeAdapter(Item)
+ITEM_LIST_ADAPTER: TypeAdapter[list[Item]] = TypeAdapter(list[Item])
+
+
+def parse_item(data: Any) -> Item:
+    """Validate a plain mapping into an :data:`Item` (pydantic errors propagate)."""
+    return ITEM_ADAPTER.validate_python(data)
+
+
+def item_to_json_dict(item: Item) -> dict[str, Any]:
+    """The item as JSON-compatible data, default-valued fields omitted except ``id``/``type``."""
+    data: dict[str, Any] = item.model_dump(mode="json", exclude_defaults=True)
+    data = {"id": item.id, "type": item.type, **data}
+    return data
