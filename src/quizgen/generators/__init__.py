@@ -1,0 +1,1 @@
+"""Parametric question generators: protocol, registry, misconception catalogue, families."""

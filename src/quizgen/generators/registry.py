@@ -1,0 +1,65 @@
+"""Registry of generators (Python classes and declarative YAML ones).
+
+Public contract used by papers, exporters, API and CLI:
+
+* ``list_generators() -> list[Generator]`` (sorted by id)
+* ``get_generator(id) -> Generator`` (raises ``NotFoundError``)
+* ``generate_variants(id, seed, count, form="mcq", params=None) -> list[Item]`` — variant k is
+  ``generate(seed, k, form)``, so ``count=5`` is a prefix of ``count=50``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from quizgen.domain import Item
+from quizgen.errors import GenerationError, NotFoundError
+from quizgen.generators.base import Form, Generator, ParamValue
+
+_REGISTRY: dict[str, Generator] = {}
+_LOADED = False
+
+MAX_VARIANTS_PER_CALL = 10_000
+
+
+def register(gen: Generator) -> Generator:
+    if not gen.id:
+        raise GenerationError("a generator needs an id")
+    _REGISTRY[gen.id] = gen
+    return gen
+
+
+def _load_builtin() -> None:
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    from quizgen.generators import builtin
+
+    builtin.load_all(register)
+
+
+def list_generators() -> list[Generator]:
+    _load_builtin()
+    return [_REGISTRY[k] for k in sorted(_REGISTRY)]
+
+
+def get_generator(gen_id: str) -> Generator:
+    _load_builtin()
+    try:
+        return _REGISTRY[gen_id]
+    except KeyError:
+        raise NotFoundError(f"no generator {gen_id!r}") from None
+
+
+def generate_variants(
+    gen_id: str,
+    seed: int,
+    count: int,
+    form: Form = "mcq",
+    params: Mapping[str, ParamValue] | None = None,
+) -> list[Item]:
+    if count < 0 or count > MAX_VARIANTS_PER_CALL:
+        raise GenerationError(f"count must be between 0 and {MAX_VARIANTS_PER_CALL}")
+    gen = get_generator(gen_id)
+    return [gen.generate(seed, k, form, params) for k in range(count)]

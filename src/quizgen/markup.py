@@ -1,0 +1,394 @@
+"""The one parser for item text: Markdown (CommonMark subset) with LaTeX math in ``$…$``/``$$…$$``.
+
+Every renderer and exporter walks the same small tree, so a formula is found the same way
+everywhere. Supported: paragraphs, emphasis/strong, inline code, code blocks, bullet and
+ordered lists, tables, headings, hard breaks, inline and display math. Raw HTML in the
+source is *not* interpreted; it is kept as literal text (and escaped by HTML renderers).
+
+>>> parse("Find $v$ if **m** = 2 kg.")
+[Paragraph(inlines=(Text(text='Find '), Math(tex='v', display=False), Text(text=' if '), Strong(children=(Text(text='m'),)), Text(text=' = 2 kg.')))]
+>>> math_sources("$a$ and $$b^2$$")
+['a', 'b^2']
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any
+
+from markdown_it import MarkdownIt
+from markdown_it.token import Token
+from mdit_py_plugins.dollarmath import dollarmath_plugin
+
+# --- tree -----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Text:
+    text: str
+
+
+@dataclass(frozen=True)
+class Math:
+    tex: str
+    display: bool = False
+
+
+@dataclass(frozen=True)
+class Code:
+    text: str
+
+
+@dataclass(frozen=True)
+class Emph:
+    children: tuple[Inline, ...]
+
+
+@dataclass(frozen=True)
+class Strong:
+    children: tuple[Inline, ...]
+
+
+@dataclass(frozen=True)
+class LineBreak:
+    pass
+
+
+Inline = Text | Math | Code | Emph | Strong | LineBreak
+
+
+@dataclass(frozen=True)
+class Paragraph:
+    inlines: tuple[Inline, ...]
+
+
+@dataclass(frozen=True)
+class Heading:
+    level: int
+    inlines: tuple[Inline, ...]
+
+
+@dataclass(frozen=True)
+class MathBlock:
+    tex: str
+
+
+@dataclass(frozen=True)
+class CodeBlock:
+    text: str
+
+
+@dataclass(frozen=True)
+class ListBlock:
+    ordered: bool
+    start: int
+    items: tuple[tuple[Block, ...], ...]
+
+
+@dataclass(frozen=True)
+class Table:
+    header: tuple[tuple[Inline, ...], ...]
+    rows: tuple[tuple[tuple[Inline, ...], ...], ...]
+
+
+Block = Paragraph | Heading | MathBlock | CodeBlock | ListBlock | Table
+
+# --- parsing --------------------------------------------------------------------------------
+
+
+def _md() -> MarkdownIt:
+    md = MarkdownIt("commonmark", {"html": False, "linkify": False, "typographer": False})
+    md.enable("table")
+    md.disable(["html_inline", "html_block", "image", "link", "autolink"], ignoreInvalid=True)
+    md.use(dollarmath_plugin, allow_space=True, allow_digits=False, double_inline=True)
+    return md
+
+
+_MD = _md()
+
+
+def _inlines(tokens: Sequence[Token]) -> tuple[Inline, ...]:
+    out: list[Inline] = []
+    stack: list[tuple[str, list[Inline]]] = []
+
+    def emit(node: Inline) -> None:
+        (stack[-1][1] if stack else out).append(node)
+
+    for tok in tokens:
+        t = tok.type
+        if t == "text":
+            emit(Text(tok.content))
+        elif t == "math_inline":
+            emit(Math(tok.content.strip(), False))
+        elif t == "math_inline_double":
+            emit(Math(tok.content.strip(), True))
+        elif t == "code_inline":
+            emit(Code(tok.content))
+        elif t in ("softbreak",):
+            emit(Text(" "))
+        elif t == "hardbreak":
+            emit(LineBreak())
+        elif t in ("em_open", "strong_open"):
+            stack.append((t, []))
+        elif t in ("em_close", "strong_close"):
+            if stack:
+                kind, children = stack.pop()
+                node: Inline = Emph(tuple(children)) if kind == "em_open" else Strong(tuple(children))
+                emit(node)
+        else:  # anything else: keep its literal content, never drop text
+            if tok.content:
+                emit(Text(tok.content))
+    while stack:  # unbalanced (should not happen): flatten
+        _, children = stack.pop()
+        for c in children:
+            emit(c)
+    return _merge_text(out)
+
+
+def _merge_text(nodes: list[Inline]) -> tuple[Inline, ...]:
+    merged: list[Inline] = []
+    for n in nodes:
+        if isinstance(n, Text) and merged and isinstance(merged[-1], Text):
+            merged[-1] = Text(merged[-1].text + n.text)
+        else:
+            merged.append(n)
+    return tuple(merged)
+
+
+def _blocks(tokens: list[Token], i: int, stop: str | None) -> tuple[list[Block], int]:
+    blocks: list[Block] = []
+    while i < len(tokens):
+        tok = tokens[i]
+        t = tok.type
+        if stop is not None and t == stop:
+            return blocks, i + 1
+        if t == "paragraph_open":
+            blocks.append(Paragraph(_inlines(tokens[i + 1].children or [])))
+            i += 3
+        elif t == "heading_open":
+            blocks.append(Heading(int(tok.tag[1:]), _inlines(tokens[i + 1].children or [])))
+            i += 3
+        elif t in ("math_block", "math_block_label"):
+            blocks.append(MathBlock(tok.content.strip()))
+            i += 1
+        elif t in ("code_block", "fence"):
+            blocks.append(CodeBlock(tok.content.rstrip("\n")))
+            i += 1
+        elif t in ("bullet_list_open", "ordered_list_open"):
+            ordered = t == "ordered_list_open"
+            start = int(str(tok.attrs.get("start", 1))) if ordered else 1
+            close = "ordered_list_close" if ordered else "bullet_list_close"
+            items: list[tuple[Block, ...]] = []
+            i += 1
+            while tokens[i].type != close:
+                if tokens[i].type == "list_item_open":
+                    inner, i = _blocks(tokens, i + 1, "list_item_close")
+                    items.append(tuple(inner))
+                else:
+                    i += 1
+            blocks.append(ListBlock(ordered, start, tuple(items)))
+            i += 1
+        elif t == "table_open":
+            table, i = _table(tokens, i + 1)
+            blocks.append(table)
+        elif t == "hr":
+            i += 1
+        else:
+            if tok.type == "inline":
+                blocks.append(Paragraph(_inlines(tok.children or [])))
+            i += 1
+    return blocks, i
+
+
+def _table(tokens: list[Token], i: int) -> tuple[Table, int]:
+    header: list[tuple[Inline, ...]] = []
+    rows: list[tuple[tuple[Inline, ...], ...]] = []
+    current: list[tuple[Inline, ...]] = []
+    in_head = False
+    while tokens[i].type != "table_close":
+        t = tokens[i].type
+        if t == "thead_open":
+            in_head = True
+        elif t == "thead_close":
+            in_head = False
+        elif t == "tr_open":
+            current = []
+        elif t == "tr_close":
+            if in_head:
+                header = current
+            else:
+                rows.append(tuple(current))
+        elif t == "inline":
+            current.append(_inlines(tokens[i].children or []))
+        i += 1
+    return Table(tuple(header), tuple(rows)), i + 1
+
+
+@lru_cache(maxsize=8192)
+def _parse_cached(text: str) -> tuple[Block, ...]:
+    blocks, _ = _blocks(_MD.parse(text), 0, None)
+    return tuple(blocks)
+
+
+def parse(text: str) -> list[Block]:
+    """Parse item text into blocks (cached by content)."""
+    return list(_parse_cached(text))
+
+
+# --- walking --------------------------------------------------------------------------------
+
+
+def iter_inlines(blocks: Sequence[Block]) -> list[Inline]:
+    """Every inline node in document order (descending into emphasis, lists and tables)."""
+    out: list[Inline] = []
+
+    def walk_inl(nodes: Sequence[Inline]) -> None:
+        for n in nodes:
+            out.append(n)
+            if isinstance(n, Emph | Strong):
+                walk_inl(n.children)
+
+    def walk(bs: Sequence[Block]) -> None:
+        for b in bs:
+            if isinstance(b, Paragraph | Heading):
+                walk_inl(b.inlines)
+            elif isinstance(b, MathBlock):
+                out.append(Math(b.tex, True))
+            elif isinstance(b, CodeBlock):
+                out.append(Code(b.text))
+            elif isinstance(b, ListBlock):
+                for item in b.items:
+                    walk(item)
+            elif isinstance(b, Table):
+                for cell in b.header:
+                    walk_inl(cell)
+                for row in b.rows:
+                    for cell in row:
+                        walk_inl(cell)
+
+    walk(blocks)
+    return out
+
+
+def math_sources(text: str) -> list[str]:
+    """TeX source of every formula in ``text``, in order."""
+    return [n.tex for n in iter_inlines(parse(text)) if isinstance(n, Math)]
+
+
+def has_math(text: str) -> bool:
+    return "$" in text and bool(math_sources(text))
+
+
+def to_plain(text: str, math: Callable[[str, bool], str] | None = None) -> str:
+    """Text without Markdown markup; formulas via ``math(tex, display)`` or kept as ``$tex$``."""
+
+    def m(tex: str, display: bool) -> str:
+        if math is not None:
+            return math(tex, display)
+        return f"$${tex}$$" if display else f"${tex}$"
+
+    def inl(nodes: Sequence[Inline]) -> str:
+        parts: list[str] = []
+        for n in nodes:
+            if isinstance(n, Text):
+                parts.append(n.text)
+            elif isinstance(n, Math):
+                parts.append(m(n.tex, n.display))
+            elif isinstance(n, Code):
+                parts.append(n.text)
+            elif isinstance(n, Emph | Strong):
+                parts.append(inl(n.children))
+            elif isinstance(n, LineBreak):
+                parts.append("\n")
+        return "".join(parts)
+
+    def blk(bs: Sequence[Block]) -> list[str]:
+        lines: list[str] = []
+        for b in bs:
+            if isinstance(b, Paragraph | Heading):
+                lines.append(inl(b.inlines))
+            elif isinstance(b, MathBlock):
+                lines.append(m(b.tex, True))
+            elif isinstance(b, CodeBlock):
+                lines.append(b.text)
+            elif isinstance(b, ListBlock):
+                for k, item in enumerate(b.items):
+                    bullet = f"{b.start + k}." if b.ordered else "-"
+                    lines.append(f"{bullet} " + " ".join(blk(item)))
+            elif isinstance(b, Table):
+                lines.append(" | ".join(inl(c) for c in b.header))
+                lines.extend(" | ".join(inl(c) for c in row) for row in b.rows)
+        return lines
+
+    return "\n".join(blk(parse(text)))
+
+
+def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline: bool = False) -> str:
+    """HTML for ``text``: all user text escaped; formulas via ``math(tex, display)``.
+
+    The default math renderer emits ``\\( … \\)`` / ``\\[ … \\]`` (escaped TeX), which MathJax,
+    KaTeX and Moodle's TeX filter understand. ``inline=True`` drops the outer ``<p>`` of a
+    single paragraph (for option texts).
+    """
+
+    def m(tex: str, display: bool) -> str:
+        if math is not None:
+            return math(tex, display)
+        esc = html.escape(tex, quote=False)
+        return f"\\[{esc}\\]" if display else f"\\({esc}\\)"
+
+    def inl(nodes: Sequence[Inline]) -> str:
+        parts: list[str] = []
+        for n in nodes:
+            if isinstance(n, Text):
+                parts.append(html.escape(n.text, quote=False))
+            elif isinstance(n, Math):
+                parts.append(m(n.tex, n.display))
+            elif isinstance(n, Code):
+                parts.append(f"<code>{html.escape(n.text, quote=False)}</code>")
+            elif isinstance(n, Emph):
+                parts.append(f"<em>{inl(n.children)}</em>")
+            elif isinstance(n, Strong):
+                parts.append(f"<strong>{inl(n.children)}</strong>")
+            elif isinstance(n, LineBreak):
+                parts.append("<br/>")
+        return "".join(parts)
+
+    def blk(bs: Sequence[Block]) -> str:
+        parts: list[str] = []
+        for b in bs:
+            if isinstance(b, Paragraph):
+                parts.append(f"<p>{inl(b.inlines)}</p>")
+            elif isinstance(b, Heading):
+                parts.append(f"<h{b.level}>{inl(b.inlines)}</h{b.level}>")
+            elif isinstance(b, MathBlock):
+                parts.append(f"<p>{m(b.tex, True)}</p>")
+            elif isinstance(b, CodeBlock):
+                parts.append(f"<pre><code>{html.escape(b.text, quote=False)}</code></pre>")
+            elif isinstance(b, ListBlock):
+                tag = "ol" if b.ordered else "ul"
+                start = f' start="{b.start}"' if b.ordered and b.start != 1 else ""
+                items = "".join(f"<li>{blk(item)}</li>" for item in b.items)
+                parts.append(f"<{tag}{start}>{items}</{tag}>")
+            elif isinstance(b, Table):
+                head = "".join(f"<th>{inl(c)}</th>" for c in b.header)
+                body = "".join(
+                    "<tr>" + "".join(f"<td>{inl(c)}</td>" for c in row) + "</tr>" for row in b.rows
+                )
+                parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+        return "".join(parts)
+
+    blocks = parse(text)
+    if inline and len(blocks) == 1 and isinstance(blocks[0], Paragraph):
+        return inl(blocks[0].inlines)
+    return blk(blocks)
+
+
+def tree_as_data(text: str) -> list[Any]:
+    """A JSON-friendly dump of the tree (for debugging and golden tests)."""
+    from dataclasses import asdict
+
+    return [{"kind": type(b).__name__, **asdict(b)} for b in parse(text)]
