@@ -23,7 +23,13 @@ class Settings(BaseSettings):
     max_variants_per_request: int = 500
     max_paper_questions: int = 200
     max_upload_members: int = 2000
-    rate_limit_per_minute: int = 600
+    rate_limit_per_minute: int = 6000  # per API key (or per client address when anonymous)
+    rate_limit_burst: int = 200
+    max_upload_bytes: int = 10 * 1024 * 1024
+    max_json_depth: int = 64
+    request_timeout_seconds: float = 60.0  # time box of an expensive call (generate, build, …)
+    student_link_hours: float = 7 * 24
+    max_page_size: int = 200
 
     def sqlite_path(self) -> Path:
         return self.data_dir / "quizgen.sqlite3"
@@ -31,10 +37,14 @@ class Settings(BaseSettings):
     def effective_database_url(self) -> str:
         return self.database_url or f"sqlite:///{self.sqlite_path()}"
 
+    def is_sqlite(self) -> bool:
+        return self.effective_database_url().startswith("sqlite")
+
     def cache_dir(self) -> Path:
         return self.data_dir / "cache"
 
 
 @lru_cache(maxsize=1)
 def get_settings() -> Settings:
+    """The process's settings, read once from the environment (tests call ``cache_clear``)."""
     return Settings()

@@ -1,9 +1,86 @@
-"""CLI commands (placeholder: filled in by the owning module's work)."""
+"""``quizgen paper build SPEC --out DIR`` and ``quizgen paper example``."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Annotated
+
 import typer
+
+from quizgen.cli._common import cli_errors, emit_json, info
+
+paper_app = typer.Typer(help="Build examination papers (sets, keys, solutions) from a spec.",
+                        no_args_is_help=True)
+
+
+@paper_app.command("build")
+@cli_errors
+def build(
+    spec_path: Annotated[Path, typer.Argument(metavar="SPEC", help="Paper spec (YAML or JSON).")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output folder (created if missing).")],
+    answer_sheet: Annotated[
+        bool, typer.Option("--answer-sheet", help="Also write answer-sheet.pdf.")
+    ] = False,
+    no_html: Annotated[bool, typer.Option("--no-html", help="Skip the HTML previews.")] = False,
+    bank_root: Annotated[
+        list[Path] | None, typer.Option("--bank-root", help="Extra folders holding banks.")
+    ] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
+) -> None:
+    """Assemble the paper's sets and write PDFs, HTML previews, keys and the manifest."""
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from quizgen.papers.build import build_paper, planned_files
+    from quizgen.papers.spec import load_spec
+
+    spec = load_spec(spec_path)
+    # A spec kept in BANK/papers/ finds its own bank (and sibling banks) without flags.
+    roots = [*(bank_root or []), spec_path.resolve().parent.parent.parent]
+    total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
+    console = Console(stderr=True)
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=console, transient=json_out) as bar:
+        task = bar.add_task("building", total=total)
+
+        def step(name: str) -> None:
+            bar.update(task, advance=1, description=name)
+
+        result = build_paper(spec, out, answer_sheet=answer_sheet, progress=step,
+                             bank_roots=roots, html=not no_html)
+    summary = {
+        "out": str(out),
+        "sets": [s.letter for s in result.paper.sets],
+        "questions": len(result.paper.sets[0].questions),
+        "total_marks": result.paper.total_marks,
+        "files": [p.name for p in result.files],
+        "formula_cache": result.cache,
+    }
+    if json_out:
+        emit_json(summary)
+    else:
+        info(f"wrote {len(result.files)} files to {out}")
+
+
+@paper_app.command("example")
+@cli_errors
+def example(
+    json_out: Annotated[
+        bool, typer.Option("--json", help="Print the spec as JSON instead of YAML.")
+    ] = False,
+) -> None:
+    """Print an example paper spec on the shipped classical-mechanics bank."""
+    import yaml
+
+    from quizgen.papers.spec import example_spec
+
+    data = example_spec().model_dump(mode="json", exclude_defaults=True)
+    if json_out:
+        emit_json(data)
+    else:
+        typer.echo(yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=100), nl=False)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the root app."""
+    """Add ``quizgen paper …``."""
+    app.add_typer(paper_app, name="paper")

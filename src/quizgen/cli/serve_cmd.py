@@ -1,9 +1,49 @@
-"""CLI commands (placeholder: filled in by the owning module's work)."""
+"""``quizgen serve``: upgrade the database, load the shipped banks, serve the API (uvicorn)."""
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import typer
+
+from quizgen.cli._common import cli_errors, info
+
+
+def prepare() -> None:
+    """Upgrade the schema and load the shipped banks (idempotent; safe on every start)."""
+    from quizgen.bank.service import load_shipped_banks
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.settings import get_settings
+
+    url = get_settings().effective_database_url()
+    upgrade(url)
+    repo = SqlRepository.from_url(url)
+    try:
+        for s in load_shipped_banks(repo):
+            info(f"shipped bank {s.bank}: {s}")
+    finally:
+        repo.engine.dispose()
+
+
+@cli_errors
+def serve(
+    host: Annotated[str, typer.Option(help="Address to listen on.")] = "127.0.0.1",
+    port: Annotated[int, typer.Option(help="TCP port.")] = 8000,
+    workers: Annotated[int, typer.Option(min=1, max=64, help="Worker processes.")] = 1,
+    log_level: Annotated[str, typer.Option(help="uvicorn log level.")] = "info",
+) -> None:
+    """Serve the REST API; the OpenAPI UI is at /docs."""
+    import uvicorn
+
+    from quizgen.settings import get_settings
+
+    prepare()
+    settings = get_settings()
+    info(f"data dir {settings.data_dir}; API docs at http://{host}:{port}/docs")
+    uvicorn.run("quizgen.api.app:create_app", factory=True, host=host, port=port,
+                workers=workers, log_level=log_level, access_log=False, proxy_headers=False)
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the root app."""
+    app.command("serve")(serve)

@@ -1,9 +1,114 @@
-"""CLI commands (placeholder: filled in by the owning module's work)."""
+"""``quizgen user create|list`` and ``quizgen key list|create|revoke`` (API keys).
+
+A key is printed once, when made; only its SHA-256 is stored.
+"""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Annotated
+
 import typer
+
+from quizgen.cli._common import cli_errors, emit_json, fail, info
+
+if TYPE_CHECKING:
+    from quizgen.bank.repository import Repository
+
+user_app = typer.Typer(help="Users of the API (admin or instructor).", no_args_is_help=True)
+key_app = typer.Typer(help="API keys.", no_args_is_help=True)
+
+
+def _repo() -> Repository:
+    from quizgen.bank.service import default_repository
+
+    return default_repository()
+
+
+@user_app.command("create")
+@cli_errors
+def create(
+    name: Annotated[str, typer.Argument(help="User name.")],
+    role: Annotated[str, typer.Option(help="admin or instructor.")] = "instructor",
+    json_out: Annotated[bool, typer.Option("--json", help="One JSON document.")] = False,
+) -> None:
+    """Create a user and print their first API key (shown only this once)."""
+    from quizgen.bank.service import create_user
+
+    user, key = create_user(_repo(), name, role)
+    if json_out:
+        emit_json({"user": user.name, "role": user.role, "key": key})
+        return
+    info(f"created {user.role} {user.name}; API key (shown once, keep it safe):")
+    typer.echo(key)
+
+
+@user_app.command("list")
+@cli_errors
+def list_users(json_out: Annotated[bool, typer.Option("--json")] = False) -> None:
+    """List users."""
+    users = _repo().list_users()
+    if json_out:
+        emit_json([{"id": u.id, "name": u.name, "role": u.role} for u in users])
+        return
+    for u in users:
+        typer.echo(f"{u.id:>4}  {u.name:<24} {u.role}")
+
+
+@key_app.command("list")
+@cli_errors
+def list_keys(
+    user: Annotated[str | None, typer.Option(help="Only this user's keys.")] = None,
+    json_out: Annotated[bool, typer.Option("--json")] = False,
+) -> None:
+    """List keys (prefix only: the full key is never stored)."""
+    repo = _repo()
+    uid = None
+    if user is not None:
+        rec = repo.user_by_name(user)
+        if rec is None:
+            fail(f"no user {user!r}")
+        uid = rec.id
+    names = {u.id: u.name for u in repo.list_users()}
+    keys = repo.list_keys(uid)
+    rows = [{"id": k.id, "user": names.get(k.user_id, "?"), "prefix": k.prefix,
+             "label": k.label, "created": k.created.isoformat(timespec="seconds"),
+             "revoked": k.revoked.isoformat(timespec="seconds") if k.revoked else None}
+            for k in keys]
+    if json_out:
+        emit_json(rows)
+        return
+    for r in rows:
+        state = f"revoked {r['revoked']}" if r["revoked"] else "active"
+        typer.echo(f"{r['id']:>4}  {r['user']:<16} {r['prefix']}…  {state}  {r['label']}")
+
+
+@key_app.command("create")
+@cli_errors
+def create_key(
+    user: Annotated[str, typer.Argument(help="User name.")],
+    label: Annotated[str, typer.Option(help="What the key is for.")] = "",
+) -> None:
+    """Make another key for USER and print it once."""
+    from quizgen.bank.service import issue_key
+
+    repo = _repo()
+    rec = repo.user_by_name(user)
+    if rec is None:
+        fail(f"no user {user!r}")
+    key, key_id = issue_key(repo, rec.id, label)
+    info(f"key {key_id} for {user} (shown once):")
+    typer.echo(key)
+
+
+@key_app.command("revoke")
+@cli_errors
+def revoke(key_id: Annotated[int, typer.Argument(help="Key id (see `quizgen key list`).")]) -> None:
+    """Revoke a key; it stops working at once (within 2 s on a running server)."""
+    if not _repo().revoke_key(key_id):
+        fail(f"no active key {key_id}")
+    info(f"revoked key {key_id}")
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to the root app."""
+    app.add_typer(user_app, name="user")
+    app.add_typer(key_app, name="key")

@@ -118,6 +118,22 @@ class Solution:
     steps: Sequence[str] = ()  # LaTeX/Markdown lines of the worked solution
 
 
+@dataclass(frozen=True)
+class Audit:
+    """One variant with what the stress check needs beyond the item itself.
+
+    ``option_set`` is a :class:`quizgen.generators.options.OptionSet` for MCQs built through
+    :mod:`~quizgen.generators.options` (None when the generator does not expose it);
+    ``answer`` is the numeric key (None for symbolic or concept questions);
+    ``problems`` lists any failed self-check (dimension check, bounds).
+    """
+
+    item: Item
+    option_set: Any = None
+    answer: float | None = None
+    problems: tuple[str, ...] = ()
+
+
 class Generator(ABC):
     """A question family. Subclasses declare ``id``, ``version``, ``title``, ``topic``, ``params``."""
 
@@ -187,6 +203,10 @@ class Generator(ABC):
         item = item.model_copy(update={"variant": variant, "topic": item.topic or self.topic})
         data = item.model_dump(mode="json")
         return item.model_copy(update={"id": item.id or derive_id(data)})
+
+    def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
+        """Generate a variant for QA; subclasses may expose option sets and answers too."""
+        return Audit(item=self.generate(seed, index, form))
 
     def override(self, chosen: Params, given: Mapping[str, ParamValue]) -> Params:
         """Replace drawn values with caller-given ones, checked against the declared grid."""

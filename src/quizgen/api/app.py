@@ -1,0 +1,53 @@
+"""The FastAPI application factory.
+
+``create_app(settings, repo)``: with no arguments it reads the settings from the environment,
+upgrades nothing (``quizgen serve`` does that first) and opens the configured database.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from fastapi import FastAPI
+from fastapi.middleware.cors import CORSMiddleware
+
+from quizgen import __version__
+from quizgen.api import errors
+from quizgen.api.deps import KeyCache
+from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
+from quizgen.bank.repository import Repository
+from quizgen.settings import Settings, get_settings
+
+ROUTE_MODULES = ("health", "banks", "items", "generators", "papers", "exports", "imports",
+                 "public")
+
+DESCRIPTION = """\
+Question banks, parametric generators, exam papers and LMS exports.
+
+Authenticate with an API key: `Authorization: Bearer <key>` (`quizgen user create NAME`).
+Without a key only `/healthz`, the docs, public banks and their items and student links answer.
+Errors are RFC 9457 problem details (`application/problem+json`).
+"""
+
+
+def create_app(settings: Settings | None = None, repo: Repository | None = None) -> FastAPI:
+    settings = settings or get_settings()
+    if repo is None:
+        from quizgen.bank.sql import SqlRepository
+
+        repo = SqlRepository.from_url(settings.effective_database_url())
+    app = FastAPI(title="quizgen", version=__version__, description=DESCRIPTION,
+                  docs_url="/docs", redoc_url=None, openapi_url="/openapi.json")
+    app.state.settings = settings
+    app.state.repo = repo
+    app.state.bucket = TokenBucket(settings.rate_limit_per_minute, settings.rate_limit_burst)
+    app.state.key_cache = KeyCache()
+    errors.install(app)
+    for name in ROUTE_MODULES:
+        module = importlib.import_module(f"quizgen.api.routes.{name}")
+        app.include_router(module.router)
+    if settings.cors_origins:
+        app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
+                           allow_methods=["*"], allow_headers=["Authorization", "Content-Type"])
+    app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    return app

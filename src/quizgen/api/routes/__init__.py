@@ -1,0 +1,1 @@
+"""One router module per resource; :func:`quizgen.api.app.create_app` includes them all."""

@@ -1,0 +1,114 @@
+"""``/v1/banks``: CRUD, shares, and adding items to a bank."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Body, Response
+
+from quizgen.api.deps import Caller, Repo, User
+from quizgen.api.routes._render import item_response
+from quizgen.api.schemas import (
+    BankCreate,
+    BankList,
+    BankPublic,
+    BankUpdate,
+    ItemPublic,
+    ShareCreate,
+    ShareList,
+    SharePublic,
+)
+from quizgen.bank import service as svc
+from quizgen.bank.repository import BankRec, Repository
+from quizgen.domain.items import parse_item
+from quizgen.errors import NotFoundError, ValidationError
+
+router = APIRouter(prefix="/v1/banks", tags=["banks"])
+
+
+def _public(repo: Repository, b: BankRec) -> BankPublic:
+    owner = repo.get_user(b.owner_id)
+    return BankPublic(
+        name=b.name, title=b.title, description=b.description, visibility=b.visibility,
+        owner=owner.name if owner else "?", items=repo.count_items(b.id), created=b.created,
+        updated=b.updated,
+    )
+
+
+@router.get("", response_model=BankList)
+def list_banks(repo: Repo, caller: Caller) -> BankList:
+    """Banks the caller can see (anonymous: public banks only)."""
+    return BankList(banks=[_public(repo, b) for b in repo.list_banks(caller.reader)])
+
+
+@router.post("", response_model=BankPublic, status_code=201)
+def create_bank(body: BankCreate, repo: Repo, user: User) -> BankPublic:
+    owner = svc.require_user(user)
+    bank = repo.create_bank(body.name, body.title, owner, visibility=body.visibility,
+                            description=body.description)
+    return _public(repo, bank)
+
+
+@router.get("/{bank}", response_model=BankPublic)
+def get_bank(bank: str, repo: Repo, caller: Caller) -> BankPublic:
+    return _public(repo, svc.bank_for_read(repo, caller, bank))
+
+
+@router.patch("/{bank}", response_model=BankPublic)
+def update_bank(bank: str, body: BankUpdate, repo: Repo, caller: Caller) -> BankPublic:
+    rec = svc.bank_for_owner(repo, caller, bank)
+    return _public(repo, repo.update_bank(rec.id, **body.model_dump(exclude_none=True)))
+
+
+@router.delete("/{bank}", status_code=204)
+def delete_bank(bank: str, repo: Repo, caller: Caller) -> Response:
+    """Soft delete: the bank and its items disappear; pinned versions stay for papers."""
+    rec = svc.bank_for_owner(repo, caller, bank)
+    repo.delete_bank(rec.id)
+    return Response(status_code=204)
+
+
+@router.get("/{bank}/shares", response_model=ShareList)
+def list_shares(bank: str, repo: Repo, caller: Caller) -> ShareList:
+    rec = svc.bank_for_owner(repo, caller, bank)
+    return ShareList(shares=[SharePublic(user=s.user, role=s.role) for s in repo.shares(rec.id)])
+
+
+@router.post("/{bank}/shares", response_model=SharePublic, status_code=201)
+def add_share(bank: str, body: ShareCreate, repo: Repo, caller: Caller) -> SharePublic:
+    rec = svc.bank_for_owner(repo, caller, bank)
+    target = repo.user_by_name(body.user)
+    if target is None:
+        raise NotFoundError(f"no user {body.user!r}")
+    if target.id == rec.owner_id:
+        raise ValidationError("the owner needs no share")
+    repo.set_share(rec.id, target.id, body.role)
+    return SharePublic(user=target.name, role=body.role)
+
+
+@router.delete("/{bank}/shares/{user}", status_code=204)
+def remove_share(bank: str, user: str, repo: Repo, caller: Caller) -> Response:
+    rec = svc.bank_for_owner(repo, caller, bank)
+    target = repo.user_by_name(user)
+    if target is None or not repo.remove_share(rec.id, target.id):
+        raise NotFoundError(f"bank {bank!r} is not shared with {user!r}")
+    return Response(status_code=204)
+
+
+@router.post("/{bank}/items", response_model=ItemPublic, status_code=201)
+def add_item(
+    bank: str,
+    body: Annotated[dict[str, Any], Body(description="An item (see the Item schema).")],
+    repo: Repo,
+    caller: Caller,
+) -> Response:
+    """Add an item (its id is derived from content if omitted); an existing id → 409."""
+    rec = svc.bank_for_write(repo, caller, bank)
+    item = parse_item(body)
+    ni = svc.new_item(item)
+    if repo.get_item(rec.id, ni.item_id) is not None:
+        from quizgen.errors import ConflictError
+
+        raise ConflictError(f"bank {bank!r} already has item {ni.item_id!r}; PATCH it instead")
+    stored = repo.put_item(rec.id, ni, author_id=caller.user_id)
+    return item_response(stored, 201)

@@ -1,0 +1,78 @@
+"""``/v1/items``: search with keyset pages; one item, its edits (new versions) and history."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response
+
+from quizgen.api.deps import Caller, Repo
+from quizgen.api.routes._render import item_response, page_response
+from quizgen.api.schemas import ItemPage, ItemPatch, ItemPublic, VersionList, VersionPublic
+from quizgen.bank import service as svc
+from quizgen.bank.repository import MAX_PAGE, ItemQuery
+from quizgen.domain.items import Bloom, ItemType
+
+router = APIRouter(prefix="/v1/items", tags=["items"])
+
+
+@router.get("", response_model=ItemPage)
+def search_items(
+    repo: Repo,
+    caller: Caller,
+    q: Annotated[str, Query(max_length=500, description="Words in the text")] = "",
+    bank: Annotated[str | None, Query(max_length=200)] = None,
+    topic: Annotated[str, Query(max_length=300, description="Topic path prefix")] = "",
+    tag: Annotated[list[str] | None, Query(max_length=20, description="All of these")] = None,
+    type: Annotated[ItemType | None, Query()] = None,  # noqa: A002 - the API's field name
+    difficulty: Annotated[int | None, Query(ge=1, le=5)] = None,
+    bloom: Annotated[Bloom | None, Query()] = None,
+    limit: Annotated[int, Query(ge=1, le=MAX_PAGE)] = 20,
+    cursor: Annotated[str | None, Query(max_length=100)] = None,
+) -> Response:
+    """Items the caller can see, oldest first; pass ``next_cursor`` back as ``cursor``."""
+    bank_id = svc.bank_for_read(repo, caller, bank).id if bank else None
+    page = repo.search(ItemQuery(
+        reader=caller.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tag or ()),
+        type=type or "", difficulty=difficulty, bloom=bloom or "", limit=limit, cursor=cursor,
+    ))
+    return page_response(page.items, page.next_cursor)
+
+
+@router.get("/{ref}", response_model=ItemPublic)
+def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
+    """One item by ref ``BANK:ITEM``."""
+    _, stored = svc.item_for_read(repo, caller, ref)
+    return item_response(stored)
+
+
+@router.patch("/{ref}", response_model=ItemPublic)
+def update_item(ref: str, body: ItemPatch, repo: Repo, caller: Caller) -> Response:
+    """Edit an item: a changed body becomes a new version (the old one is kept)."""
+    bank_name, _ = svc.split_ref(ref)
+    bank = svc.bank_for_write(repo, caller, bank_name)
+    _, stored = svc.item_for_read(repo, caller, ref)
+    merged = svc.merge_item(svc.item_of(stored), body.changes)
+    updated = repo.update_item(bank.id, stored.item_id, svc.new_item(merged),
+                               author_id=caller.user_id, expected_version=body.expected_version)
+    return item_response(updated)
+
+
+@router.delete("/{ref}", status_code=204)
+def delete_item(ref: str, repo: Repo, caller: Caller) -> Response:
+    """Soft delete: gone from searches; its versions stay for the papers that pinned them."""
+    bank_name, _ = svc.split_ref(ref)
+    bank = svc.bank_for_write(repo, caller, bank_name)
+    _, stored = svc.item_for_read(repo, caller, ref)
+    repo.delete_item(bank.id, stored.item_id)
+    return Response(status_code=204)
+
+
+@router.get("/{ref}/versions", response_model=VersionList)
+def item_versions(ref: str, repo: Repo, caller: Caller) -> VersionList:
+    bank, stored = svc.item_for_read(repo, caller, ref)
+    return VersionList(ref=ref, versions=[
+        VersionPublic(version=v.version, content_hash=v.content_hash, created=v.created,
+                      item=svc.item_of(v.data, v.version))
+        for v in repo.versions(bank.id, stored.item_id)
+    ])

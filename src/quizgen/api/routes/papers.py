@@ -1,0 +1,107 @@
+"""``/v1/papers``: build a paper from a spec (banks read from the database), its files, and
+student links.
+
+A paper pins the exact versions of the bank items it used, and keeps every rendered file, so
+a paper re-downloaded months later is byte-identical even after its items were edited.
+"""
+
+from __future__ import annotations
+
+import json
+import mimetypes
+import secrets
+import tempfile
+from datetime import timedelta
+from pathlib import Path
+from typing import Any
+
+from fastapi import APIRouter, Response
+
+from quizgen.api.deps import Config, Repo, User
+from quizgen.api.limits import time_boxed
+from quizgen.api.paperbuild import BuiltPaper, build
+from quizgen.api.schemas import PaperPublic, StudentLinkCreate, StudentLinkPublic
+from quizgen.bank import service as svc
+from quizgen.bank.repository import DocRec, FileRec, utcnow
+from quizgen.domain.items import Item
+from quizgen.errors import LimitExceeded, NotFoundError
+from quizgen.papers.spec import PaperSpec, example_spec
+
+router = APIRouter(prefix="/v1/papers", tags=["papers"])
+KIND = "paper"
+STUDENT_PREFIX = "student-"
+
+
+def _public(repo: Any, doc: DocRec) -> PaperPublic:
+    b = doc.body
+    names = [n for n in repo.doc_file_names(doc.id) if not n.startswith(STUDENT_PREFIX)]
+    return PaperPublic(id=doc.id, title=str(b["title"]), sets=list(b["sets"]),
+                       questions=int(b["questions"]), files=names,
+                       manifest=dict(b["manifest"]), created=doc.created)
+
+
+@router.get("/example", response_model=PaperSpec)
+def example(_: User) -> PaperSpec:
+    """An example spec on the shipped classical-mechanics bank (POST it to /v1/papers)."""
+    return example_spec()
+
+
+@router.post("", response_model=PaperPublic, status_code=201)
+def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperPublic:
+    """Assemble and render a paper; 201 with its sets, manifest and file names."""
+    owner = svc.require_user(user)
+    if spec.question_count * spec.sets > cfg.max_paper_questions * 4 or (
+        spec.question_count > cfg.max_paper_questions
+    ):
+        raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
+    candidates: dict[str, list[Item]] = {}
+    versions: dict[tuple[str, str], int] = {}
+    for sec in spec.sections:
+        if sec.bank is None or sec.bank in candidates:
+            continue
+        bank = svc.bank_for_read(repo, user, sec.bank)
+        stored = repo.bank_items(bank.id)
+        candidates[sec.bank] = [svc.item_of(s) for s in stored]
+        versions.update({(sec.bank, s.item_id): s.version_id for s in stored})
+    with tempfile.TemporaryDirectory(prefix="quizgen-paper-") as tmp:
+        built: BuiltPaper = time_boxed(cfg.request_timeout_seconds, build, spec, candidates,
+                                       Path(tmp))
+    pins = [versions[key] for key in built.used if key in versions]
+    files = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", c)
+             for n, c in built.files.items()]
+    doc = repo.add_doc(KIND, owner, "", {
+        "title": spec.title, "sets": spec.set_letters, "questions": spec.question_count,
+        "manifest": built.manifest,
+    }, pins=pins, files=files)
+    return _public(repo, doc)
+
+
+@router.get("/{paper_id}", response_model=PaperPublic)
+def get_paper(paper_id: str, repo: Repo, user: User) -> PaperPublic:
+    return _public(repo, svc.doc_for_read(repo, user, KIND, paper_id))
+
+
+@router.get("/{paper_id}/files/{name}", response_class=Response,
+            responses={200: {"content": {"application/pdf": {}, "text/html": {}}}})
+def paper_file(paper_id: str, name: str, repo: Repo, user: User) -> Response:
+    """One rendered file, e.g. ``paper-A.pdf``, ``key-A.pdf``, ``keys.csv``, ``manifest.json``."""
+    doc = svc.doc_for_read(repo, user, KIND, paper_id)
+    f = repo.doc_file(doc.id, name)
+    if f is None:
+        if name == "manifest.json":
+            return Response(json.dumps(doc.body["manifest"], indent=2),
+                            media_type="application/json")
+        raise NotFoundError(f"paper {paper_id} has no file {name!r}")
+    return Response(f.content, media_type=f.media_type,
+                    headers={"Content-Disposition": f'inline; filename="{f.name}"'})
+
+
+@router.post("/{paper_id}/share", response_model=StudentLinkPublic, status_code=201)
+def share_paper(paper_id: str, body: StudentLinkCreate, repo: Repo, user: User,
+                cfg: Config) -> StudentLinkPublic:
+    """An unguessable, expiring link serving the question paper only (no key, no answers)."""
+    doc = svc.doc_for_owner(repo, user, KIND, paper_id)
+    token = secrets.token_urlsafe(32)
+    hours = min(body.hours, cfg.student_link_hours * 13)
+    link = repo.add_link(svc.hash_key(token), doc.id, utcnow() + timedelta(hours=hours))
+    return StudentLinkPublic(url=f"/v1/public/papers/{token}", token=token, expires=link.expires)

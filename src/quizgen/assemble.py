@@ -1,0 +1,451 @@
+"""Assembly: a paper spec + candidate items + generators + seed → lettered sets with keys.
+
+Pure: no file I/O, no rendering. Deterministic from ``spec.seed``: all randomness comes from
+``make_rng`` streams consumed through :func:`draw_index` (raw 64-bit draws, stable across
+numpy versions), so the same spec gives the same questions, order, options and keys.
+
+Rules enforced here:
+
+* no item twice in a paper; no two variants of one generator with the same parameters
+  (within a set; across sets too where the generator's grid allows);
+* question order (within each section) and option order shuffled per set; options marked
+  ``fixed_position`` stay put, items with ``shuffle: false`` keep their order;
+* letter references such as "Both (a) and (b)" are rewritten to the options' new letters;
+* the correct letters of single-choice questions are balanced: targets are assigned to the
+  least-used letter each question can reach (most constrained questions first), so counts
+  stay within ±1 of uniform wherever the item mix allows.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from quizgen.domain import (
+    Item,
+    MatchingItem,
+    MultipleChoiceItem,
+    NumericItem,
+    Option,
+    ShortAnswerItem,
+    SingleChoiceItem,
+    TrueFalseItem,
+    canonical_json,
+)
+from quizgen.errors import AssemblyError, QuizgenError
+from quizgen.generators.base import Form, Generator, draw_index, make_rng
+from quizgen.papers.spec import PaperSpec, Section
+
+LETTERS = "abcdefghijklmnopqrstuvwxyz"
+_REF = re.compile(r"\(([a-zA-Z])\)")
+_MAX_TRIES_PER_VARIANT = 25
+
+
+class GeneratorSource(Protocol):
+    """What assembly needs from the generator registry (``quizgen.generators.registry``)."""
+
+    def get_generator(self, gen_id: str) -> Generator: ...
+
+
+@dataclass(frozen=True)
+class Question:
+    """One numbered question of one set, as printed, with its key."""
+
+    number: int
+    section: int
+    item: Item  # as printed: options permuted, letter references rewritten
+    source: Item  # the item as it came from the bank / generator
+    marks: float
+    negative_marks: float
+    permutation: tuple[int, ...] = ()  # printed option k is source option permutation[k]
+    match_order: tuple[int, ...] = ()  # matching: printed match k is answer match match_order[k]
+    key: str = ""  # letters ("c", "a,c"), "True"/"False", match pairs; "" for essays
+    key_value: str = ""  # the answer in words: option text, number with unit, …
+
+    @property
+    def is_choice(self) -> bool:
+        return isinstance(self.item, SingleChoiceItem | MultipleChoiceItem)
+
+
+@dataclass(frozen=True)
+class PaperSet:
+    letter: str
+    questions: tuple[Question, ...]
+
+    @property
+    def total_marks(self) -> float:
+        return sum(q.marks for q in self.questions)
+
+    def letter_counts(self) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        for q in self.questions:
+            if isinstance(q.item, SingleChoiceItem):
+                counts[q.key] = counts.get(q.key, 0) + 1
+        return counts
+
+
+@dataclass(frozen=True)
+class Paper:
+    spec: PaperSpec
+    sets: tuple[PaperSet, ...]
+    sections: tuple[Section, ...] = field(default=())
+
+    @property
+    def total_marks(self) -> float:
+        return self.sets[0].total_marks if self.sets else 0.0
+
+    def get_set(self, letter: str) -> PaperSet:
+        for s in self.sets:
+            if s.letter == letter.upper():
+                return s
+        raise AssemblyError(f"the paper has no set {letter!r}")
+
+    @property
+    def variants_differ(self) -> bool:
+        return self.spec.vary == "variants" and any(s.generator for s in self.spec.sections)
+
+
+# --- randomness -----------------------------------------------------------------------------
+
+
+def _shuffle(rng: np.random.Generator, seq: Sequence[int]) -> list[int]:
+    """Fisher–Yates with raw draws (stable across numpy versions)."""
+    out = list(seq)
+    for i in range(len(out) - 1, 0, -1):
+        j = draw_index(rng, i + 1)
+        out[i], out[j] = out[j], out[i]
+    return out
+
+
+def _stream(spec: PaperSpec, *tags: int) -> np.random.Generator:
+    return make_rng(spec.seed, _mix(*tags))
+
+
+def _mix(*tags: int) -> int:
+    value = 0
+    for t in tags:
+        value = (value * 1_000_003 + t + 1) % (2**62)
+    return value
+
+
+def generator_seed(spec: PaperSpec, section_index: int, set_index: int) -> int:
+    """The generator seed of a section (per set when ``vary: variants``) — recorded in manifests."""
+    set_tag = set_index if spec.vary == "variants" else 0
+    return (spec.seed * 7919 + 104729 * (section_index + 1) + 15485863 * set_tag) % (2**62)
+
+
+# --- selection ------------------------------------------------------------------------------
+
+
+def _matches(item: Item, sec: Section) -> bool:
+    if sec.topic:
+        prefix = sec.topic.strip("/")
+        if not (item.topic == prefix or item.topic.startswith(prefix + "/")):
+            return False
+    if sec.tags and not set(sec.tags) <= set(item.tags):
+        return False
+    if sec.difficulty and item.difficulty not in sec.difficulty:
+        return False
+    if sec.bloom and item.bloom not in sec.bloom:
+        return False
+    return not (sec.types and item.type not in sec.types)
+
+
+def _describe(sec: Section) -> str:
+    parts = [f"bank {sec.bank!r}"]
+    for name in ("topic", "tags", "difficulty", "bloom", "types"):
+        value = getattr(sec, name)
+        if value:
+            parts.append(f"{name}={value}")
+    return ", ".join(parts)
+
+
+def _select_bank(
+    spec: PaperSpec,
+    k: int,
+    sec: Section,
+    candidates: Mapping[str, Sequence[Item]],
+    used: set[str],
+) -> list[Item]:
+    assert sec.bank is not None
+    if sec.bank not in candidates:
+        raise AssemblyError(f"{sec.label(k)}: bank {sec.bank!r} was not provided")
+    pool = list(candidates[sec.bank])
+    if sec.ids:
+        by_id = {it.id: it for it in pool}
+        missing = [i for i in sec.ids if i not in by_id]
+        if missing:
+            raise AssemblyError(f"{sec.label(k)}: bank {sec.bank!r} has no item {missing[0]!r}")
+        dup = [i for i in sec.ids if i in used]
+        if dup:
+            raise AssemblyError(f"{sec.label(k)}: item {dup[0]!r} is already used in the paper")
+        chosen = [by_id[i] for i in sec.ids]
+    else:
+        matching = [it for it in pool if _matches(it, sec)]
+        fresh = [it for it in matching if it.id not in used]
+        if len(fresh) < sec.count:
+            extra = f" ({len(matching) - len(fresh)} already used by earlier sections)" if len(
+                fresh
+            ) < len(matching) else ""
+            raise AssemblyError(
+                f"{sec.label(k)} asks for {sec.count} items but only {len(fresh)} match "
+                f"({_describe(sec)}){extra}"
+            )
+        order = _shuffle(_stream(spec, 1, k), range(len(fresh)))[: sec.count]
+        chosen = [fresh[i] for i in sorted(order)]  # keep bank order; sets shuffle later
+    used.update(it.id for it in chosen)
+    return chosen
+
+
+def _select_generated(
+    spec: PaperSpec,
+    k: int,
+    sec: Section,
+    generators: GeneratorSource,
+    set_index: int,
+    seen_params: dict[str, set[str]],
+) -> list[Item]:
+    assert sec.generator is not None
+    try:
+        gen = generators.get_generator(sec.generator)
+    except QuizgenError as exc:
+        raise AssemblyError(f"{sec.label(k)}: {exc.message}") from None
+    form: Form = sec.form
+    seed = generator_seed(spec, k, set_index)
+    seen = seen_params.setdefault(sec.generator, set())
+    in_set = seen_params.setdefault(f"{set_index}\x00{sec.generator}", set())
+    chosen: list[Item] = []
+    fallback: list[Item] = []  # distinct within the set but seen in an earlier set
+    index = 0
+    limit = sec.count * _MAX_TRIES_PER_VARIANT + 50
+    while len(chosen) < sec.count and index < limit:
+        try:
+            item = gen.generate(seed, index, form)
+        except QuizgenError as exc:
+            raise AssemblyError(f"{sec.label(k)}: generator {gen.id!r}: {exc.message}") from None
+        index += 1
+        key = canonical_json(dict(item.variant.params)) if item.variant else item.id
+        if key in in_set:
+            continue
+        if key in seen:
+            fallback.append(item)
+            continue
+        seen.add(key)
+        in_set.add(key)
+        chosen.append(item)
+    for item in fallback:  # grid exhausted: reuse a variant of another set, never of this one
+        key = canonical_json(dict(item.variant.params)) if item.variant else item.id
+        if len(chosen) < sec.count and key not in in_set:
+            in_set.add(key)
+            chosen.append(item)
+    if len(chosen) < sec.count:
+        raise AssemblyError(
+            f"{sec.label(k)} asks for {sec.count} variants of generator {gen.id!r} but it "
+            f"produced only {len(chosen)} distinct parameter sets"
+        )
+    return chosen
+
+
+# --- options --------------------------------------------------------------------------------
+
+
+def reachable_positions(item: Item, shuffle_options: bool) -> list[int]:
+    """Positions the correct option of a single-choice item can be moved to."""
+    if not isinstance(item, SingleChoiceItem):
+        return []
+    c = item.correct_index()
+    if not (shuffle_options and item.shuffle) or item.options[c].fixed_position:
+        return [c]
+    return [i for i, o in enumerate(item.options) if not o.fixed_position]
+
+
+def _permutation(
+    options: Sequence[Option], rng: np.random.Generator, movable: bool, target: tuple[int, int] | None
+) -> list[int]:
+    """Printed position → source index; ``target`` = (source index, wanted position)."""
+    n = len(options)
+    if not movable:
+        return list(range(n))
+    free = [i for i, o in enumerate(options) if not o.fixed_position]
+    perm = list(range(n))
+    sources = list(free)
+    slots = list(free)
+    if target is not None:
+        src, pos = target
+        perm[pos] = src
+        sources.remove(src)
+        slots.remove(pos)
+    for slot, src in zip(slots, _shuffle(rng, range(len(sources))), strict=True):
+        perm[slot] = sources[src]
+    return perm
+
+
+def rewrite_references(text: str, new_position: Mapping[int, int], n: int) -> str:
+    """Rewrite "(a)"-style letter references to the options' new letters (sorted, same slots)."""
+    hits = [m for m in _REF.finditer(text) if LETTERS.find(m.group(1).lower()) < n]
+    if not hits:
+        return text
+    mapped = sorted(new_position[LETTERS.index(m.group(1).lower())] for m in hits)
+    out: list[str] = []
+    last = 0
+    for m, pos in zip(hits, mapped, strict=True):
+        letter = LETTERS[pos]
+        out.append(text[last : m.start()])
+        out.append(f"({letter.upper() if m.group(1).isupper() else letter})")
+        last = m.end()
+    out.append(text[last:])
+    return "".join(out)
+
+
+def _apply_permutation(item: SingleChoiceItem | MultipleChoiceItem, perm: Sequence[int]) -> Item:
+    n = len(item.options)
+    new_pos = {src: pos for pos, src in enumerate(perm)}
+    options = []
+    for src in perm:
+        opt = item.options[src]
+        text = rewrite_references(opt.text, new_pos, n) if _REF.search(opt.text) else opt.text
+        options.append(opt if text == opt.text else opt.model_copy(update={"text": text}))
+    return item.model_copy(update={"options": options})
+
+
+# --- keys -----------------------------------------------------------------------------------
+
+
+def _fmt_number(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def answer_key(item: Item) -> tuple[str, str]:
+    """(key, key_value) of a printed item."""
+    if isinstance(item, SingleChoiceItem):
+        c = item.correct_index()
+        return LETTERS[c], item.options[c].text
+    if isinstance(item, MultipleChoiceItem):
+        idx = [i for i, o in enumerate(item.options) if o.correct]
+        return ",".join(LETTERS[i] for i in idx), "; ".join(item.options[i].text for i in idx)
+    if isinstance(item, TrueFalseItem):
+        word = "True" if item.answer.value else "False"
+        return word, word
+    if isinstance(item, NumericItem):
+        a = item.answer
+        value = _fmt_number(a.value) + (f" {a.unit}" if a.unit else "")
+        tol = a.tolerance()
+        return value, value + (f" (± {_fmt_number(tol)})" if tol else "")
+    if isinstance(item, ShortAnswerItem):
+        return item.answer.accepted[0], " / ".join(item.answer.accepted)
+    return "", ""
+
+
+def _matching_key(item: MatchingItem, order: Sequence[int]) -> tuple[str, str]:
+    n = len(item.answer.pairs)
+    pos = {src: k for k, src in enumerate(order)}
+    key = ", ".join(f"{i + 1}-{LETTERS[pos[i]]}" for i in range(n))
+    return key, key
+
+
+# --- driver ---------------------------------------------------------------------------------
+
+
+def _penalty(spec: PaperSpec, item: Item, marks: float) -> float:
+    rule = spec.negative_marking
+    if rule is None:
+        return item.negative_marks
+    return rule.penalty(marks) if item.type in rule.applies_to else 0.0
+
+
+def _build_set(
+    spec: PaperSpec, set_index: int, sections: Sequence[list[Item]]
+) -> PaperSet:
+    rng = _stream(spec, 2, set_index)
+    ordered: list[tuple[int, Item]] = []
+    for k, items in enumerate(sections):
+        order = _shuffle(rng, range(len(items))) if spec.shuffle_questions else range(len(items))
+        ordered.extend((k, items[i]) for i in order)
+
+    # Targets for the correct letter: most constrained questions first, least-used letter.
+    reach = {i: reachable_positions(it, spec.shuffle_options) for i, (_, it) in enumerate(ordered)}
+    counts: dict[int, int] = {}
+    targets: dict[int, int] = {}
+    for i in sorted((i for i in reach if reach[i]), key=lambda i: (len(reach[i]), i)):
+        options = reach[i]
+        low = min(counts.get(p, 0) for p in options)
+        best = [p for p in options if counts.get(p, 0) == low]
+        pick = best[draw_index(rng, len(best))]
+        targets[i] = pick
+        counts[pick] = counts.get(pick, 0) + 1
+
+    questions: list[Question] = []
+    for i, (k, src) in enumerate(ordered):
+        sec = spec.sections[k]
+        marks = sec.marks if sec.marks is not None else src.marks
+        perm: tuple[int, ...] = ()
+        match_order: tuple[int, ...] = ()
+        shown: Item = src
+        if isinstance(src, SingleChoiceItem | MultipleChoiceItem):
+            movable = spec.shuffle_options and src.shuffle
+            target = (src.correct_index(), targets[i]) if isinstance(src, SingleChoiceItem) else None
+            perm = tuple(_permutation(src.options, rng, movable, target))
+            shown = _apply_permutation(src, perm)
+            key, value = answer_key(shown)
+        elif isinstance(src, MatchingItem):
+            n = len(src.answer.pairs) + len(src.answer.distractors)
+            match_order = tuple(
+                _shuffle(rng, range(n)) if spec.shuffle_options and src.shuffle else range(n)
+            )
+            key, value = _matching_key(src, match_order)
+        else:
+            key, value = answer_key(src)
+        questions.append(
+            Question(
+                number=i + 1,
+                section=k,
+                item=shown,
+                source=src,
+                marks=float(marks),
+                negative_marks=float(_penalty(spec, src, marks)),
+                permutation=perm,
+                match_order=match_order,
+                key=key,
+                key_value=value,
+            )
+        )
+    return PaperSet(letter=LETTERS[set_index].upper(), questions=tuple(questions))
+
+
+def assemble(
+    spec: PaperSpec,
+    candidates: Mapping[str, Sequence[Item]],
+    *,
+    generators: GeneratorSource | None = None,
+) -> Paper:
+    """Build every set of the paper (see the module docstring for the rules)."""
+    if generators is None:
+        from quizgen.generators import registry
+
+        generators = registry
+    used: set[str] = set()
+    seen_params: dict[str, set[str]] = {}
+    shared: list[list[Item] | None] = []
+    for k, sec in enumerate(spec.sections):
+        if sec.bank is not None:
+            shared.append(_select_bank(spec, k, sec, candidates, used))
+        elif spec.vary == "order":
+            shared.append(_select_generated(spec, k, sec, generators, 0, seen_params))
+        else:
+            shared.append(None)
+    sets: list[PaperSet] = []
+    for s in range(spec.sets):
+        per_set: list[list[Item]] = []
+        for k, sec in enumerate(spec.sections):
+            fixed = shared[k]
+            per_set.append(
+                fixed
+                if fixed is not None
+                else _select_generated(spec, k, sec, generators, s, seen_params)
+            )
+        sets.append(_build_set(spec, s, per_set))
+    return Paper(spec=spec, sets=tuple(sets), sections=tuple(spec.sections))

@@ -1,0 +1,291 @@
+"""The storage contract: what the service layer needs from a database, as a Protocol.
+
+Two implementations pass the same contract tests (``tests/integration/test_storage_*``):
+:class:`quizgen.bank.sql.SqlRepository` (SQLAlchemy 2; SQLite or PostgreSQL) and
+:class:`quizgen.bank.memory.MemoryRepository` (a fake for unit tests).
+
+The repository knows nothing about callers: access control lives in
+:mod:`quizgen.bank.service`, which passes ``reader`` ids into searches so a query only
+sees what the caller may see.  Records are plain frozen dataclasses, never ORM objects.
+"""
+
+from __future__ import annotations
+
+import base64
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from typing import Any, Literal, Protocol
+
+from quizgen.domain.items import Item
+from quizgen.errors import ValidationError
+
+Role = Literal["admin", "instructor"]
+Visibility = Literal["private", "shared", "public"]
+ShareRole = Literal["viewer", "editor"]
+DocKind = Literal["generator", "paper", "export", "import"]
+
+SYSTEM_USER = "system"
+MAX_PAGE = 200
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC).replace(tzinfo=None)
+
+
+@dataclass(frozen=True)
+class UserRec:
+    id: int
+    name: str
+    role: str
+    created: datetime
+
+
+@dataclass(frozen=True)
+class KeyRec:
+    id: int
+    user_id: int
+    prefix: str
+    label: str
+    created: datetime
+    revoked: datetime | None = None
+
+
+@dataclass(frozen=True)
+class BankRec:
+    id: int
+    name: str
+    title: str
+    description: str
+    visibility: str
+    owner_id: int
+    created: datetime
+    updated: datetime
+
+
+@dataclass(frozen=True)
+class ShareRec:
+    user_id: int
+    user: str
+    role: str
+
+
+@dataclass(frozen=True)
+class StoredItem:
+    """One item as stored: its bank, current version, and the JSON text of that version."""
+
+    pk: int
+    bank_id: int
+    bank: str
+    item_id: str
+    version: int
+    version_id: int
+    content_hash: str
+    data: str  # canonical JSON of the item (with ``version``)
+    created: datetime
+    updated: datetime
+    deleted: bool = False
+
+    @property
+    def ref(self) -> str:
+        return f"{self.bank}:{self.item_id}"
+
+
+@dataclass(frozen=True)
+class VersionRec:
+    id: int
+    version: int
+    content_hash: str
+    data: str
+    created: datetime
+
+
+@dataclass(frozen=True)
+class DocRec:
+    """A generator, paper, export or import report: owned, JSON body, optional pins/files."""
+
+    id: str
+    kind: str
+    owner_id: int
+    name: str
+    visibility: str
+    body: dict[str, Any]
+    created: datetime
+
+
+@dataclass(frozen=True)
+class FileRec:
+    name: str
+    media_type: str
+    content: bytes
+
+
+@dataclass(frozen=True)
+class LinkRec:
+    token_hash: str
+    doc_id: str
+    expires: datetime
+
+
+@dataclass(frozen=True)
+class Reader:
+    """Whose view a search takes: ``None`` user = anonymous; ``admin`` sees everything."""
+
+    user_id: int | None = None
+    admin: bool = False
+
+
+@dataclass(frozen=True)
+class ItemQuery:
+    reader: Reader = Reader()
+    bank_id: int | None = None
+    q: str = ""
+    topic: str = ""
+    tags: Sequence[str] = ()
+    type: str = ""
+    difficulty: int | None = None
+    bloom: str = ""
+    limit: int = 20
+    cursor: str | None = None
+
+
+@dataclass(frozen=True)
+class ItemPage:
+    items: list[StoredItem] = field(default_factory=list)
+    next_cursor: str | None = None
+
+
+@dataclass(frozen=True)
+class NewItem:
+    """An item to store with its precomputed JSON text, hash and search columns."""
+
+    item_id: str
+    data: str
+    content_hash: str
+    type: str
+    topic: str
+    difficulty: int | None
+    bloom: str | None
+    tags: tuple[str, ...]
+    search_text: str
+
+
+# ---------------------------------------------------------------- helpers shared by stores
+
+_WS = re.compile(r"\s+")
+
+
+def normalise_text(text: str) -> str:
+    """Lower-cased, whitespace-collapsed text: the column full-text search scans."""
+    return _WS.sub(" ", text).strip().lower()
+
+
+def search_text_of(item: Item) -> str:
+    parts: list[str] = [item.stem, item.explanation, item.topic, " ".join(item.tags)]
+    options = getattr(item, "options", None)
+    if options:
+        parts.extend(o.text for o in options)
+    return normalise_text(" ".join(parts))
+
+
+def encode_cursor(pk: int) -> str:
+    return base64.urlsafe_b64encode(f"k{pk}".encode()).decode().rstrip("=")
+
+
+def decode_cursor(cursor: str | None) -> int:
+    if not cursor:
+        return 0
+    try:
+        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4)).decode()
+        if not raw.startswith("k"):
+            raise ValueError(raw)
+        value = int(raw[1:])
+        if value < 0 or value > 2**62:
+            raise ValueError(raw)
+        return value
+    except (ValueError, UnicodeDecodeError):
+        raise ValidationError("invalid cursor") from None
+
+
+def like_escape(text: str) -> str:
+    return text.replace("\\", "\\\\").replace("%", "\\%").replace("_", "\\_")
+
+
+class Repository(Protocol):
+    """Storage operations; every method is one transaction."""
+
+    # users and keys
+    def create_user(self, name: str, role: str) -> UserRec: ...
+    def get_user(self, user_id: int) -> UserRec | None: ...
+    def user_by_name(self, name: str) -> UserRec | None: ...
+    def list_users(self) -> list[UserRec]: ...
+    def add_key(self, user_id: int, key_hash: str, prefix: str, label: str) -> KeyRec: ...
+    def list_keys(self, user_id: int | None = None) -> list[KeyRec]: ...
+    def revoke_key(self, key_id: int) -> bool: ...
+    def user_by_key_hash(self, key_hash: str) -> UserRec | None: ...
+
+    # banks and shares
+    def create_bank(
+        self,
+        name: str,
+        title: str,
+        owner_id: int,
+        *,
+        visibility: str = "private",
+        description: str = "",
+    ) -> BankRec: ...
+    def get_bank(self, name: str) -> BankRec | None: ...
+    def get_bank_by_id(self, bank_id: int) -> BankRec | None: ...
+    def list_banks(self, reader: Reader) -> list[BankRec]: ...
+    def update_bank(self, bank_id: int, **changes: Any) -> BankRec: ...
+    def delete_bank(self, bank_id: int) -> None: ...
+    def set_share(self, bank_id: int, user_id: int, role: str) -> None: ...
+    def remove_share(self, bank_id: int, user_id: int) -> bool: ...
+    def shares(self, bank_id: int) -> list[ShareRec]: ...
+    def share_role(self, bank_id: int, user_id: int) -> str | None: ...
+
+    # items
+    def add_items(
+        self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None
+    ) -> int: ...
+    def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem: ...
+    def get_item(self, bank_id: int, item_id: str) -> StoredItem | None: ...
+    def update_item(
+        self,
+        bank_id: int,
+        item_id: str,
+        item: NewItem,
+        *,
+        author_id: int | None,
+        expected_version: int | None = None,
+    ) -> StoredItem: ...
+    def delete_item(self, bank_id: int, item_id: str) -> bool: ...
+    def versions(self, bank_id: int, item_id: str) -> list[VersionRec]: ...
+    def get_version(self, version_id: int) -> VersionRec | None: ...
+    def bank_items(self, bank_id: int) -> list[StoredItem]: ...
+    def search(self, query: ItemQuery) -> ItemPage: ...
+    def count_items(self, bank_id: int) -> int: ...
+
+    # documents (generators, papers, exports, imports), their files, pins and links
+    def add_doc(
+        self,
+        kind: str,
+        owner_id: int,
+        name: str,
+        body: dict[str, Any],
+        *,
+        visibility: str = "private",
+        pins: Sequence[int] = (),
+        files: Sequence[FileRec] = (),
+    ) -> DocRec: ...
+    def get_doc(self, kind: str, doc_id: str) -> DocRec | None: ...
+    def doc_by_name(self, kind: str, name: str) -> DocRec | None: ...
+    def list_docs(self, kind: str, reader: Reader) -> list[DocRec]: ...
+    def set_doc_share(self, doc_id: str, user_id: int, role: str) -> None: ...
+    def doc_share_role(self, doc_id: str, user_id: int) -> str | None: ...
+    def doc_pins(self, doc_id: str) -> list[int]: ...
+    def doc_file(self, doc_id: str, name: str) -> FileRec | None: ...
+    def doc_file_names(self, doc_id: str) -> list[str]: ...
+    def add_link(self, token_hash: str, doc_id: str, expires: datetime) -> LinkRec: ...
+    def get_link(self, token_hash: str) -> LinkRec | None: ...

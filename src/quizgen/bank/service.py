@@ -1,0 +1,358 @@
+"""Bank service: who may do what, item versioning rules, shipped-bank loading, import/dump.
+
+The API routes and the CLI call these functions; the repository below them only stores.
+Access rule: an object the caller may not *see* is reported as missing (``NotFoundError``),
+so ids of other people's private banks never leak; a visible object the caller may not
+change is ``PermissionDenied`` (or ``AuthError`` for an anonymous caller).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import secrets
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import orjson
+
+from quizgen.bank.repository import (
+    SYSTEM_USER,
+    BankRec,
+    DocRec,
+    NewItem,
+    Reader,
+    Repository,
+    StoredItem,
+    UserRec,
+    search_text_of,
+)
+from quizgen.domain.identity import content_hash
+from quizgen.domain.items import Item, item_to_json_dict, parse_item
+from quizgen.domain.ops import ensure_id
+from quizgen.errors import (
+    AuthError,
+    ConflictError,
+    NotFoundError,
+    PermissionDenied,
+    ValidationError,
+)
+
+ROLES = ("admin", "instructor")
+_VOLATILE = ("version", "created", "updated")
+
+
+@dataclass(frozen=True)
+class Principal:
+    """The caller: a user, or anonymous (``user_id`` None)."""
+
+    user_id: int | None = None
+    name: str = "anonymous"
+    role: str = "anonymous"
+
+    @property
+    def admin(self) -> bool:
+        return self.role == "admin"
+
+    @property
+    def anonymous(self) -> bool:
+        return self.user_id is None
+
+    @property
+    def reader(self) -> Reader:
+        return Reader(user_id=self.user_id, admin=self.admin)
+
+    @classmethod
+    def of(cls, user: UserRec) -> Principal:
+        return cls(user_id=user.id, name=user.name, role=user.role)
+
+
+ANONYMOUS = Principal()
+
+
+# ---------------------------------------------------------------- keys
+
+
+def hash_key(key: str) -> str:
+    """SHA-256 hex of an API key (keys carry 256 random bits: no slow hash is needed)."""
+    return hashlib.sha256(key.encode("utf-8", "surrogatepass")).hexdigest()
+
+
+def new_key() -> str:
+    return "qz_" + secrets.token_urlsafe(32)
+
+
+def issue_key(repo: Repository, user_id: int, label: str = "") -> tuple[str, int]:
+    """Create a key for ``user_id``; the plain key is returned once and never stored."""
+    key = new_key()
+    rec = repo.add_key(user_id, hash_key(key), key[:10], label)
+    return key, rec.id
+
+
+def authenticate(repo: Repository, key: str) -> Principal:
+    digest = hash_key(key)
+    user = repo.user_by_key_hash(digest)
+    # The look-up is by the hash (an index probe); compare again in constant time anyway.
+    if user is None or not hmac.compare_digest(digest, hash_key(key)):
+        raise AuthError("invalid or revoked API key")
+    return Principal.of(user)
+
+
+def create_user(repo: Repository, name: str, role: str) -> tuple[UserRec, str]:
+    if role not in ROLES:
+        raise ValidationError(f"role must be one of {', '.join(ROLES)}")
+    if name == SYSTEM_USER:
+        raise ConflictError(f"{SYSTEM_USER!r} is reserved")
+    user = repo.create_user(name, role)
+    key, _ = issue_key(repo, user.id, "initial")
+    return user, key
+
+
+def system_user(repo: Repository) -> UserRec:
+    user = repo.user_by_name(SYSTEM_USER)
+    if user is None:
+        try:
+            user = repo.create_user(SYSTEM_USER, "instructor")
+        except ConflictError:
+            user = repo.user_by_name(SYSTEM_USER)
+            assert user is not None
+    return user
+
+
+# ---------------------------------------------------------------- access
+
+
+def can_see_bank(repo: Repository, p: Principal, bank: BankRec) -> bool:
+    if p.admin or bank.visibility == "public":
+        return True
+    if p.anonymous:
+        return False
+    assert p.user_id is not None
+    return (bank.visibility == "shared" or bank.owner_id == p.user_id
+            or repo.share_role(bank.id, p.user_id) is not None)
+
+
+def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
+    bank = repo.get_bank(name)
+    if bank is None or not can_see_bank(repo, p, bank):
+        raise NotFoundError(f"no bank {name!r}")
+    return bank
+
+
+def _deny(p: Principal, what: str) -> None:
+    if p.anonymous:
+        raise AuthError("an API key is required")
+    raise PermissionDenied(what)
+
+
+def bank_for_write(repo: Repository, p: Principal, name: str) -> BankRec:
+    bank = bank_for_read(repo, p, name)
+    if p.admin or bank.owner_id == p.user_id:
+        return bank
+    if p.user_id is not None and repo.share_role(bank.id, p.user_id) == "editor":
+        return bank
+    _deny(p, f"you may read bank {name!r} but not change it")
+    raise AssertionError  # unreachable
+
+
+def bank_for_owner(repo: Repository, p: Principal, name: str) -> BankRec:
+    bank = bank_for_read(repo, p, name)
+    if not (p.admin or bank.owner_id == p.user_id):
+        _deny(p, f"only the owner of bank {name!r} may do this")
+    return bank
+
+
+def require_user(p: Principal) -> int:
+    if p.user_id is None:
+        raise AuthError("an API key is required")
+    return p.user_id
+
+
+def can_see_doc(repo: Repository, p: Principal, doc: DocRec) -> bool:
+    if p.admin or doc.visibility == "public":
+        return True
+    if p.user_id is None:
+        return False
+    return (doc.owner_id == p.user_id or doc.visibility == "shared"
+            or repo.doc_share_role(doc.id, p.user_id) is not None)
+
+
+def doc_for_read(repo: Repository, p: Principal, kind: str, doc_id: str) -> DocRec:
+    doc = repo.get_doc(kind, doc_id)
+    if doc is None or not can_see_doc(repo, p, doc):
+        raise NotFoundError(f"no {kind} {doc_id!r}")
+    return doc
+
+
+def doc_for_owner(repo: Repository, p: Principal, kind: str, doc_id: str) -> DocRec:
+    doc = doc_for_read(repo, p, kind, doc_id)
+    if not (p.admin or doc.owner_id == p.user_id):
+        _deny(p, f"only the owner of this {kind} may do this")
+    return doc
+
+
+# ---------------------------------------------------------------- items
+
+
+def new_item(item: Item) -> NewItem:
+    """Precompute what the store keeps for ``item``: JSON text, hash and search columns."""
+    item = ensure_id(item)
+    data = item_to_json_dict(item)
+    for key in _VOLATILE:
+        data.pop(key, None)
+    return NewItem(
+        item_id=item.id,
+        data=orjson.dumps(data).decode(),
+        content_hash=content_hash(data),
+        type=item.type,
+        topic=item.topic,
+        difficulty=item.difficulty,
+        bloom=item.bloom,
+        tags=tuple(item.tags),
+        search_text=search_text_of(item),
+    )
+
+
+def item_of(stored: StoredItem | str, version: int | None = None) -> Item:
+    """The domain item of a stored row (or version JSON), with its ``version`` set."""
+    text = stored if isinstance(stored, str) else stored.data
+    data = orjson.loads(text)
+    v = version if version is not None else (
+        stored.version if isinstance(stored, StoredItem) else None)
+    if v is not None:
+        data["version"] = v
+    return parse_item(data)
+
+
+def split_ref(ref: str) -> tuple[str, str]:
+    """``bank:item`` → (bank, item id). Bank names never contain ``:``."""
+    bank, sep, item_id = ref.partition(":")
+    if not sep or not bank or not item_id:
+        raise NotFoundError(f"no item {ref!r} (item refs are BANK:ITEM)")
+    return bank, item_id
+
+
+def item_for_read(repo: Repository, p: Principal, ref: str) -> tuple[BankRec, StoredItem]:
+    bank_name, item_id = split_ref(ref)
+    bank = bank_for_read(repo, p, bank_name)
+    stored = repo.get_item(bank.id, item_id)
+    if stored is None:
+        raise NotFoundError(f"no item {ref!r}")
+    return bank, stored
+
+
+def merge_item(current: Item, changes: dict[str, Any]) -> Item:
+    data = item_to_json_dict(current)
+    for key in _VOLATILE:
+        data.pop(key, None)
+    data.update(changes)
+    data["id"] = current.id
+    if data.get("type") != current.type and "type" in changes:
+        pass  # a type change is allowed: the whole body is revalidated below
+    return parse_item(data)
+
+
+# ---------------------------------------------------------------- banks from files
+
+
+@dataclass(frozen=True)
+class LoadSummary:
+    bank: str
+    added: int
+    changed: int
+    unchanged: int
+
+    def __str__(self) -> str:
+        return f"{self.added} added, {self.changed} changed, {self.unchanged} unchanged"
+
+
+def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
+               author_id: int | None) -> LoadSummary:
+    """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
+    fresh: list[NewItem] = []
+    changed = unchanged = 0
+    seen: set[str] = set()
+    for item in items:
+        ni = new_item(item)
+        if ni.item_id in seen:
+            raise ConflictError(f"duplicate item id {ni.item_id!r}")
+        seen.add(ni.item_id)
+        cur = repo.get_item(bank.id, ni.item_id)
+        if cur is None:
+            # may be soft-deleted: put_item revives it as a new version
+            if repo.versions(bank.id, ni.item_id):
+                repo.put_item(bank.id, ni, author_id=author_id)
+                changed += 1
+            else:
+                fresh.append(ni)
+        elif cur.content_hash != ni.content_hash:
+            repo.put_item(bank.id, ni, author_id=author_id)
+            changed += 1
+        else:
+            unchanged += 1
+    repo.add_items(bank.id, fresh, author_id=author_id)
+    return LoadSummary(bank.name, len(fresh), changed, unchanged)
+
+
+def load_shipped_banks(repo: Repository, roots: Sequence[Path] | None = None) -> list[LoadSummary]:
+    """Load the shipped bank folders, owned by the system user and public (idempotent)."""
+    from quizgen.bank.files import load_bank, shipped_banks
+
+    owner = system_user(repo)
+    out: list[LoadSummary] = []
+    for folder in roots if roots is not None else shipped_banks():
+        fb = load_bank(folder)
+        bank = repo.get_bank(fb.meta.name)
+        if bank is None:
+            try:
+                bank = repo.create_bank(fb.meta.name, fb.meta.title, owner.id,
+                                        visibility="public", description=fb.meta.description)
+            except ConflictError:  # another worker created it meanwhile
+                bank = repo.get_bank(fb.meta.name)
+                assert bank is not None
+        elif bank.owner_id != owner.id:
+            continue  # a user bank of the same name: never overwrite it
+        out.append(sync_items(repo, bank, fb.items, owner.id))
+    return out
+
+
+def default_repository() -> Repository:
+    """The configured database, upgraded to the newest schema."""
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.settings import get_settings
+
+    url = get_settings().effective_database_url()
+    upgrade(url)
+    return SqlRepository.from_url(url)
+
+
+def import_into(bank: str, items: list[Item], *, repo: Repository | None = None) -> LoadSummary:
+    """Store imported ``items`` into database bank ``bank`` (the CLI's ``import --into``).
+
+    A missing bank is created, private, owned by the system user (an admin can re-share it).
+    """
+    repo = repo or default_repository()
+    rec = repo.get_bank(bank)
+    owner = system_user(repo)
+    if rec is None:
+        rec = repo.create_bank(bank, bank, owner.id)
+    return sync_items(repo, rec, items, owner.id)
+
+
+def bank_to_files(repo: Repository, name: str, directory: Path, *, overwrite: bool = False) -> Path:
+    """Write database bank ``name`` as a YAML bank folder (``quizgen bank dump``)."""
+    from quizgen.bank.bankfile import BankMeta
+    from quizgen.bank.files import Bank, dump_bank
+
+    rec = repo.get_bank(name)
+    if rec is None:
+        raise NotFoundError(f"no bank {name!r} in the database")
+    meta = BankMeta.model_validate(
+        {"schema": "quizgen-bank/1", "name": rec.name, "title": rec.title,
+         "description": rec.description}
+    )
+    items = [item_of(s) for s in repo.bank_items(rec.id)]
+    return dump_bank(Bank(meta=meta, items=items), directory, overwrite=overwrite)

@@ -1,0 +1,627 @@
+"""The SQLAlchemy 2 repository (SQLite or PostgreSQL), and the engine set-up each needs.
+
+SQLite: WAL journal, a busy timeout, and ``BEGIN IMMEDIATE`` for write transactions (pysqlite
+is put in autocommit mode with ``isolation_level=None`` and we emit BEGIN ourselves — the
+recipe in SQLAlchemy's SQLite dialect docs), so concurrent writers queue on the database
+lock instead of failing with "database is locked" when a read transaction upgrades.
+"""
+
+from __future__ import annotations
+
+import json
+import uuid
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from sqlalchemy import (
+    Engine,
+    and_,
+    create_engine,
+    delete,
+    event,
+    exists,
+    func,
+    insert,
+    or_,
+    select,
+    update,
+)
+from sqlalchemy.engine import make_url
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+from sqlalchemy.sql.elements import ColumnElement
+
+from quizgen.bank.models import (
+    ApiKey,
+    BankRow,
+    BankShare,
+    Document,
+    DocumentFile,
+    DocumentPin,
+    DocumentShare,
+    ItemRow,
+    ItemTag,
+    ItemVersion,
+    StudentLink,
+    User,
+)
+from quizgen.bank.repository import (
+    MAX_PAGE,
+    BankRec,
+    DocRec,
+    FileRec,
+    ItemPage,
+    ItemQuery,
+    KeyRec,
+    LinkRec,
+    NewItem,
+    Reader,
+    ShareRec,
+    StoredItem,
+    UserRec,
+    VersionRec,
+    decode_cursor,
+    encode_cursor,
+    like_escape,
+    utcnow,
+)
+from quizgen.errors import ConflictError, NotFoundError
+
+SQLITE_BUSY_MS = 60_000
+_WRITE = "quizgen_write"
+
+
+def make_engine(url: str, **kwargs: Any) -> Engine:
+    """An engine for ``url``; SQLite gets WAL, busy timeout and IMMEDIATE write transactions."""
+    parsed = make_url(url)
+    if parsed.get_backend_name() != "sqlite":
+        kwargs.setdefault("pool_pre_ping", True)
+        kwargs.setdefault("pool_size", 10)
+        kwargs.setdefault("max_overflow", 20)
+        return create_engine(url, **kwargs)
+    db = parsed.database or ""
+    if db and db != ":memory:":
+        Path(db).parent.mkdir(parents=True, exist_ok=True)
+    kwargs.setdefault("pool_size", 20)
+    kwargs.setdefault("max_overflow", 20)
+    connect_args = dict(kwargs.pop("connect_args", {}))
+    connect_args.setdefault("timeout", SQLITE_BUSY_MS / 1000)
+    connect_args.setdefault("check_same_thread", False)
+    engine = create_engine(url, connect_args=connect_args, **kwargs)
+
+    @event.listens_for(engine, "connect")
+    def _on_connect(dbapi_conn: Any, _record: Any) -> None:
+        dbapi_conn.isolation_level = None  # we emit BEGIN ourselves (see module doc)
+        cur = dbapi_conn.cursor()
+        cur.execute("PRAGMA journal_mode=WAL")
+        cur.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_MS}")
+        cur.execute("PRAGMA foreign_keys=ON")
+        cur.execute("PRAGMA synchronous=NORMAL")
+        cur.close()
+
+    @event.listens_for(engine, "begin")
+    def _on_begin(conn: Any) -> None:
+        write = conn.get_execution_options().get(_WRITE, False)
+        conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
+
+    return engine
+
+
+def _user(r: User) -> UserRec:
+    return UserRec(id=r.id, name=r.name, role=r.role, created=r.created)
+
+
+def _key(r: ApiKey) -> KeyRec:
+    return KeyRec(
+        id=r.id, user_id=r.user_id, prefix=r.prefix, label=r.label, created=r.created,
+        revoked=r.revoked,
+    )
+
+
+def _bank(r: BankRow) -> BankRec:
+    return BankRec(
+        id=r.id, name=r.name, title=r.title, description=r.description, visibility=r.visibility,
+        owner_id=r.owner_id, created=r.created, updated=r.updated,
+    )
+
+
+def _doc(r: Document) -> DocRec:
+    return DocRec(
+        id=r.id, kind=r.kind, owner_id=r.owner_id, name=r.name, visibility=r.visibility,
+        body=json.loads(r.body), created=r.created,
+    )
+
+
+_ITEM_COLS = (
+    ItemRow.pk, ItemRow.bank_id, BankRow.name, ItemRow.item_id, ItemRow.version,
+    ItemRow.version_id, ItemRow.content_hash, ItemRow.data, ItemRow.created, ItemRow.updated,
+    ItemRow.deleted,
+)
+
+
+def _stored(row: Any) -> StoredItem:
+    return StoredItem(
+        pk=row[0], bank_id=row[1], bank=row[2], item_id=row[3], version=row[4],
+        version_id=row[5], content_hash=row[6], data=row[7], created=row[8], updated=row[9],
+        deleted=bool(row[10]),
+    )
+
+
+class SqlRepository:
+    """:class:`~quizgen.bank.repository.Repository` on SQLAlchemy; one transaction per call."""
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self._write_engine = engine.execution_options(**{_WRITE: True})
+
+    @classmethod
+    def from_url(cls, url: str, **kwargs: Any) -> SqlRepository:
+        return cls(make_engine(url, **kwargs))
+
+    def create_all(self) -> None:
+        """Create the tables directly (tests; production uses ``quizgen db upgrade``)."""
+        from quizgen.bank.models import Base
+
+        Base.metadata.create_all(self.engine)
+
+    @contextmanager
+    def _read(self) -> Iterator[Session]:
+        with Session(self.engine, expire_on_commit=False) as s, s.begin():
+            yield s
+
+    @contextmanager
+    def _write(self) -> Iterator[Session]:
+        with Session(self._write_engine, expire_on_commit=False) as s:
+            try:
+                with s.begin():
+                    yield s
+            except IntegrityError as exc:
+                raise ConflictError("conflicting write (already exists?)") from exc
+
+    # ------------------------------------------------------------------ users and keys
+    def create_user(self, name: str, role: str) -> UserRec:
+        with self._write() as s:
+            if s.scalar(select(User.id).where(User.name == name)) is not None:
+                raise ConflictError(f"user {name!r} already exists")
+            row = User(name=name, role=role, created=utcnow())
+            s.add(row)
+            s.flush()
+            return _user(row)
+
+    def get_user(self, user_id: int) -> UserRec | None:
+        with self._read() as s:
+            row = s.get(User, user_id)
+            return _user(row) if row else None
+
+    def user_by_name(self, name: str) -> UserRec | None:
+        with self._read() as s:
+            row = s.scalar(select(User).where(User.name == name))
+            return _user(row) if row else None
+
+    def list_users(self) -> list[UserRec]:
+        with self._read() as s:
+            return [_user(r) for r in s.scalars(select(User).order_by(User.id))]
+
+    def add_key(self, user_id: int, key_hash: str, prefix: str, label: str) -> KeyRec:
+        with self._write() as s:
+            row = ApiKey(user_id=user_id, key_hash=key_hash, prefix=prefix, label=label,
+                         created=utcnow())
+            s.add(row)
+            s.flush()
+            return _key(row)
+
+    def list_keys(self, user_id: int | None = None) -> list[KeyRec]:
+        with self._read() as s:
+            stmt = select(ApiKey).order_by(ApiKey.id)
+            if user_id is not None:
+                stmt = stmt.where(ApiKey.user_id == user_id)
+            return [_key(r) for r in s.scalars(stmt)]
+
+    def revoke_key(self, key_id: int) -> bool:
+        with self._write() as s:
+            res = s.execute(
+                update(ApiKey).where(ApiKey.id == key_id, ApiKey.revoked.is_(None))
+                .values(revoked=utcnow())
+            )
+            return bool(getattr(res, "rowcount", 0))
+
+    def user_by_key_hash(self, key_hash: str) -> UserRec | None:
+        with self._read() as s:
+            row = s.scalar(
+                select(User).join(ApiKey, ApiKey.user_id == User.id)
+                .where(ApiKey.key_hash == key_hash, ApiKey.revoked.is_(None))
+            )
+            return _user(row) if row else None
+
+    # ------------------------------------------------------------------ banks and shares
+    def create_bank(
+        self, name: str, title: str, owner_id: int, *, visibility: str = "private",
+        description: str = "",
+    ) -> BankRec:
+        with self._write() as s:
+            if s.scalar(select(BankRow.id).where(BankRow.name == name)) is not None:
+                raise ConflictError(f"bank {name!r} already exists")
+            now = utcnow()
+            row = BankRow(name=name, title=title, owner_id=owner_id, visibility=visibility,
+                          description=description, created=now, updated=now, deleted=False)
+            s.add(row)
+            s.flush()
+            return _bank(row)
+
+    def get_bank(self, name: str) -> BankRec | None:
+        with self._read() as s:
+            row = s.scalar(select(BankRow).where(BankRow.name == name, BankRow.deleted.is_(False)))
+            return _bank(row) if row else None
+
+    def get_bank_by_id(self, bank_id: int) -> BankRec | None:
+        with self._read() as s:
+            row = s.get(BankRow, bank_id)
+            return _bank(row) if row and not row.deleted else None
+
+    @staticmethod
+    def _visible_banks(reader: Reader) -> ColumnElement[bool]:
+        alive = BankRow.deleted.is_(False)
+        if reader.admin:
+            return alive
+        if reader.user_id is None:
+            return and_(alive, BankRow.visibility == "public")
+        shared = exists().where(
+            BankShare.bank_id == BankRow.id, BankShare.user_id == reader.user_id
+        )
+        return and_(
+            alive,
+            or_(BankRow.visibility.in_(("public", "shared")), BankRow.owner_id == reader.user_id,
+                shared),
+        )
+
+    def list_banks(self, reader: Reader) -> list[BankRec]:
+        with self._read() as s:
+            stmt = select(BankRow).where(self._visible_banks(reader)).order_by(BankRow.name)
+            return [_bank(r) for r in s.scalars(stmt)]
+
+    def update_bank(self, bank_id: int, **changes: Any) -> BankRec:
+        with self._write() as s:
+            row = s.get(BankRow, bank_id)
+            if row is None or row.deleted:
+                raise NotFoundError("no such bank")
+            for key in ("title", "description", "visibility"):
+                if key in changes and changes[key] is not None:
+                    setattr(row, key, changes[key])
+            row.updated = utcnow()
+            s.flush()
+            return _bank(row)
+
+    def delete_bank(self, bank_id: int) -> None:
+        with self._write() as s:
+            row = s.get(BankRow, bank_id)
+            if row is None or row.deleted:
+                raise NotFoundError("no such bank")
+            row.deleted = True
+            row.name = f"{row.name}.deleted-{row.id}"  # frees the name; versions stay pinned
+            s.execute(update(ItemRow).where(ItemRow.bank_id == bank_id).values(deleted=True))
+
+    def set_share(self, bank_id: int, user_id: int, role: str) -> None:
+        with self._write() as s:
+            row = s.get(BankShare, (bank_id, user_id))
+            if row is None:
+                s.add(BankShare(bank_id=bank_id, user_id=user_id, role=role))
+            else:
+                row.role = role
+
+    def remove_share(self, bank_id: int, user_id: int) -> bool:
+        with self._write() as s:
+            res = s.execute(
+                delete(BankShare).where(BankShare.bank_id == bank_id, BankShare.user_id == user_id)
+            )
+            return bool(getattr(res, "rowcount", 0))
+
+    def shares(self, bank_id: int) -> list[ShareRec]:
+        with self._read() as s:
+            rows = s.execute(
+                select(BankShare.user_id, User.name, BankShare.role)
+                .join(User, User.id == BankShare.user_id)
+                .where(BankShare.bank_id == bank_id).order_by(User.name)
+            )
+            return [ShareRec(user_id=r[0], user=r[1], role=r[2]) for r in rows]
+
+    def share_role(self, bank_id: int, user_id: int) -> str | None:
+        with self._read() as s:
+            return s.scalar(
+                select(BankShare.role).where(
+                    BankShare.bank_id == bank_id, BankShare.user_id == user_id
+                )
+            )
+
+    # ------------------------------------------------------------------ items
+    def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
+        """Bulk insert of new items (Core executemany; ids must not exist yet in the bank)."""
+        if not items:
+            return 0
+        now = utcnow()
+        with self._write() as s:
+            pks = s.scalars(
+                insert(ItemRow).returning(ItemRow.pk, sort_by_parameter_order=True),
+                [
+                    {
+                        "bank_id": bank_id, "item_id": it.item_id, "version": 1, "version_id": 0,
+                        "content_hash": it.content_hash, "type": it.type, "topic": it.topic,
+                        "difficulty": it.difficulty, "bloom": it.bloom,
+                        "search_text": it.search_text, "data": it.data, "created": now,
+                        "updated": now, "deleted": False,
+                    }
+                    for it in items
+                ],
+            ).all()
+            vids = s.scalars(
+                insert(ItemVersion).returning(ItemVersion.id, sort_by_parameter_order=True),
+                [
+                    {"item_pk": pk, "version": 1, "content_hash": it.content_hash,
+                     "data": it.data, "author_id": author_id, "created": now}
+                    for pk, it in zip(pks, items, strict=True)
+                ],
+            ).all()
+            s.execute(
+                update(ItemRow),
+                [{"pk": pk, "version_id": vid} for pk, vid in zip(pks, vids, strict=True)],
+            )
+            tag_rows = [
+                {"item_pk": pk, "tag": tag}
+                for pk, it in zip(pks, items, strict=True)
+                for tag in dict.fromkeys(it.tags)
+            ]
+            if tag_rows:
+                s.execute(insert(ItemTag), tag_rows)
+            return len(pks)
+
+    def _item_row(self, s: Session, bank_id: int, item_id: str) -> ItemRow | None:
+        return s.scalar(
+            select(ItemRow).where(ItemRow.bank_id == bank_id, ItemRow.item_id == item_id)
+        )
+
+    def _stored_by_pk(self, s: Session, pk: int) -> StoredItem:
+        row = s.execute(
+            select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
+            .where(ItemRow.pk == pk)
+        ).one()
+        return _stored(row)
+
+    def _new_version(self, s: Session, row: ItemRow, item: NewItem, author_id: int | None,
+                     version: int) -> None:
+        now = utcnow()
+        ver = ItemVersion(item_pk=row.pk, version=version, content_hash=item.content_hash,
+                          data=item.data, author_id=author_id, created=now)
+        s.add(ver)
+        s.flush()
+        row.version = version
+        row.version_id = ver.id
+        row.content_hash = item.content_hash
+        row.type = item.type
+        row.topic = item.topic
+        row.difficulty = item.difficulty
+        row.bloom = item.bloom
+        row.search_text = item.search_text
+        row.data = item.data
+        row.updated = now
+        row.deleted = False
+        s.execute(delete(ItemTag).where(ItemTag.item_pk == row.pk))
+        tags = list(dict.fromkeys(item.tags))
+        if tags:
+            s.execute(insert(ItemTag), [{"item_pk": row.pk, "tag": t} for t in tags])
+        s.flush()
+
+    def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem:
+        """Insert, or add a version when the content changed (idempotent on same content)."""
+        with self._write() as s:
+            row = self._item_row(s, bank_id, item.item_id)
+            if row is None:
+                now = utcnow()
+                row = ItemRow(bank_id=bank_id, item_id=item.item_id, version=0, version_id=0,
+                              content_hash="", type=item.type, data="", created=now,
+                              updated=now, deleted=False)
+                s.add(row)
+                s.flush()
+                self._new_version(s, row, item, author_id, 1)
+            elif row.content_hash != item.content_hash or row.deleted:
+                self._new_version(s, row, item, author_id, row.version + 1)
+            return self._stored_by_pk(s, row.pk)
+
+    def get_item(self, bank_id: int, item_id: str) -> StoredItem | None:
+        with self._read() as s:
+            row = s.execute(
+                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id).where(
+                    ItemRow.bank_id == bank_id, ItemRow.item_id == item_id,
+                    ItemRow.deleted.is_(False),
+                )
+            ).first()
+            return _stored(row) if row else None
+
+    def update_item(
+        self, bank_id: int, item_id: str, item: NewItem, *, author_id: int | None,
+        expected_version: int | None = None,
+    ) -> StoredItem:
+        with self._write() as s:
+            row = self._item_row(s, bank_id, item_id)
+            if row is None or row.deleted:
+                raise NotFoundError(f"no item {item_id!r}")
+            if expected_version is not None and expected_version != row.version:
+                raise ConflictError(
+                    f"item {item_id!r} is at version {row.version}, not {expected_version}"
+                )
+            if row.content_hash != item.content_hash:
+                self._new_version(s, row, item, author_id, row.version + 1)
+            return self._stored_by_pk(s, row.pk)
+
+    def delete_item(self, bank_id: int, item_id: str) -> bool:
+        with self._write() as s:
+            res = s.execute(
+                update(ItemRow).where(
+                    ItemRow.bank_id == bank_id, ItemRow.item_id == item_id,
+                    ItemRow.deleted.is_(False),
+                ).values(deleted=True, updated=utcnow())
+            )
+            return bool(getattr(res, "rowcount", 0))
+
+    def versions(self, bank_id: int, item_id: str) -> list[VersionRec]:
+        with self._read() as s:
+            rows = s.execute(
+                select(ItemVersion.id, ItemVersion.version, ItemVersion.content_hash,
+                       ItemVersion.data, ItemVersion.created)
+                .join(ItemRow, ItemRow.pk == ItemVersion.item_pk)
+                .where(ItemRow.bank_id == bank_id, ItemRow.item_id == item_id)
+                .order_by(ItemVersion.version)
+            )
+            return [VersionRec(id=r[0], version=r[1], content_hash=r[2], data=r[3],
+                               created=r[4]) for r in rows]
+
+    def get_version(self, version_id: int) -> VersionRec | None:
+        with self._read() as s:
+            r = s.get(ItemVersion, version_id)
+            if r is None:
+                return None
+            return VersionRec(id=r.id, version=r.version, content_hash=r.content_hash,
+                              data=r.data, created=r.created)
+
+    def bank_items(self, bank_id: int) -> list[StoredItem]:
+        with self._read() as s:
+            rows = s.execute(
+                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
+                .where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
+                .order_by(ItemRow.pk)
+            )
+            return [_stored(r) for r in rows]
+
+    def count_items(self, bank_id: int) -> int:
+        with self._read() as s:
+            return int(s.scalar(
+                select(func.count()).select_from(ItemRow)
+                .where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
+            ) or 0)
+
+    def search(self, query: ItemQuery) -> ItemPage:
+        limit = max(1, min(query.limit, MAX_PAGE))
+        after = decode_cursor(query.cursor)
+        stmt = (
+            select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
+            .where(ItemRow.deleted.is_(False), self._visible_banks(query.reader))
+        )
+        if after:
+            stmt = stmt.where(ItemRow.pk > after)
+        if query.bank_id is not None:
+            stmt = stmt.where(ItemRow.bank_id == query.bank_id)
+        if query.topic:
+            t = query.topic.strip("/")
+            stmt = stmt.where(or_(ItemRow.topic == t,
+                                  ItemRow.topic.like(like_escape(t) + "/%", escape="\\")))
+        if query.type:
+            stmt = stmt.where(ItemRow.type == query.type)
+        if query.difficulty is not None:
+            stmt = stmt.where(ItemRow.difficulty == query.difficulty)
+        if query.bloom:
+            stmt = stmt.where(ItemRow.bloom == query.bloom)
+        for tag in dict.fromkeys(query.tags):
+            stmt = stmt.where(
+                exists().where(ItemTag.item_pk == ItemRow.pk, ItemTag.tag == tag)
+            )
+        for word in query.q.lower().split()[:8]:
+            stmt = stmt.where(ItemRow.search_text.like(f"%{like_escape(word)}%", escape="\\"))
+        stmt = stmt.order_by(ItemRow.pk).limit(limit + 1)
+        with self._read() as s:
+            rows = [_stored(r) for r in s.execute(stmt)]
+        more = len(rows) > limit
+        rows = rows[:limit]
+        return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+
+    # ------------------------------------------------------------------ documents
+    def add_doc(
+        self, kind: str, owner_id: int, name: str, body: dict[str, Any], *,
+        visibility: str = "private", pins: Sequence[int] = (), files: Sequence[FileRec] = (),
+    ) -> DocRec:
+        doc_id = uuid.uuid4().hex
+        with self._write() as s:
+            if name and s.scalar(
+                select(Document.id).where(Document.kind == kind, Document.name == name)
+            ):
+                raise ConflictError(f"a {kind} named {name!r} already exists")
+            row = Document(id=doc_id, kind=kind, owner_id=owner_id, name=name or doc_id,
+                           visibility=visibility, body=json.dumps(body), created=utcnow())
+            s.add(row)
+            s.flush()
+            if pins:
+                s.execute(insert(DocumentPin), [
+                    {"doc_id": doc_id, "version_id": v, "position": i}
+                    for i, v in enumerate(dict.fromkeys(pins))
+                ])
+            if files:
+                s.execute(insert(DocumentFile), [
+                    {"doc_id": doc_id, "name": f.name, "media_type": f.media_type,
+                     "content": f.content} for f in files
+                ])
+            return _doc(row)
+
+    def get_doc(self, kind: str, doc_id: str) -> DocRec | None:
+        with self._read() as s:
+            row = s.get(Document, doc_id)
+            return _doc(row) if row is not None and row.kind == kind else None
+
+    def doc_by_name(self, kind: str, name: str) -> DocRec | None:
+        with self._read() as s:
+            row = s.scalar(select(Document).where(Document.kind == kind, Document.name == name))
+            return _doc(row) if row else None
+
+    def list_docs(self, kind: str, reader: Reader) -> list[DocRec]:
+        stmt = select(Document).where(Document.kind == kind)
+        if not reader.admin:
+            if reader.user_id is None:
+                stmt = stmt.where(Document.visibility == "public")
+            else:
+                shared = exists().where(DocumentShare.doc_id == Document.id,
+                                        DocumentShare.user_id == reader.user_id)
+                stmt = stmt.where(or_(Document.owner_id == reader.user_id,
+                                      Document.visibility.in_(("public", "shared")), shared))
+        with self._read() as s:
+            return [_doc(r) for r in s.scalars(stmt.order_by(Document.created, Document.id))]
+
+    def set_doc_share(self, doc_id: str, user_id: int, role: str) -> None:
+        with self._write() as s:
+            row = s.get(DocumentShare, (doc_id, user_id))
+            if row is None:
+                s.add(DocumentShare(doc_id=doc_id, user_id=user_id, role=role))
+            else:
+                row.role = role
+
+    def doc_share_role(self, doc_id: str, user_id: int) -> str | None:
+        with self._read() as s:
+            return s.scalar(select(DocumentShare.role).where(
+                DocumentShare.doc_id == doc_id, DocumentShare.user_id == user_id))
+
+    def doc_pins(self, doc_id: str) -> list[int]:
+        with self._read() as s:
+            return list(s.scalars(
+                select(DocumentPin.version_id).where(DocumentPin.doc_id == doc_id)
+                .order_by(DocumentPin.position)
+            ))
+
+    def doc_file(self, doc_id: str, name: str) -> FileRec | None:
+        with self._read() as s:
+            row = s.get(DocumentFile, (doc_id, name))
+            return FileRec(row.name, row.media_type, row.content) if row else None
+
+    def doc_file_names(self, doc_id: str) -> list[str]:
+        with self._read() as s:
+            return list(s.scalars(
+                select(DocumentFile.name).where(DocumentFile.doc_id == doc_id)
+                .order_by(DocumentFile.name)
+            ))
+
+    def add_link(self, token_hash: str, doc_id: str, expires: datetime) -> LinkRec:
+        with self._write() as s:
+            s.add(StudentLink(token_hash=token_hash, doc_id=doc_id, expires=expires))
+        return LinkRec(token_hash=token_hash, doc_id=doc_id, expires=expires)
+
+    def get_link(self, token_hash: str) -> LinkRec | None:
+        with self._read() as s:
+            row = s.get(StudentLink, token_hash)
+            return LinkRec(row.token_hash, row.doc_id, row.expires) if row else None

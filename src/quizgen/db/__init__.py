@@ -1,0 +1,47 @@
+"""Database schema management: Alembic, driven from code so it works from an installed wheel.
+
+``upgrade(url)`` is what ``quizgen db upgrade`` and ``quizgen serve`` run.  On SQLite the
+upgrade happens under a process-wide file lock-free guard: Alembic's own version table update
+runs in the migration transaction, so two workers starting together are serialised by the
+database lock (``BEGIN IMMEDIATE``), and the loser finds the schema at head.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from alembic import command
+from alembic.config import Config
+
+from quizgen.paths import alembic_ini, migrations_dir
+
+
+def alembic_config(url: str, **attributes: Any) -> Config:
+    ini = alembic_ini()
+    cfg = Config(str(ini) if ini.is_file() else None)
+    cfg.set_main_option("script_location", str(migrations_dir()))
+    cfg.set_main_option("sqlalchemy.url", url.replace("%", "%%"))
+    for key, value in attributes.items():
+        cfg.attributes[key] = value
+    return cfg
+
+
+def upgrade(url: str, revision: str = "head", **attributes: Any) -> None:
+    command.upgrade(alembic_config(url, **attributes), revision)
+
+
+def downgrade(url: str, revision: str = "base", **attributes: Any) -> None:
+    command.downgrade(alembic_config(url, **attributes), revision)
+
+
+def current(url: str) -> str | None:
+    from alembic.runtime.migration import MigrationContext
+
+    from quizgen.bank.sql import make_engine
+
+    engine = make_engine(url)
+    try:
+        with engine.connect() as conn:
+            return MigrationContext.configure(conn).get_current_revision()
+    finally:
+        engine.dispose()

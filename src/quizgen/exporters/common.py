@@ -1,0 +1,474 @@
+"""Pieces shared by the file-format exporters and importers.
+
+* :class:`LossLog` collects loss warnings per item and feature; ``finish`` raises in strict mode.
+* Moodle's grade list and :func:`snap_fraction` (Moodle rejects 33.33, accepts 33.33333).
+* Option cross-references ("Both (a) and (b)", fixed "None of these") and their rewrite.
+* :func:`html_to_markdown`: imported HTML back to our Markdown + ``$…$`` text, the inverse of
+  :func:`quizgen.markup.to_html` for the constructs it writes (importers of every HTML-bearing
+  format share it).
+* Category paths from topic paths and generator variants.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+from quizgen import markup
+from quizgen.domain import Item
+from quizgen.errors import ExportError, Problem
+from quizgen.exporters.base import Capabilities, ExportOptions, ExportReport, ExportWarning
+from quizgen.importers.registry import ImportResult
+
+# ------------------------------------------------------------------ loss warnings
+
+
+class LossLog:
+    """Collects what an export could not hold; every warning names item and feature."""
+
+    def __init__(self, fmt: str, options: ExportOptions) -> None:
+        self.report = ExportReport(format=fmt)
+        self.options = options
+
+    def warn(self, item: Item | str, feature: str, message: str) -> None:
+        item_id = item if isinstance(item, str) else item.id or "<no id>"
+        self.report.warnings.append(ExportWarning(item_id, feature, message))
+
+    def written(self) -> None:
+        self.report.items_written += 1
+
+    def skipped(self, item: Item, feature: str, message: str) -> None:
+        self.report.items_skipped += 1
+        self.warn(item, feature, message)
+
+    def finish(self) -> ExportReport:
+        if self.options.strict and self.report.warnings:
+            n = len(self.report.warnings)
+            raise ExportError(
+                f"{self.report.format}: {n} loss warning{'s' if n != 1 else ''} in strict mode",
+                problems=[Problem(str(w), severity="error") for w in self.report.warnings],
+            )
+        return self.report
+
+
+def check_metadata(item: Item, log: LossLog, caps: Capabilities, *, kept: Iterable[str] = ()) -> None:
+    """Warn about metadata fields set on ``item`` that the format does not carry."""
+    keep = set(kept)
+    lost: list[str] = []
+    checks: list[tuple[str, Any]] = [
+        ("difficulty", item.difficulty),
+        ("bloom", item.bloom),
+        ("outcomes", item.outcomes),
+        ("licence", item.licence),
+        ("source", item.source),
+        ("tags", item.tags),
+        ("topic", item.topic),
+        ("variant", item.variant),
+        ("language", item.language if item.language != "en" else None),
+    ]
+    for name, value in checks:
+        if value and name not in keep:
+            lost.append(name)
+    if lost:
+        log.warn(item, "metadata", "not carried by this format: " + ", ".join(lost))
+
+
+# ------------------------------------------------------------------ Moodle grades
+
+MOODLE_FRACTIONS: tuple[float, ...] = (
+    100.0, 90.0, 83.33333, 80.0, 75.0, 70.0, 66.66667, 60.0, 50.0, 40.0, 33.33333, 30.0,
+    25.0, 20.0, 16.66667, 14.28571, 12.5, 11.11111, 10.0, 5.0, 0.0,
+)
+_ALL_FRACTIONS = tuple(sorted({*MOODLE_FRACTIONS, *(-f for f in MOODLE_FRACTIONS)}))
+
+
+def snap_fraction(pct: float) -> tuple[float, bool]:
+    """The nearest grade Moodle accepts, and whether it equals ``pct`` (within 0.01 %)."""
+    best = min(_ALL_FRACTIONS, key=lambda f: abs(f - pct))
+    return best, abs(best - pct) <= 0.01
+
+
+def fmt_number(x: float) -> str:
+    """Shortest round-tripping text for a float (``4.9``, ``-3``, ``1e-05``)."""
+    if x == int(x) and abs(x) < 1e15:
+        return str(int(x))
+    return repr(float(x))
+
+
+# ------------------------------------------------------------------ option cross-references
+
+_LETTER_REF = re.compile(r"\(([a-hA-H])\)")
+_POSITIONAL = re.compile(
+    r"\b(all|none|neither|both|each)\s+(of\s+)?(these|the\s+above|above|the\s+others|of\s+them)\b"
+    r"|\bboth\b.*\band\b|\babove\b|\bbelow\b",
+    re.IGNORECASE,
+)
+
+
+def refers_to_options(item: Item) -> bool:
+    """True when an option's meaning depends on the order of the others."""
+    options = getattr(item, "options", None)
+    if not options:
+        return False
+    for o in options:
+        if o.fixed_position or _LETTER_REF.search(o.text) or _POSITIONAL.search(o.text):
+            return True
+    return False
+
+
+def keep_order(item: Item) -> bool:
+    """Whether the exported item must not shuffle its options."""
+    return not getattr(item, "shuffle", True) or refers_to_options(item)
+
+
+def rewrite_letter_refs(texts: list[str]) -> tuple[list[str], bool]:
+    """Replace ``(a)``-style references by the referred option's text in quotes.
+
+    Returns the new texts and whether anything changed. References to a letter beyond the
+    option list are left alone.
+    """
+    changed = False
+    out: list[str] = []
+    for t in texts:
+
+        def sub(m: re.Match[str]) -> str:
+            nonlocal changed
+            k = ord(m.group(1).lower()) - ord("a")
+            if 0 <= k < len(texts) and texts[k] != t:
+                changed = True
+                return "“" + markup.to_plain(texts[k]).strip() + "”"
+            return m.group(0)
+
+        out.append(_LETTER_REF.sub(sub, t))
+    return out, changed
+
+
+def option_texts_for_shuffled(item: Item, log: LossLog, fmt: str) -> list[str]:
+    """Option texts for a format that cannot stop shuffling: letter references rewritten to
+    the referred text; fixed positions and ``shuffle=False`` warned about."""
+    options = getattr(item, "options", [])
+    texts = [o.text for o in options]
+    if refers_to_options(item):
+        texts, changed = rewrite_letter_refs(texts)
+        if any(o.fixed_position for o in options) or not changed:
+            log.warn(item, "shuffle", f"{fmt} cannot keep options in place; the LMS may shuffle "
+                     "options such as 'None of these'")
+    elif not getattr(item, "shuffle", True):
+        log.warn(item, "shuffle", f"{fmt} cannot switch option shuffling off for one question")
+    return texts
+
+
+# ------------------------------------------------------------------ categories
+
+
+def _cat_segment(seg: str) -> str:
+    return seg.replace("/", "//")  # Moodle escapes a slash inside a category name by doubling
+
+
+def category_path(item: Item, root: str = "") -> list[str]:
+    """Category path segments (without ``$course$``): root, topic, generator for variants."""
+    segs: list[str] = [s for s in root.split("/") if s] if root else []
+    if item.topic:
+        segs.extend(item.topic.split("/"))
+    if item.variant is not None:
+        segs.append("gen:" + item.variant.generator)
+    return [_cat_segment(s) for s in segs]
+
+
+def split_category(path: str) -> list[str]:
+    """Split a Moodle category path (``//`` is an escaped slash), dropping context prefixes."""
+    segs = [s.replace("\x00", "/").strip() for s in path.replace("//", "\x00").split("/")]
+    segs = [s for s in segs if s]
+    while segs and (segs[0].startswith("$") and segs[0].endswith("$")):
+        segs.pop(0)
+    if segs and segs[0] == "top":
+        segs.pop(0)
+    return [s for s in segs if not s.startswith("gen:")]
+
+
+# ------------------------------------------------------------------ figures and assets
+
+
+def figure_svg(item: Item) -> str | None:
+    """The item's figure as SVG text (or None if it has none)."""
+    if item.figure is None:
+        return None
+    from quizgen.render.svg import figure_to_svg
+
+    return figure_to_svg(item.figure)
+
+
+def data_uri(media_type: str, data: bytes) -> str:
+    return f"data:{media_type};base64,{base64.b64encode(data).decode('ascii')}"
+
+
+def media_name(name: str, data: bytes) -> str:
+    """A safe asset path for imported media: ``media/<hash8>-<basename>``."""
+    base = re.sub(r"[^A-Za-z0-9._-]+", "_", name.replace("\\", "/").rsplit("/", 1)[-1]).strip("._")
+    digest = hashlib.sha256(data).hexdigest()[:8]
+    return f"media/{digest}-{base or 'file'}"
+
+
+MEDIA_TYPES = {
+    "png": "image/png",
+    "jpg": "image/jpeg",
+    "jpeg": "image/jpeg",
+    "gif": "image/gif",
+    "svg": "image/svg+xml",
+    "webp": "image/webp",
+    "mp3": "audio/mpeg",
+    "ogg": "audio/ogg",
+    "wav": "audio/wav",
+    "mp4": "video/mp4",
+    "pdf": "application/pdf",
+}
+
+
+def media_type_of(name: str) -> str:
+    ext = name.rsplit(".", 1)[-1].lower() if "." in name else ""
+    return MEDIA_TYPES.get(ext, "application/octet-stream")
+
+
+# ------------------------------------------------------------------ imported media
+
+
+@dataclass
+class MediaImportResult(ImportResult):
+    """An import result that also carries the bytes of imported media.
+
+    Items refer to media through ``Item.assets`` (``path`` = ``media/<hash8>-<name>``, relative
+    to the bank folder); ``assets`` maps each such path to its bytes, for the caller to write
+    next to the bank (or inline as a ``data:`` URI via :func:`data_uri`).
+    """
+
+    assets: dict[str, bytes] = field(default_factory=dict)
+
+
+def unique_id(item: Item, seen: set[str]) -> Item:
+    """``item`` with ``-2``, ``-3``… appended to its id if the id was already used; records it."""
+    if item.id not in seen:
+        seen.add(item.id)
+        return item
+    k = 2
+    while f"{item.id}-{k}" in seen:
+        k += 1
+    new_id = f"{item.id}-{k}"
+    seen.add(new_id)
+    return item.model_copy(update={"id": new_id})
+
+
+# ------------------------------------------------------------------ HTML → Markdown
+
+_MD_SPECIAL = re.compile(r"([\\`*_$])")
+_LINE_START = re.compile(r"^(\s*)([#+\-=>]|\d+[.)])", re.MULTILINE)
+_ENTITY_LIKE = re.compile(r"&(?=#?[A-Za-z0-9]+;)")
+_TEX_DELIMS = re.compile(r"\\\((.+?)\\\)|\\\[(.+?)\\\]|\$\$(.+?)\$\$", re.DOTALL)
+_EDGE_BREAKS = re.compile(r"^(\s*\\\n)+|(\\\n\s*)+$")
+_WS = re.compile(r"[ \t\r\n\f\v\u00a0]+")
+
+
+def escape_markdown(text: str) -> str:
+    """Literal text as Markdown that parses back to exactly this text (no math, no markup)."""
+    text = _MD_SPECIAL.sub(r"\\\1", text)
+    text = _ENTITY_LIKE.sub(r"\\&", text)
+    return _LINE_START.sub(lambda m: m.group(1) + "\\" + m.group(2), text)
+
+
+def plain_to_markdown(text: str) -> str:
+    """Plain text that may contain ``\\( … \\)`` TeX: TeX becomes ``$…$``, the rest is literal."""
+    out: list[str] = []
+    pos = 0
+    for m in _TEX_DELIMS.finditer(text):
+        out.append(escape_markdown(text[pos : m.start()]))
+        if m.group(1) is not None:
+            out.append(f"${m.group(1).strip()}$")
+        else:
+            tex = (m.group(2) if m.group(2) is not None else m.group(3)).strip()
+            out.append(f"$${tex}$$")
+        pos = m.end()
+    out.append(escape_markdown(text[pos:]))
+    return "".join(out)
+
+
+@dataclass
+class HtmlImages:
+    """Images met while converting HTML: ``src`` and ``alt`` in document order."""
+
+    found: list[tuple[str, str]] = field(default_factory=list)
+
+
+_BLOCK_TAGS = {"p", "div", "blockquote", "section", "article", "center", "h1", "h2", "h3", "h4",
+               "h5", "h6", "pre", "ul", "ol", "table", "hr", "li", "dl", "dt", "dd", "figure",
+               "tr", "td", "th", "thead", "tbody", "caption", "figcaption"}
+
+
+def _inline_md(el: Any, images: HtmlImages) -> str:
+    """Markdown for the inline content of ``el`` (children included, tail excluded)."""
+    parts: list[str] = []
+    if el.text:
+        parts.append(el.text)
+    out: list[str] = []
+
+    def flush() -> None:
+        if parts:
+            out.append(plain_to_markdown(_WS.sub(" ", "".join(parts))))
+            parts.clear()
+
+    for child in el:
+        tag = child.tag if isinstance(child.tag, str) else ""
+        tag = tag.lower()
+        flush()
+        if tag in ("em", "i"):
+            inner = _inline_md(child, images).strip()
+            if inner:
+                out.append(f"*{inner}*")
+        elif tag in ("strong", "b"):
+            inner = _inline_md(child, images).strip()
+            if inner:
+                out.append(f"**{inner}**")
+        elif tag in ("code", "tt"):
+            code = child.text_content()
+            if code:
+                fence = "``" if "`" in code else "`"
+                pad = " " if code.startswith("`") or code.endswith("`") else ""
+                out.append(f"{fence}{pad}{code}{pad}{fence}")
+        elif tag == "br":
+            out.append("\\\n")
+        elif tag == "img":
+            images.found.append((child.get("src") or "", child.get("alt") or ""))
+        elif tag == "a" and (child.get("href") or "").startswith(("@@PLUGINFILE@@/", "data:")):
+            images.found.append((child.get("href") or "", child.text_content().strip()))
+            out.append(_inline_md(child, images))
+        elif tag in ("script", "style") or not tag:
+            pass  # comments, processing instructions, scripts: no text
+        elif tag in _BLOCK_TAGS:
+            parts.append(" " + child.text_content() + " ")
+        else:
+            out.append(_inline_md(child, images))
+        if child.tail:
+            parts.append(child.tail)
+    flush()
+    return "".join(out)
+
+
+def _blocks_md(el: Any, images: HtmlImages) -> list[str]:
+    """Markdown blocks for the children of ``el``; loose inline runs become paragraphs."""
+    blocks: list[str] = []
+    run: list[Any] = []  # pending inline content: text strings and inline elements
+
+    def flush_run() -> None:
+        if not run:
+            return
+        from lxml import html as lhtml
+
+        holder = lhtml.Element("span")
+        last: Any = None
+        for piece in run:
+            if isinstance(piece, str):
+                if last is None:
+                    holder.text = (holder.text or "") + piece
+                else:
+                    last.tail = (last.tail or "") + piece
+            else:
+                holder.append(piece)
+                last = piece
+        text = _EDGE_BREAKS.sub("", _inline_md(holder, images)).strip()
+        if text:
+            blocks.append(text)
+        run.clear()
+
+    if el.text:
+        run.append(el.text)
+    for child in list(el):
+        tag = child.tag.lower() if isinstance(child.tag, str) else ""
+        tail = child.tail
+        if tag in _BLOCK_TAGS:
+            flush_run()
+            blocks.extend(_block_md(child, tag, images))
+        elif tag:
+            child.tail = None
+            run.append(child)
+        if tail:
+            run.append(tail)
+    flush_run()
+    return blocks
+
+
+def _block_md(el: Any, tag: str, images: HtmlImages) -> list[str]:
+    if tag in ("h1", "h2", "h3", "h4", "h5", "h6"):
+        text = _inline_md(el, images).strip()
+        return [("#" * int(tag[1])) + " " + text] if text else []
+    if tag == "pre":
+        code = el.text_content().rstrip("\n")
+        return ["```\n" + code + "\n```"]
+    if tag in ("ul", "ol"):
+        items: list[str] = []
+        start = int(el.get("start", "1")) if (el.get("start") or "1").isdigit() else 1
+        for k, li in enumerate(c for c in el if isinstance(c.tag, str) and c.tag.lower() == "li"):
+            body = " ".join(_blocks_md(li, images)) or ""
+            bullet = f"{start + k}." if tag == "ol" else "-"
+            items.append(f"{bullet} {body}")
+        return ["\n".join(items)] if items else []
+    if tag == "table":
+        rows = [
+            [(_inline_md(c, images).strip() or " ").replace("|", "\\|") for c in tr
+             if isinstance(c.tag, str) and c.tag.lower() in ("td", "th")]
+            for tr in el.iter("tr")
+        ]
+        rows = [r for r in rows if r]
+        if not rows:
+            return []
+        width = max(len(r) for r in rows)
+        rows = [r + [" "] * (width - len(r)) for r in rows]
+        lines = ["| " + " | ".join(rows[0]) + " |", "|" + "---|" * width]
+        lines += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+        return ["\n".join(lines)]
+    if tag == "hr":
+        return []
+    return _blocks_md(el, images)
+
+
+def html_to_markdown(html_text: str, images: HtmlImages | None = None) -> str:
+    """Convert an HTML fragment (from an LMS) to Markdown with ``$…$`` math.
+
+    Parsed with lxml's HTML parser (no entity or network access). Images are collected in
+    ``images`` and left out of the text; links keep their text; unknown tags keep their text.
+    """
+    if images is None:
+        images = HtmlImages()
+    if not html_text or not html_text.strip():
+        return ""
+    if "<" not in html_text and "&" not in html_text:
+        return "\n\n".join(
+            plain_to_markdown(_WS.sub(" ", p).strip())
+            for p in re.split(r"\n\s*\n", html_text)
+            if p.strip()
+        )
+    from lxml import html as lhtml
+
+    try:
+        root = lhtml.fragment_fromstring(html_text, create_parent="div")
+    except Exception:  # lxml raises ParserError on content it cannot place; keep the text
+        return plain_to_markdown(_WS.sub(" ", html_text).strip())
+    return "\n\n".join(b for b in _blocks_md(root, images) if b.strip())
+
+
+def normalized_tree(text: str) -> list[Any]:
+    """Parse tree with whitespace runs collapsed: what round-trip tests compare."""
+
+    def norm(x: Any) -> Any:
+        if isinstance(x, str):
+            return " ".join(x.split())
+        if isinstance(x, list | tuple):
+            return [norm(v) for v in x]
+        if isinstance(x, dict):
+            return {k: norm(v) for k, v in x.items()}
+        return x
+
+    data = markup.tree_as_data(text)
+    out = norm(data)
+    return [b for b in out if b != {"kind": "Paragraph", "inlines": []}] if isinstance(out, list) else []

@@ -1,0 +1,216 @@
+"""Atwood machine from L = ½(m₁ + m₂)ẋ² + m₁gx + m₂g(l − x): acceleration, tension, speed after
+a distance, and the equation of motion (seed Q20)."""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Mapping
+from functools import lru_cache
+from typing import Any
+
+import sympy as sp
+
+from quizgen.domain import Figure
+from quizgen.generators import figures
+from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
+from quizgen.generators.options import NumericRules, SymbolicCandidate
+from quizgen.generators.solution import Worked, num, qty
+from quizgen.symbolic.mechanics import Derivation, LagrangianModel
+
+TOPIC = "classical-mechanics/lagrange/atwood"
+G = 9.81
+m1, m2, g, l_rope = sp.symbols("m1 m2 g l", positive=True)
+
+
+@lru_cache(maxsize=4)
+def atwood_model(q: str = "x") -> tuple[LagrangianModel, Derivation]:
+    """The seed's model: x is the distance of m₁ below the pulley (derived once)."""
+    x, xd = sp.Symbol(q, real=True), sp.Symbol(q + "dot", real=True)
+    model = LagrangianModel(
+        [q], T=(m1 + m2) * xd**2 / 2, V=-m1 * g * x - m2 * g * (l_rope - x)
+    )
+    return model, model.derivation
+
+
+_MASSES = (
+    Param("m1", "kg", 0.5, 10.0, 0.1, symbol="m_1"),
+    Param("m2", "kg", 0.5, 10.0, 0.1, symbol="m_2"),
+)
+
+
+class _AtwoodNumeric(FormulaGenerator):
+    topic = TOPIC
+    with_figure = True
+    params = _MASSES
+    symbol_units = {"m1": "kg", "m2": "kg", "g": "m/s^2", "d": "m"}
+
+    def constraints_ok(self, p: Mapping[str, ParamValue]) -> bool:
+        a, b = float(p["m1"]), float(p["m2"])
+        return a - b >= 0.2 and (a - b) / (a + b) >= 0.02
+
+    def si_args(self, params: Mapping[str, ParamValue], args: tuple[str, ...]) -> tuple[float, ...]:
+        return tuple(G if a == "g" else float(params[a]) for a in args)
+
+    def base(self) -> tuple[Any, Any]:
+        _, dv = atwood_model("x")
+        a = dv.accelerations["x"]  # (m1 − m2) g / (m1 + m2)
+        tension = sp.simplify(m1 * (g - a))  # Newton's law for m1, taking downward positive
+        return a, tension
+
+    def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
+        return figures.atwood(float(params["m1"]), float(params["m2"]))
+
+    def intro(self, p: Mapping[str, ParamValue]) -> str:
+        return (
+            f"Two masses $m_1 = {self.show(p, 'm1')}$ and $m_2 = {self.show(p, 'm2')}$ hang at the "
+            "ends of a light inextensible string over a light frictionless pulley (Atwood's "
+            f"machine) and are released from rest. Take $g = {G}\\ \\mathrm{{m/s^{{2}}}}$."
+        )
+
+    def derivation_steps(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
+        return (
+            Worked()
+            .eq(r"L = \tfrac12 (m_1 + m_2)\dot x^2 + m_1 g x + m_2 g (l - x)")
+            .eq(r"\frac{d}{dt}\left[(m_1 + m_2)\dot x\right] - (m_1 - m_2) g = 0 \quad\Rightarrow\quad "
+                r"\ddot x = \frac{(m_1 - m_2) g}{m_1 + m_2}")
+            .sub(r"\ddot x", rf"\frac{{({num(float(p['m1']), 3)} - {num(float(p['m2']), 3)})({G})}}"
+                 rf"{{{num(float(p['m1']), 3)} + {num(float(p['m2']), 3)}}}", qty(v["a"], "m/s^2"))
+        )
+
+
+class AtwoodAcceleration(_AtwoodNumeric):
+    id = "atwood.acceleration"
+    title = "Atwood machine: acceleration of the masses"
+    tags = ("atwood", "acceleration")
+    answer_unit = "m/s^2"
+    answer_symbol = "a"
+    rules = NumericRules(upper=G)
+
+    def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
+        a, _ = self.base()
+        return {
+            "answer": a,
+            "a": a,
+            "d:sum-for-difference": (m1 + m2) * g / (m1 + m2),
+            "d:one-mass-only": (m1 - m2) * g / m1,
+            "d:doubled": 2 * a,
+            "d:missing-half": a / 2,
+        }, ("m1", "m2", "g")
+
+    def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
+        return self.intro(p) + " Find the magnitude $a$ of the acceleration of the masses."
+
+    def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
+        return self.derivation_steps(p, v).answer("a", qty(v["answer"], "m/s^2"))
+
+
+class AtwoodTension(_AtwoodNumeric):
+    id = "atwood.tension"
+    title = "Atwood machine: tension in the string"
+    tags = ("atwood", "tension")
+    answer_unit = "N"
+    answer_symbol = "T"
+
+    def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
+        a, tension = self.base()
+        return {
+            "answer": tension,
+            "a": a,
+            "d:tension-equals-weight": m1 * g,
+            "d:missing-factor-2": tension / 2,
+            "d:wrong-sign": m1 * (g + a),
+            "d:one-mass-only": m2 * g,
+        }, ("m1", "m2", "g")
+
+    def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
+        return self.intro(p) + " Find the tension $T$ in the string while the masses move."
+
+    def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
+        return (
+            self.derivation_steps(p, v)
+            .eq(r"m_1 g - T = m_1\ddot x \quad\Rightarrow\quad T = m_1(g - \ddot x) = \frac{2 m_1 m_2 g}{m_1 + m_2}")
+            .answer("T", qty(v["answer"], "N"))
+        )
+
+
+class AtwoodSpeed(_AtwoodNumeric):
+    id = "atwood.speed"
+    title = "Atwood machine: speed after moving a distance d"
+    tags = ("atwood", "kinematics")
+    answer_unit = "m/s"
+    answer_symbol = "v"
+    params = (*_MASSES, Param("d", "m", 0.2, 3.0, 0.1, symbol="d"))
+
+    def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
+        a, _ = self.base()
+        d = sp.Symbol("d", positive=True)
+        return {
+            "answer": sp.sqrt(2 * a * d),
+            "a": a,
+            "d:wrong-power": 2 * a * d,
+            "d:missing-half": sp.sqrt(a * d),
+            "d:sum-for-difference": sp.sqrt(2 * g * d),
+            "d:doubled": 2 * sp.sqrt(2 * a * d),
+        }, ("m1", "m2", "g", "d")
+
+    def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
+        return (self.intro(p) + f" Find the speed $v$ of the masses after each has moved "
+                f"$d = {self.show(p, 'd')}$.")
+
+    def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
+        return (
+            self.derivation_steps(p, v)
+            .eq(r"v^2 = 2\ddot x\,d \quad\Rightarrow\quad v = \sqrt{2\ddot x d}")
+            .sub("v", rf"\sqrt{{2({num(v['a'], 3)})({num(float(p['d']), 3)})}}", qty(v["answer"], "m/s"))
+        )
+
+
+class AtwoodEquation(SymbolicChoiceGenerator):
+    id = "atwood.equation"
+    title = "Differential equation of motion of Atwood's machine (choose)"
+    topic = TOPIC
+    tags = ("atwood", "equation-of-motion")
+    params = (Param("coord", choices=("x", "y")),)
+
+    def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
+        q = str(params["coord"])
+        return (q, q + "dot", q + "ddot")
+
+    def choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
+        q = str(params["coord"])
+        qd, qa = sp.Symbol(q + "dot", real=True), sp.Symbol(q + "ddot", real=True)
+        _, d = atwood_model(q)
+        a = d.accelerations[q]
+        frac = r"\frac{{({}) g}}{{({})}}"
+        diff, total = "m_{1} - m_{2}", "m_{1} + m_{2}"
+        return SymbolicCandidate(rf"\ddot{{{q}}} = " + frac.format(diff, total), qa - a), [
+            SymbolicCandidate(rf"\ddot{{{q}}} = " + frac.format(total, total), qa - g,
+                              "sum-for-difference"),
+            SymbolicCandidate(rf"\ddot{{{q}}} = " + frac.format(total, diff),
+                              qa - (m1 + m2) * g / (m1 - m2), "inverted-ratio"),
+            SymbolicCandidate(rf"\dot{{{q}}} = " + frac.format(diff, total), qd - a, "dropped-dot"),
+            SymbolicCandidate(rf"\ddot{{{q}}} = " + frac.format("m_{2} - m_{1}", total), qa + a,
+                              "wrong-sign"),
+        ]
+
+    def stem(self, params: Mapping[str, ParamValue]) -> str:
+        q = params["coord"]
+        return (f"In Atwood's machine, masses $m_1$ and $m_2$ hang over a frictionless pulley and "
+                f"${q}$ is the distance of $m_1$ below the pulley. The differential equation of "
+                "motion is")
+
+    def worked(self, params: Mapping[str, ParamValue]) -> Worked:
+        q = params["coord"]
+        return (
+            Worked()
+            .eq(rf"L = \tfrac12 (m_1 + m_2)\dot{{{q}}}^2 + m_1 g {q} + m_2 g (l - {q})")
+            .eq(rf"\frac{{\partial L}}{{\partial\dot{{{q}}}}} = (m_1 + m_2)\dot{{{q}}}, \qquad "
+                rf"\frac{{\partial L}}{{\partial {q}}} = (m_1 - m_2) g")
+            .eq(rf"(m_1 + m_2)\ddot{{{q}}} = (m_1 - m_2) g \quad\Rightarrow\quad "
+                rf"\ddot{{{q}}} = \frac{{(m_1 - m_2) g}}{{m_1 + m_2}}")
+        )
+
+
+GENERATORS = (AtwoodAcceleration, AtwoodTension, AtwoodSpeed, AtwoodEquation)

@@ -1,0 +1,910 @@
+"""Declarative generators: a question family written as YAML, with no Python.
+
+A file declares parameters, a physical **model** (variables with units and equations, parsed
+by :mod:`quizgen.symbolic.parse`), which variables are ``given`` and which one is the
+``unknown``, the answer's unit and precision, sandboxed jinja2 templates for the stem and
+worked solution, and distractor rules named after the misconception catalogue::
+
+    schema: quizgen-generator/1
+    id: yaml.atwood-find-mass
+    model: atwood                 # a shipped model (yaml/models/atwood.yaml) or inline
+    given: [a, m2, g]
+    unknown: m1                   # "solve for any unknown" of the model
+    answer: {unit: kg, sig_figs: 3, tolerance_rel: 0.01}
+    stem: "... {{ a_tex }} ..."
+    distractors:
+      - {misconception: sum-for-difference, expression: "m2*(g - a)/(g + a)"}
+
+At load time (once): the model equations are parsed and dimension-checked, ``sympy.solve``
+finds every root for the unknown (and the other non-given variables) in terms of the given
+ones, the answer's dimension is checked against its declared unit, templates are checked
+against the construct whitelist, and everything is compiled. Per variant only compiled
+functions run: each root is evaluated, the physically valid one is chosen (real, positive
+where the model says so, ``valid_if`` holds; exactly one must remain) and checked by
+substituting every value back into every equation.
+
+Errors name ``FILE:LINE``. User-uploaded (untrusted) generators are parsed, solved and
+rendered in a forked worker with time and memory limits (:func:`run_limited`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pydantic
+import sympy
+from pydantic import BaseModel, ConfigDict, Field
+
+from quizgen.bank.yaml_safe import YamlDoc, load_yaml
+from quizgen.domain import Item, NumericAnswer, NumericItem, SingleChoiceItem
+from quizgen.errors import GenerationError, LimitExceeded, ParseError, QuizgenError
+from quizgen.generators.base import (
+    Audit,
+    Form,
+    Generator,
+    Param,
+    ParamValue,
+    Solution,
+    make_rng,
+)
+from quizgen.generators.template_sandbox import CompiledTemplate, check_template
+from quizgen.symbolic import numeric, units
+from quizgen.symbolic.mechanics import compile_expr
+from quizgen.symbolic.parse import (
+    FUNCTION_NAMES,
+    NAME_RE,
+    parse_equation,
+    parse_expression,
+    parse_relation,
+    relation_holds,
+)
+
+SCHEMA = "quizgen-generator/1"
+MODEL_SCHEMA = "quizgen-model/1"
+YAML_DIR = Path(__file__).resolve().parent / "yaml"
+MODELS_DIR = YAML_DIR / "models"
+MAX_FILE_BYTES = 256 * 1024
+MAX_ALIASES = 20
+MAX_NODES = 5_000
+UNTRUSTED_TIMEOUT_S = 1.5
+UNTRUSTED_MEMORY_MB = 256
+MAX_EXPR_OPS = 2_000  # a solved expression bigger than this is refused (runaway algebra)
+CHECK_RTOL = 1e-8
+
+Path_ = tuple[str | int, ...]
+
+
+# -- schema ------------------------------------------------------------------------------------
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ParamSpec(_Strict):
+    name: str
+    unit: str = ""
+    low: float | None = None
+    high: float | None = None
+    step: float | None = Field(default=None, gt=0)
+    choices: list[float] = Field(default_factory=list)
+    symbol: str = ""
+    decimals: int | None = Field(default=None, ge=0, le=10)
+    description: str = ""
+
+
+class ModelSpec(_Strict):
+    name: str
+    variables: dict[str, str] = Field(description="variable name → unit")
+    equations: list[str] = Field(min_length=1, max_length=20)
+    positive: list[str] = Field(default_factory=list, description="variables that are > 0")
+    symbols: dict[str, str] = Field(default_factory=dict, description="LaTeX per variable")
+    description: str = ""
+
+
+class ModelFile(ModelSpec):
+    schema_: Literal["quizgen-model/1"] = Field(alias="schema")
+
+
+class AnswerSpec(_Strict):
+    unit: str = ""
+    sig_figs: int = Field(default=3, ge=1, le=8)
+    tolerance_rel: float | None = Field(default=0.01, ge=0, le=0.5)
+    tolerance_abs: float | None = Field(default=None, ge=0)
+    allow_negative: bool = False
+
+
+class DistractorSpec(_Strict):
+    misconception: str
+    expression: str
+    feedback: str = ""
+
+
+class GeneratorSpec(_Strict):
+    schema_: Literal["quizgen-generator/1"] = Field(alias="schema")
+    id: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]{0,79}$")
+    version: str = "1"
+    title: str
+    topic: str
+    difficulty: int = Field(default=2, ge=1, le=5)
+    bloom: Literal["remember", "understand", "apply", "analyze", "evaluate", "create"] = "apply"
+    tags: list[str] = Field(default_factory=list)
+    forms: list[Literal["mcq", "numeric"]] = Field(default_factory=lambda: ["mcq", "numeric"])
+    params: list[ParamSpec] = Field(min_length=1, max_length=20)
+    constraints: list[str] = Field(default_factory=list, max_length=20)
+    model: ModelSpec | str
+    given: list[str] | None = None
+    unknown: str
+    valid_if: list[str] = Field(default_factory=list, max_length=20)
+    answer: AnswerSpec
+    stem: str
+    explanation: str = ""
+    distractors: list[DistractorSpec] = Field(default_factory=list, max_length=12)
+    figure: Any = None
+
+
+# -- errors with FILE:LINE ---------------------------------------------------------------------
+
+
+def _located(exc_type: type[QuizgenError], file: str, line: int, message: str) -> QuizgenError:
+    where = f"{file or '<input>'}:{line}" if line else (file or "<input>")
+    text = f"{where}: {message}"
+    if exc_type is ParseError:
+        return ParseError(text, file=file, line=line)
+    return exc_type(text)
+
+
+class _Ctx:
+    """The document being compiled: turns a path into a line for error messages."""
+
+    def __init__(self, doc: YamlDoc, file: str) -> None:
+        self.doc = doc
+        self.file = file
+
+    def line(self, path: Path_) -> int:
+        return self.doc.line_of(path)
+
+    def fail(self, path: Path_, message: str, exc_type: type[QuizgenError] = ParseError) -> QuizgenError:
+        return _located(exc_type, self.file, self.line(path), message)
+
+    def wrap(self, path: Path_, exc: QuizgenError, what: str = "") -> QuizgenError:
+        col = getattr(exc, "column", 0)
+        extra = f" (column {col} of the expression)" if col and "column" not in exc.message else ""
+        prefix = f"{what}: " if what else ""
+        return _located(type(exc), self.file, self.line(path), prefix + exc.message + extra)
+
+
+def _pydantic_error(exc: pydantic.ValidationError, ctx: _Ctx) -> QuizgenError:
+    err = exc.errors()[0]
+    loc = tuple(x for x in err["loc"] if isinstance(x, str | int))
+    # pydantic adds union-branch names ("ModelSpec", "str") into loc; drop what isn't a path
+    path: list[str | int] = []
+    node: Any = ctx.doc.data
+    for part in loc:
+        if isinstance(node, dict) and part in node:
+            path.append(part)
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            path.append(part)
+            node = node[part]
+    field_name = ".".join(str(p) for p in loc if p not in ("ModelSpec", "str")) or "document"
+    field_name = field_name.replace("schema_", "schema")
+    message = err["msg"]
+    if err["type"] == "missing":
+        message = "required field is missing"
+    elif err["type"] == "extra_forbidden":
+        message = "unknown field"
+    return ctx.fail(tuple(path), f"{field_name}: {message}")
+
+
+# -- the compiled (picklable) form -------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Root:
+    """One solution branch: every non-given variable as an expression of the given ones."""
+
+    values: Mapping[str, sympy.Expr]
+    tex: str  # LaTeX of the unknown's expression
+    sub_tex: str  # the same with placeholders for the given values
+
+
+@dataclass(frozen=True)
+class CompiledSpec:
+    """Everything derived from the YAML once (sympy objects only: it crosses a process pipe)."""
+
+    spec: GeneratorSpec
+    file: str
+    model: ModelSpec
+    var_units: Mapping[str, str]
+    positive: frozenset[str]
+    given: tuple[str, ...]
+    unknown: str
+    roots: tuple[Root, ...]
+    residuals: tuple[tuple[sympy.Expr, sympy.Expr], ...]  # (lhs, rhs) of every model equation
+    valid_if: tuple[tuple[str, sympy.Expr, sympy.Expr], ...]
+    constraints: tuple[tuple[str, sympy.Expr, sympy.Expr], ...]
+    distractors: tuple[tuple[str, sympy.Expr, str], ...]
+    param_factor: Mapping[str, float]  # parameter unit → model unit
+    answer_factor: float  # model unit of the unknown → answer unit
+    placeholders: Mapping[str, str]  # given variable → placeholder in sub_tex
+    power_bases: frozenset[str]  # given variables shown in parentheses when substituted
+    var_tex: Mapping[str, str]
+    template_names: frozenset[str]
+
+
+def _placeholder(i: int) -> str:
+    letters = "QZJWX"
+    out = ""
+    n = i
+    while True:
+        out += letters[n % 4]
+        n //= 4
+        if n == 0:
+            break
+    return "XQZJ" + out + "X"  # no latex modifier suffix (dot, hat, bar, …) ends in X
+
+
+def _load_model_file(name: str) -> tuple[ModelSpec, str, YamlDoc]:
+    if not NAME_RE.match(name.replace("-", "_")):
+        raise ParseError(f"invalid model name {name!r}")
+    path = MODELS_DIR / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in MODELS_DIR.glob("*.yaml"))
+        raise GenerationError(f"no shipped model {name!r} (known: {', '.join(known)})")
+    text = path.read_text(encoding="utf-8")
+    doc = load_yaml(text, file=str(path), max_bytes=MAX_FILE_BYTES, max_aliases=MAX_ALIASES,
+                    max_nodes=MAX_NODES)
+    ctx = _Ctx(doc, str(path))
+    if not isinstance(doc.data, dict):
+        raise ctx.fail((), "a model file must be a mapping")
+    try:
+        spec = ModelFile.model_validate(doc.data)
+    except pydantic.ValidationError as exc:
+        raise _pydantic_error(exc, ctx) from None
+    return ModelSpec(**spec.model_dump(exclude={"schema_"})), str(path), doc
+
+
+def _display_form(e: sympy.Expr) -> sympy.Expr:
+    """The factored form when it is no longer than the solver's (g(m₁ − m₂) over gm₁ − gm₂)."""
+    try:
+        f: sympy.Expr = sympy.factor(e)
+    except Exception:  # factor can fail on exotic input; the solver's form is still correct
+        return e
+    return f if sympy.count_ops(f) <= sympy.count_ops(e) else e
+
+
+def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
+    """Validate, parse, solve and check one generator document (raises FILE:LINE errors)."""
+    ctx = _Ctx(doc, file)
+    data = doc.data
+    if not isinstance(data, dict):
+        raise ctx.fail((), "a generator file must be a mapping")
+    if data.get("schema") != SCHEMA:
+        raise ctx.fail(("schema",), f"schema must be {SCHEMA!r}")
+    try:
+        spec = GeneratorSpec.model_validate(data)
+    except pydantic.ValidationError as exc:
+        raise _pydantic_error(exc, ctx) from None
+
+    # -- model --------------------------------------------------------------------------------
+    if isinstance(spec.model, str):
+        try:
+            model, model_file, model_doc = _load_model_file(spec.model)
+        except QuizgenError as exc:
+            raise ctx.wrap(("model",), exc) from None
+        mctx = _Ctx(model_doc, model_file)
+        mpath: Path_ = ()
+    else:
+        model, mctx, mpath = spec.model, ctx, ("model",)
+
+    for name in model.variables:
+        if not NAME_RE.match(name) or name in FUNCTION_NAMES or name in ("pi",):
+            raise mctx.fail((*mpath, "variables", name), f"invalid variable name {name!r}")
+    var_units: dict[str, str] = {}
+    for name, unit in model.variables.items():
+        try:
+            units.parse_unit(unit)
+        except QuizgenError as exc:
+            raise mctx.wrap((*mpath, "variables", name), exc, f"variable {name}") from None
+        var_units[name] = unit
+    for i, name in enumerate(model.positive):
+        if name not in var_units:
+            raise mctx.fail((*mpath, "positive", i), f"{name!r} is not a model variable")
+    positive = frozenset(model.positive)
+    table = {
+        n: sympy.Symbol(n, positive=True) if n in positive else sympy.Symbol(n, real=True)
+        for n in var_units
+    }
+    residuals: list[tuple[sympy.Expr, sympy.Expr]] = []
+    for i, text in enumerate(model.equations):
+        path = (*mpath, "equations", i)
+        try:
+            eq = parse_equation(text, table)
+        except QuizgenError as exc:
+            raise mctx.wrap(path, exc, "equation") from None
+        try:
+            units.check_equation_dimensions(eq.lhs, eq.rhs, var_units, context=f"equation {text!r}")
+        except QuizgenError as exc:
+            raise mctx.wrap(path, exc) from None
+        residuals.append((eq.lhs, eq.rhs))
+
+    # -- parameters -----------------------------------------------------------------------------
+    param_names = [p.name for p in spec.params]
+    seen: set[str] = set()
+    param_factor: dict[str, float] = {}
+    for i, p in enumerate(spec.params):
+        path = ("params", i)
+        if not NAME_RE.match(p.name) or p.name in FUNCTION_NAMES:
+            raise ctx.fail((*path, "name"), f"invalid parameter name {p.name!r}")
+        if p.name in seen:
+            raise ctx.fail((*path, "name"), f"duplicate parameter {p.name!r}")
+        seen.add(p.name)
+        if not p.choices and (p.low is None or p.high is None or p.step is None):
+            raise ctx.fail(path, f"parameter {p.name}: give low, high and step, or choices")
+        if p.choices and any(not math.isfinite(c) for c in p.choices):
+            raise ctx.fail((*path, "choices"), "choices must be finite numbers")
+        if not p.choices:
+            assert p.low is not None and p.high is not None and p.step is not None
+            if p.high < p.low:
+                raise ctx.fail(path, f"parameter {p.name}: high < low")
+            if (p.high - p.low) / p.step > 1_000_000:
+                raise ctx.fail(path, f"parameter {p.name}: more than a million grid points")
+        try:
+            units.parse_unit(p.unit)
+        except QuizgenError as exc:
+            raise ctx.wrap((*path, "unit"), exc, f"parameter {p.name}") from None
+        if p.name in var_units:
+            try:
+                param_factor[p.name] = units.conversion_factor(p.unit, var_units[p.name])
+            except QuizgenError as exc:
+                raise ctx.wrap((*path, "unit"), exc, f"parameter {p.name}") from None
+
+    given = tuple(spec.given) if spec.given is not None else tuple(
+        n for n in param_names if n in var_units
+    )
+    for i, name in enumerate(given):
+        if name not in var_units:
+            raise ctx.fail(("given", i), f"{name!r} is not a variable of model {model.name!r}")
+        if name not in param_names:
+            raise ctx.fail(("given", i), f"given variable {name!r} has no parameter")
+    if spec.unknown not in var_units:
+        raise ctx.fail(("unknown",), f"{spec.unknown!r} is not a variable of model {model.name!r}")
+    if spec.unknown in given:
+        raise ctx.fail(("unknown",), f"{spec.unknown!r} is both given and unknown")
+
+    # -- solve for the unknown ------------------------------------------------------------------
+    solve_for = [table[n] for n in var_units if n not in given]
+    involved = [lhs - rhs for lhs, rhs in residuals if (lhs - rhs).free_symbols & set(solve_for)]
+    try:
+        solutions = sympy.solve(involved, solve_for, dict=True)
+    except NotImplementedError:
+        raise ctx.fail(("unknown",), f"sympy cannot solve the model for {spec.unknown}",
+                       GenerationError) from None
+    given_syms = {table[n] for n in given}
+    roots: list[Root] = []
+    var_tex = {n: model.symbols.get(n) or sympy.latex(table[n]) for n in var_units}
+    placeholders = {n: _placeholder(i) for i, n in enumerate(given)}
+    ph_syms = {table[n]: sympy.Symbol(placeholders[n]) for n in given}
+    seen_roots: set[str] = set()
+    for sol in solutions:
+        u = sol.get(table[spec.unknown])
+        if u is None or not u.free_symbols <= given_syms:
+            continue
+        if sympy.count_ops(u) > MAX_EXPR_OPS:
+            raise ctx.fail(("unknown",), "the solved expression is too large", LimitExceeded)
+        key = sympy.srepr(u)
+        if key in seen_roots:
+            continue
+        seen_roots.add(key)
+        values = {s.name: e for s, e in sol.items() if e.free_symbols <= given_syms}
+        shown = _display_form(u)
+        tex = sympy.latex(shown, symbol_names={table[n]: var_tex[n] for n in var_units})
+        sub_tex = sympy.latex(shown.xreplace(ph_syms), mul_symbol="dot")
+        roots.append(Root(values=values, tex=tex, sub_tex=sub_tex))
+    if not roots:
+        raise ctx.fail(("unknown",), f"the model cannot be solved for {spec.unknown!r} from "
+                       f"{', '.join(given)}", GenerationError)
+    for r in roots:
+        try:
+            units.check_dimension(r.values[spec.unknown], var_units, spec.answer.unit,
+                                  context=f"answer {spec.unknown}")
+        except QuizgenError as exc:
+            raise ctx.wrap(("answer", "unit"), exc) from None
+    try:
+        answer_factor = units.conversion_factor(var_units[spec.unknown], spec.answer.unit)
+    except QuizgenError as exc:
+        raise ctx.wrap(("answer", "unit"), exc) from None
+    power_bases = frozenset(
+        n for n in given
+        if any(p.base == table[n] and p.exp not in (sympy.Rational(1, 2), -1, sympy.Rational(-1, 2))
+               for r in roots for p in r.values[spec.unknown].atoms(sympy.Pow))
+    )
+
+    # -- relations and distractors --------------------------------------------------------------
+    all_table = dict(table)
+    for n in param_names:
+        all_table.setdefault(n, sympy.Symbol(n, real=True))
+    constraints = []
+    for i, text in enumerate(spec.constraints):
+        try:
+            constraints.append(parse_relation(text, {n: all_table[n] for n in param_names}))
+        except QuizgenError as exc:
+            raise ctx.wrap(("constraints", i), exc, "constraint") from None
+    valid_if = []
+    for i, text in enumerate(spec.valid_if):
+        try:
+            valid_if.append(parse_relation(text, all_table))
+        except QuizgenError as exc:
+            raise ctx.wrap(("valid_if", i), exc, "valid_if") from None
+    distractors = []
+    try:
+        from quizgen.generators.distractors import CATALOGUE
+    except ImportError:  # pragma: no cover - the catalogue ships with the package
+        CATALOGUE = {}  # noqa: N806
+    for i, d in enumerate(spec.distractors):
+        if CATALOGUE and d.misconception not in CATALOGUE:
+            raise ctx.fail(("distractors", i, "misconception"),
+                           f"unknown misconception {d.misconception!r} (see quizgen.generators."
+                           f"distractors.CATALOGUE)")
+        try:
+            expr = parse_expression(d.expression, all_table)
+        except QuizgenError as exc:
+            raise ctx.wrap(("distractors", i, "expression"), exc, "distractor") from None
+        distractors.append((d.misconception, expr, d.feedback))
+
+    # -- templates ------------------------------------------------------------------------------
+    names = _template_names(spec)
+    for field_name in ("stem", "explanation"):
+        source = getattr(spec, field_name)
+        try:
+            check_template(source, names=set(names), what=field_name)
+        except ParseError as exc:
+            base = ctx.line((field_name,))
+            offset = 1 if "\n" in source and base else 0  # block scalars start on the next line
+            line = base + offset + max(0, exc.line - 1) if base else exc.line
+            raise _located(ParseError, file, line, exc.message) from None
+    for i, d in enumerate(spec.distractors):
+        if d.feedback:
+            try:
+                check_template(d.feedback, names=set(names), what="feedback")
+            except ParseError as exc:
+                raise ctx.wrap(("distractors", i, "feedback"), exc) from None
+
+    return CompiledSpec(
+        spec=spec,
+        file=file,
+        model=model,
+        var_units=var_units,
+        positive=positive,
+        given=given,
+        unknown=spec.unknown,
+        roots=tuple(roots),
+        residuals=tuple(residuals),
+        valid_if=tuple(valid_if),
+        constraints=tuple(constraints),
+        distractors=tuple(distractors),
+        param_factor=param_factor,
+        answer_factor=answer_factor,
+        placeholders=placeholders,
+        power_bases=power_bases,
+        var_tex=var_tex,
+        template_names=frozenset(names),
+    )
+
+
+def _template_names(spec: GeneratorSpec) -> list[str]:
+    out: list[str] = []
+    for p in spec.params:
+        out += [p.name, f"{p.name}_q", f"{p.name}_tex", f"{p.name}_unit"]
+    return out
+
+
+# -- the generator -----------------------------------------------------------------------------
+
+Fn = Callable[..., Any]
+
+
+def _call(fn: Fn, args: Sequence[float]) -> float:
+    try:
+        v = fn(*args)
+    except (ValueError, ZeroDivisionError, OverflowError):
+        return math.nan
+    if isinstance(v, complex):
+        return v.real if abs(v.imag) <= 1e-12 * max(1.0, abs(v.real)) else math.nan
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+class DeclarativeGenerator(Generator):
+    """A :class:`Generator` driven by a compiled YAML document."""
+
+    def __init__(self, compiled: CompiledSpec, *, trusted: bool = True) -> None:
+        spec = compiled.spec
+        self.compiled = compiled
+        self.trusted = trusted
+        self.id = spec.id
+        self.version = spec.version
+        self.title = spec.title
+        self.topic = spec.topic
+        self.difficulty = spec.difficulty
+        self.bloom = spec.bloom
+        self.tags = tuple(spec.tags)
+        self.forms = tuple(dict.fromkeys(spec.forms))
+        self.answer_unit = spec.answer.unit
+        self.params = tuple(
+            Param(
+                name=p.name,
+                unit=p.unit,
+                low=p.low,
+                high=p.high,
+                step=p.step,
+                choices=tuple(p.choices),
+                symbol=p.symbol or compiled.var_tex.get(p.name, p.name),
+                description=p.description,
+                decimals=p.decimals,
+            )
+            for p in spec.params
+        )
+        self._param_by_name = {p.name: p for p in self.params}
+        args = compiled.given
+        self._args = args
+        self._roots: list[dict[str, Fn]] = [
+            {n: compile_expr(e, args, backend="math") for n, e in r.values.items()}
+            for r in compiled.roots
+        ]
+        names = tuple(compiled.var_units)
+        self._all_names = names
+        self._residuals = [
+            (
+                frozenset(s.name for s in (lhs - rhs).free_symbols),
+                compile_expr(lhs, names, backend="math"),
+                compile_expr(rhs, names, backend="math"),
+            )
+            for lhs, rhs in compiled.residuals
+        ]
+        pnames = tuple(p.name for p in spec.params)
+        self._pnames = pnames
+        self._constraints = [
+            (op, compile_expr(lhs - rhs, pnames, backend="math"))
+            for op, lhs, rhs in compiled.constraints
+        ]
+        wide = tuple(dict.fromkeys([*names, *pnames]))
+        self._wide = wide
+        self._valid_if = [
+            (op, compile_expr(lhs - rhs, wide, backend="math")) for op, lhs, rhs in compiled.valid_if
+        ]
+        self._distractors = [
+            (name, compile_expr(e, wide, backend="math"), fb) for name, e, fb in compiled.distractors
+        ]
+        names_set = set(compiled.template_names)
+        self._stem = CompiledTemplate(spec.stem, names=names_set, what="stem")
+        self._explanation = CompiledTemplate(spec.explanation, names=names_set, what="explanation")
+        self._feedback = {
+            i: CompiledTemplate(d.feedback, names=names_set, what="feedback")
+            for i, d in enumerate(spec.distractors)
+            if d.feedback
+        }
+
+    # -- solving ------------------------------------------------------------------------------
+    def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
+        pvals = [float(params[n]) for n in self._pnames]
+        for op, fn in self._constraints:
+            v = _call(fn, pvals)
+            if not math.isfinite(v) or not relation_holds(op, v, 0.0):
+                return False
+        try:
+            self._solve_values(params)
+        except GenerationError:
+            return False
+        return True
+
+    def _model_values(self, params: Mapping[str, ParamValue]) -> dict[str, float]:
+        c = self.compiled
+        return {n: float(params[n]) * c.param_factor[n] for n in c.given}
+
+    def _solve_values(self, params: Mapping[str, ParamValue]) -> tuple[dict[str, float], int]:
+        c = self.compiled
+        given = self._model_values(params)
+        gargs = [given[n] for n in self._args]
+        valid: list[tuple[dict[str, float], int]] = []
+        for k, root in enumerate(self._roots):
+            vals = dict(given)
+            ok = True
+            for name, fn in root.items():
+                v = _call(fn, gargs)
+                if not math.isfinite(v) or (name in c.positive and v <= 0):
+                    ok = False
+                    break
+                vals[name] = v
+            if not ok:
+                continue
+            if self._valid_if:
+                wide = self._wide_args(vals, params)
+                if not all(relation_holds(op, _call(fn, wide), 0.0) for op, fn in self._valid_if):
+                    continue
+            valid.append((vals, k))
+        unique: list[tuple[dict[str, float], int]] = []
+        for vals, k in valid:
+            u = vals[c.unknown]
+            if not any(numeric.relative_gap(u, w[c.unknown]) < 1e-9 for w, _ in unique):
+                unique.append((vals, k))
+        if not unique:
+            raise GenerationError(f"{self.id}: no physically valid solution for {dict(params)}")
+        if len(unique) > 1:
+            raise GenerationError(
+                f"{self.id}: {len(unique)} valid solutions for {c.unknown} with {dict(params)}; "
+                "add a valid_if rule"
+            )
+        vals, k = unique[0]
+        self._check_back(vals, params)
+        return vals, k
+
+    def _wide_args(self, vals: Mapping[str, float], params: Mapping[str, ParamValue]) -> list[float]:
+        out = []
+        for n in self._wide:
+            if n in vals:
+                out.append(vals[n])
+            elif n in params:
+                out.append(float(params[n]) * self.compiled.param_factor.get(n, 1.0))
+            else:
+                out.append(math.nan)
+        return out
+
+    def _check_back(self, vals: Mapping[str, float], params: Mapping[str, ParamValue]) -> None:
+        """Substitute every value into every model equation: both sides must agree."""
+        args = [vals.get(n, math.nan) for n in self._all_names]
+        for names, f_lhs, f_rhs in self._residuals:
+            if not names <= vals.keys():
+                continue  # the equation involves a variable this question does not determine
+            lhs, rhs = _call(f_lhs, args), _call(f_rhs, args)
+            scale = max(abs(lhs), abs(rhs), 1e-300)
+            if not (math.isfinite(lhs) and math.isfinite(rhs)) or abs(lhs - rhs) > CHECK_RTOL * scale:
+                raise GenerationError(
+                    f"{self.id}: the solution does not satisfy the model ({lhs!r} != {rhs!r})"
+                )
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        c = self.compiled
+        vals, k = self._solve_values(params)
+        answer = vals[c.unknown] * c.answer_factor
+        return Solution(answer=answer, unit=c.spec.answer.unit, values={**vals, "_root": k},
+                        steps=self._steps(vals, k, answer, params))
+
+    # -- presentation -------------------------------------------------------------------------
+    def _shown(self, name: str, value: float) -> tuple[str, str]:
+        """(text, LaTeX) of a parameter value at its display precision."""
+        p = self._param_by_name[name]
+        text = numeric.format_decimals(value, p.display_decimals)
+        if abs(value) >= 1e5 or (value != 0 and abs(value) < 1e-3):
+            text_q = numeric.format_quantity(value, p.unit, 3)
+            tex = numeric.latex_quantity(value, p.unit, 3)
+            return text_q, tex
+        unit_text = numeric.pretty_unit(p.unit)
+        if not p.unit:
+            return text, text
+        if unit_text == "°":
+            return text + "°", text + "^{\\circ}"
+        return f"{text} {unit_text}", f"{text}\\,\\mathrm{{{numeric.latex_unit(p.unit)}}}"
+
+    def _context(self, params: Mapping[str, ParamValue]) -> dict[str, Any]:
+        ctx: dict[str, Any] = {}
+        for p in self.params:
+            v = float(params[p.name])
+            text, tex = self._shown(p.name, v)
+            ctx[p.name] = v
+            ctx[f"{p.name}_q"] = text
+            ctx[f"{p.name}_tex"] = tex
+            ctx[f"{p.name}_unit"] = p.unit
+        return ctx
+
+    def _steps(
+        self, vals: Mapping[str, float], k: int, answer: float, params: Mapping[str, ParamValue]
+    ) -> list[str]:
+        c = self.compiled
+        root = c.roots[k]
+        sub = root.sub_tex
+        for n in c.given:
+            v = vals[n]
+            unit = c.var_units[n]
+            if self._param_by_name[n].unit == unit:
+                tex = self._shown(n, v)[1]  # as the stem shows it
+            else:  # converted to the model's unit (e.g. cm → m)
+                tex = numeric.latex_quantity(v, unit, 3) if unit else numeric.latex_number(v, 3)
+            if v < 0 or n in c.power_bases or "\\times" in tex:
+                tex = f"\\left({tex}\\right)"
+            sub = sub.replace(c.placeholders[n], tex)
+        lhs = c.var_tex[c.unknown]
+        result = numeric.latex_quantity(answer, c.spec.answer.unit, c.spec.answer.sig_figs)
+        return [
+            f"$$\n{lhs} = {root.tex}\n$$",
+            f"$$\n{lhs} = {sub} = {result}\n$$",
+            f"**Answer:** ${lhs} = {result}$",
+        ]
+
+    def render(self, params: Mapping[str, ParamValue], steps: Sequence[str]) -> tuple[str, str, dict[int, str]]:
+        """Stem, explanation and distractor feedback texts (in a limited worker if untrusted)."""
+        ctx = self._context(params)
+        if self.trusted:
+            return _render_all(self, ctx, tuple(steps))
+        from quizgen.symbolic.sandbox import run_limited
+
+        return run_limited(_render_all, self, ctx, tuple(steps), timeout_s=UNTRUSTED_TIMEOUT_S,
+                           memory_mb=UNTRUSTED_MEMORY_MB)
+
+    def _build(
+        self,
+        params: Mapping[str, ParamValue],
+        solution: Solution,
+        form: Form,
+        rng: np.random.Generator,
+    ) -> tuple[Item, Any]:
+        from quizgen.generators.options import NumericCandidate, NumericRules, numeric_options
+
+        c = self.compiled
+        a = c.spec.answer
+        key = float(solution.answer)
+        stem, explanation, feedback = self.render(params, solution.steps)
+        meta: dict[str, Any] = {
+            "topic": self.topic,
+            "tags": list(self.tags),
+            "difficulty": self.difficulty,
+            "bloom": self.bloom,
+        }
+        if form == "numeric":
+            answer = NumericAnswer(
+                value=float(f"{key:.12g}"),
+                tolerance_rel=a.tolerance_rel,
+                tolerance_abs=a.tolerance_abs,
+                unit=a.unit,
+                sig_figs=a.sig_figs,
+            )
+            return NumericItem(stem=stem, answer=answer, explanation=explanation, **meta), None
+        vals = {k: v for k, v in solution.values.items() if isinstance(v, float)}
+        wide = self._wide_args(vals, params)
+        cands = []
+        for i, (name, fn, _) in enumerate(self._distractors):
+            v = _call(fn, wide) * c.answer_factor
+            cands.append(NumericCandidate(v, name, feedback.get(i, "")))
+        negative_ok = a.allow_negative and c.unknown not in c.positive
+        rules = NumericRules(
+            sig=a.sig_figs,
+            tol_rel=a.tolerance_rel or 0.0,
+            tol_abs=a.tolerance_abs or 0.0,
+            lower=None if negative_ok else 0.0,
+        )
+        symbol = c.var_tex[c.unknown]
+        key_tex = numeric.latex_quantity(key, a.unit, a.sig_figs)
+        oset = numeric_options(key, cands, a.unit, rng, rules=rules,
+                               key_feedback=f"Correct: ${symbol} = {key_tex}$.")
+        item = SingleChoiceItem(stem=stem, options=oset.options, explanation=explanation, **meta)
+        return item, oset
+
+    def build(
+        self,
+        params: Mapping[str, ParamValue],
+        solution: Solution,
+        form: Form,
+        rng: np.random.Generator,
+    ) -> Item:
+        return self._build(params, solution, form, rng)[0]
+
+    def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
+        rng = make_rng(seed, index)
+        chosen = self.sample(rng)
+        solution = self.solve(chosen)
+        _, oset = self._build(chosen, solution, form, rng)
+        item = self.generate(seed, index, form)
+        return Audit(item=item, option_set=oset, answer=float(solution.answer))
+
+    def info(self) -> dict[str, Any]:
+        d = super().info()
+        d["source"] = "yaml"
+        d["model"] = self.compiled.model.name
+        d["unknown"] = self.compiled.unknown
+        return d
+
+
+def _render_all(
+    gen: DeclarativeGenerator, ctx: Mapping[str, Any], steps: tuple[str, ...]
+) -> tuple[str, str, dict[int, str]]:
+    stem = gen._stem.render(ctx).strip()
+    expl = gen._explanation.render(ctx).strip()
+    explanation = "\n\n".join([x for x in (expl, *steps) if x])
+    feedback = {i: t.render(ctx).strip() for i, t in gen._feedback.items()}
+    return stem, explanation, feedback
+
+
+# -- loading -----------------------------------------------------------------------------------
+
+
+def _read(path_or_text: str | Path, filename: str) -> tuple[str | bytes, str]:
+    if isinstance(path_or_text, Path):
+        size = path_or_text.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise LimitExceeded(f"{filename or path_or_text}: file larger than {MAX_FILE_BYTES} bytes")
+        return path_or_text.read_bytes(), filename or str(path_or_text)
+    return path_or_text, filename
+
+
+def _load_and_compile(source: str | bytes, filename: str) -> CompiledSpec:
+    doc = load_yaml(source, file=filename, max_bytes=MAX_FILE_BYTES, max_aliases=MAX_ALIASES,
+                    max_nodes=MAX_NODES)
+    return compile_document(doc, filename)
+
+
+def load_yaml_generator(
+    path_or_text: str | Path,
+    *,
+    filename: str = "",
+    trusted: bool = False,
+) -> DeclarativeGenerator:
+    """One generator from a ``Path`` or from YAML text.
+
+    ``trusted=False`` (the default, for anything a user uploaded) parses, solves and checks
+    the document in a forked worker under time and memory limits, and renders its templates
+    there too; the shipped generators load with ``trusted=True``.
+    """
+    source, name = _read(path_or_text, filename)
+    if trusted:
+        compiled = _load_and_compile(source, name)
+    else:
+        from quizgen.symbolic.sandbox import run_limited
+
+        compiled = run_limited(_load_and_compile, source, name, timeout_s=UNTRUSTED_TIMEOUT_S,
+                               memory_mb=UNTRUSTED_MEMORY_MB)
+    gen = DeclarativeGenerator(compiled, trusted=trusted)
+    _smoke_test(gen)
+    return gen
+
+
+def _smoke_test(gen: DeclarativeGenerator) -> None:
+    """Generate one variant of each form now, so a broken file fails at load, not in use."""
+    line = 1
+    try:
+        for form in gen.forms:
+            gen.generate(0, 0, form)
+    except QuizgenError as exc:
+        if exc.message.startswith(gen.compiled.file + ":"):
+            raise
+        raise _located(type(exc), gen.compiled.file, line, exc.message) from None
+
+
+def shipped_files() -> list[Path]:
+    return sorted(YAML_DIR.glob("*.yaml"))
+
+
+def load_yaml_generators() -> list[DeclarativeGenerator]:
+    """Every shipped YAML generator (``src/quizgen/generators/yaml/*.yaml``), sorted by id."""
+    gens = [load_yaml_generator(p, filename=_display_name(p), trusted=True) for p in shipped_files()]
+    ids = [g.id for g in gens]
+    dupes = sorted({i for i in ids if ids.count(i) > 1})
+    if dupes:
+        raise GenerationError(f"duplicate YAML generator ids: {dupes}")
+    return sorted(gens, key=lambda g: g.id)
+
+
+def _display_name(p: Path) -> str:
+    parts = p.parts
+    if "quizgen" in parts:
+        i = len(parts) - 1 - parts[::-1].index("quizgen")
+        return "/".join(parts[i:])
+    return str(p)
+
+
+__all__ = [
+    "CompiledSpec",
+    "DeclarativeGenerator",
+    "GeneratorSpec",
+    "compile_document",
+    "load_yaml_generator",
+    "load_yaml_generators",
+    "shipped_files",
+]

@@ -1,0 +1,355 @@
+"""Templates for Python generator families — the pattern every family module follows.
+
+Three templates, each a :class:`~quizgen.generators.base.Generator`:
+
+* :class:`FormulaGenerator` — numeric answers (``mcq`` or ``numeric`` form). Subclasses
+  ``derive(structure)`` sympy expressions once per *structure* (cached, compiled with
+  ``quizgen.symbolic.mechanics.compile_expr``): ``"answer"`` plus ``"d:<misconception>"``
+  distractor formulas; the answer is dimension-checked against ``answer_unit`` once, when
+  the generator is prepared (first use), never per variant. Per variant only compiled
+  functions run. Hooks: ``stem``, ``worked``, ``figure``, ``extra_distractors``, ``si_args``.
+* :class:`SymbolicChoiceGenerator` — choose the right equation / Lagrangian (``mcq`` only):
+  ``choices(params)`` returns the key and catalogue-tagged candidates; options drop any
+  candidate equivalent to the key.
+* :class:`ConceptChoiceGenerator` — choose the right classification (text options).
+
+To add a generator (e.g. in ``lagrange.py``): subclass one template, set ``id``, ``title``,
+``topic``, ``params``, ``answer_unit``/``answer_symbol``; implement ``derive`` (or
+``choices``) and ``stem``/``worked``; list the class in the module's ``GENERATORS`` tuple and
+add the module to :data:`quizgen.generators.builtin.FAMILY_MODULES`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Hashable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from quizgen.domain import Figure, Item, NumericAnswer, NumericItem, SingleChoiceItem
+from quizgen.errors import GenerationError
+from quizgen.generators.base import Audit, Form, Generator, ParamValue, Solution, make_rng
+from quizgen.generators.options import (
+    NumericCandidate,
+    NumericRules,
+    OptionSet,
+    SymbolicCandidate,
+    TextCandidate,
+    numeric_options,
+    symbolic_options,
+    text_options,
+)
+from quizgen.generators.solution import Worked, qty
+
+AnyFn = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class Compiled:
+    """A derivation for one structure: sympy expressions and their compiled functions."""
+
+    exprs: Mapping[str, Any]
+    funcs: Mapping[str, AnyFn]
+    args: tuple[str, ...]
+    seconds: float = 0.0
+    problems: tuple[str, ...] = ()
+
+
+def unit_tex(unit: str) -> str:
+    """``m/s^2`` → ``\\mathrm{m/s^{2}}`` (for parameters quoted in stems)."""
+    if not unit:
+        return ""
+    out: list[str] = []
+    i = 0
+    while i < len(unit):
+        ch = unit[i]
+        if ch == "^":
+            j = i + 1
+            while j < len(unit) and (unit[j].isdigit() or unit[j] == "-"):
+                j += 1
+            out.append("^{" + unit[i + 1 : j] + "}")
+            i = j
+            continue
+        out.append("\\," if ch == " " else ch)
+        i += 1
+    return "\\mathrm{" + "".join(out) + "}"
+
+
+def key_value(x: float) -> float:
+    """The stored answer: 12 significant digits, so ulp-level libm differences never show."""
+    return float(f"{x:.12g}")
+
+
+class PhysicsGenerator(Generator):
+    """Shared plumbing: option-set exposure for :meth:`audit`, parameter display."""
+
+    answer_symbol: str = "x"
+    with_figure: bool = False
+
+    def _build(
+        self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+        rng: np.random.Generator,
+    ) -> tuple[Item, OptionSet | None]:
+        raise NotImplementedError
+
+    def build(
+        self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+        rng: np.random.Generator,
+    ) -> Item:
+        return self._build(params, solution, form, rng)[0]
+
+    def prepare(self) -> tuple[str, ...]:
+        """Derive and self-check once; returns any problems (e.g. a failed dimension check)."""
+        return ()
+
+    def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
+        rng = make_rng(seed, index)
+        chosen = self.sample(rng)
+        solution = self.solve(chosen)
+        _, oset = self._build(chosen, solution, form, rng)
+        item = self.generate(seed, index, form)
+        answer = solution.answer if isinstance(solution.answer, float) else None
+        return Audit(item=item, option_set=oset, answer=answer, problems=self.prepare())
+
+    def show(self, params: Mapping[str, ParamValue], name: str) -> str:
+        """A parameter as LaTeX with its unit, at its declared display precision."""
+        p = next(q for q in self.params if q.name == name)
+        v = params[name]
+        if isinstance(v, str):
+            return v
+        text = f"{float(v):.{p.display_decimals}f}"
+        return f"{text}\\ {unit_tex(p.unit)}" if p.unit else text
+
+    def _meta(self) -> dict[str, Any]:
+        return {
+            "topic": self.topic,
+            "tags": list(self.tags),
+            "difficulty": self.difficulty,
+            "bloom": self.bloom,
+        }
+
+
+class FormulaGenerator(PhysicsGenerator):
+    """A numeric question whose answer and distractors are compiled sympy formulas."""
+
+    symbol_units: Mapping[str, str] = {}
+    sig: int = 3
+    tol_rel: float = 0.01
+    rules: NumericRules = NumericRules()
+
+    def __init__(self) -> None:
+        self._compiled: dict[Hashable, Compiled] = {}
+
+    # -- hooks -----------------------------------------------------------------------------
+    def structure(self, params: Mapping[str, ParamValue]) -> Hashable:
+        """What changes the derivation (default: nothing, one derivation per generator)."""
+        return None
+
+    def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
+        """Sympy expressions (``answer``, ``d:<misconception>``, others) and argument names."""
+        raise NotImplementedError
+
+    def si_args(self, params: Mapping[str, ParamValue], args: tuple[str, ...]) -> tuple[float, ...]:
+        """Argument values in SI (default: the parameters of the same names, as floats)."""
+        return tuple(float(params[a]) for a in args)
+
+    def extra_distractors(
+        self, params: Mapping[str, ParamValue], values: Mapping[str, float]
+    ) -> list[NumericCandidate]:
+        return []
+
+    def stem(self, params: Mapping[str, ParamValue], values: Mapping[str, float]) -> str:
+        raise NotImplementedError
+
+    def worked(self, params: Mapping[str, ParamValue], values: Mapping[str, float]) -> Worked:
+        raise NotImplementedError
+
+    def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
+        return None
+
+    # -- machinery -------------------------------------------------------------------------
+    def compiled(self, structure: Hashable = None) -> Compiled:
+        c = self._compiled.get(structure)
+        if c is None:
+            c = self._compile(structure)
+            self._compiled[structure] = c
+        return c
+
+    def _compile(self, structure: Hashable) -> Compiled:
+        from quizgen.symbolic.mechanics import compile_expr
+
+        t0 = time.perf_counter()
+        exprs, args = self.derive(structure)
+        if "answer" not in exprs:
+            raise GenerationError(f"{self.id}: derive() gave no 'answer'")
+        funcs: dict[str, AnyFn] = {}
+        for name, e in exprs.items():
+            funcs[name] = compile_expr(e, args, backend="math")
+        problems = self._check_dimension(exprs["answer"], structure)
+        return Compiled(exprs, funcs, args, time.perf_counter() - t0, problems)
+
+    def _check_dimension(self, expr: Any, structure: Hashable) -> tuple[str, ...]:
+        if not self.symbol_units:
+            return ()
+        from quizgen.symbolic.units import check_dimension
+
+        units = {str(k): v for k, v in self.symbol_units.items()}
+        try:
+            check_dimension(expr, units, self.answer_unit, context=f"{self.id} answer")
+        except Exception as exc:  # a wrong dimension is reported by `generators check`
+            return (f"dimension check failed for {structure!r}: {exc}",)
+        return ()
+
+    def structures(self) -> tuple[Hashable, ...]:
+        """Every structure this generator can take (compiled and checked by :meth:`prepare`)."""
+        return (None,)
+
+    def prepare(self) -> tuple[str, ...]:
+        out: list[str] = []
+        for s in self.structures():
+            out.extend(self.compiled(s).problems)
+        return tuple(out)
+
+    def evaluate(self, params: Mapping[str, ParamValue]) -> dict[str, float]:
+        c = self.compiled(self.structure(params))
+        args = self.si_args(params, c.args)
+        out: dict[str, float] = {}
+        for name, f in c.funcs.items():
+            try:
+                out[name] = float(f(*args))
+            except (ValueError, ZeroDivisionError, OverflowError, TypeError):
+                out[name] = math.nan  # e.g. a distractor formula outside its domain
+        return out
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        values = self.evaluate(params)
+        answer = values["answer"]
+        if not math.isfinite(answer):
+            raise GenerationError(f"{self.id}: non-finite answer for {dict(params)}")
+        return Solution(answer=answer, unit=self.answer_unit, values=values)
+
+    def candidates(
+        self, params: Mapping[str, ParamValue], values: Mapping[str, float]
+    ) -> list[NumericCandidate]:
+        out = [
+            NumericCandidate(v, name[2:]) for name, v in values.items() if name.startswith("d:")
+        ]
+        return out + self.extra_distractors(params, values)
+
+    def _build(
+        self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+        rng: np.random.Generator,
+    ) -> tuple[Item, OptionSet | None]:
+        values = solution.values
+        key = float(solution.answer)
+        stem = self.stem(params, values)
+        worked = self.worked(params, values).render()
+        fig = self.figure(params) if self.with_figure else None
+        if form == "numeric":
+            answer = NumericAnswer(
+                value=key_value(key), tolerance_rel=self.tol_rel, unit=self.answer_unit,
+                sig_figs=self.sig,
+            )
+            item: Item = NumericItem(stem=stem, answer=answer, explanation=worked, figure=fig,
+                                     **self._meta())
+            return item, None
+        rules = self.rules
+        oset = numeric_options(
+            key, self.candidates(params, values), self.answer_unit, rng, rules=rules,
+            key_feedback=f"Correct: ${self.answer_symbol} = {qty(key, self.answer_unit, rules.sig)}$.",
+        )
+        item = SingleChoiceItem(stem=stem, options=oset.options, explanation=worked, figure=fig,
+                                **self._meta())
+        return item, oset
+
+
+class SymbolicChoiceGenerator(PhysicsGenerator):
+    """Choose the right equation / expression; distractors are transformed key expressions."""
+
+    forms: tuple[Form, ...] = ("mcq",)
+    bloom = "understand"
+
+    def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
+        """For equation options (``expr = 0``): the dynamical variables (see ``equivalent_equations``)."""
+        return None
+
+    def choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
+        raise NotImplementedError
+
+    def stem(self, params: Mapping[str, ParamValue]) -> str:
+        raise NotImplementedError
+
+    def worked(self, params: Mapping[str, ParamValue]) -> Worked:
+        raise NotImplementedError
+
+    def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
+        return None
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        key, cands = self.choices(params)
+        return Solution(answer=key.expr, values={"key": key, "candidates": cands})
+
+    def _build(
+        self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+        rng: np.random.Generator,
+    ) -> tuple[Item, OptionSet | None]:
+        key: SymbolicCandidate = solution.values["key"]
+        oset = symbolic_options(key, solution.values["candidates"], rng,
+                                variables=self.equation_variables(params),
+                                key_feedback="Correct.")
+        fig = self.figure(params) if self.with_figure else None
+        item = SingleChoiceItem(stem=self.stem(params), options=oset.options,
+                                explanation=self.worked(params).render(), figure=fig,
+                                **self._meta())
+        return item, oset
+
+
+class ConceptChoiceGenerator(PhysicsGenerator):
+    """Choose the right classification or statement among text options."""
+
+    forms: tuple[Form, ...] = ("mcq",)
+    bloom = "understand"
+
+    def choices(self, params: Mapping[str, ParamValue]) -> tuple[str, list[TextCandidate]]:
+        raise NotImplementedError
+
+    def stem(self, params: Mapping[str, ParamValue]) -> str:
+        raise NotImplementedError
+
+    def worked(self, params: Mapping[str, ParamValue]) -> Worked:
+        raise NotImplementedError
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        key, cands = self.choices(params)
+        return Solution(answer=key, values={"candidates": cands})
+
+    def _build(
+        self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+        rng: np.random.Generator,
+    ) -> tuple[Item, OptionSet | None]:
+        oset = text_options(str(solution.answer), solution.values["candidates"], rng,
+                            key_feedback="Correct.")
+        item = SingleChoiceItem(stem=self.stem(params), options=oset.options,
+                                explanation=self.worked(params).render(), **self._meta())
+        return item, oset
+
+
+@dataclass
+class Timing:
+    """Cold derivation time per generator (filled by :func:`cold_derivation_seconds`)."""
+
+    seconds: dict[str, float] = field(default_factory=dict)
+
+
+def cold_derivation_seconds(gen: Generator, seed: int = 0) -> float:
+    """Time of the first variant's derivation work (after clearing the generator's caches)."""
+    if isinstance(gen, FormulaGenerator):
+        gen._compiled.clear()
+    t0 = time.perf_counter()
+    gen.generate(seed, 0, gen.forms[0])
+    return time.perf_counter() - t0

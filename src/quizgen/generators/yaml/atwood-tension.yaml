@@ -1,0 +1,34 @@
+schema: quizgen-generator/1
+id: yaml.atwood-tension
+version: "1"
+title: Atwood machine — string tension
+topic: classical-mechanics/lagrange/atwood
+difficulty: 3
+bloom: apply
+tags: [atwood, newton, yaml]
+params:
+  - {name: m1, unit: kg, low: 1.5, high: 10.0, step: 0.5}
+  - {name: m2, unit: kg, low: 1.0, high: 9.5, step: 0.5}
+  - {name: g, unit: m/s^2, choices: [9.81]}
+constraints:
+  - "m1 >= m2 + 0.5"
+model: atwood
+given: [m1, m2, g]
+unknown: T
+answer: {unit: N, sig_figs: 3, tolerance_rel: 0.01}
+stem: |
+  In an ideal Atwood machine the masses $m_1 = {{ m1_tex }}$ and $m_2 = {{ m2_tex }}$ hang
+  from a light string over a light frictionless pulley ($g = {{ g_tex }}$). What is the
+  tension in the string while the masses move?
+explanation: |
+  Newton's second law for each mass: $m_1 a = m_1 g - T$ and $m_2 a = T - m_2 g$.
+  Eliminating $a$ gives the tension.
+distractors:
+  - misconception: missing-factor-2
+    expression: "m1*m2*g/(m1 + m2)"
+  - misconception: tension-equals-weight
+    expression: "m1*g"
+  - misconception: tension-equals-weight
+    expression: "m2*g"
+  - misconception: sum-for-difference
+    expression: "2*m1*m2*g/(m1 - m2)"

@@ -1,0 +1,118 @@
+"""Native JSON importer: ``{"schema": "quizgen-items/1", "items": [...]}`` or a bare array.
+
+Malformed JSON or another schema is refused whole; an item that fails the model's rules is
+reported (``items[N]``, with its line in the file) and skipped, the rest imports.
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import pydantic
+
+from quizgen.domain import parse_item
+from quizgen.domain.ops import ensure_id
+from quizgen.errors import ImportError_, Location, Problem
+from quizgen.exporters.common import MediaImportResult, unique_id
+from quizgen.importers.registry import register
+from quizgen.importers.safexml import read_text
+
+SCHEMA = "quizgen-items/1"
+MAX_DEPTH = 64
+
+
+def _depth(obj: Any, limit: int) -> int:
+    stack: list[tuple[Any, int]] = [(obj, 1)]
+    deepest = 0
+    while stack:
+        cur, d = stack.pop()
+        deepest = max(deepest, d)
+        if d > limit:
+            return d
+        if isinstance(cur, dict):
+            stack.extend((v, d + 1) for v in cur.values())
+        elif isinstance(cur, list):
+            stack.extend((v, d + 1) for v in cur)
+    return deepest
+
+
+def _item_lines(text: str, count: int) -> list[int]:
+    """Best-effort line of each item: lines where a top-level item object starts."""
+    lines: list[int] = []
+    depth = 0
+    in_str = esc = False
+    line = 1
+    for ch in text:
+        if ch == "\n":
+            line += 1
+        if in_str:
+            if esc:
+                esc = False
+            elif ch == "\\":
+                esc = True
+            elif ch == '"':
+                in_str = False
+            continue
+        if ch == '"':
+            in_str = True
+        elif ch in "{[":
+            depth += 1
+            if ch == "{" and depth in (2, 3) and len(lines) < count:
+                lines.append(line)
+        elif ch in "}]":
+            depth -= 1
+    return lines
+
+
+class JsonImporter:
+    name = "json"
+    description = "quizgen native JSON items"
+
+    def read(self, data: bytes, *, filename: str) -> MediaImportResult:
+        text = read_text(data, filename=filename).lstrip("\ufeff")
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ImportError_(f"{filename}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+        if _depth(doc, MAX_DEPTH) > MAX_DEPTH:
+            raise ImportError_(f"{filename}: JSON nested deeper than {MAX_DEPTH} levels")
+        if isinstance(doc, dict):
+            if doc.get("schema") != SCHEMA:
+                raise ImportError_(
+                    f"{filename}: schema {doc.get('schema')!r} is not {SCHEMA!r}"
+                )
+            raw_items = doc.get("items")
+        else:
+            raw_items = doc
+        if not isinstance(raw_items, list):
+            raise ImportError_(f"{filename}: expected a list of items")
+        result = MediaImportResult()
+        seen: set[str] = set()
+        lines = _item_lines(text, len(raw_items)) if raw_items else []
+        for k, raw in enumerate(raw_items):
+            line = lines[k] if k < len(lines) else 0
+            try:
+                item = parse_item(raw)
+            except pydantic.ValidationError as exc:
+                result.skipped += 1
+                for err in exc.errors()[:5]:
+                    loc = ".".join(str(p) for p in err.get("loc", ()))
+                    result.problems.append(
+                        Problem(f"items[{k}].{loc}: {err.get('msg', '')}", Location(filename, line))
+                    )
+                continue
+            before = len(seen)
+            item = unique_id(ensure_id(item), seen)
+            if len(seen) == before:  # pragma: no cover - unique_id always records
+                continue
+            if raw.get("id") and item.id != raw.get("id"):
+                result.problems.append(
+                    Problem(f"items[{k}]: duplicate id {raw['id']!r} renamed {item.id!r}",
+                            Location(filename, line), "warning")
+                )
+            result.items.append(item)
+        return result
+
+
+register(JsonImporter())

@@ -1,0 +1,95 @@
+"""Registry of import formats: each ``quizgen.importers.<module>`` registers its importers.
+
+Modules are imported lazily on the first look-up, and a module that does not exist (yet)
+is skipped, so a format becomes available just by adding its module to ``_MODULES``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
+
+from quizgen.domain.items import Item
+from quizgen.errors import NotFoundError, Problem
+
+_MODULES = (
+    "text",
+    "moodle_xml",
+    "gift",
+    "aiken",
+    "qti12",
+    "qti21",
+    "qti30",
+    "jsonfmt",
+    "blackboard",
+)
+_REGISTRY: dict[str, Importer] = {}
+_LOADED = False
+
+
+@dataclass
+class ImportResult:
+    """What an import produced: the good items, every problem (error|warning|info), skips."""
+
+    items: list[Item] = field(default_factory=list)
+    problems: list[Problem] = field(default_factory=list)
+    skipped: int = 0
+
+    @property
+    def errors(self) -> list[Problem]:
+        return [p for p in self.problems if p.severity == "error"]
+
+    @property
+    def warnings(self) -> list[Problem]:
+        return [p for p in self.problems if p.severity == "warning"]
+
+    @property
+    def ok(self) -> bool:
+        return not self.errors
+
+
+@runtime_checkable
+class Importer(Protocol):
+    """Reads one file format into items; raises ``ImportError_`` for input it refuses outright
+    (binary junk, hostile XML, over-size), and reports recoverable trouble as problems."""
+
+    name: str
+    description: str
+
+    def read(self, data: bytes, *, filename: str) -> ImportResult: ...
+
+
+def register(importer: Importer) -> Importer:
+    """Add ``importer`` under its ``name`` (a later registration of the same name wins)."""
+    _REGISTRY[importer.name] = importer
+    return importer
+
+
+def _load() -> None:
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    for mod in _MODULES:
+        full = f"quizgen.importers.{mod}"
+        try:
+            importlib.import_module(full)
+        except ModuleNotFoundError as exc:
+            if exc.name != full:
+                raise
+
+
+def get_importer(name: str) -> Importer:
+    """The importer called ``name`` (``-`` and ``_`` are interchangeable)."""
+    _load()
+    for candidate in (name, name.replace("_", "-"), name.replace("-", "_")):
+        if candidate in _REGISTRY:
+            return _REGISTRY[candidate]
+    known = ", ".join(sorted(_REGISTRY)) or "none"
+    raise NotFoundError(f"unknown import format {name!r}; known formats: {known}")
+
+
+def importer_names() -> list[str]:
+    _load()
+    return sorted(_REGISTRY)

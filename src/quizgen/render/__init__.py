@@ -1,0 +1,1 @@
+"""Renderers at the edge: PDF (reportlab), SVG figures, HTML previews, typeset mathematics."""

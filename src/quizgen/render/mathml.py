@@ -1,0 +1,220 @@
+"""TeX → MathML for the QTI 2.1 / 3.0 exporters (latex2mathml, cached by formula).
+
+QTI 2.1 embeds the MathML 2 schema and QTI 3.0 MathML 3, both in the namespace
+``http://www.w3.org/1998/Math/MathML``. latex2mathml writes a few attributes and values those
+schemas reject, so its output is cleaned here against an allow-list. The TeX source always
+travels along as ``<annotation encoding="application/x-tex">`` inside ``<semantics>``, so an
+importer recovers the exact formula. A formula latex2mathml cannot convert becomes an
+``<mtext>`` holding its TeX source, and the failure is returned as a warning, never raised.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+
+from lxml import etree
+
+MATHML_NS = "http://www.w3.org/1998/Math/MathML"
+TEX_ENCODING = "application/x-tex"
+_M = "{%s}" % MATHML_NS
+
+# Presentation elements valid in both MathML 2 and MathML 3 (QTI 2.1 / 3.0 schemas).
+_ELEMENTS = frozenset(
+    "mi mn mo mtext mspace ms mrow mfrac msqrt mroot mstyle merror mpadded mphantom mfenced "
+    "menclose msub msup msubsup munder mover munderover mmultiscripts mprescripts none mtable "
+    "mtr mlabeledtr mtd maligngroup malignmark maction semantics annotation math".split()
+)
+# Attributes the MathML 2 schema accepts on the elements latex2mathml emits (MathML 3 accepts
+# a superset of these). Anything else (e.g. ``stretchy`` on ``mover``) is dropped.
+_COMMON = frozenset({"mathvariant", "mathsize", "mathcolor", "mathbackground", "class", "id"})
+_ATTRS: dict[str, frozenset[str]] = {
+    "math": frozenset({"display"}),
+    "mo": frozenset(
+        {"fence", "separator", "stretchy", "symmetric", "largeop", "movablelimits", "accent",
+         "lspace", "rspace", "minsize", "maxsize", "form"}
+    ),
+    "mspace": frozenset({"width", "height", "depth", "linebreak"}),
+    "mstyle": frozenset({"displaystyle", "scriptlevel", "mathvariant", "mathcolor",
+                         "mathbackground", "mathsize"}),
+    "mfrac": frozenset({"linethickness", "bevelled", "numalign", "denomalign"}),
+    "mover": frozenset({"accent"}),
+    "munder": frozenset({"accentunder"}),
+    "munderover": frozenset({"accent", "accentunder"}),
+    "mtable": frozenset({"columnalign", "rowalign", "rowspacing", "columnspacing", "rowlines",
+                         "columnlines", "frame", "displaystyle", "equalrows", "equalcolumns",
+                         "align", "width"}),
+    "mtr": frozenset({"columnalign", "rowalign"}),
+    "mtd": frozenset({"columnalign", "rowalign", "columnspan", "rowspan"}),
+    "menclose": frozenset({"notation"}),
+    "mpadded": frozenset({"width", "height", "depth", "lspace"}),
+    "mfenced": frozenset({"open", "close", "separators"}),
+    "annotation": frozenset({"encoding"}),
+    "semantics": frozenset(),
+}
+_NO_COMMON = frozenset({"annotation", "semantics", "math", "mprescripts", "none"})
+_LENGTH_ATTRS = frozenset({"width", "height", "depth", "lspace", "rspace", "minsize", "maxsize"})
+_BOOL_ATTRS = frozenset({"fence", "separator", "stretchy", "symmetric", "largeop",
+                         "movablelimits", "accent", "accentunder", "displaystyle", "bevelled"})
+_CHARREF = re.compile(r"&#(?:[xX]([0-9A-Fa-f]+)|([0-9]+));")
+_NAMED_SPACES = {
+    "veryverythinmathspace": 0.0556, "verythinmathspace": 0.1111, "thinmathspace": 0.1667,
+    "mediummathspace": 0.2222, "thickmathspace": 0.2778, "verythickmathspace": 0.3333,
+    "veryverythickmathspace": 0.3889,
+}
+_MATHVARIANTS = frozenset(
+    "normal bold italic bold-italic double-struck bold-fraktur script bold-script fraktur "
+    "sans-serif bold-sans-serif sans-serif-italic sans-serif-bold-italic monospace".split()
+)
+
+
+@dataclass(frozen=True)
+class MathResult:
+    """One converted formula: the ``<math>`` element as a string and a warning, if any."""
+
+    xml: str
+    warning: str | None = None
+
+
+def _clean_length(value: str) -> str | None:
+    """MathML 2 lengths need a unit or a named space; latex2mathml writes e.g. ``0.167em``."""
+    v = value.strip()
+    if not v:
+        return None
+    sign = -1.0 if v.startswith("negative") else 1.0
+    named = _NAMED_SPACES.get(v.removeprefix("negative"))
+    if named is not None:  # MathML 2 has no negative named spaces: use em everywhere
+        return f"{sign * named:g}em"
+    if v.endswith(("em", "ex", "px", "in", "cm", "mm", "pt", "pc", "%")):
+        return v
+    try:
+        float(v)
+    except ValueError:
+        return None
+    return v + "em"
+
+
+def _clean(el: etree._Element) -> None:
+    for node in list(el.iter()):
+        if not isinstance(node.tag, str):  # comments / processing instructions
+            parent = node.getparent()
+            if parent is not None:
+                parent.remove(node)
+            continue
+        local = etree.QName(node).localname
+        if local not in _ELEMENTS:  # unknown element: keep its text as mtext
+            text = "".join(node.itertext())
+            node.tag = _M + "mtext"
+            for child in list(node):
+                node.remove(child)
+            node.text = text
+            node.attrib.clear()
+            continue
+        allowed = _ATTRS.get(local, frozenset())
+        if local not in _NO_COMMON:
+            allowed = allowed | _COMMON
+        for name in list(node.attrib):
+            value = node.attrib[name]
+            keep = name in allowed
+            if keep and name in _LENGTH_ATTRS:
+                cleaned = _clean_length(value)
+                if cleaned is None:
+                    keep = False
+                else:
+                    node.attrib[name] = cleaned
+            if keep and name in _BOOL_ATTRS and value not in ("true", "false"):
+                keep = False
+            if keep and name == "mathvariant" and value not in _MATHVARIANTS:
+                keep = False
+            if keep and name == "display" and value not in ("block", "inline"):
+                keep = False
+            if keep and name == "form" and value not in ("prefix", "infix", "postfix"):
+                keep = False
+            if not keep:
+                del node.attrib[name]
+
+
+def _semantics(math: etree._Element, tex: str) -> None:
+    """Wrap the presentation children in ``<semantics>`` with the TeX as an annotation."""
+    children = list(math)
+    for child in children:
+        math.remove(child)
+    sem = etree.SubElement(math, _M + "semantics")
+    if len(children) == 1 and not (math.text or "").strip():
+        sem.append(children[0])
+    else:
+        row = etree.SubElement(sem, _M + "mrow")
+        for child in children:
+            row.append(child)
+    math.text = None
+    ann = etree.SubElement(sem, _M + "annotation", encoding=TEX_ENCODING)
+    ann.text = tex
+
+
+def _fallback(tex: str, display: bool) -> etree._Element:
+    math = etree.Element(_M + "math", nsmap={None: MATHML_NS})
+    math.set("display", "block" if display else "inline")
+    mtext = etree.SubElement(math, _M + "mtext")
+    mtext.text = tex
+    return math
+
+
+def _latex2mathml(tex: str, display: bool) -> etree._Element:
+    """latex2mathml's element tree, with its ``&#x…;`` strings made characters.
+
+    Its string API leaves ``&`` and ``<`` from the TeX unescaped (``a & b``, ``\\text{<}``);
+    going through the element API and decoding only numeric references avoids that.
+    """
+    import xml.etree.ElementTree as ET
+
+    from latex2mathml.converter import convert_to_element
+
+    root = convert_to_element(tex, display="block" if display else "inline")
+    for node in root.iter():
+        if node.text and "&#" in node.text:
+            node.text = _CHARREF.sub(_charref, node.text)
+        if node.tail and "&#" in node.tail:
+            node.tail = _CHARREF.sub(_charref, node.tail)
+    raw = ET.tostring(root, encoding="unicode")
+    return etree.fromstring(raw.encode("utf-8"), etree.XMLParser(resolve_entities=False,
+                                                                 no_network=True))
+
+
+def _charref(m: re.Match[str]) -> str:
+    code = int(m.group(1), 16) if m.group(1) else int(m.group(2))
+    return chr(code)
+
+
+@lru_cache(maxsize=16384)
+def convert_tex(tex: str, display: bool = False) -> MathResult:
+    """Convert one formula; failures give an ``<mtext>`` fallback and a warning."""
+    warning: str | None = None
+    try:
+        math = _latex2mathml(tex, display)
+        if etree.QName(math).localname != "math":
+            raise ValueError("converter did not return a <math> element")
+        _clean(math)
+        math.set("display", "block" if display else "inline")
+    except Exception as exc:  # latex2mathml raises many kinds of errors on bad TeX
+        warning = f"formula {tex!r} could not be converted to MathML ({type(exc).__name__}); " \
+            "kept as TeX text"
+        math = _fallback(tex, display)
+    _semantics(math, tex)
+    etree.cleanup_namespaces(math, top_nsmap={None: MATHML_NS})
+    return MathResult(etree.tostring(math, encoding="unicode"), warning)
+
+
+def tex_to_mathml(tex: str, display: bool = False) -> str:
+    """The ``<math>`` element for ``tex`` as a string (see :func:`convert_tex` for warnings)."""
+    return convert_tex(tex, display).xml
+
+
+def tex_from_mathml(math: etree._Element) -> str | None:
+    """The TeX annotation of a ``<math>`` element, if it carries one."""
+    for ann in math.iter(_M + "annotation", "{http://www.w3.org/2010/Math/MathML}annotation",
+                         "annotation"):
+        if (ann.get("encoding") or "").lower() in (TEX_ENCODING, "latex", "tex",
+                                                    "application/x-latex", "text/x-tex"):
+            return (ann.text or "").strip()
+    return None

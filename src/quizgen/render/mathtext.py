@@ -1,0 +1,181 @@
+"""LaTeX → laid-out glyphs with matplotlib's mathtext engine, drawn as real text by reportlab.
+
+``layout(tex, size)`` returns a :class:`MathBox`: each glyph's font file, size, character and
+position relative to the baseline, plus the rules (fraction bars, radical tops). The PDF
+renderer draws the glyphs with ``drawString`` in the embedded DejaVu/STIX TrueType fonts
+matplotlib ships, so formulas are vector, searchable text (θ, ∂, ∇ …), never bitmaps and
+never TeX source. Layouts are cached by content (:mod:`quizgen.render.formula_cache`).
+
+mathtext covers a TeX subset; :func:`normalise` rewrites common constructs it lacks
+(``\\dfrac``, ``\\left\\lvert``, ``\\textbf``, ``\\displaystyle``, ``\\le`` …). A formula that still
+cannot be parsed raises :class:`RenderError` — raw TeX is never printed.
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from quizgen.errors import RenderError
+
+LAYOUT_VERSION = 2
+FONTSET = "dejavuserif"
+
+Glyph = tuple[str, float, str, float, float]  # font file name, size, char, x, y (y up)
+Rule = tuple[float, float, float, float]  # x, y, width, height (y up from baseline)
+
+
+@dataclass(frozen=True)
+class MathBox:
+    """A laid-out formula in points; ``height`` above and ``depth`` below the baseline."""
+
+    width: float
+    height: float
+    depth: float
+    glyphs: tuple[Glyph, ...]
+    rules: tuple[Rule, ...]
+
+    def to_data(self) -> dict[str, Any]:
+        return {
+            "w": self.width,
+            "h": self.height,
+            "d": self.depth,
+            "g": [list(g) for g in self.glyphs],
+            "r": [list(r) for r in self.rules],
+        }
+
+    @classmethod
+    def from_data(cls, data: dict[str, Any]) -> MathBox:
+        return cls(
+            width=float(data["w"]),
+            height=float(data["h"]),
+            depth=float(data["d"]),
+            glyphs=tuple((str(f), float(s), str(c), float(x), float(y)) for f, s, c, x, y in data["g"]),
+            rules=tuple((float(a), float(b), float(c), float(d)) for a, b, c, d in data["r"]),
+        )
+
+    def fonts(self) -> set[str]:
+        return {g[0] for g in self.glyphs}
+
+    def text(self) -> str:
+        return "".join(g[2] for g in self.glyphs)
+
+
+# --- normalisation --------------------------------------------------------------------------
+
+_SIMPLE = [
+    (re.compile(r"\\(?:displaystyle|textstyle|scriptstyle|limits|nolimits|nonumber|notag)\b"), ""),
+    (re.compile(r"\\(?:tag|label)\{[^{}]*\}"), ""),
+    (re.compile(r"\\[dt]frac\b"), r"\\frac"),
+    (re.compile(r"\\(?:big|Big|bigg|Bigg)[lrm]?\b"), ""),
+    (re.compile(r"\\(?:lvert|rvert|vert)\b"), "|"),
+    (re.compile(r"\\(?:lVert|rVert)\b"), r"\\Vert "),
+    (re.compile(r"\\textbf\b"), r"\\mathbf"),
+    (re.compile(r"\\textit\b"), r"\\mathit"),
+    (re.compile(r"\\(?:textrm|textup|textnormal|mbox)\b"), r"\\mathrm"),
+    (re.compile(r"\\le\b(?!ft)"), r"\\leq "),
+    (re.compile(r"\\ge\b"), r"\\geq "),
+    (re.compile(r"\\implies\b"), r"\\Rightarrow "),
+    (re.compile(r"\\iff\b"), r"\\Leftrightarrow "),
+    (re.compile(r"\\(?:underbrace|overbrace)\b"), ""),
+    (re.compile(r"\\(?:bm|pmb)\b"), r"\\boldsymbol"),
+    (re.compile(r"\\ensuremath\b"), ""),
+    (re.compile(r"\\(?:mathrm|text)\{\s*\}"), ""),
+    (re.compile(r"\\ "), r"\\ "),
+    (re.compile(r"~"), r"\\ "),
+    (re.compile(r"\\begin\{(?:aligned|align\*?|gathered|split|array\}\{[^}]*)\}|\\end\{(?:aligned|align\*?|gathered|split|array)\}"), ""),
+]
+
+
+def normalise(tex: str) -> str:
+    """Rewrite TeX constructs mathtext lacks into ones it has."""
+    out = tex.strip()
+    for pattern, repl in _SIMPLE:
+        out = pattern.sub(repl, out)
+    out = out.replace("&", "")
+    return out.strip()
+
+
+def split_lines(tex: str) -> list[str]:
+    """Display math with ``\\\\`` line breaks (aligned environments) → one formula per line."""
+    norm = normalise(tex)
+    parts = [p.strip() for p in re.split(r"\\\\(?:\[[^\]]*\])?", norm)]
+    return [p for p in parts if p]
+
+
+# --- layout ---------------------------------------------------------------------------------
+
+_LOCK = threading.Lock()
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Any:
+    from matplotlib import _mathtext
+
+    return _mathtext.Parser()
+
+
+@lru_cache(maxsize=16)
+def _fontset(size: float) -> Any:
+    from matplotlib import _mathtext
+    from matplotlib.font_manager import FontProperties
+    from matplotlib.ft2font import LoadFlags
+
+    prop = FontProperties(size=size, math_fontfamily=FONTSET)
+    return _mathtext.DejaVuSerifFonts(prop, LoadFlags.NO_HINTING)
+
+
+def layout_uncached(tex: str, size: float) -> MathBox:
+    """Lay out one formula (already on one line) at ``size`` points. 10–30 ms."""
+    from matplotlib import _mathtext
+
+    src = normalise(tex)
+    if not src:
+        return MathBox(0.0, 0.0, 0.0, (), ())
+    with _LOCK:  # the pyparsing grammar and font objects are not thread-safe
+        try:
+            box = _parser().parse(f"${src}$", _fontset(size), size, 72)
+        except Exception as exc:  # pyparsing / mathtext errors
+            first = str(exc).splitlines()[-1] if str(exc) else type(exc).__name__
+            raise RenderError(f"cannot typeset the formula ${tex}$: {first}") from None
+        out = _mathtext.ship(box)
+    height = float(out.box.height)
+    glyphs: list[Glyph] = []
+    for ox, oy, info in out.glyphs:
+        font_file = Path(str(info.font.fname)).name
+        glyphs.append(
+            (font_file, float(info.fontsize), chr(info.num), float(ox), float(height - oy + info.offset))
+        )
+    rules = [
+        (float(bx), float(height - (by + bh)), float(bw), float(bh)) for bx, by, bw, bh in out.rects
+    ]
+    return MathBox(
+        width=float(out.box.width),
+        height=height,
+        depth=float(out.box.depth),
+        glyphs=tuple(glyphs),
+        rules=tuple(rules),
+    )
+
+
+def layout(tex: str, size: float) -> MathBox:
+    """Laid-out formula, from the formula cache when seen before (memory, then disk)."""
+    from quizgen.render.formula_cache import default_cache
+
+    return default_cache().get_or_layout(tex, size)
+
+
+def check_tex(tex: str) -> None:
+    """Raise RenderError if a formula cannot be typeset (used by bank checks and tests)."""
+    for line in split_lines(tex) or [""]:
+        layout(line, 10.0)
+
+
+def font_dir() -> Path:
+    import matplotlib
+
+    return Path(matplotlib.get_data_path()) / "fonts" / "ttf"

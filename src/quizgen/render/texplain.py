@@ -1,0 +1,137 @@
+"""LaTeX → readable Unicode text, for places with no math engine (SVG labels, CSV keys, alt text).
+
+Deliberately small: Greek letters, common operators, sub/superscripts, ``\\frac`` as ``a/b``,
+accents dropped to their base. It never returns a backslash command verbatim.
+"""
+
+from __future__ import annotations
+
+import re
+
+SYMBOLS: dict[str, str] = {
+    "alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ", "epsilon": "ε", "varepsilon": "ε",
+    "zeta": "ζ", "eta": "η", "theta": "θ", "vartheta": "ϑ", "iota": "ι", "kappa": "κ",
+    "lambda": "λ", "mu": "μ", "nu": "ν", "xi": "ξ", "pi": "π", "rho": "ρ", "sigma": "σ",
+    "tau": "τ", "upsilon": "υ", "phi": "φ", "varphi": "φ", "chi": "χ", "psi": "ψ",
+    "omega": "ω", "Gamma": "Γ", "Delta": "Δ", "Theta": "Θ", "Lambda": "Λ", "Xi": "Ξ",
+    "Pi": "Π", "Sigma": "Σ", "Phi": "Φ", "Psi": "Ψ", "Omega": "Ω",
+    "partial": "∂", "nabla": "∇", "times": "×", "cdot": "·", "sum": "∑", "int": "∫",
+    "oint": "∮", "prod": "∏", "infty": "∞", "pm": "±", "mp": "∓", "leq": "≤", "le": "≤",
+    "geq": "≥", "ge": "≥", "neq": "≠", "ne": "≠", "approx": "≈", "equiv": "≡", "sim": "∼",
+    "propto": "∝", "to": "→", "rightarrow": "→", "leftarrow": "←", "Rightarrow": "⇒",
+    "Leftrightarrow": "⇔", "mapsto": "↦", "in": "∈", "notin": "∉", "forall": "∀",
+    "exists": "∃", "hbar": "ħ", "ell": "ℓ", "circ": "∘", "degree": "°", "prime": "′",
+    "ldots": "…", "cdots": "⋯", "dots": "…", "langle": "⟨", "rangle": "⟩", "quad": " ",
+    "qquad": "  ", "sqrt": "√", "perp": "⊥", "parallel": "∥", "angle": "∠", "div": "÷",
+    "sin": "sin", "cos": "cos", "tan": "tan", "ln": "ln", "log": "log", "exp": "exp",
+    "lvert": "|", "rvert": "|", "vert": "|", "Vert": "‖", "{": "{", "}": "}", "%": "%",
+    ",": " ", ";": " ", ":": " ", "!": "", " ": " ", "&": "&", "_": "_", "#": "#", "$": "$",
+}
+SUB = str.maketrans("0123456789+-=()aeoxhklmnpstijruv", "₀₁₂₃₄₅₆₇₈₉₊₋₌₍₎ₐₑₒₓₕₖₗₘₙₚₛₜᵢⱼᵣᵤᵥ")
+SUP = str.maketrans("0123456789+-=()ni", "⁰¹²³⁴⁵⁶⁷⁸⁹⁺⁻⁼⁽⁾ⁿⁱ")
+_DROP_WRAPPERS = (
+    "mathrm", "text", "mathbf", "mathit", "boldsymbol", "vec", "hat", "bar", "tilde",
+    "operatorname", "mathcal", "mathsf", "mathtt", "textrm", "textbf", "textit", "overline",
+    "underline", "left", "right", "big", "Big", "bigg", "Bigg", "displaystyle", "tfrac",
+    "dfrac", "frac", "dot", "ddot", "sqrt", "widehat", "overrightarrow", "unit", "si",
+)
+_FUNCS = frozenset({"sin", "cos", "tan", "ln", "log", "exp", "cot", "sec", "csc", "sinh", "cosh",
+                    "tanh", "arcsin", "arccos", "arctan", "min", "max", "det", "lim"})
+_ACCENT = {"dot": "\u0307", "ddot": "\u0308", "hat": "\u0302", "bar": "\u0304", "vec": "\u20d7",
+           "tilde": "\u0303"}
+
+
+def _group(s: str, i: int) -> tuple[str, int]:
+    """The argument starting at ``s[i]``: a braced group or one token."""
+    while i < len(s) and s[i] == " ":
+        i += 1
+    if i >= len(s):
+        return "", i
+    if s[i] == "{":
+        depth = 0
+        for j in range(i, len(s)):
+            if s[j] == "{":
+                depth += 1
+            elif s[j] == "}":
+                depth -= 1
+                if depth == 0:
+                    return s[i + 1 : j], j + 1
+        return s[i + 1 :], len(s)
+    if s[i] == "\\":
+        m = re.match(r"\\([A-Za-z]+|.)", s[i:])
+        assert m is not None
+        return m.group(0), i + len(m.group(0))
+    return s[i], i + 1
+
+
+def _script(text: str, table: dict[int, int], marker: str) -> str:
+    if text and all(ord(ch) in table for ch in text):
+        return text.translate(table)
+    return f"{marker}{text}" if len(text) == 1 else f"{marker}({text})"
+
+
+def tex_to_unicode(tex: str) -> str:
+    """A plain-text rendering of a formula (lossy, but readable and free of TeX commands)."""
+    out: list[str] = []
+    i = 0
+    s = tex
+    while i < len(s):
+        ch = s[i]
+        if ch == "\\":
+            m = re.match(r"\\([A-Za-z]+|.)", s[i:])
+            if m is None:
+                i += 1
+                continue
+            name = m.group(1)
+            i += len(m.group(0))
+            if name in ("frac", "dfrac", "tfrac"):
+                a, i = _group(s, i)
+                b, i = _group(s, i)
+                ua, ub = tex_to_unicode(a), tex_to_unicode(b)
+                ua = ua if len(ua) <= 1 or ua.isalnum() else f"({ua})"
+                ub = ub if len(ub) <= 1 or ub.isalnum() else f"({ub})"
+                out.append(f"{ua}/{ub}")
+            elif name == "sqrt":
+                a, i = _group(s, i)
+                out.append(f"√({tex_to_unicode(a)})")
+            elif name in _ACCENT:
+                a, i = _group(s, i)
+                base = tex_to_unicode(a)
+                out.append(base + _ACCENT[name] if len(base) == 1 else base)
+            elif name in _DROP_WRAPPERS:
+                if name in ("left", "right", "big", "Big", "bigg", "Bigg"):
+                    nxt, i = _group(s, i)
+                    out.append("" if nxt == "." else tex_to_unicode(nxt))
+                elif name == "displaystyle":
+                    continue
+                else:
+                    a, i = _group(s, i)
+                    out.append(tex_to_unicode(a))
+            elif name in _FUNCS:
+                nxt = s[i : i + 1]
+                before = " " if out and out[-1][-1:].isalnum() else ""
+                out.append(before + name + (" " if nxt.isalnum() or nxt == "\\" else ""))
+            elif name in SYMBOLS:
+                out.append(SYMBOLS[name])
+            else:
+                out.append(name)
+        elif ch in "_^":
+            a, i = _group(s, i + 1)
+            inner = tex_to_unicode(a)
+            out.append(_script(inner, SUB if ch == "_" else SUP, ch))
+        elif ch in "{}":
+            i += 1
+        elif ch == "~":
+            out.append(" ")
+            i += 1
+        else:
+            out.append(ch)
+            i += 1
+    return "".join(out)
+
+
+def markup_to_unicode(text: str) -> str:
+    """Item text (Markdown + math) as plain Unicode text."""
+    from quizgen.markup import to_plain
+
+    return to_plain(text, lambda tex, _display: tex_to_unicode(tex))

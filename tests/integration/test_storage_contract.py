@@ -1,0 +1,201 @@
+"""The repository contract, run on the in-memory fake, SQLite and PostgreSQL alike."""
+
+from __future__ import annotations
+
+from datetime import timedelta
+from typing import Any
+
+import pytest
+
+from quizgen.bank import service as svc
+from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
+from quizgen.domain.items import Item, parse_item
+from quizgen.errors import ConflictError, ValidationError
+
+
+def make_item(n: int, **fields: Any) -> Item:
+    data: dict[str, Any] = {
+        "id": f"q{n:04d}",
+        "type": "numeric",
+        "stem": f"Question number {n}: find the speed.",
+        "answer": {"value": float(n)},
+        "topic": "classical-mechanics/particle/work-energy",
+        "tags": ["t-all", f"t-mod{n % 3}"],
+        "difficulty": 1 + n % 5,
+        "bloom": "apply",
+    }
+    data.update(fields)
+    return parse_item(data)
+
+
+def setup_bank(repo: Repository, name: str = "b1", visibility: str = "private") -> tuple[int, int]:
+    owner = repo.create_user(f"owner-{name}", "instructor")
+    bank = repo.create_bank(name, name.upper(), owner.id, visibility=visibility)
+    return owner.id, bank.id
+
+
+def all_pages(repo: Repository, query: ItemQuery) -> list[str]:
+    seen: list[str] = []
+    cursor = None
+    for _ in range(1000):
+        page = repo.search(ItemQuery(**{**query.__dict__, "cursor": cursor}))
+        seen.extend(s.item_id for s in page.items)
+        cursor = page.next_cursor
+        if cursor is None:
+            return seen
+    raise AssertionError("pagination did not end")
+
+
+def test_users_and_keys(repo: Repository) -> None:
+    user, key = svc.create_user(repo, "alice", "instructor")
+    assert svc.authenticate(repo, key).user_id == user.id
+    with pytest.raises(ConflictError):
+        repo.create_user("alice", "admin")
+    (rec,) = repo.list_keys(user.id)
+    assert rec.prefix == key[:10] and rec.revoked is None
+    assert repo.revoke_key(rec.id) and not repo.revoke_key(rec.id)
+    assert repo.user_by_key_hash(svc.hash_key(key)) is None
+    with pytest.raises(ValidationError):
+        svc.create_user(repo, "bob", "superuser")
+
+
+def test_versions_are_kept_and_edits_make_new_ones(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    v1 = repo.put_item(bank, svc.new_item(make_item(1)), author_id=owner)
+    assert v1.version == 1
+    same = repo.put_item(bank, svc.new_item(make_item(1)), author_id=owner)
+    assert (same.version, same.version_id) == (1, v1.version_id)
+    changed = make_item(1, stem="An edited stem")
+    v2 = repo.update_item(bank, "q0001", svc.new_item(changed), author_id=owner)
+    assert v2.version == 2 and v2.version_id != v1.version_id
+    with pytest.raises(ConflictError):
+        repo.update_item(bank, "q0001", svc.new_item(make_item(1, stem="x y")), author_id=owner,
+                         expected_version=1)
+    history = repo.versions(bank, "q0001")
+    assert [v.version for v in history] == [1, 2]
+    old = repo.get_version(v1.version_id)
+    assert old is not None and svc.item_of(old.data, 1).stem == make_item(1).stem
+    assert svc.item_of(v2).stem == "An edited stem" and svc.item_of(v2).version == 2
+
+
+def test_delete_is_soft(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    stored = repo.put_item(bank, svc.new_item(make_item(7)), author_id=owner)
+    assert repo.delete_item(bank, "q0007") and not repo.delete_item(bank, "q0007")
+    assert repo.get_item(bank, "q0007") is None
+    assert repo.search(ItemQuery(reader=Reader(admin=True))).items == []
+    assert repo.get_version(stored.version_id) is not None  # pinned versions survive
+    revived = repo.put_item(bank, svc.new_item(make_item(7)), author_id=owner)
+    assert revived.version == 2
+
+
+def test_item_ids_unique_within_a_bank_only(repo: Repository) -> None:
+    owner, b1 = setup_bank(repo, "b1")
+    b2 = repo.create_bank("b2", "B2", owner).id
+    repo.add_items(b1, [svc.new_item(make_item(1))], author_id=owner)
+    repo.add_items(b2, [svc.new_item(make_item(1))], author_id=owner)
+    with pytest.raises(ConflictError):
+        repo.add_items(b1, [svc.new_item(make_item(1))], author_id=owner)
+    assert repo.count_items(b1) == repo.count_items(b2) == 1
+
+
+def test_search_filters(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    items = [make_item(n) for n in range(30)]
+    items.append(make_item(100, topic="classical-mechanics/lagrange/atwood", bloom="analyze",
+                           stem="Atwood machine with 100% rope_length"))
+    items.append(make_item(101, topic="classical-mechanics/lagrange-extra", type="essay",
+                           answer={"grader_info": "x"}))
+    repo.add_items(bank, [svc.new_item(i) for i in items], author_id=owner)
+    admin = Reader(admin=True)
+
+    def ids(**kw: Any) -> set[str]:
+        return set(all_pages(repo, ItemQuery(reader=admin, limit=7, **kw)))
+
+    assert ids(topic="classical-mechanics/lagrange") == {"q0100"}  # prefix by segment
+    assert ids(topic="classical-mechanics") == {i.id for i in items}
+    mod1 = {i.id for i in items if "t-mod1" in i.tags}
+    assert len(mod1) == 11 and ids(tags=("t-mod1",)) == mod1  # q0001 … q0028 and q0100
+    assert ids(tags=("t-mod1", "t-mod2")) == set()
+    assert ids(type="essay") == {"q0101"}
+    assert ids(difficulty=3) == {i.id for i in items if i.difficulty == 3}
+    assert ids(bloom="analyze") == {"q0100"}
+    assert ids(q="ATWOOD machine") == {"q0100"}
+    assert ids(q="100%") == {"q0100"} and ids(q="rope_length") == {"q0100"}
+    assert ids(q="%") == {"q0100"} and ids(q="_") == {"q0100"}
+    assert ids(q="'; DROP TABLE items; --") == set()
+    assert repo.count_items(bank) == 32
+
+
+def test_keyset_pagination_visits_each_item_once(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    repo.add_items(bank, [svc.new_item(make_item(n)) for n in range(45)], author_id=owner)
+    for limit in (1, 4, 20, 45, 200):
+        got = all_pages(repo, ItemQuery(reader=Reader(admin=True), limit=limit))
+        assert got == [f"q{n:04d}" for n in range(45)]
+    with pytest.raises(ValidationError):
+        repo.search(ItemQuery(reader=Reader(admin=True), cursor="not-a-cursor!"))
+
+
+def test_visibility_in_listing_and_search(repo: Repository) -> None:
+    owner, private = setup_bank(repo, "priv")
+    public = repo.create_bank("pub", "P", owner, visibility="public").id
+    shared = repo.create_bank("team", "T", owner, visibility="shared").id
+    other = repo.create_user("other", "instructor").id
+    viewer = repo.create_user("viewer", "instructor").id
+    repo.set_share(private, viewer, "viewer")
+    for b in (private, public, shared):
+        repo.put_item(b, svc.new_item(make_item(b)), author_id=owner)
+
+    def banks(reader: Reader) -> set[str]:
+        return {b.name for b in repo.list_banks(reader)}
+
+    def found(reader: Reader) -> int:
+        return len(repo.search(ItemQuery(reader=reader)).items)
+
+    assert banks(Reader()) == {"pub"} and found(Reader()) == 1
+    assert banks(Reader(user_id=other)) == {"pub", "team"} and found(Reader(user_id=other)) == 2
+    assert banks(Reader(user_id=viewer)) == {"priv", "pub", "team"}
+    assert banks(Reader(user_id=owner)) == {"priv", "pub", "team"}
+    assert found(Reader(admin=True)) == 3
+    assert repo.share_role(private, viewer) == "viewer"
+    assert [s.user for s in repo.shares(private)] == ["viewer"]
+    assert repo.remove_share(private, viewer) and repo.share_role(private, viewer) is None
+    assert banks(Reader(user_id=viewer)) == {"pub", "team"}
+
+
+def test_bank_update_and_soft_delete(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    repo.put_item(bank, svc.new_item(make_item(1)), author_id=owner)
+    assert repo.update_bank(bank, title="New", visibility="public").visibility == "public"
+    repo.delete_bank(bank)
+    assert repo.get_bank("b1") is None and repo.get_bank_by_id(bank) is None
+    assert repo.search(ItemQuery(reader=Reader(admin=True))).items == []
+    assert repo.create_bank("b1", "again", owner).name == "b1"  # the name is free again
+
+
+def test_documents_pins_files_links(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    s = repo.put_item(bank, svc.new_item(make_item(1)), author_id=owner)
+    doc = repo.add_doc("paper", owner, "", {"title": "T", "n": [1, 2]}, pins=[s.version_id],
+                       files=[FileRec("paper-A.pdf", "application/pdf", b"%PDF-1.4 x")])
+    assert repo.get_doc("paper", doc.id) == doc and repo.get_doc("export", doc.id) is None
+    assert doc.body == {"title": "T", "n": [1, 2]}
+    assert repo.doc_pins(doc.id) == [s.version_id]
+    f = repo.doc_file(doc.id, "paper-A.pdf")
+    assert f is not None and f.content == b"%PDF-1.4 x"
+    assert repo.doc_file_names(doc.id) == ["paper-A.pdf"]
+    assert repo.doc_file(doc.id, "../paper-A.pdf") is None
+    other = repo.create_user("other", "instructor").id
+    assert repo.list_docs("paper", Reader(user_id=other)) == []
+    repo.set_doc_share(doc.id, other, "viewer")
+    assert [d.id for d in repo.list_docs("paper", Reader(user_id=other))] == [doc.id]
+    gen = repo.add_doc("generator", owner, "my-gen", {"source": "x"})
+    assert repo.doc_by_name("generator", "my-gen") == gen
+    with pytest.raises(ConflictError):
+        repo.add_doc("generator", owner, "my-gen", {})
+    expires = utcnow() + timedelta(hours=1)
+    repo.add_link("h" * 64, doc.id, expires)
+    link = repo.get_link("h" * 64)
+    assert link is not None and link.doc_id == doc.id
+    assert repo.get_link("g" * 64) is None
