@@ -238,16 +238,20 @@ class CompiledSpec:
     template_names: frozenset[str]
 
 
-def _placeholder(i: int) -> str:
-    letters = "QZJWX"
-    out = ""
-    n = i
-    while True:
-        out += letters[n % 4]
+def _placeholder(rank: int) -> str:
+    """A symbol name standing for a value in the substituted LaTeX.
+
+    Fixed-width base-4 over ``J < Q < W < Z`` so placeholders sort like the names they stand
+    for (sympy orders factors by name), and ending in ``X`` so that no LaTeX modifier suffix
+    (``dot``, ``hat``, ``bar``, …) applies.
+    """
+    letters = "JQWZ"
+    digits = ""
+    n = rank
+    for _ in range(4):
+        digits = letters[n % 4] + digits
         n //= 4
-        if n == 0:
-            break
-    return "XQZJ" + out + "X"  # no latex modifier suffix (dot, hat, bar, …) ends in X
+    return "XQZJ" + digits + "X"
 
 
 def _load_model_file(name: str) -> tuple[ModelSpec, str, YamlDoc]:
@@ -270,13 +274,47 @@ def _load_model_file(name: str) -> tuple[ModelSpec, str, YamlDoc]:
     return ModelSpec(**spec.model_dump(exclude={"schema_"})), str(path), doc
 
 
+def _half_power_form(e: sympy.Expr) -> sympy.Expr | None:
+    """``c·√a·√b/√d`` → ``c·√(ab/d)`` (unevaluated), or None when ``e`` has no such factors."""
+    if not isinstance(e, sympy.Mul):
+        return None
+    half, other = [], []
+    for f in e.args:
+        if isinstance(f, sympy.Pow) and f.exp in (sympy.Rational(1, 2), sympy.Rational(-1, 2)):
+            half.append(f)
+        else:
+            other.append(f)
+    if len(half) < 2:
+        return None
+    inner = sympy.powsimp(sympy.Mul(*half) ** 2, force=True)
+    root = sympy.Pow(inner, sympy.Rational(1, 2), evaluate=False)
+    return sympy.Mul(*other, root, evaluate=False) if other else root
+
+
 def _display_form(e: sympy.Expr) -> sympy.Expr:
-    """The factored form when it is no longer than the solver's (g(m₁ − m₂) over gm₁ − gm₂)."""
+    """A readable equivalent of ``e`` for the worked solution (fewest minus signs, shortest).
+
+    Display only: symbols lose their assumptions so that ``√2·√g·√h`` can become ``√(2gh)``.
+    """
+    plain = e.xreplace({s: sympy.Symbol(s.name) for s in e.free_symbols})
+    forms: list[sympy.Expr] = [plain]
     try:
-        f: sympy.Expr = sympy.factor(e)
-    except Exception:  # factor can fail on exotic input; the solver's form is still correct
-        return e
-    return f if sympy.count_ops(f) <= sympy.count_ops(e) else e
+        forms += [sympy.powsimp(plain, force=True), sympy.factor(plain)]
+    except Exception:  # factor/powsimp can fail on exotic input; the plain form still works
+        pass
+    for c in list(forms):
+        n, d = sympy.fraction(sympy.together(c))
+        if d != 1:
+            flipped = sympy.Mul(sympy.expand(-n), sympy.Pow(sympy.expand(-d), -1, evaluate=False),
+                                evaluate=False)
+            forms.append(flipped)
+        h = _half_power_form(c)
+        if h is not None:
+            forms.append(h)
+    def score(c: sympy.Expr) -> tuple[int, int]:
+        t = sympy.latex(c)
+        return (t.count("-"), len(t))
+    return min(forms, key=score)
 
 
 def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
@@ -389,7 +427,7 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
     given_syms = {table[n] for n in given}
     roots: list[Root] = []
     var_tex = {n: model.symbols.get(n) or sympy.latex(table[n]) for n in var_units}
-    placeholders = {n: _placeholder(i) for i, n in enumerate(given)}
+    placeholders = {n: _placeholder(i) for i, n in enumerate(sorted(given))}
     ph_syms = {table[n]: sympy.Symbol(placeholders[n]) for n in given}
     seen_roots: set[str] = set()
     for sol in solutions:
@@ -404,8 +442,9 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
         seen_roots.add(key)
         values = {s.name: e for s, e in sol.items() if e.free_symbols <= given_syms}
         shown = _display_form(u)
-        tex = sympy.latex(shown, symbol_names={table[n]: var_tex[n] for n in var_units})
-        sub_tex = sympy.latex(shown.xreplace(ph_syms), mul_symbol="dot")
+        plain_tex = {sympy.Symbol(n): var_tex[n] for n in var_units}
+        tex = sympy.latex(shown, symbol_names=plain_tex)
+        sub_tex = sympy.latex(_display_form(u.xreplace(ph_syms)), mul_symbol="dot")
         roots.append(Root(values=values, tex=tex, sub_tex=sub_tex))
     if not roots:
         raise ctx.fail(("unknown",), f"the model cannot be solved for {spec.unknown!r} from "
@@ -510,6 +549,17 @@ def _template_names(spec: GeneratorSpec) -> list[str]:
 Fn = Callable[..., Any]
 
 
+def _choice_decimals(choices: Sequence[float]) -> int:
+    """Display decimals of a choices parameter: as many as its most precise choice needs."""
+    best = 0
+    for c in choices:
+        text = repr(float(c))
+        if "e" in text:
+            return 3
+        best = max(best, len(text.split(".")[1].rstrip("0")))
+    return min(best, 10)
+
+
 def _call(fn: Fn, args: Sequence[float]) -> float:
     try:
         v = fn(*args)
@@ -549,7 +599,8 @@ class DeclarativeGenerator(Generator):
                 choices=tuple(p.choices),
                 symbol=p.symbol or compiled.var_tex.get(p.name, p.name),
                 description=p.description,
-                decimals=p.decimals,
+                decimals=p.decimals if p.decimals is not None or not p.choices
+                else _choice_decimals(p.choices),
             )
             for p in spec.params
         )

@@ -31,8 +31,8 @@ _BLOCK = frozenset("p div blockquote h1 h2 h3 h4 h5 h6 ul ol li pre table thead 
                    "hr dl dt dd address center section article header footer figure "
                    "figcaption".split())
 _SKIP = frozenset({"script", "style", "head", "title", "object", "audio", "video", "iframe"})
-_MD_SPECIAL = re.compile(r"([\\`*_\[\]<>$&|])")
-_LINE_START = re.compile(r"^(\s*)([#>+=-]|\d+[.)])")
+_MD_SPECIAL = re.compile(r"([\\`*_\[$])|(&)(?=#?\w+;)")
+_LINE_START = re.compile(r"^(\s*)([#>+=|-]|\d+[.)])")
 _WS = re.compile(r"\s+")
 _TEX_DELIM = re.compile(r"\\\((.+?)\\\)|\\\[(.+?)\\\]", re.DOTALL)
 
@@ -66,7 +66,7 @@ def attr(el: etree._Element, name: str, default: str | None = None) -> str | Non
 
 def escape_md(text: str) -> str:
     """Plain text as Markdown source that renders back to exactly this text."""
-    return _MD_SPECIAL.sub(r"\\\1", text)
+    return _MD_SPECIAL.sub(lambda m: "\\" + (m.group(1) or m.group(2)), text)
 
 
 def _escape_line_starts(md: str) -> str:
@@ -210,6 +210,11 @@ class MarkdownWriter:
             return ""
         if name == "br":
             return "\\\n"
+        if name == "rt":  # ruby annotation: reading in parentheses
+            inner = self.inline(el).strip()
+            return f"({inner})" if inner else ""
+        if name == "rp":
+            return ""
         if name == "img":
             return self.img(el)
         if name in ("em", "i", "cite", "dfn", "var"):
@@ -348,7 +353,8 @@ class MarkdownWriter:
             if isinstance(tr.tag, str) and etree.QName(tr).localname.lower() == "tr":
                 cells = [c for c in tr if isinstance(c.tag, str)
                          and etree.QName(c).localname.lower() in ("td", "th")]
-                rows.append([self.inline(c).strip().replace("\\\n", " ") for c in cells])
+                rows.append([self.inline(c).strip().replace("\\\n", " ").replace("|", "\\|")
+                             for c in cells])
         if not rows:
             return ""
         width = max(len(r) for r in rows)
@@ -398,6 +404,8 @@ def collect_images(images: list[Image], *, base: str, archive: Archive | None, i
                 path = f"media/{item_id}-{hashlib.sha256(data).hexdigest()[:10]}{ext}"
         else:
             member = join_member(base, src)
+            if archive is not None and (member is None or member not in archive):
+                member = join_member("", src)  # some tools write package-root paths
             if member is not None and archive is not None and member in archive:
                 data = archive.read(member)
                 path = member

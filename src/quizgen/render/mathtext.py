@@ -68,22 +68,22 @@ class MathBox:
 # --- normalisation --------------------------------------------------------------------------
 
 _SIMPLE = [
-    (re.compile(r"\\(?:displaystyle|textstyle|scriptstyle|limits|nolimits|nonumber|notag)\b"), ""),
+    (re.compile(r"\\(?:displaystyle|textstyle|scriptstyle|limits|nolimits|nonumber|notag)(?![A-Za-z])"), ""),
     (re.compile(r"\\(?:tag|label)\{[^{}]*\}"), ""),
-    (re.compile(r"\\[dt]frac\b"), r"\\frac"),
-    (re.compile(r"\\(?:big|Big|bigg|Bigg)[lrm]?\b"), ""),
-    (re.compile(r"\\(?:lvert|rvert|vert)\b"), "|"),
-    (re.compile(r"\\(?:lVert|rVert)\b"), r"\\Vert "),
-    (re.compile(r"\\textbf\b"), r"\\mathbf"),
-    (re.compile(r"\\textit\b"), r"\\mathit"),
-    (re.compile(r"\\(?:textrm|textup|textnormal|mbox)\b"), r"\\mathrm"),
-    (re.compile(r"\\le\b(?!ft)"), r"\\leq "),
-    (re.compile(r"\\ge\b"), r"\\geq "),
-    (re.compile(r"\\implies\b"), r"\\Rightarrow "),
-    (re.compile(r"\\iff\b"), r"\\Leftrightarrow "),
-    (re.compile(r"\\(?:underbrace|overbrace)\b"), ""),
-    (re.compile(r"\\(?:bm|pmb)\b"), r"\\boldsymbol"),
-    (re.compile(r"\\ensuremath\b"), ""),
+    (re.compile(r"\\[dt]frac(?![A-Za-z])"), r"\\frac"),
+    (re.compile(r"\\(?:big|Big|bigg|Bigg)[lrm]?(?![A-Za-z])"), ""),
+    (re.compile(r"\\(?:lvert|rvert|vert)(?![A-Za-z])"), "|"),
+    (re.compile(r"\\(?:lVert|rVert)(?![A-Za-z])"), r"\\Vert "),
+    (re.compile(r"\\textbf(?![A-Za-z])"), r"\\mathbf"),
+    (re.compile(r"\\textit(?![A-Za-z])"), r"\\mathit"),
+    (re.compile(r"\\(?:textrm|textup|textnormal|mbox)(?![A-Za-z])"), r"\\mathrm"),
+    (re.compile(r"\\le(?![A-Za-z])"), r"\\leq "),
+    (re.compile(r"\\ge(?![A-Za-z])"), r"\\geq "),
+    (re.compile(r"\\implies(?![A-Za-z])"), r"\\Rightarrow "),
+    (re.compile(r"\\iff(?![A-Za-z])"), r"\\Leftrightarrow "),
+    (re.compile(r"\\(?:underbrace|overbrace)(?![A-Za-z])"), ""),
+    (re.compile(r"\\(?:bm|pmb)(?![A-Za-z])"), r"\\boldsymbol"),
+    (re.compile(r"\\ensuremath(?![A-Za-z])"), ""),
     (re.compile(r"\\(?:mathrm|text)\{\s*\}"), ""),
     (re.compile(r"\\ "), r"\\ "),
     (re.compile(r"~"), r"\\ "),
@@ -91,12 +91,66 @@ _SIMPLE = [
 ]
 
 
+def _arg(s: str, i: int) -> tuple[str, int] | None:
+    """The TeX argument at ``s[i:]`` (braced group or single token) and the index after it."""
+    while i < len(s) and s[i] == " ":
+        i += 1
+    if i >= len(s):
+        return None
+    if s[i] == "{":
+        depth = 0
+        for j in range(i, len(s)):
+            depth += {"{": 1, "}": -1}.get(s[j], 0)
+            if depth == 0:
+                return s[i + 1 : j], j + 1
+        return None
+    if s[i] == "\\":
+        m = re.match(r"\\(?:[A-Za-z]+|.)", s[i:])
+        if m is None:
+            return None
+        return m.group(0), i + len(m.group(0))
+    return s[i], i + 1
+
+
+_NARGS = {"frac": 2, "overset": 2, "underset": 2, "binom": 2, "xrightarrow": 1, "xleftarrow": 1}
+
+
+def _brace(tex: str) -> str:
+    """Brace unbraced arguments (``\\frac12`` → ``\\frac{1}{2}``), rewrite ``\\xrightarrow``."""
+    out: list[str] = []
+    i = 0
+    pattern = re.compile(r"\\(frac|overset|underset|binom|xrightarrow|xleftarrow)(?![A-Za-z])")
+    while True:
+        m = pattern.search(tex, i)
+        if m is None:
+            out.append(tex[i:])
+            return "".join(out)
+        out.append(tex[i : m.start()])
+        name = m.group(1)
+        j = m.end()
+        args: list[str] = []
+        for _ in range(_NARGS[name]):
+            got = _arg(tex, j)
+            if got is None:
+                break
+            args.append(_brace(got[0]))
+            j = got[1]
+        if len(args) < _NARGS[name]:
+            out.append(tex[m.start() : j])
+        elif name in ("xrightarrow", "xleftarrow"):
+            arrow = "rightarrow" if name == "xrightarrow" else "leftarrow"
+            out.append(f"\\overset{{{args[0]}}}{{\\{arrow}}}")
+        else:
+            out.append(f"\\{name}" + "".join(f"{{{a}}}" for a in args))
+        i = j
+
+
 def normalise(tex: str) -> str:
     """Rewrite TeX constructs mathtext lacks into ones it has."""
     out = tex.strip()
     for pattern, repl in _SIMPLE:
         out = pattern.sub(repl, out)
-    out = out.replace("&", "")
+    out = _brace(out.replace("&", ""))
     return out.strip()
 
 

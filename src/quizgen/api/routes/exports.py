@@ -64,7 +64,10 @@ def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config) -> Ex
     from quizgen.exporters.base import ExportOptions
     from quizgen.exporters.registry import get_exporter
 
-    exporter = get_exporter(body.format)
+    try:
+        exporter = get_exporter(body.format)
+    except NotFoundError:
+        exporter = get_exporter(body.format.replace("_", "-"))  # moodle_xml = moodle-xml
     items, pins = _pinned(repo, user, body)
     opts = ExportOptions(strict=body.options.strict, category=body.options.category,
                          title=body.options.title)

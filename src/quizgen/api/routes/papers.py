@@ -13,7 +13,6 @@ import secrets
 import tempfile
 from datetime import timedelta
 from pathlib import Path
-from typing import Any
 
 from fastapi import APIRouter, Response
 
@@ -22,19 +21,18 @@ from quizgen.api.limits import time_boxed
 from quizgen.api.paperbuild import BuiltPaper, build
 from quizgen.api.schemas import PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
-from quizgen.bank.repository import DocRec, FileRec, utcnow
+from quizgen.bank.repository import DocRec, FileRec, Repository, utcnow
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError
 from quizgen.papers.spec import PaperSpec, example_spec
 
 router = APIRouter(prefix="/v1/papers", tags=["papers"])
 KIND = "paper"
-STUDENT_PREFIX = "student-"
 
 
-def _public(repo: Any, doc: DocRec) -> PaperPublic:
+def _public(repo: Repository, doc: DocRec) -> PaperPublic:
     b = doc.body
-    names = [n for n in repo.doc_file_names(doc.id) if not n.startswith(STUDENT_PREFIX)]
+    names = repo.doc_file_names(doc.id)
     return PaperPublic(id=doc.id, title=str(b["title"]), sets=list(b["sets"]),
                        questions=int(b["questions"]), files=names,
                        manifest=dict(b["manifest"]), created=doc.created)
@@ -50,9 +48,7 @@ def example(_: User) -> PaperSpec:
 def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperPublic:
     """Assemble and render a paper; 201 with its sets, manifest and file names."""
     owner = svc.require_user(user)
-    if spec.question_count * spec.sets > cfg.max_paper_questions * 4 or (
-        spec.question_count > cfg.max_paper_questions
-    ):
+    if spec.question_count > cfg.max_paper_questions:
         raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
     candidates: dict[str, list[Item]] = {}
     versions: dict[tuple[str, str], int] = {}

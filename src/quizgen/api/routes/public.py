@@ -1,7 +1,7 @@
 """``/v1/public/papers/{token}``: the student view of a shared paper, no key needed.
 
-Only the student rendering is served (``student-*`` files made at build time by the papers
-package's student-only builder): no key, no correct flags, no feedback, no seeds, no manifest.
+Only the question paper is served (``paper-X.html`` / ``paper-X.pdf``, the papers package's
+student-only rendering): no key, no correct flags, no feedback, no seeds, no manifest.
 """
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query, Response
 
 from quizgen.api.deps import Caller, Repo
-from quizgen.api.routes.papers import STUDENT_PREFIX
 from quizgen.bank import service as svc
 from quizgen.bank.repository import utcnow
 from quizgen.errors import NotFoundError
@@ -31,7 +30,7 @@ def student_paper(
     link = repo.get_link(svc.hash_key(token)) if len(token) <= 100 else None
     if link is None or link.expires < utcnow():
         raise NotFoundError("no such paper link (or it has expired)")
-    f = repo.doc_file(link.doc_id, f"{STUDENT_PREFIX}{set}.{format}")
+    f = repo.doc_file(link.doc_id, f"paper-{set}.{format}")
     if f is None:
         raise NotFoundError(f"the paper has no set {set}")
     return Response(f.content, media_type=f.media_type,
