@@ -274,7 +274,7 @@ def _permutation(
     perm = list(range(n))
     sources = list(free)
     slots = list(free)
-    if target is not None:
+    if target is not None and target[0] in free and target[1] in free:
         src, pos = target
         perm[pos] = src
         sources.remove(src)
@@ -362,9 +362,10 @@ def _build_set(
 ) -> PaperSet:
     rng = _stream(spec, 2, set_index)
     ordered: list[tuple[int, Item]] = []
-    for k, items in enumerate(sections):
-        order = _shuffle(rng, range(len(items))) if spec.shuffle_questions else range(len(items))
-        ordered.extend((k, items[i]) for i in order)
+    for members in spec.section_groups():  # shuffle within each printed section
+        pool = [(k, it) for k in members for it in sections[k]]
+        order = _shuffle(rng, range(len(pool))) if spec.shuffle_questions else range(len(pool))
+        ordered.extend(pool[i] for i in order)
 
     # Targets for the correct letter: most constrained questions first, least-used letter.
     reach = {i: reachable_positions(it, spec.shuffle_options) for i, (_, it) in enumerate(ordered)}

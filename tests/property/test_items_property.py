@@ -202,8 +202,14 @@ def test_derived_ids_are_stable(item: Item) -> None:
     assert ensure_id(retagged).id == first.id
 
 
-@settings(max_examples=1000, deadline=None, derandomize=True)
-@given(st.text(st.characters(codec="utf-8"), max_size=40))
+@settings(max_examples=500, deadline=None, derandomize=True)
+@given(
+    st.one_of(
+        st.text(st.characters(codec="utf-8"), max_size=40),
+        # long lines with YAML-significant characters: exercises the dumper's line folding
+        st.text(st.sampled_from(list(" \t\nab:#-'\"\\$é\x85")), min_size=80, max_size=400),
+    )
+)
 def test_any_string_survives_the_bank_yaml_dumper(value: str) -> None:
     """Found by the item property: PyYAML mangled NEL / U+2028 outside double quotes."""
     data = {"s": value, "l": [value, {"k": value}]}

@@ -258,3 +258,18 @@ def test_json_round_trip_is_lossless() -> None:
     again = ITEM_ADAPTER.validate_json(ITEM_ADAPTER.dump_json(item))
     assert again == item
     assert parse_item(item_to_json_dict(item)) == item
+
+
+def test_infinite_marks_and_tolerances_are_rejected() -> None:
+    inf = float("inf")
+    rejects(single(marks=inf), "finite number")
+    rejects(single(negative_marks=inf), "finite number")
+    for key in ("tolerance_abs", "tolerance_rel"):
+        rejects({"type": "numeric", "stem": "g?", "answer": {"value": 9.8, key: inf}}, "finite")
+
+
+def test_matching_prompts_and_matches_must_not_be_empty() -> None:
+    pairs = [{"prompt": " ", "match": "a"}, {"prompt": "b", "match": "c"}]
+    rejects({"type": "matching", "stem": "Match.", "answer": {"pairs": pairs}}, "must not be empty")
+    pairs = [{"prompt": "a", "match": ""}, {"prompt": "b", "match": "c"}]
+    rejects({"type": "matching", "stem": "Match.", "answer": {"pairs": pairs}}, "must not be empty")

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from tests.support import REPO
 
 from quizgen.bank import load_bank
@@ -324,3 +326,69 @@ def test_markdown_bold_labels_and_escaped_numbers() -> None:
         "Newton's second law",
     ]
     assert choice(result.items[1]).stem == "Which is a vector?"
+
+
+_PIECES = [
+    "1.",
+    "(9)",
+    "Q3)",
+    "(a)",
+    "(b )",
+    "c)",
+    "D.",
+    "Ans:",
+    "Answer: (b)",
+    "Answers:",
+    "Key",
+    "1-c",
+    "2. b",
+    "$",
+    "$$",
+    "\\qquad",
+    "-----",
+    "___",
+    "**",
+    "__",
+    "##",
+    "\\boldsymbol{",
+    "}",
+    "{",
+    "All of these",
+    "forth",
+    "and",
+    "\n",
+    "\n\n",
+    " ",
+    "   ",
+    "\t",
+    "x",
+    "é",
+    "∂",
+]
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(st.sampled_from(_PIECES), st.integers(1, 400)), min_size=1, max_size=30))
+def test_hostile_token_soup_never_crashes_or_hangs(parts: list[tuple[str, int]]) -> None:
+    """Repeated regex-significant pieces (long space runs, '$', key-like lines): linear time."""
+    doc = "".join(piece * count for piece, count in parts).encode()
+    start = time.perf_counter()
+    result = read(doc)
+    assert time.perf_counter() - start < 2
+    for item in result.items:
+        assert choice(item).correct_index() >= 0
+    assert all(p.severity in ("error", "warning", "info") for p in result.problems)
+
+
+def test_bold_key_inside_the_option_is_unmarked_only_when_it_is_the_key() -> None:
+    marked_key = read(b"1. Pick\n(a) x\n(b) **y**\nAns: b\n")
+    assert [o.text for o in choice(marked_key.items[0]).options] == ["x", "y"]
+    inferred = read(b"1. Pick\n(a) x\n(b) **y**\n")
+    assert keys(inferred) == ["b"] and choice(inferred.items[0]).options[1].text == "y"
+    emphasis = read(b"1. Pick\n(a) **not** x\n(b) y\nAns: b\n")  # bold that is not the key
+    assert choice(emphasis.items[0]).options[0].text == "**not** x"
+
+
+def test_two_bold_words_are_not_one_bold_option() -> None:
+    result = read(b"1. Pick\n(a) **a** and **b**\n(b) y\nAns: b\n")
+    assert choice(result.items[0]).options[0].text == "**a** and **b**"

@@ -26,10 +26,6 @@ class RateLimited(QuizgenError):
     http_status = 429
 
 
-class BodyTooLarge(LimitExceeded):
-    pass
-
-
 class BodyLimitMiddleware:
     """Refuse bodies over ``max_bytes`` (by Content-Length, and by counting streamed chunks)."""
 
@@ -51,18 +47,36 @@ class BodyLimitMiddleware:
                     await _refuse(send, self.max_bytes)
                     return
         seen = 0
+        exceeded = started = False
         max_bytes = self.max_bytes
 
         async def limited() -> Message:
-            nonlocal seen
+            nonlocal seen, exceeded
+            if exceeded:
+                return {"type": "http.disconnect"}
             message = await receive()
             if message["type"] == "http.request":
                 seen += len(message.get("body", b""))
                 if seen > max_bytes:
-                    raise BodyTooLarge(f"request body over {max_bytes} bytes")
+                    exceeded = True  # the app sees a disconnect; we answer 413 below
+                    return {"type": "http.disconnect"}
             return message
 
-        await self.app(scope, limited, send)
+        async def guarded(message: Message) -> None:
+            nonlocal started
+            if exceeded:
+                return
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
+
+        try:
+            await self.app(scope, limited, guarded)
+        except Exception:
+            if not exceeded:
+                raise
+        if exceeded and not started:
+            await _refuse(send, max_bytes)
 
 
 async def _refuse(send: Send, max_bytes: int) -> None:

@@ -178,7 +178,7 @@ _WS = re.compile(r"\s+")
 
 def normalise_text(text: str) -> str:
     """Lower-cased, whitespace-collapsed text: the column full-text search scans."""
-    return _WS.sub(" ", text).strip().lower()
+    return " ".join(text.replace("\x00", " ").split()).lower()
 
 
 def search_text_of(item: Item) -> str:

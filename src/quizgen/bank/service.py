@@ -41,6 +41,10 @@ from quizgen.errors import (
 )
 
 ROLES = ("admin", "instructor")
+MAX_ID = 200
+MAX_TOPIC = 300
+MAX_TAG = 200
+MAX_TAGS = 100
 _VOLATILE = ("version", "created", "updated")
 
 
@@ -135,7 +139,7 @@ def can_see_bank(repo: Repository, p: Principal, bank: BankRec) -> bool:
 
 
 def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
-    bank = repo.get_bank(name)
+    bank = repo.get_bank(name) if len(name) <= 200 and "\x00" not in name else None
     if bank is None or not can_see_bank(repo, p, bank):
         raise NotFoundError(f"no bank {name!r}")
     return bank
@@ -199,6 +203,7 @@ def doc_for_owner(repo: Repository, p: Principal, kind: str, doc_id: str) -> Doc
 def new_item(item: Item) -> NewItem:
     """Precompute what the store keeps for ``item``: JSON text, hash and search columns."""
     item = ensure_id(item)
+    _check_columns(item)
     data = item_to_json_dict(item)
     for key in _VOLATILE:
         data.pop(key, None)
@@ -213,6 +218,23 @@ def new_item(item: Item) -> NewItem:
         tags=tuple(item.tags),
         search_text=search_text_of(item),
     )
+
+
+def _check_columns(item: Item) -> None:
+    """The indexed columns' limits, checked alike on every database."""
+    problems = []
+    if len(item.id) > MAX_ID or not _ID_OK(item.id):
+        problems.append(f"id must be 1-{MAX_ID} characters without control characters or ':'")
+    if len(item.topic) > MAX_TOPIC or "\x00" in item.topic:
+        problems.append(f"topic must be at most {MAX_TOPIC} characters")
+    if len(item.tags) > MAX_TAGS or any(len(t) > MAX_TAG or "\x00" in t for t in item.tags):
+        problems.append(f"at most {MAX_TAGS} tags of at most {MAX_TAG} characters each")
+    if problems:
+        raise ValidationError("item cannot be stored: " + "; ".join(problems))
+
+
+def _ID_OK(text: str) -> bool:  # noqa: N802 - reads as a predicate constant
+    return bool(text) and ":" not in text and all(c >= " " and c != "\x7f" for c in text)
 
 
 def item_of(stored: StoredItem | str, version: int | None = None) -> Item:

@@ -29,15 +29,17 @@ from sqlalchemy import (
     select,
     update,
 )
-from sqlalchemy.engine import make_url
+from sqlalchemy.engine import Connection, make_url
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
+from sqlalchemy.sql import text
 from sqlalchemy.sql.elements import ColumnElement
 
 from quizgen.bank.models import (
     ApiKey,
     BankRow,
     BankShare,
+    Base,
     Document,
     DocumentFile,
     DocumentPin,
@@ -108,6 +110,16 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
         conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
 
     return engine
+
+
+def _bulk(conn: Connection, table: str, columns: Sequence[str], rows: list[tuple[Any, ...]]) -> None:
+    """``INSERT`` many rows through the driver's executemany (names are ours, never input)."""
+    if not rows:
+        return
+    mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
+    sql = (f"INSERT INTO {table} ({', '.join(columns)}) "
+           f"VALUES ({', '.join(mark for _ in columns)})")
+    conn.exec_driver_sql(sql, rows)
 
 
 def _user(r: User) -> UserRec:
@@ -337,44 +349,54 @@ class SqlRepository:
 
     # ------------------------------------------------------------------ items
     def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
-        """Bulk insert of new items (Core executemany; ids must not exist yet in the bank)."""
+        """Bulk insert of new items: ids reserved up front, then the driver's executemany with
+        plain tuples (no ORM, no RETURNING, no per-row SQLAlchemy processing), so 100k items
+        load in seconds. Ids must not exist yet in the bank (else ``ConflictError``)."""
         if not items:
             return 0
-        now = utcnow()
         with self._write() as s:
-            pks = s.scalars(
-                insert(ItemRow).returning(ItemRow.pk, sort_by_parameter_order=True),
-                [
-                    {
-                        "bank_id": bank_id, "item_id": it.item_id, "version": 1, "version_id": 0,
-                        "content_hash": it.content_hash, "type": it.type, "topic": it.topic,
-                        "difficulty": it.difficulty, "bloom": it.bloom,
-                        "search_text": it.search_text, "data": it.data, "created": now,
-                        "updated": now, "deleted": False,
-                    }
-                    for it in items
-                ],
-            ).all()
-            vids = s.scalars(
-                insert(ItemVersion).returning(ItemVersion.id, sort_by_parameter_order=True),
-                [
-                    {"item_pk": pk, "version": 1, "content_hash": it.content_hash,
-                     "data": it.data, "author_id": author_id, "created": now}
-                    for pk, it in zip(pks, items, strict=True)
-                ],
-            ).all()
-            s.execute(
-                update(ItemRow),
-                [{"pk": pk, "version_id": vid} for pk, vid in zip(pks, vids, strict=True)],
-            )
-            tag_rows = [
-                {"item_pk": pk, "tag": tag}
-                for pk, it in zip(pks, items, strict=True)
+            conn = s.connection()
+            sqlite = conn.dialect.name == "sqlite"
+            now: Any = utcnow()
+            if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
+                now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
+            no = 0 if sqlite else False
+            pks = self._reserve(s, "items", "pk", len(items))
+            vids = self._reserve(s, "item_versions", "id", len(items))
+            _bulk(conn, "items", (
+                "pk", "bank_id", "item_id", "version", "version_id", "content_hash", "type",
+                "topic", "difficulty", "bloom", "search_text", "data", "created", "updated",
+                "deleted"), [
+                (pk, bank_id, it.item_id, 1, vid, it.content_hash, it.type, it.topic,
+                 it.difficulty, it.bloom, it.search_text, it.data, now, now, no)
+                for pk, vid, it in zip(pks, vids, items, strict=True)
+            ])
+            _bulk(conn, "item_versions", (
+                "id", "item_pk", "version", "content_hash", "data", "author_id", "created"), [
+                (vid, pk, 1, it.content_hash, it.data, author_id, now)
+                for pk, vid, it in zip(pks, vids, items, strict=True)
+            ])
+            _bulk(conn, "item_tags", ("item_pk", "tag"), [
+                (pk, tag) for pk, it in zip(pks, items, strict=True)
                 for tag in dict.fromkeys(it.tags)
-            ]
-            if tag_rows:
-                s.execute(insert(ItemTag), tag_rows)
+            ])
             return len(pks)
+
+    @staticmethod
+    def _reserve(s: Session, table: str, column: str, n: int) -> list[int]:
+        """``n`` fresh primary keys: from the sequence (PostgreSQL), or after the current
+        maximum (SQLite, where the write transaction holds the database lock)."""
+        conn = s.connection()
+        if conn.dialect.name == "postgresql":
+            rows = conn.execute(
+                text("SELECT nextval(pg_get_serial_sequence(:t, :c)) "
+                     "FROM generate_series(1, :n)"),
+                {"t": table, "c": column, "n": n},
+            )
+            return sorted(int(r[0]) for r in rows)
+        tbl = Base.metadata.tables[table]
+        top = conn.execute(select(func.max(tbl.c[column]))).scalar() or 0
+        return list(range(int(top) + 1, int(top) + 1 + n))
 
     def _item_row(self, s: Session, bank_id: int, item_id: str) -> ItemRow | None:
         return s.scalar(

@@ -214,7 +214,7 @@ def formats(
     from quizgen.importers.registry import importer_names
 
     importers = set(importer_names())
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name in exporter_names():
         e = get_exporter(name)
         rows.append({

@@ -12,6 +12,17 @@ generators_app = typer.Typer(help="List and stress-check the parametric generato
                              no_args_is_help=True)
 
 
+def _item_json(item: Any) -> dict[str, Any]:
+    """``item_to_json_dict`` plus the figure dumped with its defaults: ``exclude_defaults``
+    would drop each primitive's ``kind`` discriminator and the JSON would no longer parse."""
+    from quizgen.domain import item_to_json_dict
+
+    data = item_to_json_dict(item)
+    if item.figure is not None:
+        data["figure"] = item.figure.model_dump(mode="json")
+    return data
+
+
 def _parse_param(text: str) -> tuple[str, Any]:
     name, sep, raw = text.partition("=")
     if not sep or not name.strip():
@@ -99,14 +110,13 @@ def generate_cmd(
     as_json: Annotated[bool, typer.Option("--json", help="JSON array on stdout (the default).")] = True,
 ) -> None:
     """Generate COUNT variants; variant k is seeded from (SEED, k), so output is a prefix-stable array."""
-    from quizgen.domain import item_to_json_dict
     from quizgen.generators.registry import generate_variants
 
     if form not in ("mcq", "numeric"):
         fail("--as must be 'mcq' or 'numeric'")
     params = dict(_parse_param(p) for p in (param or []))
     items = generate_variants(gen_id, seed, count, form, params or None)  # type: ignore[arg-type]
-    emit_json([item_to_json_dict(it) for it in items])
+    emit_json([_item_json(it) for it in items])
 
 
 def register(app: typer.Typer) -> None:

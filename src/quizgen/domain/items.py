@@ -61,8 +61,10 @@ class Option(Model):
 
 class NumericAnswer(Model):
     value: float
-    tolerance_abs: float | None = Field(default=None, ge=0)
-    tolerance_rel: float | None = Field(default=None, ge=0, description="Fraction, e.g. 0.01 = 1 %.")
+    tolerance_abs: float | None = Field(default=None, ge=0, allow_inf_nan=False)
+    tolerance_rel: float | None = Field(
+        default=None, ge=0, allow_inf_nan=False, description="Fraction, e.g. 0.01 = 1 %."
+    )
     unit: str = Field(default="", description="Unit as text, e.g. 'm/s^2', 'kg', 'N m'.")
     sig_figs: int | None = Field(default=None, ge=1, le=15)
 
@@ -107,6 +109,8 @@ class MatchingAnswer(Model):
     @model_validator(mode="after")
     def _distinct(self) -> MatchingAnswer:
         prompts = [p.prompt.strip() for p in self.pairs]
+        if any(not p for p in prompts) or any(not p.match.strip() for p in self.pairs):
+            raise ValueError("matching prompts and matches must not be empty")
         if len(set(prompts)) != len(prompts):
             raise ValueError("matching prompts must be distinct")
         return self
@@ -159,8 +163,8 @@ class ItemBase(Model):
     stem: str
     explanation: str = Field(default="", description="Worked solution (Markdown + LaTeX).")
     general_feedback: str = ""
-    marks: float = Field(default=1.0, ge=0)
-    negative_marks: float = Field(default=0.0, ge=0)
+    marks: float = Field(default=1.0, ge=0, allow_inf_nan=False)
+    negative_marks: float = Field(default=0.0, ge=0, allow_inf_nan=False)
     topic: str = Field(default="", description="Slash path, e.g. classical-mechanics/lagrange/atwood.")
     tags: list[str] = Field(default_factory=list)
     difficulty: int | None = Field(default=None, ge=1, le=5)

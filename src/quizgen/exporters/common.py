@@ -133,12 +133,12 @@ def rewrite_letter_refs(texts: list[str]) -> tuple[list[str], bool]:
     """
     changed = False
     out: list[str] = []
-    for t in texts:
+    for own, t in enumerate(texts):
 
-        def sub(m: re.Match[str]) -> str:
+        def sub(m: re.Match[str], own: int = own) -> str:
             nonlocal changed
             k = ord(m.group(1).lower()) - ord("a")
-            if 0 <= k < len(texts) and texts[k] != t:
+            if 0 <= k < len(texts) and k != own:
                 changed = True
                 return "“" + markup.to_plain(texts[k]).strip() + "”"
             return m.group(0)
@@ -248,6 +248,23 @@ class MediaImportResult(ImportResult):
     assets: dict[str, bytes] = field(default_factory=dict)
 
 
+def first_error(exc: Any) -> str:
+    """A one-line message for a pydantic ValidationError (first error, with its field path)."""
+    errors = exc.errors() if hasattr(exc, "errors") else []
+    if not errors:
+        return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    err = errors[0]
+    loc = ".".join(str(p) for p in err.get("loc", ()))
+    msg = str(err.get("msg", ""))
+    return f"{loc}: {msg}" if loc else msg
+
+
+def source_line(el: Any) -> int:
+    """1-based source line of an lxml element (0 when unknown)."""
+    line = getattr(el, "sourceline", None)
+    return line if isinstance(line, int) else 0
+
+
 def unique_id(item: Item, seen: set[str]) -> Item:
     """``item`` with ``-2``, ``-3``… appended to its id if the id was already used; records it."""
     if item.id not in seen:
@@ -271,26 +288,38 @@ _EDGE_BREAKS = re.compile(r"^(\s*\\\n)+|(\\\n\s*)+$")
 _WS = re.compile(r"[ \t\r\n\f\v\u00a0]+")
 
 
-def escape_markdown(text: str) -> str:
-    """Literal text as Markdown that parses back to exactly this text (no math, no markup)."""
+def escape_markdown(text: str, *, line_start: bool = True) -> str:
+    """Literal text as Markdown that parses back to exactly this text (no math, no markup).
+
+    ``line_start=False`` for a piece that continues a line (block markers like ``#``, ``-``
+    or ``1.`` only matter where a line begins)."""
     text = _MD_SPECIAL.sub(r"\\\1", text)
     text = _ENTITY_LIKE.sub(r"\\&", text)
-    return _LINE_START.sub(lambda m: m.group(1) + "\\" + m.group(2), text)
+    first = not line_start
+
+    def sub(m: re.Match[str]) -> str:
+        nonlocal first
+        if first and m.start() == 0:
+            first = False
+            return m.group(0)
+        return m.group(1) + "\\" + m.group(2)
+
+    return _LINE_START.sub(sub, text)
 
 
-def plain_to_markdown(text: str) -> str:
+def plain_to_markdown(text: str, *, line_start: bool = True) -> str:
     """Plain text that may contain ``\\( … \\)`` TeX: TeX becomes ``$…$``, the rest is literal."""
     out: list[str] = []
     pos = 0
     for m in _TEX_DELIMS.finditer(text):
-        out.append(escape_markdown(text[pos : m.start()]))
+        out.append(escape_markdown(text[pos : m.start()], line_start=line_start and pos == 0))
         if m.group(1) is not None:
             out.append(f"${m.group(1).strip()}$")
         else:
             tex = (m.group(2) if m.group(2) is not None else m.group(3)).strip()
             out.append(f"$${tex}$$")
         pos = m.end()
-    out.append(escape_markdown(text[pos:]))
+    out.append(escape_markdown(text[pos:], line_start=line_start and pos == 0))
     return "".join(out)
 
 
@@ -315,7 +344,8 @@ def _inline_md(el: Any, images: HtmlImages) -> str:
 
     def flush() -> None:
         if parts:
-            out.append(plain_to_markdown(_WS.sub(" ", "".join(parts))))
+            at_start = not out or out[-1].endswith("\n")
+            out.append(plain_to_markdown(_WS.sub(" ", "".join(parts)), line_start=at_start))
             parts.clear()
 
     for child in el:
@@ -455,6 +485,24 @@ def html_to_markdown(html_text: str, images: HtmlImages | None = None) -> str:
     except Exception:  # lxml raises ParserError on content it cannot place; keep the text
         return plain_to_markdown(_WS.sub(" ", html_text).strip())
     return "\n\n".join(b for b in _blocks_md(root, images) if b.strip())
+
+
+def split_feedback_html(raw: str) -> tuple[str, str] | None:
+    """(general feedback, worked solution) as Markdown from the ``quizgen-feedback`` /
+    ``quizgen-solution`` divs our exporters write; None when ``raw`` has no such divs."""
+    if 'class="quizgen-feedback"' not in raw:
+        return None
+    from lxml import html as lhtml
+
+    root = lhtml.fragment_fromstring(raw, create_parent="div")
+    general = solution = ""
+    for div in root.iter("div"):
+        inner = (div.text or "") + "".join(lhtml.tostring(c, encoding="unicode") for c in div)
+        if div.get("class") == "quizgen-feedback":
+            general = html_to_markdown(inner)
+        elif div.get("class") == "quizgen-solution":
+            solution = html_to_markdown(inner)
+    return general, solution
 
 
 def normalized_tree(text: str) -> list[Any]:

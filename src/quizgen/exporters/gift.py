@@ -155,8 +155,8 @@ def question_gift(item: Item, log: LossLog) -> str:
             log.warn(item, "shuffle", "GIFT matching questions are always shuffled")
     else:
         assert isinstance(item, EssayItem)
-        a = item.answer
-        if a.grader_info or a.response_template or a.min_words or a.max_words:
+        ea = item.answer
+        if ea.grader_info or ea.response_template or ea.min_words or ea.max_words:
             log.warn(item, "essay_options", "GIFT essays carry no grader info, response "
                      "template or word limits")
     if item.marks != 1:
@@ -166,7 +166,8 @@ def question_gift(item: Item, log: LossLog) -> str:
 
 
 def _plain_answer(text: str) -> str:
-    return gift_escape(text.strip())
+    body = gift_escape(text.strip())
+    return "%100%" + body if body.startswith("%") else body
 
 
 CAPABILITIES = Capabilities(

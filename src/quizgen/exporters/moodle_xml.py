@@ -283,6 +283,8 @@ def _matching(item: MatchingItem, w: _Writer, opts: ExportOptions) -> str:
             '<subquestion format="html"><text></text>'
             f"<answer><text>{w.plain(markup.to_plain(d))}</text></answer></subquestion>"
         )
+    if len({*(p.match for p in item.answer.pairs), *item.answer.distractors}) < 3:
+        w.log.warn(item, "answers", "Moodle wants at least 3 answers in a matching question")
     if item.negative_marks:
         w.log.warn(item, "negative_marks", "Moodle matching questions cannot deduct marks")
     return "".join(parts)

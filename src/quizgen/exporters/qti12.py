@@ -48,6 +48,7 @@ from quizgen.exporters.qti_common import (
     shuffle_plan,
     xml_bytes,
 )
+from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.markup import has_math, to_plain
 
@@ -92,7 +93,7 @@ class _Writer:
         self.math: MathFn | None = canvas_equation if settings.canvas else None
 
     def el(self, parent: etree._Element | None, tag: str, **attrs: str) -> etree._Element:
-        q = "{%s}%s" % (QTI12_NS, tag)
+        q = f"{{{QTI12_NS}}}{tag}"
         e = etree.Element(q) if parent is None else etree.SubElement(parent, q)
         for k, v in attrs.items():
             e.set(k, v)
@@ -240,7 +241,7 @@ class _Writer:
                 rc, cv = self.condition(rp, cont=True)
                 self.el(cv, "varequal", respident="response1").text = ident
                 self.show(rc, f"{ident}_fb")
-        if not multiple:
+        if isinstance(item, SingleChoiceItem):
             right = ids[item.correct_index()]
             rc, cv = self.condition(rp, cont=False)
             self.el(cv, "varequal", respident="response1").text = right
@@ -427,17 +428,17 @@ class Qti12Exporter:
         with zw.open(assessment) as fh, etree.xmlfile(fh, encoding="UTF-8") as xf:
             xf.write_declaration()
             nsmap = {None: QTI12_NS, "xsi": XSI}
-            with xf.element("{%s}questestinterop" % QTI12_NS, nsmap=nsmap, attrib={
-                "{%s}schemaLocation" % XSI: f"{QTI12_NS} "
+            with xf.element(f"{{{QTI12_NS}}}questestinterop", nsmap=nsmap, attrib={
+                f"{{{XSI}}}schemaLocation": f"{QTI12_NS} "
                 "http://www.imsglobal.org/xsd/ims_qtiasiv1p2p1.xsd"
             }):
-                with xf.element("{%s}assessment" % QTI12_NS, ident=quiz_id, title=options.title):
-                    qm = etree.Element("{%s}qtimetadata" % QTI12_NS)
-                    f = etree.SubElement(qm, "{%s}qtimetadatafield" % QTI12_NS)
-                    etree.SubElement(f, "{%s}fieldlabel" % QTI12_NS).text = "cc_maxattempts"
-                    etree.SubElement(f, "{%s}fieldentry" % QTI12_NS).text = "1"
+                with xf.element(f"{{{QTI12_NS}}}assessment", ident=quiz_id, title=options.title):
+                    qm = etree.Element(f"{{{QTI12_NS}}}qtimetadata")
+                    f = etree.SubElement(qm, f"{{{QTI12_NS}}}qtimetadatafield")
+                    etree.SubElement(f, f"{{{QTI12_NS}}}fieldlabel").text = "cc_maxattempts"
+                    etree.SubElement(f, f"{{{QTI12_NS}}}fieldentry").text = "1"
                     xf.write(qm)
-                    with xf.element("{%s}section" % QTI12_NS, ident="root_section"):
+                    with xf.element(f"{{{QTI12_NS}}}section", ident="root_section"):
                         for index, item in enumerate(items):
                             key = item_key(item, index)
                             check_common(item, key, losses, metadata=False)
@@ -486,10 +487,10 @@ class Qti12Exporter:
 
 def _canvas_meta(quiz_id: str, options: ExportOptions, shuffle: bool,
                  points: float) -> etree._Element:
-    c = "{%s}" % CANVAS_NS
-    root = etree.Element(c + "quiz", nsmap={None: CANVAS_NS, "xsi": XSI})
+    c = f"{{{CANVAS_NS}}}"
+    root = etree.Element(c + "quiz", nsmap=_ns({None: CANVAS_NS, "xsi": XSI}))
     root.set("identifier", quiz_id)
-    root.set("{%s}schemaLocation" % XSI, f"{CANVAS_NS} http://canvas.instructure.com/xsd/cccv1p0.xsd")
+    root.set(f"{{{XSI}}}schemaLocation", f"{CANVAS_NS} http://canvas.instructure.com/xsd/cccv1p0.xsd")
     for tag, text in (
         ("title", options.title),
         ("description", ""),
@@ -510,8 +511,8 @@ def _canvas_meta(quiz_id: str, options: ExportOptions, shuffle: bool,
 
 def _manifest(ns: str, quiz_id: str, assessment: str, meta: str | None, media: list[str],
               options: ExportOptions) -> etree._Element:
-    m = "{%s}" % ns
-    root = etree.Element(m + "manifest", nsmap={None: ns})
+    m = f"{{{ns}}}"
+    root = etree.Element(m + "manifest", nsmap=_ns({None: ns}))
     root.set("identifier", f"{quiz_id}_manifest")
     md = etree.SubElement(root, m + "metadata")
     etree.SubElement(md, m + "schema").text = "IMS Content"
@@ -524,7 +525,7 @@ def _manifest(ns: str, quiz_id: str, assessment: str, meta: str | None, media: l
     etree.SubElement(res, m + "file", href=assessment)
     if meta is not None:
         etree.SubElement(res, m + "dependency", identifierref=f"{quiz_id}_meta")
-    for k, name in enumerate(media):
+    for k in range(len(media)):
         etree.SubElement(res, m + "dependency", identifierref=f"{quiz_id}_media_{k + 1}")
     if meta is not None:
         mres = etree.SubElement(resources, m + "resource", identifier=f"{quiz_id}_meta",

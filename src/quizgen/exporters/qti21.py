@@ -47,6 +47,7 @@ from quizgen.exporters.qti_common import (
     shuffle_plan,
     xml_bytes,
 )
+from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.markup import to_plain
 from quizgen.render.mathml import convert_tex
@@ -101,12 +102,12 @@ class _Builder:
         self.f = flavour
         self.losses = losses
         self.key = ""
-        self._q = "{%s}" % flavour.ns
+        self._q = f"{{{flavour.ns}}}"
 
     # --- small helpers ---------------------------------------------------------------------
     def el(self, parent: etree._Element | None, tag: str, **attrs: str) -> etree._Element:
         if parent is None:
-            e = etree.Element(self._q + tag, nsmap={None: self.f.ns, "xsi": XSI})
+            e = etree.Element(self._q + tag, nsmap=_ns({None: self.f.ns, "xsi": XSI}))
         else:
             e = etree.SubElement(parent, self._q + tag)
         for k, v in attrs.items():
@@ -176,7 +177,7 @@ class _Builder:
         root = self.el(None, "assessmentItem", identifier=ncname(key),
                        title=_title(item), adaptive="false", timeDependent="false")
         root.set(XML_LANG, item.language or "en")
-        root.set("{%s}schemaLocation" % XSI, self.f.schema_location)
+        root.set(f"{{{XSI}}}schemaLocation", self.f.schema_location)
         body_parts: list[etree._Element] = []
         feedback: list[tuple[str, str]] = []  # (choice identifier, feedback text)
 
@@ -386,7 +387,7 @@ _V3_CONTENT_WRAP = frozenset({"modalFeedback", "rubricBlock"})
 
 def to_v3(root: etree._Element, ns: str) -> None:
     """Rename a QTI 2.1-vocabulary tree to QTI 3.0 (``qti-`` elements, kebab attributes)."""
-    q = "{%s}" % ns
+    q = f"{{{ns}}}"
     for el in list(root.iter(q + "*")):
         local = etree.QName(el).localname
         if local in HTML_TAGS:
@@ -398,7 +399,8 @@ def to_v3(root: etree._Element, ns: str) -> None:
                 cb.append(child)
             el.append(cb)
         el.tag = q + "qti-" + _kebab(local)
-        for name in list(el.attrib):
+        for raw in list(el.attrib):
+            name = str(raw)
             if name.startswith("{"):
                 continue
             new = _kebab(name)
@@ -470,11 +472,11 @@ class QtiV2Exporter:
 
     def _test(self, refs: list[tuple[str, str, list[str]]], options: ExportOptions) -> etree._Element:
         f = self.flavour
-        q = "{%s}" % f.ns
-        root = etree.Element(q + "assessmentTest", nsmap={None: f.ns, "xsi": XSI})
+        q = f"{{{f.ns}}}"
+        root = etree.Element(q + "assessmentTest", nsmap=_ns({None: f.ns, "xsi": XSI}))
         root.set("identifier", "quizgen-test")
         root.set("title", options.title)
-        root.set("{%s}schemaLocation" % XSI, f.schema_location)
+        root.set(f"{{{XSI}}}schemaLocation", f.schema_location)
         part = etree.SubElement(root, q + "testPart", identifier="part_1",
                                 navigationMode="nonlinear", submissionMode="individual")
         section = etree.SubElement(part, q + "assessmentSection", identifier="section_1",
@@ -488,8 +490,8 @@ class QtiV2Exporter:
     def _manifest(self, refs: list[tuple[str, str, list[str]]],
                   options: ExportOptions) -> etree._Element:
         f = self.flavour
-        m = "{%s}" % f.manifest_ns
-        root = etree.Element(m + "manifest", nsmap={None: f.manifest_ns})
+        m = f"{{{f.manifest_ns}}}"
+        root = etree.Element(m + "manifest", nsmap=_ns({None: f.manifest_ns}))
         root.set("identifier", "quizgen-manifest")
         meta = etree.SubElement(root, m + "metadata")
         etree.SubElement(meta, m + "schema").text = f.schema_label

@@ -13,7 +13,7 @@ import re
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import BinaryIO
+from typing import Any, BinaryIO
 
 from lxml import etree
 
@@ -21,7 +21,6 @@ from quizgen.domain.items import (
     ChoiceItem,
     EssayItem,
     Item,
-    MatchingItem,
     MultipleChoiceItem,
     NumericItem,
     SingleChoiceItem,
@@ -232,6 +231,11 @@ class ZipWriter:
 
     def close(self) -> None:
         self.zf.close()
+
+
+def nsmap_of(mapping: dict[str | None, str]) -> Any:
+    """lxml takes ``None`` as the default-namespace key; its stubs do not say so."""
+    return mapping
 
 
 def xml_bytes(el: etree._Element) -> bytes:

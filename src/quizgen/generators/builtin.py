@@ -23,6 +23,8 @@ FAMILY_MODULES: tuple[str, ...] = (
     "oscillator",
     "atwood",
     "lagrange",
+    "bead",
+    "charged",
 )
 
 

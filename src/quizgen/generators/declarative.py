@@ -44,6 +44,7 @@ from quizgen.bank.yaml_safe import YamlDoc, load_yaml
 from quizgen.domain import Item, NumericAnswer, NumericItem, SingleChoiceItem
 from quizgen.errors import GenerationError, LimitExceeded, ParseError, QuizgenError
 from quizgen.generators.base import (
+    MAX_CONSTRAINT_RETRIES,
     Audit,
     Form,
     Generator,
@@ -125,6 +126,10 @@ class DistractorSpec(_Strict):
     feedback: str = ""
 
 
+def _both_forms() -> list[Literal["mcq", "numeric"]]:
+    return ["mcq", "numeric"]
+
+
 class GeneratorSpec(_Strict):
     schema_: Literal["quizgen-generator/1"] = Field(alias="schema")
     id: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]{0,79}$")
@@ -134,7 +139,7 @@ class GeneratorSpec(_Strict):
     difficulty: int = Field(default=2, ge=1, le=5)
     bloom: Literal["remember", "understand", "apply", "analyze", "evaluate", "create"] = "apply"
     tags: list[str] = Field(default_factory=list)
-    forms: list[Literal["mcq", "numeric"]] = Field(default_factory=lambda: ["mcq", "numeric"])
+    forms: list[Literal["mcq", "numeric"]] = Field(default_factory=_both_forms)
     params: list[ParamSpec] = Field(min_length=1, max_length=20)
     constraints: list[str] = Field(default_factory=list, max_length=20)
     model: ModelSpec | str
@@ -236,6 +241,7 @@ class CompiledSpec:
     power_bases: frozenset[str]  # given variables shown in parentheses when substituted
     var_tex: Mapping[str, str]
     template_names: frozenset[str]
+    unknown_line: int = 0
 
 
 def _placeholder(rank: int) -> str:
@@ -534,6 +540,7 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
         power_bases=power_bases,
         var_tex=var_tex,
         template_names=frozenset(names),
+        unknown_line=ctx.line(("unknown",)),
     )
 
 
@@ -547,6 +554,10 @@ def _template_names(spec: GeneratorSpec) -> list[str]:
 # -- the generator -----------------------------------------------------------------------------
 
 Fn = Callable[..., Any]
+
+
+def _stable(x: float) -> float:
+    return float(f"{x:.12g}") if math.isfinite(x) else x
 
 
 def _choice_decimals(choices: Sequence[float]) -> int:
@@ -645,12 +656,35 @@ class DeclarativeGenerator(Generator):
         }
 
     # -- solving ------------------------------------------------------------------------------
-    def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
+    def sample(self, rng: np.random.Generator) -> dict[str, ParamValue]:
+        """Draw until the constraints hold and the model has exactly one valid solution."""
+        reason = "the constraints never held"
+        for _ in range(MAX_CONSTRAINT_RETRIES):
+            values: dict[str, ParamValue] = {p.name: p.draw(rng) for p in self.params}
+            if not self._constraints_hold(values):
+                continue
+            try:
+                self._solve_values(values)
+            except GenerationError as exc:
+                reason = exc.message
+                continue
+            return values
+        raise GenerationError(
+            f"{self.id}: no parameter set out of {MAX_CONSTRAINT_RETRIES} draws was usable; "
+            f"last reason: {reason}"
+        )
+
+    def _constraints_hold(self, params: Mapping[str, ParamValue]) -> bool:
         pvals = [float(params[n]) for n in self._pnames]
         for op, fn in self._constraints:
             v = _call(fn, pvals)
             if not math.isfinite(v) or not relation_holds(op, v, 0.0):
                 return False
+        return True
+
+    def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
+        if not self._constraints_hold(params):
+            return False
         try:
             self._solve_values(params)
         except GenerationError:
@@ -725,7 +759,9 @@ class DeclarativeGenerator(Generator):
     def solve(self, params: Mapping[str, ParamValue]) -> Solution:
         c = self.compiled
         vals, k = self._solve_values(params)
-        answer = vals[c.unknown] * c.answer_factor
+        # 12 significant digits: ulp-level libm differences between machines never show,
+        # not even when a displayed value sits exactly on a rounding tie
+        answer = _stable(vals[c.unknown] * c.answer_factor)
         return Solution(answer=answer, unit=c.spec.answer.unit, values={**vals, "_root": k},
                         steps=self._steps(vals, k, answer, params))
 
@@ -811,7 +847,7 @@ class DeclarativeGenerator(Generator):
         }
         if form == "numeric":
             answer = NumericAnswer(
-                value=float(f"{key:.12g}"),
+                value=key,
                 tolerance_rel=a.tolerance_rel,
                 tolerance_abs=a.tolerance_abs,
                 unit=a.unit,
@@ -822,7 +858,7 @@ class DeclarativeGenerator(Generator):
         wide = self._wide_args(vals, params)
         cands = []
         for i, (name, fn, _) in enumerate(self._distractors):
-            v = _call(fn, wide) * c.answer_factor
+            v = _stable(_call(fn, wide) * c.answer_factor)
             cands.append(NumericCandidate(v, name, feedback.get(i, "")))
         negative_ok = a.allow_negative and c.unknown not in c.positive
         rules = NumericRules(
@@ -886,8 +922,15 @@ def _read(path_or_text: str | Path, filename: str) -> tuple[str | bytes, str]:
 
 
 def _load_and_compile(source: str | bytes, filename: str) -> CompiledSpec:
-    doc = load_yaml(source, file=filename, max_bytes=MAX_FILE_BYTES, max_aliases=MAX_ALIASES,
-                    max_nodes=MAX_NODES)
+    try:
+        doc = load_yaml(source, file=filename, max_bytes=MAX_FILE_BYTES, max_aliases=MAX_ALIASES,
+                        max_nodes=MAX_NODES)
+    except (ParseError, LimitExceeded) as exc:
+        line = getattr(exc, "line", 0) or next(
+            (p.location.line for p in exc.problems if p.location.line), 0
+        )
+        message = exc.problems[0].message if exc.problems else exc.message
+        raise _located(type(exc), filename, line, message) from None
     return compile_document(doc, filename)
 
 
@@ -909,8 +952,13 @@ def load_yaml_generator(
     else:
         from quizgen.symbolic.sandbox import run_limited
 
-        compiled = run_limited(_load_and_compile, source, name, timeout_s=UNTRUSTED_TIMEOUT_S,
-                               memory_mb=UNTRUSTED_MEMORY_MB)
+        try:
+            compiled = run_limited(_load_and_compile, source, name,
+                                   timeout_s=UNTRUSTED_TIMEOUT_S, memory_mb=UNTRUSTED_MEMORY_MB)
+        except LimitExceeded as exc:
+            if exc.message.startswith(f"{name or '<input>'}:"):
+                raise
+            raise _located(LimitExceeded, name, 0, f"loading the generator: {exc.message}") from None
     gen = DeclarativeGenerator(compiled, trusted=trusted)
     _smoke_test(gen)
     return gen
@@ -918,7 +966,7 @@ def load_yaml_generator(
 
 def _smoke_test(gen: DeclarativeGenerator) -> None:
     """Generate one variant of each form now, so a broken file fails at load, not in use."""
-    line = 1
+    line = gen.compiled.unknown_line or 1
     try:
         for form in gen.forms:
             gen.generate(0, 0, form)

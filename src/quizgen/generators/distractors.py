@@ -330,6 +330,24 @@ _ENTRIES: tuple[Misconception, ...] = (
         "A factor 2 is missing; redo the algebra from the two equations of motion.",
     ),
     Misconception(
+        "inertia-force-omitted",
+        "Reversed effective force omitted",
+        "Writes the virtual-work condition Σ F⁽ᵃ⁾·δr = 0 for a moving system, leaving out −ṗᵢ.",
+        "D'Alembert's principle adds the reversed effective force: Σ (Fᵢ − ṗᵢ)·δrᵢ = 0.",
+    ),
+    Misconception(
+        "principle-confusion",
+        "Principles confused",
+        "Gives another principle's equation (e.g. F = −∇V) for the one asked about.",
+        "This is a different statement; compare what each principle asserts.",
+    ),
+    Misconception(
+        "centrifugal-term-dropped",
+        "Rheonomous constraint ignored",
+        "Treats the bead on the rotating wire as free of radial force, so it stays where it started.",
+        "The term ½mω²r² in T (from the moving constraint) drives the bead outwards: r̈ = ω²r.",
+    ),
+    Misconception(
         "near-miss",
         "Near miss (documented last resort)",
         "A value close to, but outside the tolerance of, the key; used only when the named "

@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Hashable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -203,6 +203,14 @@ class FormulaGenerator(PhysicsGenerator):
             return (f"dimension check failed for {structure!r}: {exc}",)
         return ()
 
+    def option_rules(self) -> NumericRules:
+        """``rules`` with the item's own precision and tolerance (``sig``, ``tol_rel``)."""
+        r = self.__dict__.get("_option_rules")
+        if r is None:
+            r = replace(self.rules, sig=self.sig, tol_rel=self.tol_rel)
+            self.__dict__["_option_rules"] = r
+        return r
+
     def structures(self) -> tuple[Hashable, ...]:
         """Every structure this generator can take (compiled and checked by :meth:`prepare`)."""
         return (None,)
@@ -256,7 +264,7 @@ class FormulaGenerator(PhysicsGenerator):
             item: Item = NumericItem(stem=stem, answer=answer, explanation=worked, figure=fig,
                                      **self._meta())
             return item, None
-        rules = self.rules
+        rules = self.option_rules()
         oset = numeric_options(
             key, self.candidates(params, values), self.answer_unit, rng, rules=rules,
             key_feedback=f"Correct: ${self.answer_symbol} = {qty(key, self.answer_unit, rules.sig)}$.",

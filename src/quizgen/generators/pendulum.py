@@ -22,15 +22,15 @@ from quizgen.symbolic.mechanics import Derivation, LagrangianModel
 TOPIC = "classical-mechanics/lagrange/pendulum"
 G = 9.81
 COORDS = {"theta": r"\theta", "phi": r"\phi", "psi": r"\psi"}
-m, g, l = sp.symbols("m g l", positive=True)
+m, g, l_ = sp.symbols("m g l", positive=True)
 
 
 @lru_cache(maxsize=8)
 def pendulum_model(q: str) -> tuple[LagrangianModel, Derivation]:
     """T = ½ m l² q̇², V = m g l (1 − cos q): derived once per coordinate name."""
     qs, qd = sp.Symbol(q, real=True), sp.Symbol(q + "dot", real=True)
-    model = LagrangianModel([q], T=sp.Rational(1, 2) * m * l**2 * qd**2,
-                            V=m * g * l * (1 - sp.cos(qs)))
+    model = LagrangianModel([q], T=sp.Rational(1, 2) * m * l_**2 * qd**2,
+                            V=m * g * l_ * (1 - sp.cos(qs)))
     return model, model.derivation
 
 
@@ -60,9 +60,9 @@ class PendulumEquation(SymbolicChoiceGenerator):
         return SymbolicCandidate(rf"\ddot{{{c}}} + \frac{{g}}{{l}}\sin{c} = 0", key), [
             SymbolicCandidate(rf"{c} + \frac{{g}}{{l}}\sin{c} = 0", key.subs(qa, qs), "dropped-dot"),
             SymbolicCandidate(rf"\ddot{{{c}}} + \frac{{l}}{{g}}\sin{c} = 0",
-                              qa + l / g * sp.sin(qs), "inverted-ratio"),
+                              qa + l_ / g * sp.sin(qs), "inverted-ratio"),
             SymbolicCandidate(rf"\ddot{{{c}}} + \frac{{g}}{{l}}\cos{c} = 0",
-                              qa + g / l * sp.cos(qs), "sin-cos-swap"),
+                              qa + g / l_ * sp.cos(qs), "sin-cos-swap"),
             SymbolicCandidate(rf"\ddot{{{c}}} - \frac{{g}}{{l}}\sin{c} = 0",
                               qa + d.accelerations[q], "sign-of-V-in-L"),
         ]
@@ -99,17 +99,17 @@ class PendulumLagrangian(SymbolicChoiceGenerator):
         qs, qd, _ = _syms(q)
         _, d = pendulum_model(q)
         L = d.lagrangian
-        V = m * g * l * (1 - sp.cos(qs))
-        T = sp.Rational(1, 2) * m * l**2 * qd**2
+        V = m * g * l_ * (1 - sp.cos(qs))
+        T = sp.Rational(1, 2) * m * l_**2 * qd**2
         return SymbolicCandidate(rf"L = \frac{{1}}{{2}} m l^{{2}} \dot{{{c}}}^{{2}} - m g l (1 - \cos{c})", L), [
             SymbolicCandidate(rf"L = \frac{{1}}{{2}} m l^{{2}} \dot{{{c}}}^{{2}} + m g l (1 - \cos{c})",
                               T + V, "sign-of-V-in-L"),
             SymbolicCandidate(rf"L = \frac{{1}}{{2}} m l^{{2}} {c}^{{2}} - m g l (1 - \cos{c})",
                               L.subs(qd, qs), "dropped-dot"),
             SymbolicCandidate(rf"L = \frac{{1}}{{2}} m l^{{2}} \dot{{{c}}}^{{2}} - m g l (1 - \sin{c})",
-                              T - m * g * l * (1 - sp.sin(qs)), "sin-cos-swap"),
+                              T - m * g * l_ * (1 - sp.sin(qs)), "sin-cos-swap"),
             SymbolicCandidate(rf"L = \frac{{1}}{{2}} m l \dot{{{c}}}^{{2}} - m g l (1 - \cos{c})",
-                              T / l - V, "wrong-power"),
+                              T / l_ - V, "wrong-power"),
             SymbolicCandidate(rf"L = m l^{{2}} \dot{{{c}}}^{{2}} - m g l (1 - \cos{c})",
                               2 * T - V, "missing-half"),
         ]
@@ -210,7 +210,7 @@ class LargeAmplitudePeriod(_PendulumPeriod):
 
     def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
         K, Kk, Kdeg = sp.symbols("K Kk Kdeg", positive=True)
-        base = sp.sqrt(l / g)
+        base = sp.sqrt(l_ / g)
         return {
             "answer": 4 * base * K,
             "K": K,

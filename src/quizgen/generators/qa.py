@@ -63,7 +63,7 @@ def chi2_uniform_p(counts: Sequence[int]) -> float:
 
 
 def _bounds_problem(gen: Generator, answer: float) -> str | None:
-    rules = getattr(gen, "rules", None)
+    rules = gen.option_rules() if hasattr(gen, "option_rules") else getattr(gen, "rules", None)
     if not math.isfinite(answer):
         return f"non-finite answer {answer!r}"
     if rules is not None and hasattr(rules, "in_bounds") and not rules.in_bounds(answer):

@@ -22,7 +22,8 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from jinja2 import StrictUndefined, TemplateSyntaxError, nodes
-from jinja2.sandbox import ImmutableSandboxedEnvironment, SecurityError
+from jinja2.exceptions import SecurityError
+from jinja2.sandbox import ImmutableSandboxedEnvironment
 
 from quizgen.errors import GenerationError, LimitExceeded, ParseError
 from quizgen.symbolic.numeric import (
@@ -151,7 +152,8 @@ def check_template(source: str, *, names: set[str], what: str) -> None:
         tree = ENV.parse(source)
     except TemplateSyntaxError as exc:
         raise ParseError(f"{what}: template syntax error: {exc.message}", line=exc.lineno) from None
-    for node in tree.find_all(nodes.Node):
+    all_nodes = list(tree.find_all(nodes.Node))
+    for node in all_nodes:  # forbidden constructs first: they are the most telling error
         line = getattr(node, "lineno", 0) or 0
         if not isinstance(node, _ALLOWED_NODES):
             kind = type(node).__name__
@@ -169,6 +171,8 @@ def check_template(source: str, *, names: set[str], what: str) -> None:
             if isinstance(node, nodes.BinExpr | nodes.UnaryExpr):
                 hint = "arithmetic (answers are computed by the model, not by templates)"
             raise ParseError(f"{what}: {hint} not allowed in templates", line=line)
+    for node in all_nodes:
+        line = getattr(node, "lineno", 0) or 0
         if isinstance(node, nodes.Name) and node.ctx == "load":
             if node.name not in names and node.name not in FORMATTERS:
                 raise ParseError(f"{what}: unknown variable {node.name!r}", line=line)

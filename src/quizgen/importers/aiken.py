@@ -13,7 +13,12 @@ import pydantic
 from quizgen.domain import parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import Location, Problem
-from quizgen.exporters.common import MediaImportResult, plain_to_markdown, unique_id
+from quizgen.exporters.common import (
+    MediaImportResult,
+    first_error,
+    plain_to_markdown,
+    unique_id,
+)
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import read_text
 
@@ -69,8 +74,7 @@ class AikenImporter:
                     try:
                         result.items.append(unique_id(ensure_id(parse_item(data_)), seen))
                     except pydantic.ValidationError as exc:
-                        err = exc.errors()[0] if exc.errors() else {}
-                        problem(f"question cannot be imported: {err.get('msg', exc)}", start)
+                        problem(f"question cannot be imported: {first_error(exc)}", start)
                 reset()
             elif opt and stem:
                 options.append((opt.group(1).upper(), opt.group(2).strip()))

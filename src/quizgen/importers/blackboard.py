@@ -16,7 +16,13 @@ from lxml import etree
 from quizgen.domain import parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
-from quizgen.exporters.common import MediaImportResult, html_to_markdown, unique_id
+from quizgen.exporters.common import (
+    MediaImportResult,
+    first_error,
+    html_to_markdown,
+    source_line,
+    unique_id,
+)
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml, read_text
 
@@ -81,8 +87,7 @@ def _read_tab(text: str, filename: str, result: MediaImportResult) -> None:
             result.items.append(unique_id(ensure_id(parse_item(data)), seen))
         except pydantic.ValidationError as exc:
             result.skipped += 1
-            err = exc.errors()[0] if exc.errors() else {}
-            result.problems.append(Problem(f"cannot be imported: {err.get('msg', exc)}",
+            result.problems.append(Problem(f"cannot be imported: {first_error(exc)}",
                                            Location(filename, n)))
         except ValueError as exc:
             result.skipped += 1
@@ -151,7 +156,7 @@ def _read_pool(root: etree._Element, filename: str, result: MediaImportResult) -
     for q in root:
         if not isinstance(q.tag, str) or not q.tag.startswith("QUESTION_"):
             continue
-        line = q.sourceline or 0
+        line = source_line(q)
         try:
             data = _pool_item(q)
             if isinstance(data, str):
@@ -159,8 +164,7 @@ def _read_pool(root: etree._Element, filename: str, result: MediaImportResult) -
             result.items.append(unique_id(ensure_id(parse_item(data)), seen))
         except pydantic.ValidationError as exc:
             result.skipped += 1
-            err = exc.errors()[0] if exc.errors() else {}
-            result.problems.append(Problem(f"{q.tag} cannot be imported: {err.get('msg', exc)}",
+            result.problems.append(Problem(f"{q.tag} cannot be imported: {first_error(exc)}",
                                            Location(filename, line)))
         except ValueError as exc:
             result.skipped += 1

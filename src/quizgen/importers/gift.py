@@ -20,11 +20,13 @@ from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
     HtmlImages,
     MediaImportResult,
+    first_error,
     html_to_markdown,
     media_name,
     media_type_of,
     plain_to_markdown,
     split_category,
+    split_feedback_html,
     unique_id,
 )
 from quizgen.importers.registry import register
@@ -156,7 +158,9 @@ def _numerical(b: _Block, body: str, data: dict[str, Any]) -> dict[str, Any]:
 def _choice(b: _Block, body: str, data: dict[str, Any]) -> dict[str, Any]:
     options: list[dict[str, Any]] = []
     weights: list[float] = []
+    signs: list[str] = []
     for sign, raw in _split_answers(body):
+        signs.append(sign)
         w, rest = _weight(raw)
         weight = w if w is not None else (100.0 if sign == "=" else 0.0)
         text, _, fb = rest.partition("#")
@@ -166,7 +170,8 @@ def _choice(b: _Block, body: str, data: dict[str, Any]) -> dict[str, Any]:
         options.append(opt)
         weights.append(weight)
     full = [w for w in weights if w >= 99.99]
-    if len(full) == 1 and all(w <= 0 for w in weights if w < 99.99):
+    # '=' marks the one right answer; '~%w%' weights on every option mean multiple answers
+    if len(full) == 1 and "=" in signs and all(w <= 0 for w in weights if w < 99.99):
         data["type"] = "single_choice"
         for o, w in zip(options, weights, strict=True):
             if w < 0:
@@ -225,19 +230,12 @@ def _read_block(b: _Block, category: str) -> dict[str, Any] | None:
         body, general = body.split("####", 1)
         body = body.strip()
     if general.strip():
-        raw = _unescape(general.strip())
-        if 'class="quizgen-feedback"' in raw:
-            from lxml import html as lhtml
-
-            root = lhtml.fragment_fromstring(raw, create_parent="div")
-            for div in root.iter("div"):
-                inner = (div.text or "") + "".join(
-                    lhtml.tostring(c, encoding="unicode") for c in div
-                )
-                if div.get("class") == "quizgen-feedback":
-                    data["general_feedback"] = html_to_markdown(inner)
-                elif div.get("class") == "quizgen-solution":
-                    data["explanation"] = html_to_markdown(inner)
+        split = split_feedback_html(_unescape(general.strip()))
+        if split is not None:
+            if split[0]:
+                data["general_feedback"] = split[0]
+            if split[1]:
+                data["explanation"] = split[1]
         else:
             data["explanation"] = b.md(general)
     low = body.lower()
@@ -353,12 +351,7 @@ class GiftImporter:
                 item: Item = unique_id(ensure_id(parse_item(item_data)), seen)
             except (ValueError, pydantic.ValidationError) as exc:
                 result.skipped += 1
-                if isinstance(exc, pydantic.ValidationError):
-                    err = exc.errors()[0] if exc.errors() else {}
-                    loc = ".".join(str(p) for p in err.get("loc", ()))
-                    msg = f"{loc}: {err.get('msg', '')}" if loc else str(err.get("msg", exc))
-                else:
-                    msg = str(exc)
+                msg = first_error(exc) if isinstance(exc, pydantic.ValidationError) else str(exc)
                 result.problems.append(
                     Problem(f"question cannot be imported: {msg}", Location(filename, line))
                 )

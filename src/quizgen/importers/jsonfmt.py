@@ -37,7 +37,7 @@ def _depth(obj: Any, limit: int) -> int:
     return deepest
 
 
-def _item_lines(text: str, count: int) -> list[int]:
+def _item_lines(text: str, count: int, item_depth: int) -> list[int]:
     """Best-effort line of each item: lines where a top-level item object starts."""
     lines: list[int] = []
     depth = 0
@@ -58,7 +58,7 @@ def _item_lines(text: str, count: int) -> list[int]:
             in_str = True
         elif ch in "{[":
             depth += 1
-            if ch == "{" and depth in (2, 3) and len(lines) < count:
+            if ch == "{" and depth == item_depth and len(lines) < count:
                 lines.append(line)
         elif ch in "}]":
             depth -= 1
@@ -89,7 +89,7 @@ class JsonImporter:
             raise ImportError_(f"{filename}: expected a list of items")
         result = MediaImportResult()
         seen: set[str] = set()
-        lines = _item_lines(text, len(raw_items)) if raw_items else []
+        lines = _item_lines(text, len(raw_items), 3 if isinstance(doc, dict) else 2) if raw_items else []
         for k, raw in enumerate(raw_items):
             line = lines[k] if k < len(lines) else 0
             try:

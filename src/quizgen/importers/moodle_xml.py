@@ -23,11 +23,14 @@ from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
     HtmlImages,
     MediaImportResult,
+    first_error,
     html_to_markdown,
     media_name,
     media_type_of,
     plain_to_markdown,
+    source_line,
     split_category,
+    split_feedback_html,
     unique_id,
 )
 from quizgen.importers.registry import register
@@ -60,7 +63,10 @@ def _raw_text(el: etree._Element | None) -> tuple[str, str]:
     if el is None:
         return "", "html"
     t = _child(el, "text")
-    text = (t.text or "") if t is not None else (el.text or "")
+    holder = t if t is not None else el
+    text = holder.text or ""
+    if t is not None and len(t):  # HTML written as XML elements rather than escaped or CDATA
+        text += "".join(etree.tostring(c, encoding="unicode", with_tail=True) for c in t)
     return text, (el.get("format") or "html")
 
 
@@ -87,7 +93,7 @@ class _QuestionReader:
                     self.warn(f"embedded file {name!r} is not valid base64; skipped", f)
 
     def warn(self, message: str, el: etree._Element | None = None) -> None:
-        line = (el if el is not None else self.q).sourceline or 0
+        line = source_line(el if el is not None else self.q)
         self.result.problems.append(Problem(message, Location(self.filename, line), "warning"))
 
     def _add_media(self, name: str, data: bytes, alt: str) -> None:
@@ -149,21 +155,24 @@ def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
     r.legacy_image()
     gf_el = _child(q, "generalfeedback")
     raw, _fmt = _raw_text(gf_el)
-    if 'class="quizgen-feedback"' in raw:
-        root = etree.fromstring(
-            f"<div>{raw}</div>".encode(), etree.HTMLParser(no_network=True)
-        )
-        for div in root.iter("div"):
-            cls = div.get("class")
-            inner = (div.text or "") + "".join(etree.tostring(c, encoding="unicode") for c in div)
-            if cls == "quizgen-feedback":
-                data["general_feedback"] = html_to_markdown(inner)
-            elif cls == "quizgen-solution":
-                data["explanation"] = html_to_markdown(inner)
+    split = split_feedback_html(raw)
+    if split is not None:
+        general, solution = split
+        if general:
+            data["general_feedback"] = general
+        if solution:
+            data["explanation"] = solution
     else:
         expl = r.text(gf_el)
         if expl:
             data["explanation"] = expl
+    combined = [t for t in ("correctfeedback", "partiallycorrectfeedback", "incorrectfeedback")
+                if _raw_text(_child(q, t))[0].strip()]
+    if combined:
+        r.warn("combined feedback (" + ", ".join(combined) + ") is not kept")
+    hints = [h for h in _children(q, "hint") if _raw_text(h)[0].strip()]
+    if hints:
+        r.warn(f"{len(hints)} hint(s) for interactive mode are not kept")
     grade = _value(q, "defaultgrade")
     if grade:
         try:
@@ -376,7 +385,7 @@ class MoodleXmlImporter:
             if q.tag != "question":
                 continue
             qtype = q.get("type") or ""
-            line = q.sourceline or 0
+            line = source_line(q)
             if qtype == "category":
                 cat = _child(q, "category")
                 path = _value(cat, "text") if cat is not None else ""
@@ -398,7 +407,7 @@ class MoodleXmlImporter:
             except (ValueError, pydantic.ValidationError) as exc:
                 result.skipped += 1
                 msg = (
-                    _first_error(exc)
+                    first_error(exc)
                     if isinstance(exc, pydantic.ValidationError)
                     else str(exc).splitlines()[0]
                 )
@@ -408,15 +417,6 @@ class MoodleXmlImporter:
                 continue
             result.items.append(item)
         return result
-
-
-def _first_error(exc: pydantic.ValidationError) -> str:
-    errs = exc.errors()
-    if not errs:
-        return str(exc)
-    e = errs[0]
-    loc = ".".join(str(p) for p in e.get("loc", ()))
-    return f"{loc}: {e.get('msg', '')}" if loc else str(e.get("msg", ""))
 
 
 register(MoodleXmlImporter())

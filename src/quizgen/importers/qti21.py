@@ -43,6 +43,7 @@ from quizgen.importers.qti_common import (
     collect_images,
     dedupe_id,
     join_blocks,
+    line_of,
     localname,
     parse_float,
 )
@@ -113,7 +114,7 @@ def _alone(el: etree._Element) -> bool:
 
 
 def _value_text(el: etree._Element) -> str:
-    return " ".join("".join(el.itertext()).split())
+    return " ".join("".join(str(t) for t in el.itertext()).split())
 
 
 class ItemReader:
@@ -202,21 +203,21 @@ class ItemReader:
             el = _find(root, bad)
             if el is not None:
                 raise Skip("templated item (template variables) is not supported",
-                           el.sourceline or 0)
+                           line_of(el))
         for el in root.iter():
             if isinstance(el.tag, str) and localname(el) == "customOperator":
                 raise Skip("custom operator (e.g. a MathAssess script) is not supported",
-                           el.sourceline or 0)
+                           line_of(el))
         body = _find(root, "itemBody")
         if body is None:
-            raise Skip("item has no itemBody", root.sourceline or 0)
+            raise Skip("item has no itemBody", line_of(root))
         interactions = [el for el in body.iter() if isinstance(el.tag, str)
                         and localname(el).endswith(_INTERACTION_SUFFIX)]
         for el in interactions:
             if localname(el) not in SUPPORTED:
-                raise Skip(f"{etree.QName(el).localname} is not supported", el.sourceline or 0)
+                raise Skip(f"{etree.QName(el).localname} is not supported", line_of(el))
         if not interactions:
-            raise Skip("item has no interaction (text only)", body.sourceline or 0)
+            raise Skip("item has no interaction (text only)", line_of(body))
         gaps = [el for el in interactions if localname(el) in ("textEntryInteraction",
                                                                "inlineChoiceInteraction")]
         split = len(interactions) > 1
@@ -225,7 +226,7 @@ class ItemReader:
                 self.gap_no[id(el)] = k + 1
             self.result.problems.append(Problem(
                 f"item with {len(interactions)} interactions split into {len(interactions)} items",
-                Location(self.where, root.sourceline or 0), "warning"))
+                Location(self.where, line_of(root)), "warning"))
         decls = self.decls()
         stem = self.md(body)
         base_id = attr(root, "identifier") or Path(self.member).stem
@@ -236,7 +237,7 @@ class ItemReader:
             decl = decls.get(rid)
             if decl is None:
                 raise Skip(f"interaction refers to undeclared response {rid!r}",
-                           inter.sourceline or 0)
+                           line_of(inter))
             prompts = [self.md(p) for p in _findall(body if not split else inter, "prompt")]
             parts = [stem, *prompts]
             if split and id(inter) in self.gap_no:
@@ -324,8 +325,8 @@ class ItemReader:
                 best = max(decl.mapping.values())
                 correct = {k for k, v in decl.mapping.items() if v == best and v > 0}
         if not correct:
-            raise Skip("choice item without a correct response", inter.sourceline or 0)
-        options = []
+            raise Skip("choice item without a correct response", line_of(inter))
+        options: list[dict[str, Any]] = []
         for c, ident, text in zip(choices, ids, texts, strict=True):
             fraction: float | None = None
             if ident in decl.mapping and marks > 0:
@@ -348,7 +349,7 @@ class ItemReader:
             else:
                 o["fraction"] = max(-100.0, frac)
         if len([o for o in options if o["correct"]]) > 1:
-            raise Skip("single-choice item with several correct responses", inter.sourceline or 0)
+            raise Skip("single-choice item with several correct responses", line_of(inter))
         return SingleChoiceItem(options=[Option(**o) for o in options], shuffle=shuffle,
                                 general_feedback=fb, negative_marks=negative, **kw)
 
@@ -381,11 +382,11 @@ class ItemReader:
         fb = self.general_feedback(set())
         if decl.base_type in ("float", "integer"):
             if not decl.correct:
-                raise Skip("numeric entry without a correct response", inter.sourceline or 0)
+                raise Skip("numeric entry without a correct response", line_of(inter))
             value = parse_float(decl.correct[0])
             if value is None:
                 raise Skip(f"numeric answer {decl.correct[0]!r} is not a number",
-                           inter.sourceline or 0)
+                           line_of(inter))
             abs_tol, rel_tol = self._tolerance()
             unit = ""
             parent = inter.getparent()
@@ -402,7 +403,7 @@ class ItemReader:
             if v and v not in accepted:
                 accepted.append(v)
         if not accepted:
-            raise Skip("text entry without a correct response", inter.sourceline or 0)
+            raise Skip("text entry without a correct response", line_of(inter))
         case = all(decl.case_sensitive.get(a, True) for a in accepted) if decl.mapping else True
         return ShortAnswerItem(answer=ShortAnswer(accepted=accepted, case_sensitive=case),
                                general_feedback=fb, **kw)
@@ -437,7 +438,7 @@ class ItemReader:
     def match(self, inter: etree._Element, decl: Decl, kw: dict[str, Any]) -> Item:
         sets = _kids(inter, "simpleMatchSet")
         if len(sets) != 2:
-            raise Skip("match interaction without two match sets", inter.sourceline or 0)
+            raise Skip("match interaction without two match sets", line_of(inter))
         src = {attr(c, "identifier") or "": self.md_inline(c)
                for c in _kids(sets[0], "simpleAssociableChoice")}
         dst = {attr(c, "identifier") or "": self.md_inline(c)
@@ -451,7 +452,7 @@ class ItemReader:
                 used.add(b)
         if len(pairs) < 2:
             raise Skip("match interaction with fewer than two correct pairs",
-                       inter.sourceline or 0)
+                       line_of(inter))
         distractors = [t for i, t in dst.items() if i not in used]
         shuffle = (attr(inter, "shuffle") or "false") == "true"
         return MatchingItem(answer=MatchingAnswer(pairs=pairs, distractors=distractors),
@@ -469,18 +470,26 @@ def _read_item_root(root: etree._Element, *, where: str, member: str, archive: A
         result.problems.append(Problem(f"item skipped: {exc}", Location(where, exc.line),
                                        "warning"))
         return
-    except (PydanticValidationError, ValueError) as exc:
+    except PydanticValidationError as exc:
+        result.skipped += 1
+        err = exc.errors()[0] if exc.errors() else {"msg": "invalid", "loc": ()}
+        where_in = ".".join(str(x) for x in err.get("loc", ()))
+        result.problems.append(Problem(
+            f"item skipped: not a valid item ({where_in + ': ' if where_in else ''}{err['msg']})",
+            Location(where, line_of(root)), "warning"))
+        return
+    except ValueError as exc:
         result.skipped += 1
         first = str(exc).splitlines()
         msg = first[-1].strip() if first else "invalid"
         result.problems.append(Problem(f"item skipped: not a valid item ({msg})",
-                                       Location(where, root.sourceline or 0), "warning"))
+                                       Location(where, line_of(root)), "warning"))
         return
     result.items.extend(items)
     if reader.writer.approx_math:
         result.problems.append(Problem(
             f"{reader.writer.approx_math} formula(s) without TeX annotation converted from "
-            "MathML approximately", Location(where, root.sourceline or 0), "info"))
+            "MathML approximately", Location(where, line_of(root)), "info"))
 
 
 def _check_root(root: etree._Element, where: str) -> str:

@@ -44,6 +44,12 @@ class QtiImportResult(ImportResult):
     files: dict[str, bytes] = field(default_factory=dict)
 
 
+def line_of(el: etree._Element) -> int:
+    """The element's source line, 0 if unknown (lxml's stubs type it loosely)."""
+    v = el.sourceline
+    return v if isinstance(v, int) else 0
+
+
 def localname(el: etree._Element) -> str:
     """Element name in QTI 2.x camelCase, also for QTI 3.0 ``qti-kebab-case`` elements."""
     if not isinstance(el.tag, str):
@@ -74,6 +80,20 @@ def _escape_line_starts(md: str) -> str:
                      for line in md.split("\n"))
 
 
+_BREAK = re.compile(r"[ \t]*\\\n[ \t]*")
+
+
+def _tidy_breaks(para: str) -> str:
+    """Trim spaces around hard breaks and drop breaks at the paragraph's ends (where a
+    trailing backslash would print literally)."""
+    para = _BREAK.sub("\\\n", para).strip(" \t")
+    while para.endswith("\\\n"):
+        para = para[:-2].rstrip(" \t")
+    while para.startswith("\\\n"):
+        para = para[2:].lstrip(" \t")
+    return para
+
+
 def _is_mathml(el: etree._Element) -> bool:
     return isinstance(el.tag, str) and etree.QName(el).namespace in MATHML_NAMESPACES
 
@@ -93,7 +113,7 @@ def mathml_to_tex(el: etree._Element) -> str:
     """A readable TeX rendering of presentation MathML (used only when no annotation exists)."""
 
     def txt(e: etree._Element) -> str:
-        return " ".join("".join(e.itertext()).split())
+        return " ".join("".join(str(t) for t in e.itertext()).split())
 
     def kids(e: etree._Element) -> list[etree._Element]:
         return [c for c in e if isinstance(c.tag, str)]
@@ -222,9 +242,9 @@ class MarkdownWriter:
         if name in ("strong", "b"):
             return self.wrap(self.inline(el), "**")
         if name in ("code", "kbd", "samp", "tt"):
-            return self.code("".join(el.itertext()))
+            return self.code("".join(str(t) for t in el.itertext()))
         if name == "span" and "math_equation_latex" in (el.get("class") or ""):
-            tex = el.get("data-equation-content") or "".join(el.itertext())
+            tex = el.get("data-equation-content") or "".join(str(t) for t in el.itertext())
             return self.math(tex, False)
         if name in _BLOCK:
             return " ".join(self.blocks(el))
@@ -264,7 +284,7 @@ class MarkdownWriter:
             return self.math(eq.strip(), False)
         src = (el.get("src") or "").strip()
         if src:
-            self.images.append(Image(src, (el.get("alt") or "").strip(), el.sourceline or 0))
+            self.images.append(Image(src, (el.get("alt") or "").strip(), line_of(el)))
         return ""
 
     def blocks(self, el: etree._Element) -> list[str]:
@@ -273,7 +293,7 @@ class MarkdownWriter:
         buf: list[str] = [self.text(el.text)]
 
         def flush() -> None:
-            para = "".join(buf).strip()
+            para = _tidy_breaks("".join(buf))
             buf.clear()
             if para:
                 out.append(_escape_line_starts(para))
@@ -311,7 +331,7 @@ class MarkdownWriter:
         if name == "hr":
             return []
         if name == "pre":
-            text = "".join(el.itertext()).strip("\n")
+            text = "".join(str(t) for t in el.itertext()).strip("\n")
             run = max((len(m) for m in re.findall(r"`{3,}", text)), default=2)
             fence = "`" * (run + 1)
             return [f"{fence}\n{text}\n{fence}"]
@@ -405,7 +425,7 @@ def collect_images(images: list[Image], *, base: str, archive: Archive | None, i
         else:
             member = join_member(base, src)
             if archive is not None and (member is None or member not in archive):
-                member = join_member("", src)  # some tools write package-root paths
+                member = _find_member(archive, src)
             if member is not None and archive is not None and member in archive:
                 data = archive.read(member)
                 path = member
@@ -422,6 +442,17 @@ def collect_images(images: list[Image], *, base: str, archive: Archive | None, i
             result.problems.append(Problem(f"image path {path!r} is not usable",
                                            Location(where, img.line), "warning"))
     return assets
+
+
+def _find_member(archive: Archive, src: str) -> str | None:
+    """Fallbacks for tools that write package-root paths or drop a folder prefix."""
+    root = join_member("", src)
+    if root is None:
+        return None
+    if root in archive:
+        return root
+    hits = [n for n in archive.names() if n.endswith("/" + root)]
+    return hits[0] if len(hits) == 1 else None
 
 
 def dedupe_id(ident: str, used: set[str]) -> str:

@@ -175,7 +175,7 @@ def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etre
         raise ImportError_(f"{filename}: empty XML document")
     docinfo = root.getroottree().docinfo
     dtd = docinfo.internalDTD
-    if dtd is not None and list(dtd.iterentities()):
+    if dtd is not None and list(getattr(dtd, "iterentities", lambda: [])()):
         raise ImportError_(f"{filename}: the document declares XML entities; refused")
     for node in root.iter():
         if isinstance(node, etree._Entity):

@@ -69,9 +69,12 @@ _KEY_HEADING = re.compile(
     re.I,
 )
 _KEY_PREFIX = re.compile(r"^\s*(?:answer\s*keys?|answers?|keys?)\s*[:\-–]\s*(?P<body>.+)$", re.I)
-_KEY_ENTRY = r"(?:Q\s*)?\(?\s*(\d{1,4})\s*\)?\s*[-.:)=–]?\s*\(?\s*([a-hA-H])\s*\)?"
-_KEY_ENTRIES = re.compile(rf"^\s*(?:{_KEY_ENTRY}(?:\s*[,;|]?\s*|$))+$")
-_KEY_ENTRY_RE = re.compile(_KEY_ENTRY)
+# one key entry such as "1-c", "13. (b)", "Q4: d"; matched at a position, on text whose
+# whitespace runs are single spaces, so each attempt costs a bounded amount of work
+_KEY_ENTRY = re.compile(
+    r"(?:Q ?)?\(? ?(\d{1,4}) ?\)? ?[-.:)=–]? ?\(? ?([a-hA-H]) ?\)?(?=$|[ ,;|.])"
+)
+_KEY_SEP = re.compile(r"[ ,;|.]*")
 _EXPLANATION = re.compile(
     r"^\s*(?:Explanation|Solution|Reason|Hint)\s*[:.\-–]\s*(?P<body>.*)$", re.I
 )
@@ -81,9 +84,10 @@ _FIXED = re.compile(
     r"|\(\s*[a-h]\s*\)\s*(?:and|or|&)\s*\(\s*[a-h]\s*\)",
     re.I,
 )
+_HSPACE = re.compile(r"[ \t\u00a0]+")
 _BOLD_LABEL = re.compile(r"^(\s*)(?:\*\*|__)([^*_\s][^*_]{0,24}?)(?:\*\*|__)(?=\s|$)")
 _ESCAPED_NUMBER = re.compile(r"^(\s*\d{1,4})\\\.")
-_BOLD_MD = re.compile(r"^\*\*(.+)\*\*$|^__(.+)__$", re.S)
+_BOLD_MD = re.compile(r"^\*\*((?:(?!\*\*).)+)\*\*$|^__((?:(?!__).)+)__$", re.S)
 _FORTH = re.compile(
     r"(?<!and )(?<!back and )\b([Ff])orth\b(?=\s+(?:order|power|degree|root|rank|term|"
     r"quadrant|time|law|state|question|equation|option)\b|\s*$)"
@@ -137,9 +141,7 @@ def _outside_math(text: str, pattern: re.Pattern[str], repl: str) -> str:
     return "".join(out)
 
 
-_MATH_BLANK = re.compile(
-    r"\$\s*(?:\\qquad|\\quad|\\_+|\\underline\{\s*(?:\\qquad|\\quad|\s)*\})\s*\$"
-)
+_MATH_BLANK = re.compile(r"\$\s*(?:\\qquad|\\quad|\\_+|\\underline\{(?:\\qquad|\\quad|\s)*\})\s*\$")
 _TEXT_BLANK = re.compile(r"\\qquad|-{3,}|_{3,}|…{2,}|\.{5,}")
 
 
@@ -184,8 +186,12 @@ def _has_bold_math(text: str) -> bool:
 
 
 def _unbold(text: str) -> str:
-    for cmd in ("boldsymbol", "mathbf", "bm"):
-        text = _unwrap_command(text, cmd)
+    for _ in range(8):  # nested \boldsymbol{\boldsymbol{…}}: a few passes suffice
+        before = text
+        for cmd in ("boldsymbol", "mathbf", "bm"):
+            text = _unwrap_command(text, cmd)
+        if text == before:
+            break
     return text
 
 
@@ -200,6 +206,7 @@ def _clean_text(text: str) -> str:
 
 def _strip_marks(line: str) -> tuple[str, bool, bool]:
     """A line without heading marks, bullets and wrapping ``**``: (text, was_heading, bold)."""
+    line = _HSPACE.sub(" ", line)  # also keeps every regex below linear on long blank runs
     heading = bool(_HEADING.match(line))
     text = _HEADING.sub("", line, count=1) if heading else line
     text = _BULLET.sub("", text, count=1)
@@ -263,9 +270,18 @@ def _answer_letters(body: str) -> list[str]:
 
 
 def _key_entries(text: str) -> list[tuple[int, str]] | None:
-    if not _KEY_ENTRIES.match(text):
-        return None
-    return [(int(n), ltr.lower()) for n, ltr in _KEY_ENTRY_RE.findall(text)]
+    """The entries of a line made only of key entries (``1-c 2-b``, ``13. b``), else None."""
+    text = " ".join(text.split())
+    out: list[tuple[int, str]] = []
+    pos = 0
+    while pos < len(text):
+        m = _KEY_ENTRY.match(text, pos)
+        if m is None:
+            return None
+        out.append((int(m.group(1)), m.group(2).lower()))
+        sep = _KEY_SEP.match(text, m.end())
+        pos = sep.end() if sep else m.end()
+    return out or None
 
 
 # ---------------------------------------------------------------- blocks
@@ -529,7 +545,9 @@ class TextImporter:
                 )
             )
         answers = list(block.answers) + key_answers
-        bold = [o.letter for o in block.options if o.bold]
+        texts = [_option_text(o) for o in block.options]
+        md_bold = [i for i, t in enumerate(texts) if _BOLD_MD.match(t)]
+        bold = [o.letter for i, o in enumerate(block.options) if o.bold or i in md_bold]
         if not answers and len(bold) == 1:
             answers = [(bold[0], block.line)]
             problems.append(
@@ -560,9 +578,12 @@ class TextImporter:
             )
             return None
 
-        texts = [_option_text(o) for o in block.options]
-        # bold LaTeX marking the key (OCR of a bold answer): drop it where only the key has it
+        # bold marking the key (**…** or OCR'd bold LaTeX): drop it where only the key has it
         correct_i = letters.index(answer)
+        if md_bold == [correct_i]:
+            m = _BOLD_MD.match(texts[correct_i])
+            if m:
+                texts[correct_i] = (m.group(1) or m.group(2)).strip()
         marked = [i for i, t in enumerate(texts) if _has_bold_math(t)]
         if marked == [correct_i] and not _has_bold_math(stem):
             texts[correct_i] = _unbold(texts[correct_i])

@@ -21,7 +21,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from quizgen.assemble import Paper, PaperSet, Question, assemble, generator_seed
+from quizgen.assemble import (
+    GeneratorSource,
+    Paper,
+    PaperSet,
+    Question,
+    assemble,
+    generator_seed,
+)
 from quizgen.domain import Item, canonical_json, item_content_hash, item_to_json_dict
 from quizgen.errors import BankError
 from quizgen.papers.spec import PaperSpec
@@ -50,13 +57,30 @@ def resolve_candidates(
     for sec in spec.sections:
         if sec.bank is None or sec.bank in candidates:
             continue
-        bank = load_bank(find_bank(sec.bank, roots))
+        bank = _load_bank_cached(find_bank(sec.bank, roots), load_bank)
         candidates[sec.bank] = list(bank.items)
         if bank.path is None:
             raise BankError(f"bank {sec.bank!r} has no folder")
         for item in bank.items:
             folders.setdefault(item.id, bank.path)
     return candidates, folders
+
+
+_BANKS: dict[Path, tuple[tuple[tuple[str, int], ...], Any]] = {}
+
+
+def _load_bank_cached(folder: Path, loader: Callable[[Path], Any]) -> Any:
+    """A loaded bank, reused while none of its files changed (size + mtime of every file)."""
+    folder = folder.resolve()
+    stamp = tuple(
+        sorted((str(p), p.stat().st_mtime_ns ^ p.stat().st_size) for p in folder.rglob("*.y*ml"))
+    )
+    hit = _BANKS.get(folder)
+    if hit is not None and hit[0] == stamp:
+        return hit[1]
+    bank = loader(folder)
+    _BANKS[folder] = (stamp, bank)
+    return bank
 
 
 def planned_files(spec: PaperSpec, *, answer_sheet: bool = False, html: bool = True) -> list[str]:
@@ -179,6 +203,7 @@ def build_paper(
     candidates: Mapping[str, Sequence[Item]] | None = None,
     bank_roots: Iterable[str | Path] = (),
     html: bool = True,
+    generators: GeneratorSource | None = None,
 ) -> PaperBuildResult:
     """Assemble ``spec`` and write all its files into ``out_dir`` (created if missing)."""
     from quizgen.render import pdf
@@ -188,7 +213,7 @@ def build_paper(
     if candidates is None:
         candidates, folders = resolve_candidates(spec, bank_roots)
     bank_of = {it.id: name for name, items in candidates.items() for it in items}
-    paper = assemble(spec, candidates)
+    paper = assemble(spec, candidates, generators=generators)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []

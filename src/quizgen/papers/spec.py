@@ -115,6 +115,22 @@ class PaperSpec(_Model):
     def question_count(self) -> int:
         return sum(s.count for s in self.sections)
 
+    def section_groups(self) -> list[list[int]]:
+        """Printed sections: a titled section starts a group, untitled ones join the previous."""
+        groups: list[list[int]] = []
+        for k, sec in enumerate(self.sections):
+            if sec.title or not groups:
+                groups.append([k])
+            else:
+                groups[-1].append(k)
+        return groups
+
+    def group_of(self, section_index: int) -> int:
+        for g, members in enumerate(self.section_groups()):
+            if section_index in members:
+                return g
+        raise IndexError(section_index)
+
 
 def paper_json_schema() -> dict[str, Any]:
     """JSON Schema of a paper spec (``quizgen schema paper``)."""

@@ -8,7 +8,7 @@ from reportlab.platypus import Flowable
 
 from quizgen.domain.figure import Arc, Arrow, Circle, Figure, Label, Line, Polyline, Rect, Spring
 from quizgen.render.pdf_text import (
-    SMALL,
+    SERIF_ITALIC,
     TextStyle,
     draw_atoms,
     label_atoms_width,
@@ -17,6 +17,7 @@ from quizgen.render.pdf_text import (
 from quizgen.render.svg import arrow_head, spring_points
 
 _LABEL = TextStyle(size=9.5, leading=11, align="left", space_after=0)
+_CAPTION = TextStyle(size=8.5, leading=10.5, font=SERIF_ITALIC, align="center", space_after=0)
 
 
 def _colour(value: str | None) -> Color | None:
@@ -40,9 +41,9 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
         self.scale = min(max_width / fig.width, max_height / fig.height)
         self.fig_w = fig.width * self.scale
         self.fig_h = fig.height * self.scale
-        self.pad = 8.0
+        self.pad = 5.0
         self.caption = (
-            markup_flowables(fig.caption, SMALL, context=context) if fig.caption.strip() else []
+            markup_flowables(fig.caption, _CAPTION, context=context) if fig.caption.strip() else []
         )
         self.caption_h = 0.0
         self.width = 0.0
@@ -137,10 +138,10 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
         gap = 2.5
         if el.anchor == "center":
             x, base = x - w / 2, y - (asc - desc) / 2
-        elif el.anchor == "left":
-            x, base = x - w - gap, y - (asc - desc) / 2
-        elif el.anchor == "right":
-            x, base = x + gap, y - (asc - desc) / 2
+        elif el.anchor == "left":  # the point is the label's left edge
+            x, base = x, y - (asc - desc) / 2
+        elif el.anchor == "right":  # the point is the label's right edge
+            x, base = x - w, y - (asc - desc) / 2
         elif el.anchor == "above":
             x, base = x - w / 2, y + gap + desc
         else:

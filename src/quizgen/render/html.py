@@ -138,11 +138,14 @@ def _template() -> Any:
 def _context(paper: Paper, pset: PaperSet) -> Mapping[str, Any]:
     spec = paper.spec
     sections = []
-    for k, sec in enumerate(spec.sections):
-        qs = [q for q in pset.questions if q.section == k]
+    for g, members in enumerate(spec.section_groups()):
+        first = spec.sections[members[0]]
+        qs = [q for q in pset.questions if q.section in members]
+        notes = "\n\n".join(spec.sections[k].instructions for k in members
+                             if spec.sections[k].instructions)
         sections.append({
-            "title": f"Section {LETTERS[k].upper()}" + (f": {sec.title}" if sec.title else ""),
-            "instructions": text_html(sec.instructions) if sec.instructions else None,
+            "title": f"Section {LETTERS[g].upper()}" + (f": {first.title}" if first.title else ""),
+            "instructions": text_html(notes) if notes else None,
             "marks": f"{sum(q.marks for q in qs):g}",
             "questions": [_question_view(q) for q in qs],
         })
@@ -162,7 +165,7 @@ def _context(paper: Paper, pset: PaperSet) -> Mapping[str, Any]:
         "date": spec.date.strftime("%d %B %Y") if spec.date else "",
         "instructions": instructions,
         "sections": sections,
-        "show_sections": len(spec.sections) > 1 or bool(spec.sections[0].title),
+        "show_sections": len(spec.section_groups()) > 1 or bool(spec.sections[0].title),
     }
 
 

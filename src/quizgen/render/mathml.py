@@ -13,12 +13,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 from lxml import etree
 
 MATHML_NS = "http://www.w3.org/1998/Math/MathML"
 TEX_ENCODING = "application/x-tex"
-_M = "{%s}" % MATHML_NS
+_M = f"{{{MATHML_NS}}}"
 
 # Presentation elements valid in both MathML 2 and MathML 3 (QTI 2.1 / 3.0 schemas).
 _ELEMENTS = frozenset(
@@ -69,6 +70,11 @@ _MATHVARIANTS = frozenset(
 )
 
 
+def _ns(mapping: dict[str | None, str]) -> Any:
+    """lxml takes ``None`` as the default-namespace key; its stubs do not say so."""
+    return mapping
+
+
 @dataclass(frozen=True)
 class MathResult:
     """One converted formula: the ``<math>`` element as a string and a warning, if any."""
@@ -104,7 +110,7 @@ def _clean(el: etree._Element) -> None:
             continue
         local = etree.QName(node).localname
         if local not in _ELEMENTS:  # unknown element: keep its text as mtext
-            text = "".join(node.itertext())
+            text = "".join(str(t) for t in node.itertext())
             node.tag = _M + "mtext"
             for child in list(node):
                 node.remove(child)
@@ -114,8 +120,9 @@ def _clean(el: etree._Element) -> None:
         allowed = _ATTRS.get(local, frozenset())
         if local not in _NO_COMMON:
             allowed = allowed | _COMMON
-        for name in list(node.attrib):
-            value = node.attrib[name]
+        for raw_name in list(node.attrib):
+            name = str(raw_name)
+            value = str(node.attrib[name])
             keep = name in allowed
             if keep and name in _LENGTH_ATTRS:
                 cleaned = _clean_length(value)
@@ -153,7 +160,7 @@ def _semantics(math: etree._Element, tex: str) -> None:
 
 
 def _fallback(tex: str, display: bool) -> etree._Element:
-    math = etree.Element(_M + "math", nsmap={None: MATHML_NS})
+    math = etree.Element(_M + "math", nsmap=_ns({None: MATHML_NS}))
     math.set("display", "block" if display else "inline")
     mtext = etree.SubElement(math, _M + "mtext")
     mtext.text = tex
@@ -201,7 +208,7 @@ def convert_tex(tex: str, display: bool = False) -> MathResult:
             "kept as TeX text"
         math = _fallback(tex, display)
     _semantics(math, tex)
-    etree.cleanup_namespaces(math, top_nsmap={None: MATHML_NS})
+    etree.cleanup_namespaces(math, top_nsmap=_ns({None: MATHML_NS}))
     return MathResult(etree.tostring(math, encoding="unicode"), warning)
 
 

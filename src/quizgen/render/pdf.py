@@ -297,7 +297,7 @@ def _option_columns(texts: Sequence[str], width: float, context: str) -> int:
     widths = [inline_width(t, OPTION, context) for t in texts]
     if any(w is None for w in widths):
         return 1
-    widest = max(w for w in widths if w is not None) + OPT_LABEL_W + 4
+    widest = max(w for w in widths if w is not None) + OPT_LABEL_W + 12
     n = len(texts)
     if widest <= width / 4 and n >= 3:
         return min(4, n)
@@ -364,7 +364,7 @@ def question_flowables(q: Question, *, roots: AssetRoots | None = None,
         tag_width=MARKS_W, context=ctx,
     )
     if item.figure is not None:
-        out.append(FigureFlowable(item.figure, 230, 150, indent=NUM_W, context=ctx))
+        out.append(FigureFlowable(item.figure, 250, 165, indent=NUM_W, context=ctx))
     out.extend(_Indent(f, NUM_W) for f in _assets(item, roots, NUM_W))
     body_w = FRAME_W - NUM_W - MARKS_W
     out.append(Spacer(1, 3))
@@ -403,17 +403,19 @@ def _matching_table(item: MatchingItem, order: Sequence[int], ctx: str, width: f
     return t
 
 
-def _section_heading(paper: Paper, pset: PaperSet, k: int) -> list[Flowable]:
-    sec = paper.spec.sections[k]
+def _section_heading(paper: Paper, pset: PaperSet, group: int) -> list[Flowable]:
+    spec = paper.spec
+    members = spec.section_groups()[group]
+    first = spec.sections[members[0]]
     st = _styles()
-    qs = [q for q in pset.questions if q.section == k]
+    qs = [q for q in pset.questions if q.section in members]
     if not qs:
         return []
     total = sum(q.marks for q in qs)
     same = len({q.marks for q in qs}) == 1
     marks = (f"{len(qs)} × {_fmt_marks(qs[0].marks)} = {_fmt_marks(total)} marks" if same
              else f"{_fmt_marks(total)} marks")
-    title = f"Section {LETTERS[k].upper()}" + (f": {sec.title}" if sec.title else "")
+    title = f"Section {LETTERS[group].upper()}" + (f": {first.title}" if first.title else "")
     row = Table([[Paragraph(f"<b>{esc(title)}</b>", st["meta"]),
                   Paragraph(f"<i>{esc(marks)}</i>", st["meta_r"])]],
                 colWidths=[FRAME_W * 0.7, FRAME_W * 0.3])
@@ -421,10 +423,12 @@ def _section_heading(paper: Paper, pset: PaperSet, k: int) -> list[Flowable]:
                              ("RIGHTPADDING", (0, 0), (-1, -1), 0),
                              ("BOTTOMPADDING", (0, 0), (-1, -1), 2),
                              ("LINEBELOW", (0, 0), (-1, -1), 0.4, colors.HexColor("#777777"))]))
-    out: list[Flowable] = [CondPageBreak(80), Spacer(1, 4), row, Spacer(1, 4)]
-    if sec.instructions:
-        out.extend(markup_flowables(sec.instructions, SMALL, context=f"section {k + 1}"))
-        out.append(Spacer(1, 3))
+    out: list[Flowable] = [CondPageBreak(90), Spacer(1, 4), row, Spacer(1, 4)]
+    for k in members:
+        text = spec.sections[k].instructions
+        if text:
+            out.extend(markup_flowables(text, SMALL, context=f"section {k + 1}"))
+            out.append(Spacer(1, 3))
     return out
 
 
@@ -433,16 +437,17 @@ def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = 
     pset = paper.get_set(letter)
     st = _styles()
     story: list[Flowable] = [*_header(paper, pset, st), *_instructions(paper), Spacer(1, 4)]
-    multi = len(paper.spec.sections) > 1 or bool(paper.spec.sections[0].title)
+    spec = paper.spec
+    multi = len(spec.section_groups()) > 1 or bool(spec.sections[0].title)
     current = -1
     for q in pset.questions:
-        if multi and q.section != current:
-            current = q.section
-            story.extend(_section_heading(paper, pset, q.section))
+        group = spec.group_of(q.section)
+        if multi and group != current:
+            current = group
+            story.extend(_section_heading(paper, pset, group))
         story.append(KeepTogether([*question_flowables(q, roots=roots), Spacer(1, 9)]))
     story.append(Spacer(1, 10))
     story.append(Paragraph("— End of question paper —", st["h2"]))
-    spec = paper.spec
     return _build(story, title=f"{spec.title} — Set {pset.letter}", footer=_set_code(paper, letter),
                   head=f"{spec.title} — Set {pset.letter}", subject=spec.course)
 

@@ -84,19 +84,75 @@ def math_font(file_name: str) -> str:
 
 def draw_math(canv: Canvas, box: MathBox, x: float, baseline: float) -> None:
     """Draw a laid-out formula with its baseline at ``baseline`` (glyphs as text)."""
-    if box.glyphs:
-        t = canv.beginText()
-        current: tuple[str, float] | None = None
+    writer = _TextWriter(canv)
+    writer.math(box, x, baseline)
+    writer.finish()
+
+
+class _TextWriter:
+    """Collects words and glyphs into one PDF text object (fewer operators, faster files).
+
+    Words in the same font that follow each other at a normal space are merged into one
+    string, so the text layer reads naturally ("the pendulum swings", not "thependulum").
+    """
+
+    def __init__(self, canv: Canvas) -> None:
+        self.canv = canv
+        self.t = canv.beginText()
+        self.font: tuple[str, float] | None = None
+        self.run: list[str] = []
+        self.run_font: tuple[str, float] | None = None
+        self.run_start: tuple[float, float] = (0.0, 0.0)
+        self.run_end = 0.0
+        self.rules: list[tuple[float, float, float, float]] = []
+
+    def _set_font(self, font: tuple[str, float]) -> None:
+        if font != self.font:
+            self.t.setFont(*font)
+            self.font = font
+
+    def flush(self) -> None:
+        if self.run and self.run_font is not None:
+            self._set_font(self.run_font)
+            self.t.setTextOrigin(*self.run_start)
+            self.t.textOut("".join(self.run))
+        self.run = []
+        self.run_font = None
+
+    def word(self, text: str, font: str, size: float, x: float, y: float, width: float) -> None:
+        key = (font, size)
+        if self.run and key == self.run_font and abs(y - self.run_start[1]) < 0.01:
+            gap = x - self.run_end
+            space = pdfmetrics.stringWidth(" ", font, size)
+            if abs(gap) < 0.05:
+                self.run.append(text)
+                self.run_end = x + width
+                return
+            if abs(gap - space) < 0.05:
+                self.run.append(" " + text)
+                self.run_end = x + width
+                return
+        self.flush()
+        self.run = [text]
+        self.run_font = key
+        self.run_start = (x, y)
+        self.run_end = x + width
+
+    def math(self, box: MathBox, x: float, baseline: float) -> None:
+        self.flush()
         for file_name, size, char, gx, gy in box.glyphs:
-            font = (math_font(file_name), size)
-            if font != current:
-                t.setFont(*font)
-                current = font
-            t.setTextOrigin(x + gx, baseline + gy)
-            t.textOut(char)
-        canv.drawText(t)
-    for rx, ry, rw, rh in box.rules:
-        canv.rect(x + rx, baseline + ry, rw, max(rh, 0.4), stroke=0, fill=1)
+            self._set_font((math_font(file_name), size))
+            self.t.setTextOrigin(x + gx, baseline + gy)
+            self.t.textOut(char)
+        for rx, ry, rw, rh in box.rules:
+            self.rules.append((x + rx, baseline + ry, rw, max(rh, 0.4)))
+
+    def finish(self) -> None:
+        self.flush()
+        if self.font is not None:
+            self.canv.drawText(self.t)
+        for rx, ry, rw, rh in self.rules:
+            self.canv.rect(rx, ry, rw, rh, stroke=0, fill=1)
 
 
 # --- styles ---------------------------------------------------------------------------------
@@ -181,6 +237,15 @@ _SPLIT = re.compile(r"(\s+)")
 
 
 def _atoms(inlines: Sequence[markup.Inline], style: TextStyle, context: str) -> list[_Atom]:
+    """Atoms of a run of inlines (cached by content: stems repeat across sets and documents)."""
+    try:
+        return _atoms_cached(tuple(inlines), style)
+    except RenderError as exc:
+        raise RenderError(f"{context}: {exc.message}") from None
+
+
+@lru_cache(maxsize=20000)
+def _atoms_cached(inlines: tuple[markup.Inline, ...], style: TextStyle) -> list[_Atom]:
     out: list[_Atom] = []
     space_w = pdfmetrics.stringWidth(" ", style.font, style.size)
 
@@ -204,10 +269,7 @@ def _atoms(inlines: Sequence[markup.Inline], style: TextStyle, context: str) -> 
                 for k, line in enumerate(split_lines(n.tex)):
                     if k:
                         out.append(_Break())
-                    try:
-                        out.append(_Formula(layout(line, style.math_size)))
-                    except RenderError as exc:
-                        raise RenderError(f"{context}: {exc.message}") from None
+                    out.append(_Formula(layout(line, style.math_size)))
             elif isinstance(n, markup.Emph):
                 walk(n.children, bold, True)
             elif isinstance(n, markup.Strong):
@@ -226,6 +288,22 @@ def _metrics(atom: _Word | _Formula) -> tuple[float, float]:
         face = pdfmetrics.getFont(atom.font).face
         return face.ascent / 1000 * atom.size * 0.92, -face.descent / 1000 * atom.size * 0.9
     return atom.box.height, atom.box.depth
+
+
+_BREAK_CACHE: dict[tuple[int, float], tuple[list[_Atom], list[_Line]]] = {}
+
+
+def _break_cached(atoms: list[_Atom], width: float) -> list[_Line]:
+    """Line breaking memoised per atom list (shared by the atom cache) and width."""
+    key = (id(atoms), round(width, 3))
+    hit = _BREAK_CACHE.get(key)
+    if hit is not None and hit[0] is atoms:
+        return hit[1]
+    lines = break_lines(atoms, width)
+    if len(_BREAK_CACHE) > 50000:
+        _BREAK_CACHE.clear()
+    _BREAK_CACHE[key] = (atoms, lines)
+    return lines
 
 
 def break_lines(atoms: Sequence[_Atom], width: float) -> list[_Line]:
@@ -286,12 +364,11 @@ def break_lines(atoms: Sequence[_Atom], width: float) -> list[_Line]:
     return lines
 
 
-def _draw_atom(canv: Canvas, atom: _Word | _Formula, x: float, baseline: float) -> None:
+def _draw_atom(out: _TextWriter, atom: _Word | _Formula, x: float, baseline: float) -> None:
     if isinstance(atom, _Word):
-        canv.setFont(atom.font, atom.size)
-        canv.drawString(x, baseline, atom.text)
+        out.word(atom.text, atom.font, atom.size, x, baseline, atom.width)
     else:
-        draw_math(canv, atom.box, x, baseline)
+        out.math(atom.box, x, baseline)
 
 
 # --- flowables ------------------------------------------------------------------------------
@@ -337,7 +414,9 @@ class RichParagraph(Flowable):  # type: ignore[misc]
 
     def wrap(self, avail_width: float, avail_height: float) -> tuple[float, float]:
         text_width = max(avail_width - self.label_width - self.tag_width, 20.0)
-        self._lines = break_lines(self._atoms, text_width)
+        if self._lines and abs(text_width - getattr(self, "_text_width", -1.0)) < 1e-6:
+            return self.width, self.height
+        self._lines = _break_cached(self._atoms, text_width)
         st = self.style
         self._gaps = []
         total = 0.0
@@ -363,6 +442,7 @@ class RichParagraph(Flowable):  # type: ignore[misc]
     def draw(self) -> None:
         canv: Canvas = self.canv
         canv.saveState()
+        out = _TextWriter(canv)
         y = self.height
         x0 = self.label_width
         st = self.style
@@ -382,13 +462,18 @@ class RichParagraph(Flowable):  # type: ignore[misc]
                 while next_space < len(ln.space_positions) and ln.space_positions[next_space] <= idx:
                     bump += extra
                     next_space += 1
-                _draw_atom(canv, atom, x0 + shift + ax + bump, y)
+                _draw_atom(out, atom, x0 + shift + ax + bump, y)
             if k == 0 and self.label:
-                canv.setFont(self.label_font, st.size)
-                canv.drawString(0, y, self.label)
+                out.flush()
+                lw = pdfmetrics.stringWidth(self.label, self.label_font, st.size)
+                out.word(self.label, self.label_font, st.size, 0, y, lw)
+                out.flush()
             if k == 0 and self.tag:
-                canv.setFont(st.font, st.size * 0.9)
-                canv.drawRightString(self.width, y, self.tag)
+                out.flush()
+                tw = pdfmetrics.stringWidth(self.tag, st.font, st.size * 0.9)
+                out.word(self.tag, st.font, st.size * 0.9, self.width - tw, y, tw)
+                out.flush()
+        out.finish()
         canv.restoreState()
 
 
@@ -415,11 +500,13 @@ class DisplayMath(Flowable):  # type: ignore[misc]
     def draw(self) -> None:
         y = self.height - self.gap
         column = self.width - self.indent
+        out = _TextWriter(self.canv)
         for b in self.boxes:
             y -= b.height
             x = self.indent + max((column - b.width) / 2, 0.0)
-            draw_math(self.canv, b, x, y)
+            out.math(b, x, y)
             y -= b.depth + self.gap
+        out.finish()
 
 
 def _code_style(style: TextStyle) -> ParagraphStyle:
@@ -558,5 +645,7 @@ def label_atoms_width(text: str, style: TextStyle) -> tuple[list[tuple[float, An
 
 
 def draw_atoms(canv: Canvas, atoms: list[tuple[float, Any]], x: float, baseline: float) -> None:
+    out = _TextWriter(canv)
     for ax, atom in atoms:
-        _draw_atom(canv, atom, x + ax, baseline)
+        _draw_atom(out, atom, x + ax, baseline)
+    out.finish()

@@ -150,8 +150,8 @@ def figure_to_svg(fig: Figure, *, width_px: int = 320) -> str:
 
 _ANCHOR = {
     "center": ("middle", 0.35),
-    "left": ("end", 0.35),
-    "right": ("start", 0.35),
+    "left": ("start", 0.35),  # the point is the label's left edge
+    "right": ("end", 0.35),  # the point is the label's right edge
     "above": ("middle", -0.3),
     "below": ("middle", 1.0),
 }
@@ -161,7 +161,7 @@ def _label(el: Label, pt: Callable[[tuple[float, float]], tuple[str, str]]) -> s
     x, y = pt(el.at)
     size = 13.0 * el.size
     anchor, dy = _ANCHOR[el.anchor]
-    dx = {"left": -0.3, "right": 0.3}.get(el.anchor, 0.0)
+    dx = 0.0
     text = markup_to_unicode(el.text)
     return (
         f'<text x="{x}" y="{y}" dx="{_f(dx * size)}" dy="{_f(dy * size)}" text-anchor="{anchor}" '

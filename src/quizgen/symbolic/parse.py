@@ -118,7 +118,7 @@ def tokenize(text: str, *, max_tokens: int = MAX_TOKENS) -> list[Token]:
             tokens.append(Token("num", text[i:j], col))
             i = j
             continue
-        if ch.isascii() and (ch.isalpha() or ch == "_"):
+        if ch.isascii() and ch.isalpha():
             j = i
             while j < n and text[j].isascii() and (text[j].isalnum() or text[j] == "_"):
                 j += 1

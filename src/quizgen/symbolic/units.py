@@ -14,13 +14,14 @@ import re
 from collections.abc import Mapping
 from fractions import Fraction
 from functools import lru_cache
+from typing import Any
 
 import pint
 import sympy
 
 from quizgen.errors import GenerationError, ParseError
 
-UREG = pint.UnitRegistry()
+UREG: Any = pint.UnitRegistry()
 UREG.formatter.default_format = "~"
 
 MAX_UNIT_LENGTH = 64
@@ -51,9 +52,10 @@ def parse_unit(text: str) -> pint.Unit:
     if _EXP_RE.search(t):
         raise ParseError(f"unit {text!r} has a number with too many digits")
     if not t:
-        return UREG.dimensionless
+        dimensionless: pint.Unit = UREG.dimensionless
+        return dimensionless
     try:
-        unit = UREG.parse_units(t)
+        unit: pint.Unit = UREG.parse_units(t)
     except Exception as exc:  # pint raises several unrelated types
         raise ParseError(f"unknown unit {text!r}: {exc}") from None
     return unit
@@ -62,7 +64,8 @@ def parse_unit(text: str) -> pint.Unit:
 def unit_dims(text: str) -> Dims:
     """Base dimensions of a unit, e.g. ``N`` → {[mass]: 1, [length]: 1, [time]: -2}."""
     unit = parse_unit(text)
-    return {str(k): Fraction(v).limit_denominator(1000) for k, v in unit.dimensionality.items()}
+    dims: Mapping[Any, Any] = unit.dimensionality
+    return {str(k): Fraction(float(v)).limit_denominator(1000) for k, v in dims.items()}
 
 
 def format_dims(dims: Mapping[str, Fraction]) -> str:
@@ -127,7 +130,7 @@ class _DimensionMismatch(Exception):
 
 
 def _short(expr: sympy.Basic) -> str:
-    text = sympy.sstr(expr)
+    text = str(sympy.sstr(expr))
     return text if len(text) <= 60 else text[:57] + "..."
 
 

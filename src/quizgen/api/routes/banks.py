@@ -55,13 +55,13 @@ def get_bank(bank: str, repo: Repo, caller: Caller) -> BankPublic:
 
 
 @router.patch("/{bank}", response_model=BankPublic)
-def update_bank(bank: str, body: BankUpdate, repo: Repo, caller: Caller) -> BankPublic:
+def update_bank(bank: str, body: BankUpdate, repo: Repo, caller: User) -> BankPublic:
     rec = svc.bank_for_owner(repo, caller, bank)
     return _public(repo, repo.update_bank(rec.id, **body.model_dump(exclude_none=True)))
 
 
 @router.delete("/{bank}", status_code=204)
-def delete_bank(bank: str, repo: Repo, caller: Caller) -> Response:
+def delete_bank(bank: str, repo: Repo, caller: User) -> Response:
     """Soft delete: the bank and its items disappear; pinned versions stay for papers."""
     rec = svc.bank_for_owner(repo, caller, bank)
     repo.delete_bank(rec.id)
@@ -69,13 +69,13 @@ def delete_bank(bank: str, repo: Repo, caller: Caller) -> Response:
 
 
 @router.get("/{bank}/shares", response_model=ShareList)
-def list_shares(bank: str, repo: Repo, caller: Caller) -> ShareList:
+def list_shares(bank: str, repo: Repo, caller: User) -> ShareList:
     rec = svc.bank_for_owner(repo, caller, bank)
     return ShareList(shares=[SharePublic(user=s.user, role=s.role) for s in repo.shares(rec.id)])
 
 
 @router.post("/{bank}/shares", response_model=SharePublic, status_code=201)
-def add_share(bank: str, body: ShareCreate, repo: Repo, caller: Caller) -> SharePublic:
+def add_share(bank: str, body: ShareCreate, repo: Repo, caller: User) -> SharePublic:
     rec = svc.bank_for_owner(repo, caller, bank)
     target = repo.user_by_name(body.user)
     if target is None:
@@ -87,7 +87,7 @@ def add_share(bank: str, body: ShareCreate, repo: Repo, caller: Caller) -> Share
 
 
 @router.delete("/{bank}/shares/{user}", status_code=204)
-def remove_share(bank: str, user: str, repo: Repo, caller: Caller) -> Response:
+def remove_share(bank: str, user: str, repo: Repo, caller: User) -> Response:
     rec = svc.bank_for_owner(repo, caller, bank)
     target = repo.user_by_name(user)
     if target is None or not repo.remove_share(rec.id, target.id):
@@ -100,7 +100,7 @@ def add_item(
     bank: str,
     body: Annotated[dict[str, Any], Body(description="An item (see the Item schema).")],
     repo: Repo,
-    caller: Caller,
+    caller: User,
 ) -> Response:
     """Add an item (its id is derived from content if omitted); an existing id → 409."""
     rec = svc.bank_for_write(repo, caller, bank)

@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Response
 
-from quizgen.api.deps import Caller, Repo
+from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response, page_response
 from quizgen.api.schemas import ItemPage, ItemPatch, ItemPublic, VersionList, VersionPublic
 from quizgen.bank import service as svc
@@ -47,7 +47,7 @@ def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
 
 
 @router.patch("/{ref}", response_model=ItemPublic)
-def update_item(ref: str, body: ItemPatch, repo: Repo, caller: Caller) -> Response:
+def update_item(ref: str, body: ItemPatch, repo: Repo, caller: User) -> Response:
     """Edit an item: a changed body becomes a new version (the old one is kept)."""
     bank_name, _ = svc.split_ref(ref)
     bank = svc.bank_for_write(repo, caller, bank_name)
@@ -59,7 +59,7 @@ def update_item(ref: str, body: ItemPatch, repo: Repo, caller: Caller) -> Respon
 
 
 @router.delete("/{ref}", status_code=204)
-def delete_item(ref: str, repo: Repo, caller: Caller) -> Response:
+def delete_item(ref: str, repo: Repo, caller: User) -> Response:
     """Soft delete: gone from searches; its versions stay for the papers that pinned them."""
     bank_name, _ = svc.split_ref(ref)
     bank = svc.bank_for_write(repo, caller, bank_name)

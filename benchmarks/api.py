@@ -1,0 +1,203 @@
+"""API benchmark: bulk load, then a bounded wrk load on 127.0.0.1 (SQLite and PostgreSQL).
+
+    python benchmarks/api.py [--db sqlite|postgresql|both] [--items 100000] [--duration 10]
+
+For each database: a fresh database (SQLite file in a temp dir; PostgreSQL in a fresh schema
+``qzbench_<random>`` of ``--pg-url``, dropped afterwards), bulk load of ``--items`` generated
+items (timed: items/s), then ``quizgen``'s app under uvicorn with 1 worker on 127.0.0.1 and
+``wrk`` (20 connections, ≤ 10 s each) on
+
+* item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
+* variant generation: ``POST /v1/generators/{id}/variants`` with one variant.
+
+Prints one JSON document (requests/s, p50/p99 latency in ms). Traffic goes to 127.0.0.1 only
+and every run is bounded in time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.request
+from pathlib import Path
+from typing import Any
+
+TOPICS = [
+    "classical-mechanics/particle/linear-momentum",
+    "classical-mechanics/particle/angular-momentum",
+    "classical-mechanics/particle/work-energy",
+    "classical-mechanics/particle/conservative-forces",
+    "classical-mechanics/particle/energy-conservation",
+    "classical-mechanics/system/centre-of-mass",
+    "classical-mechanics/system/conservation-laws",
+    "classical-mechanics/constraints/classification",
+    "classical-mechanics/constraints/degrees-of-freedom",
+    "classical-mechanics/virtual-work",
+    "classical-mechanics/dalembert",
+    "classical-mechanics/lagrange/equations",
+    "classical-mechanics/lagrange/pendulum",
+    "classical-mechanics/lagrange/oscillator",
+    "classical-mechanics/lagrange/atwood",
+]
+SEARCH = "/v1/items?tag=t-07&topic=classical-mechanics/particle&limit=20"
+GENERATOR = "atwood.acceleration"
+
+
+def make_items(n: int) -> list[Any]:
+    from quizgen.domain.items import parse_item
+
+    out = []
+    for k in range(n):
+        out.append(parse_item({
+            "id": f"bench-{k:06d}",
+            "type": "single_choice",
+            "stem": f"Benchmark question {k}: which statement about system {k % 997} holds?",
+            "options": [{"text": f"statement {k} a", "correct": True},
+                        {"text": f"statement {k} b"}, {"text": f"statement {k} c"},
+                        {"text": f"statement {k} d"}],
+            "explanation": "Because of the work–energy theorem.",
+            "topic": TOPICS[k % len(TOPICS)],
+            "tags": [f"t-{k % 50:02d}", f"t-{(k * 7 + 3) % 50:02d}", f"t-{(k * 13 + 5) % 50:02d}"],
+            "difficulty": 1 + k % 5,
+            "bloom": "apply",
+        }))
+    return out
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def wrk(url: str, key: str, duration: int, connections: int, lua: str | None = None) -> dict[str, Any]:
+    cmd = ["wrk", "-t2", f"-c{connections}", f"-d{duration}s", "--latency", "--timeout", "5s",
+           "-H", f"Authorization: Bearer {key}"]
+    if lua:
+        cmd += ["-s", lua]
+    out = subprocess.run([*cmd, url], capture_output=True, text=True, timeout=duration + 30,
+                         check=True).stdout
+
+    def ms(label: str) -> float:
+        m = re.search(rf"^\s*{label}%\s+([\d.]+)(us|ms|s)\s*$", out, re.M)
+        if not m:
+            return float("nan")
+        value, unit = float(m.group(1)), m.group(2)
+        return round(value / 1000 if unit == "us" else value * 1000 if unit == "s" else value, 3)
+
+    rps = re.search(r"Requests/sec:\s+([\d.]+)", out)
+    non2xx = re.search(r"Non-2xx or 3xx responses:\s+(\d+)", out)
+    errors = re.search(r"Socket errors:.*", out)
+    return {
+        "requests_per_s": float(rps.group(1)) if rps else 0.0,
+        "p50_ms": ms("50"), "p99_ms": ms("99"),
+        "non_2xx": int(non2xx.group(1)) if non2xx else 0,
+        "socket_errors": errors.group(0) if errors else "",
+    }
+
+
+def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str, Any]:
+    from sqlalchemy import text
+
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository, make_engine
+    from quizgen.db import upgrade
+
+    tmp = Path(tempfile.mkdtemp(prefix=f"quizgen-bench-{kind}-"))
+    schema = ""
+    if kind == "sqlite":
+        url = f"sqlite:///{tmp / 'bench.sqlite3'}"
+    else:
+        schema = "qzbench_" + secrets.token_hex(4)
+        admin = make_engine(args.pg_url)
+        with admin.begin() as conn:
+            conn.execute(text(f'CREATE SCHEMA "{schema}"'))
+        admin.dispose()
+        url = f"{args.pg_url}?options=-csearch_path%3D{schema}"
+    result: dict[str, Any] = {"database": kind, "items": len(items)}
+    server = None
+    try:
+        upgrade(url)
+        repo = SqlRepository.from_url(url)
+        _, key = svc.create_user(repo, "bench", "instructor")
+        owner = svc.system_user(repo)
+        bank = repo.create_bank("bench", "Bench", owner.id, visibility="public")
+        t0 = time.perf_counter()
+        prepared = [svc.new_item(i) for i in items]
+        t1 = time.perf_counter()
+        chunk = 20_000
+        for k in range(0, len(prepared), chunk):
+            repo.add_items(bank.id, prepared[k:k + chunk], author_id=owner.id)
+        t2 = time.perf_counter()
+        result["bulk_load"] = {
+            "prepare_s": round(t1 - t0, 3), "insert_s": round(t2 - t1, 3),
+            "insert_items_per_s": round(len(items) / (t2 - t1)),
+            "end_to_end_items_per_s": round(len(items) / (t2 - t0)),
+        }
+        repo.engine.dispose()
+        port = free_port()
+        env = {**os.environ, "QUIZGEN_DATABASE_URL": url, "QUIZGEN_DATA_DIR": str(tmp),
+               "QUIZGEN_RATE_LIMIT_PER_MINUTE": "100000000",
+               "QUIZGEN_RATE_LIMIT_BURST": "10000000"}
+        server = subprocess.Popen(
+            [sys.executable, "-m", "uvicorn", "quizgen.api.app:create_app", "--factory",
+             "--host", "127.0.0.1", "--port", str(port), "--workers", "1", "--no-access-log",
+             "--log-level", "warning"], env=env)
+        base = f"http://127.0.0.1:{port}"
+        for _ in range(100):
+            try:
+                urllib.request.urlopen(base + "/healthz", timeout=1).read()
+                break
+            except OSError:
+                time.sleep(0.2)
+        req = urllib.request.Request(base + SEARCH, headers={"Authorization": f"Bearer {key}"})
+        page = json.loads(urllib.request.urlopen(req, timeout=5).read())
+        assert len(page["items"]) == 20, page
+        lua = tmp / "variants.lua"
+        lua.write_text('wrk.method = "POST"\nwrk.body = \'{"seed": 42, "count": 1}\'\n'
+                       'wrk.headers["Content-Type"] = "application/json"\n')
+        wrk(base + SEARCH, key, 2, args.connections)  # warm-up
+        result["item_search"] = wrk(base + SEARCH, key, args.duration, args.connections)
+        result["variant_generation"] = wrk(base + f"/v1/generators/{GENERATOR}/variants", key,
+                                           args.duration, args.connections, str(lua))
+    finally:
+        if server is not None:
+            server.terminate()
+            server.wait(timeout=20)
+        if schema:
+            admin = make_engine(args.pg_url)
+            with admin.begin() as conn:
+                conn.execute(text(f'DROP SCHEMA IF EXISTS "{schema}" CASCADE'))
+            admin.dispose()
+        shutil.rmtree(tmp, ignore_errors=True)
+    return result
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--db", choices=["sqlite", "postgresql", "both"], default="both")
+    ap.add_argument("--items", type=int, default=100_000)
+    ap.add_argument("--duration", type=int, default=10, choices=range(1, 11), metavar="1-10")
+    ap.add_argument("--connections", type=int, default=20)
+    ap.add_argument("--pg-url", default="postgresql+psycopg://postgres@127.0.0.1:5432/test")
+    args = ap.parse_args()
+    if shutil.which("wrk") is None:
+        sys.exit("wrk is not installed (apt-get install wrk)")
+    items = make_items(args.items)
+    kinds = ["sqlite", "postgresql"] if args.db == "both" else [args.db]
+    results = [bench_db(k, args, items) for k in kinds]
+    json.dump({"nproc": os.cpu_count(), "results": results}, sys.stdout, indent=2)
+    sys.stdout.write("\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,157 @@
+"""Export/import benchmark: 10,000 items from the shipped banks and generators to each format.
+
+Measures per format: export time, output size, peak traced memory while exporting
+(``tracemalloc``, in a separate run so tracing does not distort the timing), the same peak for
+a fifth of the items (streamed writing keeps it flat in the item count), and the import time
+of the file just written (target: at most 2× the export time).
+
+    python benchmarks/exports.py                       # all formats, 10,000 items
+    python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
+
+Targets (issue 5): ≤ 1 s for moodle-xml, gift, aiken, blackboard, json; ≤ 10 s for qti21,
+qti30, canvas-qti/qti12.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import io
+import json
+import os
+import sys
+import tempfile
+import time
+import tracemalloc
+from pathlib import Path
+from typing import Any
+
+TARGETS = {"moodle-xml": 1.0, "gift": 1.0, "aiken": 1.0, "blackboard": 1.0, "json": 1.0,
+           "qti12": 10.0, "canvas-qti": 10.0, "qti21": 10.0, "qti30": 10.0}
+
+
+def build_items(count: int, seed: int = 2026) -> list[Any]:
+    """Bank items first, then generator variants (every generator and form in turn)."""
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.generators.registry import generate_variants, list_generators
+
+    items: list[Any] = []
+    for folder in shipped_banks():
+        items.extend(load_bank(folder).items)
+    combos = [(g.id, form) for g in list_generators() for form in g.forms]
+    need = max(0, count - len(items))
+    per = need // max(1, len(combos)) + 1
+    for gen_id, form in combos:
+        items.extend(generate_variants(gen_id, seed, per, form))
+        if len(items) >= count:
+            break
+    return items[:count]
+
+
+def _export(fmt: str, items: list[Any], path: Path) -> tuple[float, Any]:
+    from quizgen.exporters.base import ExportOptions
+    from quizgen.exporters.registry import get_exporter
+
+    exporter = get_exporter(fmt)
+    gc.collect()
+    t0 = time.perf_counter()
+    with open(path, "wb") as fh:
+        report = exporter.export(items, fh, ExportOptions())
+    return time.perf_counter() - t0, report
+
+
+def _peak(fmt: str, items: list[Any]) -> int:
+    from quizgen.exporters.base import ExportOptions
+    from quizgen.exporters.registry import get_exporter
+
+    exporter = get_exporter(fmt)
+
+    class Sink(io.RawIOBase):
+        """Counts bytes and drops them, so the measured peak is the exporter's own memory."""
+
+        def writable(self) -> bool:
+            return True
+
+        def write(self, b: Any) -> int:
+            return len(b)
+
+    gc.collect()
+    tracemalloc.start()
+    exporter.export(items, Sink(), ExportOptions())  # type: ignore[arg-type]
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak
+
+
+def _import(fmt: str, path: Path) -> tuple[float | None, int]:
+    from quizgen.errors import NotFoundError
+    from quizgen.importers.registry import get_importer
+
+    try:
+        importer = get_importer(fmt)
+    except NotFoundError:
+        return None, 0
+    data = path.read_bytes()
+    gc.collect()
+    t0 = time.perf_counter()
+    result = importer.read(data, filename=path.name)
+    return time.perf_counter() - t0, len(result.items)
+
+
+def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
+    t0 = time.perf_counter()
+    items = build_items(count)
+    print(f"built {len(items)} items in {time.perf_counter() - t0:.1f} s "
+          f"({sum(i.figure is not None for i in items)} with figures)", file=sys.stderr)
+    small = items[: max(1, len(items) // 5)]
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for fmt in formats:
+            path = Path(tmp) / f"bench-{fmt}"
+            _export(fmt, small[:50], path)  # warm caches (markup parse, lazy imports)
+            seconds, report = _export(fmt, items, path)
+            size = path.stat().st_size
+            imp_seconds, imported = _import(fmt, path)
+            peak_small = _peak(fmt, small)
+            peak_full = _peak(fmt, items)
+            row = {
+                "format": fmt,
+                "items": len(items),
+                "written": report.items_written,
+                "warnings": len(report.warnings),
+                "export_s": round(seconds, 3),
+                "target_s": TARGETS.get(fmt),
+                "mb": round(size / 1e6, 2),
+                "peak_mb": round(peak_full / 1e6, 2),
+                "peak_mb_fifth": round(peak_small / 1e6, 2),
+                "import_s": None if imp_seconds is None else round(imp_seconds, 3),
+                "imported": imported,
+            }
+            rows.append(row)
+            print(f"{fmt:<11} export {seconds:6.2f} s  {size / 1e6:6.2f} MB  peak "
+                  f"{peak_full / 1e6:6.1f} MB (1/5 of items: {peak_small / 1e6:5.1f} MB)  import "
+                  + ("   n/a" if imp_seconds is None else f"{imp_seconds:6.2f} s ({imported} items)"),
+                  file=sys.stderr)
+    return rows
+
+
+def main() -> None:
+    from quizgen.exporters.registry import exporter_names
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--count", type=int, default=10_000)
+    parser.add_argument("--formats", nargs="*", default=None)
+    parser.add_argument("--json", action="store_true", help="print the rows as JSON on stdout")
+    args = parser.parse_args()
+    formats = args.formats or exporter_names()
+    rows = run(args.count, formats)
+    if args.json:
+        json.dump(rows, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    slow = [r for r in rows if r["target_s"] is not None and r["export_s"] > r["target_s"]]
+    if slow and os.environ.get("QUIZGEN_BENCH_STRICT"):
+        sys.exit(f"over target: {', '.join(r['format'] for r in slow)}")
+
+
+if __name__ == "__main__":
+    main()

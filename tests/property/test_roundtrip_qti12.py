@@ -1,0 +1,34 @@
+"""QTI 1.2 and Canvas round trips: export → import gives back what each preset holds."""
+
+from __future__ import annotations
+
+import io
+import itertools
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+
+from quizgen.exporters.base import ExportOptions
+from quizgen.exporters.registry import get_exporter
+from quizgen.importers.registry import get_importer
+from tests.property.qti_strategies import KINDS, item_batch
+from tests.qti_support import VALIDATE_PY, assert_zip_valid, semantic
+
+_counter = itertools.count()
+
+
+@pytest.mark.parametrize("fmt", ["qti12", "canvas-qti"])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.data_too_large])
+@given(items=item_batch(tuple(KINDS), size=10))
+def test_roundtrip(fmt: str, items: list) -> None:
+    buf = io.BytesIO()
+    get_exporter(fmt).export(items, buf, ExportOptions())
+    data = buf.getvalue()
+    if next(_counter) % 10 == 0 and VALIDATE_PY.is_file():
+        assert_zip_valid(data, may_skip=("assessment_meta.xml",))
+    result = get_importer(fmt).read(data, filename="roundtrip.zip")
+    assert not result.errors, result.problems
+    assert [i.id for i in result.items] == [i.id for i in items]
+    for original, back in zip(items, result.items, strict=True):
+        assert semantic(back, fmt) == semantic(original, fmt)

@@ -1,0 +1,145 @@
+"""Hostile user-authored generators fail with an error within 2 s and harm nothing."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+import sympy as sp
+
+from quizgen.errors import LimitExceeded, ParseError, QuizgenError
+from quizgen.generators.declarative import load_yaml_generator
+from quizgen.symbolic.parse import parse_expression
+from quizgen.symbolic.sandbox import run_limited
+
+FIXTURES = Path(__file__).resolve().parent.parent / "fixtures" / "generators"
+BUDGET_S = 2.0
+
+
+def _no_children_left() -> bool:
+    try:
+        pid, _ = os.waitpid(-1, os.WNOHANG)
+    except ChildProcessError:
+        return True
+    return pid == 0 and not Path(f"/proc/{os.getpid()}/task").exists()  # pragma: no cover
+
+
+HOSTILE = [
+    ("hostile-huge-exponent.yaml", ParseError, "exponent 387420489", 11),
+    ("hostile-slow-solve.yaml", LimitExceeded, "longer than", 0),
+    ("hostile-template-loop.yaml", ParseError, "loops not allowed", 13),
+    ("hostile-attribute.yaml", ParseError, "attribute access not allowed", 12),
+    ("hostile-alias-bomb.yaml", LimitExceeded, "YAML aliases", 8),
+    ("hostile-grid.yaml", ParseError, "more than a million grid points", 6),
+    ("hostile-distractor.yaml", ParseError, "unknown function 'factorial'", 14),
+    ("hostile-unit.yaml", ParseError, "not allowed in a unit", 6),
+]
+
+
+@pytest.mark.parametrize(("name", "exc_type", "fragment", "line"), HOSTILE)
+def test_hostile_generator_fails_fast(
+    name: str, exc_type: type[QuizgenError], fragment: str, line: int
+) -> None:
+    source = (FIXTURES / name).read_text()
+    start = time.monotonic()
+    with pytest.raises(exc_type) as info:
+        load_yaml_generator(source, filename=name)  # untrusted: the default
+    elapsed = time.monotonic() - start
+    assert elapsed < BUDGET_S, f"{name} took {elapsed:.2f} s"
+    msg = str(info.value)
+    assert fragment in msg
+    assert msg.startswith(f"{name}:{line}: " if line else f"{name}: "), msg
+    assert _no_children_left()
+
+
+def test_process_is_unharmed_afterwards() -> None:
+    """After every hostile file, a normal user generator still loads and generates."""
+    for name, *_ in HOSTILE:
+        with pytest.raises(QuizgenError):
+            load_yaml_generator((FIXTURES / name).read_text(), filename=name)
+    gen = load_yaml_generator((FIXTURES / "good-inline.yaml").read_text(), filename="ok.yaml")
+    assert gen.generate(1).stem
+    assert parse_expression("x + 1", ["x"]) == sp.Symbol("x") + 1
+
+
+def test_oversized_file_is_refused() -> None:
+    big = "schema: quizgen-generator/1\n" + "# pad\n" * 60_000
+    start = time.monotonic()
+    with pytest.raises(LimitExceeded, match="larger than"):
+        load_yaml_generator(big, filename="big.yaml")
+    assert time.monotonic() - start < BUDGET_S
+
+
+# -- the sandbox itself ---------------------------------------------------------------------
+
+
+def _power_tower() -> object:
+    # what a model that slipped past the parser could ask for: 9**9**9 built by hand
+    return sp.Integer(9) ** (sp.Integer(9) ** 9)
+
+
+def _factorial() -> object:
+    return sp.factorial(10**9).evalf(20)
+
+
+def _allocate() -> object:
+    return bytearray(8 * 1024**3)
+
+
+def _spin() -> object:
+    while True:
+        pass
+
+
+@pytest.mark.parametrize("fn", [_power_tower, _factorial, _allocate, _spin])
+def test_run_limited_stops_runaway_work(fn: object) -> None:
+    start = time.monotonic()
+    with pytest.raises(LimitExceeded):
+        run_limited(fn, timeout_s=1.0, memory_mb=256)  # type: ignore[arg-type]
+    assert time.monotonic() - start < 1.0 + 0.5
+    assert _no_children_left()
+
+
+def test_run_limited_stops_a_runaway_template_render() -> None:
+    """The jinja2 sandbox has no time limit of its own; the worker does."""
+    from jinja2.sandbox import ImmutableSandboxedEnvironment
+
+    template = ImmutableSandboxedEnvironment().from_string(
+        "{% for a in range(100000) %}{% for b in range(100000) %}{% endfor %}{% endfor %}"
+    )
+    start = time.monotonic()
+    with pytest.raises(LimitExceeded):
+        run_limited(template.render, timeout_s=1.0)
+    assert time.monotonic() - start < 1.5
+
+
+def test_run_limited_returns_results_and_reraises_quizgen_errors() -> None:
+    assert run_limited(parse_expression, "x^2 + 1", ["x"]) == sp.Symbol("x") ** 2 + 1
+    with pytest.raises(ParseError) as info:
+        run_limited(parse_expression, "2x", ["x"])
+    assert info.value.column == 2 and "implicit multiplication" in info.value.message
+    with pytest.raises(LimitExceeded, match="ZeroDivisionError"):
+        run_limited(lambda: 1 / 0)
+    with pytest.raises(LimitExceeded, match="cannot be sent back"):
+        run_limited(lambda: (lambda: 1))
+    with pytest.raises(ValueError):
+        run_limited(int, timeout_s=0)
+
+
+def test_untrusted_templates_render_in_the_worker(monkeypatch: pytest.MonkeyPatch) -> None:
+    import quizgen.symbolic.sandbox as sandbox
+
+    calls: list[str] = []
+    real = sandbox.run_limited
+
+    def spy(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
+        calls.append(getattr(fn, "__name__", "?"))
+        return real(fn, *args, **kwargs)
+
+    monkeypatch.setattr(sandbox, "run_limited", spy)
+    gen = load_yaml_generator((FIXTURES / "good-inline.yaml").read_text(), filename="u.yaml")
+    calls.clear()
+    gen.generate(3)
+    assert calls == ["_render_all"]

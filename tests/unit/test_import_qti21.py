@@ -1,0 +1,121 @@
+"""QTI 2.1/2.2 importer: items, packages, folders, unsupported constructs, hostile input."""
+
+from __future__ import annotations
+
+import base64
+import io
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from quizgen.errors import ImportError_
+from quizgen.importers.registry import get_importer
+from tests.fixtures.export_items import ALL_ITEMS, SC_BASIC, export_bytes
+
+NS21 = "http://www.imsglobal.org/xsd/imsqti_v2p1"
+NS22 = "http://www.imsglobal.org/xsd/imsqti_v2p2"
+PNG = base64.b64encode(b"\x89PNG\r\n\x1a\n" + b"\0" * 16).decode()
+
+
+def choice_item(ns: str = NS21, body_extra: str = "", ident: str = "it1") -> bytes:
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<assessmentItem xmlns="{ns}" xmlns:m="http://www.w3.org/1998/Math/MathML" identifier="{ident}"
+  title="t" adaptive="false" timeDependent="false">
+  <responseDeclaration identifier="RESPONSE" cardinality="single" baseType="identifier">
+    <correctResponse><value>B</value></correctResponse>
+  </responseDeclaration>
+  <outcomeDeclaration identifier="SCORE" cardinality="single" baseType="float"/>
+  <itemBody>
+    <p>Which is <em>right</em> for <m:math><m:msup><m:mi>x</m:mi><m:mn>2</m:mn></m:msup></m:math>?
+    {body_extra}</p>
+    <choiceInteraction responseIdentifier="RESPONSE" shuffle="true" maxChoices="1">
+      <prompt>Pick one.</prompt>
+      <simpleChoice identifier="A">alpha</simpleChoice>
+      <simpleChoice identifier="B">beta &amp; gamma</simpleChoice>
+      <simpleChoice identifier="C" fixed="true">none of these</simpleChoice>
+    </choiceInteraction>
+  </itemBody>
+  <responseProcessing template="http://www.imsglobal.org/question/qti_v2p1/rptemplates/match_correct"/>
+</assessmentItem>""".encode()
+
+
+GAP = f"""<assessmentItem xmlns="{NS21}" identifier="gap" title="g" adaptive="false"
+ timeDependent="false"><responseDeclaration identifier="RESPONSE" cardinality="multiple"
+ baseType="directedPair"/><itemBody><gapMatchInteraction responseIdentifier="RESPONSE">
+ <gapText identifier="W" matchMax="1">w</gapText><p>a <gap identifier="G1"/></p>
+ </gapMatchInteraction></itemBody></assessmentItem>""".encode()
+
+
+def zip_of(members: dict[str, bytes]) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for n, d in members.items():
+            zf.writestr(n, d)
+    return buf.getvalue()
+
+
+def test_single_item_file() -> None:
+    res = get_importer("qti21").read(choice_item(), filename="it.xml")
+    (item,) = res.items
+    assert item.type == "single_choice" and item.id == "it1"
+    assert item.stem.startswith("Which is *right* for $x^2$?")
+    assert "Pick one." in item.stem
+    assert [o.text for o in item.options] == ["alpha", "beta & gamma", "none of these"]
+    assert item.correct_index() == 1 and item.options[2].fixed_position
+    assert any("approximately" in p.message for p in res.problems)  # MathML without TeX
+
+
+def test_qti22_namespace_accepted() -> None:
+    res = get_importer("qti21").read(choice_item(NS22), filename="it.xml")
+    assert len(res.items) == 1
+
+
+def test_base64_image_becomes_asset_with_bytes() -> None:
+    img = f'<img src="data:image/png;base64,{PNG}" alt="a plot"/>'
+    res = get_importer("qti21").read(choice_item(body_extra=img), filename="it.xml")
+    (item,) = res.items
+    (asset,) = item.assets
+    assert asset.alt == "a plot" and asset.media_type == "image/png"
+    assert res.files[asset.path].startswith(b"\x89PNG")
+
+
+def test_package_with_unsupported_item_imports_the_rest() -> None:
+    data = zip_of({"a.xml": choice_item(), "b/gap.xml": GAP})
+    res = get_importer("qti21").read(data, filename="pkg.zip")
+    assert [i.id for i in res.items] == ["it1"] and res.skipped == 1
+    (prob,) = [p for p in res.problems if "gapMatchInteraction" in p.message]
+    assert prob.location.file == "pkg.zip!b/gap.xml" and prob.location.line > 0
+
+
+def test_folder_import(tmp_path: Path) -> None:
+    data, _ = export_bytes("qti21", ALL_ITEMS)
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        zf.extractall(tmp_path)  # test fixture written by us, not an untrusted import
+    res = get_importer("qti21").read_path(tmp_path)
+    assert [i.id for i in res.items] == [i.id for i in ALL_ITEMS]
+    assert next(i for i in res.items if i.id == SC_BASIC.id).explanation == SC_BASIC.explanation
+
+
+@pytest.mark.parametrize("data,match", [
+    (b'<?xml version="1.0"?><!DOCTYPE a [<!ENTITY x "y">]><a>&x;</a>', "entities"),
+    (b"<assessmentItem xmlns='http://www.imsglobal.org/xsd/imsqti_v2p1'><oops>", "well-formed"),
+    (b"<root/>", "not a QTI"),
+    (b"\x00\x01garbage", "well-formed|not a QTI"),
+])
+def test_hostile_or_malformed_refused(data: bytes, match: str) -> None:
+    with pytest.raises(ImportError_, match=match):
+        get_importer("qti21").read(data, filename="bad.xml")
+
+
+def test_zip_slip_refused_whole() -> None:
+    data = zip_of({"a.xml": choice_item(), "../evil.xml": choice_item()})
+    with pytest.raises(ImportError_, match="climbs"):
+        get_importer("qti21").read(data, filename="pkg.zip")
+
+
+def test_billion_laughs_in_package_refused() -> None:
+    bomb = (b'<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol">'
+            b'<!ENTITY lol2 "&lol;&lol;">]><lolz>&lol2;</lolz>')
+    with pytest.raises(ImportError_, match="entities"):
+        get_importer("qti21").read(zip_of({"a.xml": bomb}), filename="pkg.zip")

@@ -1,0 +1,65 @@
+"""TeX → MathML: valid inside QTI 2.1 (MathML 2) and QTI 3.0, TeX kept as annotation."""
+
+from __future__ import annotations
+
+import pytest
+from lxml import etree
+
+from quizgen.render.mathml import MATHML_NS, convert_tex, tex_from_mathml, tex_to_mathml
+from tests.qti_support import check_bytes, need_validator
+
+FORMULAS = [
+    r"\frac{a}{b}", r"\sqrt[3]{x}", r"\dot{q} \ddot x \vec{F} \hat p", r"\left( x \right)",
+    r"\text{m/s} \quad \ne \le", r"\mathbb{R} \mathbf{F} \mathrm{kg} \mathcal{L}",
+    r"\begin{pmatrix}1&2\\3&4\end{pmatrix}", r"\sum_{i=1}^n x_i \int_0^1 f\,dx",
+    r"\overline{AB} \underline{x}", r"\;\:\!\ ", r"a < b", r"a & b", r"\text{a<b&c}",
+    r"\begin{cases} a & b \\ c & d\end{cases}", r"\binom{n}{k}", r"\lim_{x\to 0}",
+    r"\displaystyle \frac12", r"\hbar \partial \infty", r"\boxed{x}", r"\phantom{x}",
+    r"\frac{\partial L}{\partial \dot q} - \frac{d}{dt}", r"1 \times 10^{-3}",
+]
+ITEM21 = ('<assessmentItem xmlns="http://www.imsglobal.org/xsd/imsqti_v2p1" identifier="i" '
+          'title="t" adaptive="false" timeDependent="false"><itemBody><p>{}</p></itemBody>'
+          '</assessmentItem>')
+ITEM30 = ('<qti-assessment-item xmlns="http://www.imsglobal.org/xsd/imsqtiasi_v3p0" '
+          'identifier="i" title="t" adaptive="false" time-dependent="false"><qti-item-body>'
+          '<p>{}</p></qti-item-body></qti-assessment-item>')
+
+
+def test_annotation_keeps_exact_tex() -> None:
+    for tex in FORMULAS:
+        math = etree.fromstring(tex_to_mathml(tex).encode())
+        assert etree.QName(math).namespace == MATHML_NS
+        assert tex_from_mathml(math) == tex.strip()
+
+
+def test_display_flag() -> None:
+    assert 'display="block"' in tex_to_mathml("x", display=True)
+    assert 'display="inline"' in tex_to_mathml("x")
+
+
+def test_ampersand_and_less_than_are_escaped() -> None:
+    # latex2mathml's string API leaves these raw; the output must still be well-formed
+    for tex in (r"a & b", r"\text{a<b&c}", "a < b"):
+        etree.fromstring(tex_to_mathml(tex).encode())
+
+
+def test_failure_falls_back_to_mtext_with_warning() -> None:
+    res = convert_tex(r"\frac{")
+    assert res.warning and "could not be converted" in res.warning
+    math = etree.fromstring(res.xml.encode())
+    assert math.find(f"{{{MATHML_NS}}}semantics/{{{MATHML_NS}}}mtext").text == r"\frac{"
+    assert tex_from_mathml(math) == r"\frac{"
+
+
+def test_cached_by_formula() -> None:
+    assert convert_tex("x^2") is convert_tex("x^2")
+
+
+@pytest.mark.parametrize("template", [ITEM21, ITEM30], ids=["qti21", "qti30"])
+def test_schema_valid(template: str) -> None:
+    need_validator()
+    for tex in FORMULAS:
+        for display in (False, True):
+            doc = template.replace("{}", tex_to_mathml(tex, display)).encode()
+            status, errors = check_bytes("item.xml", doc)
+            assert status == "ok", (tex, errors)

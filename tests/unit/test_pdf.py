@@ -1,0 +1,248 @@
+"""PDF rendering: text layer (pypdf), math as text, page furniture, keys, reproducibility."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import re
+from pathlib import Path
+
+import pytest
+from pypdf import PdfReader
+
+from quizgen import markup
+from quizgen.assemble import Paper, assemble
+from quizgen.domain import SingleChoiceItem, parse_item
+from quizgen.errors import RenderError
+from quizgen.papers.build import build_paper
+from quizgen.papers.spec import PaperSpec
+from quizgen.render import pdf
+from quizgen.render.mathtext import layout, split_lines
+from tests.golden.papers.paper_fixtures import (
+    BANK,
+    ITEMS,
+    FakeGenerator,
+    FakeRegistry,
+    small_spec_data,
+)
+
+REG = FakeRegistry(FakeGenerator())
+
+
+def pages_text(data: bytes) -> list[str]:
+    return [p.extract_text() or "" for p in PdfReader(io.BytesIO(data)).pages]
+
+
+def squash(text: str) -> str:
+    return re.sub(r"\s+", "", text)
+
+
+def math_glyphs(tex: str) -> str:
+    return "".join(layout(line, 10.5).text() for line in split_lines(tex))
+
+
+def text_parts(text: str) -> list[str]:
+    """The plain-text runs of Markdown+math (what must appear verbatim in the text layer)."""
+    out = []
+    for node in markup.iter_inlines(markup.parse(text)):
+        if isinstance(node, markup.Text) and node.text.strip():
+            out.append(node.text)
+    return out
+
+
+@pytest.fixture(scope="module")
+def paper() -> Paper:
+    spec = PaperSpec.model_validate(small_spec_data())
+    return assemble(spec, {BANK: ITEMS}, generators=REG)
+
+
+@pytest.fixture(scope="module")
+def paper_a(paper: Paper) -> bytes:
+    return pdf.question_paper_pdf(paper, "A")
+
+
+def test_every_stem_and_option_is_in_the_text_layer(paper: Paper, paper_a: bytes) -> None:
+    text = squash("".join(pages_text(paper_a)))
+    for q in paper.sets[0].questions:
+        for part in text_parts(q.item.stem):
+            assert squash(part) in text, (q.number, part)
+        for tex in markup.math_sources(q.item.stem):
+            assert squash(math_glyphs(tex)) in text, (q.number, tex)
+        if isinstance(q.item, SingleChoiceItem):
+            for opt in q.item.options:
+                parts = text_parts(opt.text)
+                maths = markup.math_sources(opt.text)
+                assert parts or maths
+                for part in parts:
+                    assert squash(part) in text, (q.number, part)
+                for tex in maths:  # math options are typeset, not empty
+                    glyphs = squash(math_glyphs(tex))
+                    assert glyphs and glyphs in text, (q.number, tex)
+
+
+def test_math_is_text_in_an_embedded_font_never_tex(paper_a: bytes) -> None:
+    text = "".join(pages_text(paper_a))
+    for symbol in "θ∂∇×∑":
+        assert symbol in text, symbol
+    for tex in ("\\frac", "\\ddot", "\\nabla", "$", "\\"):
+        assert tex not in text
+    reader = PdfReader(io.BytesIO(paper_a))
+    fonts: set[str] = set()
+    for page in reader.pages:
+        for font in page["/Resources"]["/Font"].values():
+            fonts.add(str(font.get_object()["/BaseFont"]))
+    assert any("DejaVuSerif" in f for f in fonts)
+    for page in reader.pages:  # no bitmaps anywhere: formulas are glyphs and rules
+        xobjects = page["/Resources"].get("/XObject", {})
+        assert not any(x.get_object().get("/Subtype") == "/Image" for x in xobjects.values())
+
+
+def test_page_furniture(paper: Paper, paper_a: bytes) -> None:
+    pages = pages_text(paper_a)
+    assert len(pages) >= 2
+    assert "SET A" in pages[0]
+    assert "Test University" in pages[0] and "Maximum marks" in pages[0]
+    assert f"Maximum marks: {paper.total_marks:g}" in pages[0]
+    for n, page in enumerate(pages, 1):
+        assert f"Page {n} of {len(pages)}" in page
+        assert "PHY101 · Set A" in page
+    assert "penalty of 0.25" in pages[0]
+
+
+def test_student_view_has_no_answers(paper: Paper, paper_a: bytes) -> None:
+    text = "".join(pages_text(paper_a))
+    assert "Compare with" not in text  # explanation of t-theta
+    assert "Needs virtual work" not in text  # essay grader info
+    assert "ANSWER KEY" not in text and "Answer key" not in text
+    assert "seed" not in text.lower()
+
+
+def test_user_text_is_not_markup(paper_a: bytes) -> None:
+    text = "".join(pages_text(paper_a))
+    assert "<b>markup</b>" in text and "<font size=30>x</font>" in text
+    assert "<i>one</i>" in text and "two & three" in text
+
+
+def test_set_b_differs_and_carries_its_letter(paper: Paper) -> None:
+    b = pages_text(pdf.question_paper_pdf(paper, "B"))
+    assert "SET B" in b[0] and all("Set B" in p for p in b)
+
+
+def test_pdfs_are_byte_identical_on_rebuild(paper: Paper) -> None:
+    spec = PaperSpec.model_validate(small_spec_data())
+    again = assemble(spec, {BANK: ITEMS}, generators=REG)
+    assert pdf.question_paper_pdf(paper, "A") == pdf.question_paper_pdf(again, "A")
+    assert pdf.key_pdf(paper, "B") == pdf.key_pdf(again, "B")
+    assert pdf.solutions_pdf(paper) == pdf.solutions_pdf(again)
+
+
+def test_key_and_solutions(paper: Paper) -> None:
+    key = "".join(pages_text(pdf.key_pdf(paper, "A")))
+    for q in paper.sets[0].questions:
+        if q.key and q.is_choice:
+            assert f"({q.key})" in key
+    assert "19.6 N" in key and "True" in key
+    sol = "".join(pages_text(pdf.solutions_pdf(paper)))
+    assert "Compare with" in sol and "Needs virtual work" in sol
+    assert "Set B: Q" in sol  # cross-references when sets share questions
+
+
+def test_answer_sheet_has_a_page_per_set(paper: Paper) -> None:
+    pages = pages_text(pdf.answer_sheet_pdf(paper))
+    assert len(pages) == 2
+    assert "SET A" in pages[0] and "SET B" in pages[1]
+    assert "Roll number" in pages[0]
+
+
+def test_bad_tex_raises_render_error_naming_the_item() -> None:
+    bad = parse_item({"id": "bad-tex", "type": "true_false", "stem": "Is $\\frac{a$ fine?",
+                      "answer": {"value": True}})
+    spec = PaperSpec.model_validate(small_spec_data(sections=[{"bank": BANK, "count": 1}]))
+    paper = assemble(spec, {BANK: [bad]}, generators=REG)
+    with pytest.raises(RenderError, match="bad-tex"):
+        pdf.question_paper_pdf(paper, "A")
+
+
+def test_assets_only_from_the_bank_folder(tmp_path: Path) -> None:
+    from PIL import Image
+
+    bank = tmp_path / "bank"
+    (bank / "img").mkdir(parents=True)
+    Image.new("RGB", (20, 10), "red").save(bank / "img" / "a.png")
+    Image.new("RGB", (20, 10), "blue").save(tmp_path / "secret.png")
+    (bank / "img" / "link.png").symlink_to(tmp_path / "secret.png")
+    assert pdf.safe_asset_path(bank, "img/a.png") == (bank / "img" / "a.png").resolve()
+    for bad in ("../secret.png", "/etc/passwd", "http://x/y.png", "img/link.png", "img/none.png"):
+        assert pdf.safe_asset_path(bank, bad) is None, bad
+    item = parse_item({"id": "pic", "type": "true_false", "stem": "Look.",
+                       "answer": {"value": True}, "assets": [{"path": "img/a.png"}]})
+    spec = PaperSpec.model_validate(small_spec_data(sections=[{"bank": BANK, "count": 1}]))
+    paper = assemble(spec, {BANK: [item]}, generators=REG)
+    with_img = PdfReader(io.BytesIO(pdf.question_paper_pdf(paper, "A", roots={"pic": bank})))
+    xobjects = with_img.pages[0]["/Resources"].get("/XObject", {})
+    assert any(x.get_object().get("/Subtype") == "/Image" for x in xobjects.values())
+
+
+def test_build_writes_every_file_reproducibly(tmp_path: Path) -> None:
+    spec = PaperSpec.model_validate(small_spec_data(vary="variants"))
+    steps: list[str] = []
+    a = build_paper(spec, tmp_path / "a", answer_sheet=True, candidates={BANK: ITEMS},
+                    generators=REG, progress=steps.append)
+    names = sorted(p.name for p in a.files)
+    assert names == sorted([
+        "paper-A.pdf", "paper-B.pdf", "paper-A.html", "paper-B.html", "key-A.pdf", "key-B.pdf",
+        "solutions.pdf", "answer-sheet.pdf", "keys.csv", "manifest.json",
+    ])
+    assert sorted(steps) == names
+    b = build_paper(spec, tmp_path / "b", answer_sheet=True, candidates={BANK: ITEMS},
+                    generators=REG)
+    for name in names:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+    assert b.manifest == a.manifest
+
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "a" / "keys.csv").read_text("utf-8"))))
+    assert len(rows) == 2 * len(a.paper.sets[0].questions)
+    assert set(rows[0]) == {"set", "question", "key", "answer", "marks", "negative_marks"}
+    assert all("$" not in r["answer"] and "\\" not in r["answer"] for r in rows)
+
+    manifest = json.loads((tmp_path / "a" / "manifest.json").read_text("utf-8"))
+    assert [s["letter"] for s in manifest["sets"]] == ["A", "B"]
+    gen = FakeGenerator()
+    for s_data, pset in zip(manifest["sets"], a.paper.sets, strict=True):
+        for rec, q in zip(s_data["questions"], pset.questions, strict=True):
+            assert rec["item_id"] == q.source.id and rec["key"] == q.key
+            assert rec["item"]["stem"] == q.item.stem and len(rec["version_hash"]) == 64
+            if "variant" in rec:  # enough to regenerate the variant exactly
+                v = rec["variant"]
+                again = gen.generate(v["seed"], v["index"], v["form"])
+                assert again.variant is not None and again.variant.variant_id == v["variant_id"]
+                assert again.stem == q.source.stem
+            else:
+                assert rec["bank"] == BANK
+
+
+def test_every_shipped_item_and_generator_variant_renders() -> None:
+    """Every LaTeX construct of the shipped banks and generators typesets (no RenderError)."""
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.generators.registry import list_generators
+
+    candidates = {}
+    sections = []
+    for folder in shipped_banks():
+        bank = load_bank(folder)
+        candidates[bank.name] = bank.items
+        sections.append({"bank": bank.name, "count": len(bank.items)})
+    gens = list_generators()
+    for g in gens:
+        for form in g.forms:
+            sections.append({"generator": g.id, "form": form, "count": 2})
+    assert candidates and gens
+    spec = PaperSpec.model_validate({"title": "Everything", "sets": 1, "seed": 3,
+                                     "shuffle_questions": False, "sections": sections})
+    paper = assemble(spec, candidates)
+    question_pages = pages_text(pdf.question_paper_pdf(paper, "A"))
+    solution_pages = pages_text(pdf.solutions_pdf(paper))
+    for text in ("".join(question_pages), "".join(solution_pages)):
+        assert "\\frac" not in text and "\\ddot" not in text and "$" not in text
+    assert len(question_pages) > 10
