@@ -56,7 +56,7 @@ def bench_generators(n_items: int) -> list[tuple[str, float, dict[str, float]]]:
 
             def run(n: int, form: str = form, gen: Any = gen) -> None:
                 for k in range(n):
-                    gen.generate(1000 + k, 0, form)  # type: ignore[arg-type]
+                    gen.generate(1000 + k, 0, form)
 
             rates[form] = _rate(run, n_items)
         rows.append((gen.id, cold, rates))

@@ -37,7 +37,7 @@ from quizgen.domain import (
     canonical_json,
 )
 from quizgen.errors import AssemblyError, QuizgenError
-from quizgen.generators.base import Form, Generator, draw_index, make_rng
+from quizgen.generators.base import Form, draw_index, make_rng
 from quizgen.papers.spec import PaperSpec, Section
 
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
@@ -45,10 +45,19 @@ _REF = re.compile(r"\(([a-zA-Z])\)")
 _MAX_TRIES_PER_VARIANT = 25
 
 
+class VariantMaker(Protocol):
+    """The part of a :class:`~quizgen.generators.base.Generator` that assembly uses."""
+
+    @property
+    def id(self) -> str: ...
+
+    def generate(self, seed: int, index: int = 0, form: Form = "mcq") -> Item: ...
+
+
 class GeneratorSource(Protocol):
     """What assembly needs from the generator registry (``quizgen.generators.registry``)."""
 
-    def get_generator(self, gen_id: str) -> Generator: ...
+    def get_generator(self, gen_id: str) -> VariantMaker: ...
 
 
 @dataclass(frozen=True)

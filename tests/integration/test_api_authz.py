@@ -98,7 +98,8 @@ def req(method: str, path: str, **kw: Any) -> Call:
             url = url.replace("{fresh}", ctx.fresh_bank())
         for k in ("bank", "gen", "paper", "export", "imported", "token"):
             url = url.replace("{" + k + "}", getattr(ctx, k))
-        return ctx.api.client.request(method, url, headers=h, **fields)
+        response: httpx.Response = ctx.api.client.request(method, url, headers=h, **fields)
+        return response
     return call
 
 

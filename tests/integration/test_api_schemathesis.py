@@ -45,7 +45,7 @@ schema = schemathesis.pytest.from_fixture("api_schema")
 @settings(max_examples=MAX_EXAMPLES, deadline=None, derandomize=True,
           suppress_health_check=list(HealthCheck),
           phases=[Phase.explicit, Phase.generate])
-def test_no_server_errors(case: schemathesis.Case) -> None:
+def test_no_server_errors(case: schemathesis.Case) -> None:  # type: ignore[type-arg]
     response = case.call(headers={"Authorization": f"Bearer {STATE['key']}"})
     CALLS.append(response.status_code)
     assert response.status_code < 500, (case.method, case.formatted_path, response.text[:500])

@@ -208,9 +208,14 @@ def test_positive_root_chosen_and_ambiguity_reported() -> None:
         assert item.answer.value == pytest.approx(-math.sqrt(2 * float(p["g"]) * float(p["h"])))
     # the spring launcher's model has ±v roots; `positive: [v]` picks the + one
     spring = next(g for g in load_yaml_generators() if g.id == "yaml.spring-launch-speed")
-    assert len(spring.compiled.roots) == 1 or all(
-        r.values["v"].could_extract_minus_sign() for r in spring.compiled.roots[1:]
-    )
+    assert len(spring.compiled.roots) == 2  # v = ±x√(k/m)
+    for seed in range(20):
+        params = spring.sample(np.random.default_rng(seed))
+        sol = spring.solve(params)
+        k, x, m = (float(params[n]) for n in ("k", "x", "m"))
+        assert sol.answer == pytest.approx(x / 100 * math.sqrt(k / m), rel=1e-9)
+        chosen = spring.compiled.roots[sol.values["_root"]].values["v"]
+        assert not chosen.could_extract_minus_sign()
 
 
 BAD = [

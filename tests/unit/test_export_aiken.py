@@ -59,5 +59,6 @@ def test_feedback_loss_is_warned() -> None:
 
 
 def test_golden() -> None:
+    # figures are left out: their SVG comes from the renderer, which has goldens of its own
     data, _ = export_bytes("aiken", ALL_ITEMS)
     check_golden("questions.aiken.txt", data)

@@ -60,5 +60,6 @@ def test_weights_and_math_are_warned() -> None:
 
 
 def test_golden() -> None:
+    # figures are left out: their SVG comes from the renderer, which has goldens of its own
     data, _ = export_bytes("blackboard", ALL_ITEMS)
     check_golden("pool.blackboard.txt", data)

@@ -154,5 +154,6 @@ def test_gift_pegjs_rejects_an_unescaped_brace(tmp_path: Path) -> None:
 
 
 def test_golden() -> None:
+    # figures are left out: their SVG comes from the renderer, which has goldens of its own
     data, _ = export_bytes("gift", ALL_ITEMS)
     check_golden("questions.gift", data)

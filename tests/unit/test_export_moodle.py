@@ -228,5 +228,22 @@ def test_no_invalid_xml_characters_leak() -> None:
 
 
 def test_golden() -> None:
-    data, _ = export_bytes("moodle-xml", ALL_ITEMS, category="quizgen")
+    # figures are left out: their SVG comes from the renderer, which has goldens of its own
+    data, _ = export_bytes("moodle-xml", [i for i in ALL_ITEMS if i.figure is None], category="quizgen")
     check_golden("moodle.xml", data)
+
+
+def test_html_shortcut_matches_the_shared_parser() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from quizgen.exporters.common import to_html
+
+    @settings(max_examples=400, deadline=None, derandomize=True)
+    @given(st.text(alphabet=st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=30)
+           | st.text(alphabet="ab ,.:;{}()'\"%=-+1é中\u00a0", max_size=20))
+    def check(text: str) -> None:
+        assert to_html(text) == markup.to_html(text)
+        assert to_html(text, inline=True) == markup.to_html(text, inline=True)
+
+    check()

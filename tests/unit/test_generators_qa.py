@@ -105,3 +105,11 @@ def test_worked_solution_has_equations_then_numbers() -> None:
     text = Worked().eq("a = b").sub("a", "2 + 3", "5").answer("a", "5").render()
     assert text.index("$$\na = b\n$$") < text.index("a = 2 + 3 = 5")
     assert text.endswith("**Answer:** $a = 5$")
+
+
+def test_choice_params_display_their_own_precision() -> None:
+    from quizgen.generators.base import Param as P
+
+    assert P("g", "m/s^2", choices=(9.81,)).display_decimals == 2
+    assert P("n", choices=(2, 3)).display_decimals == 0
+    assert P("m", "kg", 0.5, 5.0, 0.5).display_decimals == 1

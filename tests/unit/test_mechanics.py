@@ -220,3 +220,40 @@ def test_model_input_validation() -> None:
         M.LagrangianModel(["x"], m * x**2, 0).accelerations()
     with pytest.raises(GenerationError, match="unknown coordinates"):
         M.LagrangianModel(["x"], m * xdot**2, 0, Q={"y": F})
+
+
+# -- equivalence (used to prove wrong symbolic options differ from the key) -------------------
+
+
+def test_equivalence_by_sampling_and_exact_fallback() -> None:
+    y = sp.Symbol("y", positive=True)
+    assert equivalent(sp.sin(x) ** 2 + sp.cos(x) ** 2, 1)
+    assert equivalent((x + y) ** 2, x**2 + 2 * x * y + y**2)
+    assert not equivalent(x / y, y / x)
+    assert not equivalent(sp.sin(theta), sp.cos(theta))
+    assert not equivalent(2 * sp.pi * sp.sqrt(l / g), sp.sqrt(l / g))
+    # a difference far below any sampling tolerance is still detected
+    assert not equivalent(x, x + sp.Rational(1, 10**6))
+    # sqrt of a negative quantity on the whole sampled box: sampling gives nan → sympy decides
+    assert equivalent(sp.sqrt(x - 10) * 2, 2 * sp.sqrt(x - 10))
+    assert equivalent(sp.log(x * y), sp.log(x) + sp.log(y))  # positive y, sampled x > 0
+    assert equivalent(3, sp.Integer(3)) and not equivalent(3, 3.5)
+    # equations: same up to a factor that may depend on parameters, not on the variables
+    a_eq = sp.Eq(m * l**2 * thetaddot + m * g * l * sp.sin(theta), 0)
+    b_eq = sp.Eq(thetaddot + g / l * sp.sin(theta), 0)
+    dyn = ["theta", "thetadot", "thetaddot"]
+    assert equivalent_equations(a_eq, b_eq, variables=dyn)
+    assert not equivalent_equations(a_eq, b_eq)  # factor m l² is not a pure constant
+    assert not equivalent_equations(a_eq, sp.Eq(thetaddot + g / l * sp.cos(theta), 0), variables=dyn)
+    assert not equivalent_equations(a_eq, sp.Eq(thetaddot - g / l * sp.sin(theta), 0), variables=dyn)
+
+
+def test_equivalence_is_fast_and_cached() -> None:
+    start = time.perf_counter()
+    for i in range(1, 60):
+        assert not equivalent(i * sp.sin(x) * m, sp.cos(x) * m)
+    assert time.perf_counter() - start < 2.0
+    start = time.perf_counter()
+    for i in range(1, 60):
+        equivalent(i * sp.sin(x) * m, sp.cos(x) * m)
+    assert time.perf_counter() - start < 0.2

@@ -189,3 +189,26 @@ def test_unit_parser_is_eval_free() -> None:
     finally:
         builtins.eval = real_eval
     assert calls == []
+
+
+# -- LaTeX helpers for worked solutions ---------------------------------------------------------
+
+
+def test_readable_form_and_substitution_template() -> None:
+    from quizgen.symbolic.latex import placeholder, readable_form, substitution_template
+
+    g, h, l, m1, v1, M = sp.symbols("g h l m1 v1 M", positive=True)  # noqa: E741, N806
+    assert sp.latex(readable_form(sp.sqrt(2) * sp.sqrt(g) * sp.sqrt(h))) == "\\sqrt{2 g h}"
+    assert sp.latex(readable_form(-m1 * v1 / (m1 - M))) == "\\frac{m_{1} v_{1}}{M - m_{1}}"
+    assert sp.latex(readable_form(2 * sp.pi * sp.sqrt(l) / sp.sqrt(g))) == (
+        "2 \\pi \\sqrt{\\frac{l}{g}}"
+    )
+    # placeholders sort like the names they stand for, and never end in a LaTeX modifier
+    names = ["M", "a", "m1", "m2", "theta", "v1"]
+    marks = [placeholder(i) for i in range(len(names))]
+    assert marks == sorted(marks) and all(p.endswith("X") for p in marks)
+    text, ph = substitution_template(m1 * v1 / (M - m1), ["M", "m1", "v1"])
+    filled = text
+    for name, value in {"M": "10", "m1": "2", "v1": "3"}.items():
+        filled = filled.replace(ph[name], value)
+    assert filled == "\\frac{2 \\cdot 3}{10 - 2}"

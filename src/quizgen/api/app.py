@@ -50,4 +50,17 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["*"], allow_headers=["Authorization", "Content-Type"])
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
+    _warm_registries()
     return app
+
+
+def _warm_registries() -> None:
+    """Load the generator and format registries before serving: their lazy first load is not
+    thread-safe (concurrent first requests could see a half-filled registry)."""
+    from quizgen.exporters.registry import exporter_names
+    from quizgen.generators.registry import list_generators
+    from quizgen.importers.registry import importer_names
+
+    list_generators()
+    exporter_names()
+    importer_names()

@@ -41,12 +41,12 @@ class KeyCache:
             self._data[digest] = (time.monotonic() + self.ttl, p)
 
 
-def get_repo(request: Request) -> Repository:
+async def get_repo(request: Request) -> Repository:
     repo: Repository = request.app.state.repo
     return repo
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     settings: Settings = request.app.state.settings
     return settings
 

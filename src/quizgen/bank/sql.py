@@ -19,6 +19,7 @@ from typing import Any
 from sqlalchemy import (
     Engine,
     and_,
+    bindparam,
     create_engine,
     delete,
     event,
@@ -31,7 +32,7 @@ from sqlalchemy import (
 )
 from sqlalchemy.engine import Connection, make_url
 from sqlalchemy.exc import IntegrityError
-from sqlalchemy.orm import Session
+from sqlalchemy.orm import Session, aliased
 from sqlalchemy.sql import text
 from sqlalchemy.sql.elements import ColumnElement
 
@@ -154,6 +155,19 @@ _ITEM_COLS = (
 )
 
 
+# SQL text, positional parameter names (qmark drivers) or None (named), constant parameters
+_CompiledSearch = tuple[str, tuple[str, ...] | None, dict[str, Any]]
+
+
+def _fix_times(row: Any) -> tuple[Any, ...]:
+    """Raw SQLite rows carry datetimes as text; parse them like SQLAlchemy would."""
+    r = list(row)
+    for i in (8, 9):
+        if isinstance(r[i], str):
+            r[i] = datetime.fromisoformat(r[i])
+    return tuple(r)
+
+
 def _stored(row: Any) -> StoredItem:
     return StoredItem(
         pk=row[0], bank_id=row[1], bank=row[2], item_id=row[3], version=row[4],
@@ -168,6 +182,7 @@ class SqlRepository:
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self._write_engine = engine.execution_options(**{_WRITE: True})
+        self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
 
     @classmethod
     def from_url(cls, url: str, **kwargs: Any) -> SqlRepository:
@@ -274,19 +289,17 @@ class SqlRepository:
             return _bank(row) if row and not row.deleted else None
 
     @staticmethod
-    def _visible_banks(reader: Reader) -> ColumnElement[bool]:
+    def _visible_banks(reader: Reader, uid: Any = None) -> ColumnElement[bool]:
         alive = BankRow.deleted.is_(False)
         if reader.admin:
             return alive
         if reader.user_id is None:
             return and_(alive, BankRow.visibility == "public")
-        shared = exists().where(
-            BankShare.bank_id == BankRow.id, BankShare.user_id == reader.user_id
-        )
+        user = reader.user_id if uid is None else uid
+        shared = exists().where(BankShare.bank_id == BankRow.id, BankShare.user_id == user)
         return and_(
             alive,
-            or_(BankRow.visibility.in_(("public", "shared")), BankRow.owner_id == reader.user_id,
-                shared),
+            or_(BankRow.visibility.in_(("public", "shared")), BankRow.owner_id == user, shared),
         )
 
     def list_banks(self, reader: Reader) -> list[BankRec]:
@@ -523,38 +536,95 @@ class SqlRepository:
             ) or 0)
 
     def search(self, query: ItemQuery) -> ItemPage:
+        """Filtered keyset page. The SQL of each filter *shape* is compiled once and run
+        through the driver directly: building and compiling a Select costs more than the
+        query itself on a hot path (see ``benchmarks/api.py``)."""
         limit = max(1, min(query.limit, MAX_PAGE))
+        values: dict[str, Any] = {"lim": limit + 1}
         after = decode_cursor(query.cursor)
-        stmt = (
-            select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
-            .where(ItemRow.deleted.is_(False), self._visible_banks(query.reader))
-        )
+        tags = list(dict.fromkeys(query.tags))
+        words = query.q.lower().split()[:8]
+        reader = query.reader
+        rkind = "admin" if reader.admin else "anon" if reader.user_id is None else "user"
+        shape = (rkind, bool(after), query.bank_id is not None, bool(query.topic),
+                 bool(query.type), query.difficulty is not None, bool(query.bloom), len(tags),
+                 len(words))
+        if rkind == "user":
+            values["uid"] = reader.user_id
         if after:
-            stmt = stmt.where(ItemRow.pk > after)
+            values["after"] = after
         if query.bank_id is not None:
-            stmt = stmt.where(ItemRow.bank_id == query.bank_id)
+            values["bank"] = query.bank_id
         if query.topic:
             t = query.topic.strip("/")
-            stmt = stmt.where(or_(ItemRow.topic == t,
-                                  ItemRow.topic.like(like_escape(t) + "/%", escape="\\")))
+            values["topic"] = t
+            values["topic_like"] = like_escape(t) + "/%"
         if query.type:
-            stmt = stmt.where(ItemRow.type == query.type)
+            values["type"] = query.type
         if query.difficulty is not None:
-            stmt = stmt.where(ItemRow.difficulty == query.difficulty)
+            values["difficulty"] = query.difficulty
         if query.bloom:
-            stmt = stmt.where(ItemRow.bloom == query.bloom)
-        for tag in dict.fromkeys(query.tags):
-            stmt = stmt.where(
-                exists().where(ItemTag.item_pk == ItemRow.pk, ItemTag.tag == tag)
-            )
-        for word in query.q.lower().split()[:8]:
-            stmt = stmt.where(ItemRow.search_text.like(f"%{like_escape(word)}%", escape="\\"))
-        stmt = stmt.order_by(ItemRow.pk).limit(limit + 1)
-        with self._read() as s:
-            rows = [_stored(r) for r in s.execute(stmt)]
+            values["bloom"] = query.bloom
+        for i, tag in enumerate(tags):
+            values[f"tag{i}"] = tag
+        for i, word in enumerate(words):
+            values[f"word{i}"] = f"%{like_escape(word)}%"
+        with self.engine.connect() as conn:
+            sql, names, consts = self._search_sql(conn, shape)
+            values = {**consts, **values}
+            params: Any = tuple(values[n] for n in names) if names is not None else values
+            raw = conn.exec_driver_sql(sql, params).all()
+            conn.rollback()
+        sqlite = self.engine.dialect.name == "sqlite"
+        rows = [_stored(_fix_times(r) if sqlite else r) for r in raw]
         more = len(rows) > limit
         rows = rows[:limit]
         return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+
+    def _search_sql(self, conn: Connection, shape: tuple[Any, ...]) -> _CompiledSearch:
+        cached = self._sql_cache.get(shape)
+        if cached is not None:
+            return cached
+        rkind, after, bank, topic, typ, diff, bloom, ntags, nwords = shape
+        reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
+                  else Reader(user_id=-1))
+        # With a tag filter the query is driven by the (tag, item_pk) index: rows arrive in
+        # item order, so a page stops after ~limit matches instead of scanning the table.
+        order: Any = ItemRow.pk
+        stmt = select(*_ITEM_COLS)
+        if ntags:
+            t0 = aliased(ItemTag, name="t0")
+            order = t0.item_pk
+            stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
+                t0.tag == bindparam("tag0", ""))
+        stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).where(
+            ItemRow.deleted.is_(False), self._visible_banks(reader, bindparam("uid", 0)))
+        if after:
+            stmt = stmt.where(order > bindparam("after", 0))
+        if bank:
+            stmt = stmt.where(ItemRow.bank_id == bindparam("bank", 0))
+        if topic:
+            stmt = stmt.where(or_(ItemRow.topic == bindparam("topic", ''),
+                                  ItemRow.topic.like(bindparam("topic_like", ''), escape="\\")))
+        if typ:
+            stmt = stmt.where(ItemRow.type == bindparam("type", ''))
+        if diff:
+            stmt = stmt.where(ItemRow.difficulty == bindparam("difficulty", 0))
+        if bloom:
+            stmt = stmt.where(ItemRow.bloom == bindparam("bloom", ''))
+        for i in range(1, ntags):
+            stmt = stmt.where(exists().where(ItemTag.item_pk == ItemRow.pk,
+                                             ItemTag.tag == bindparam(f"tag{i}", "")))
+        for i in range(nwords):
+            stmt = stmt.where(ItemRow.search_text.like(bindparam(f"word{i}", ""), escape="\\"))
+        stmt = stmt.order_by(order).limit(bindparam("lim", 0))
+        compiled = stmt.compile(dialect=conn.dialect, compile_kwargs={"render_postcompile": True})
+        consts = {k: v for k, v in compiled.params.items() if v is not None}
+        names = tuple(compiled.positiontup) if compiled.positional and compiled.positiontup \
+            else None
+        result = (str(compiled), names, consts)
+        self._sql_cache[shape] = result
+        return result
 
     # ------------------------------------------------------------------ documents
     def add_doc(

@@ -58,6 +58,10 @@ def cli_errors(func: Callable[P, R]) -> Callable[P, R]:
             fail(exc.message)
         except KeyboardInterrupt:
             fail("interrupted", 130)
+        except BrokenPipeError:  # e.g. `quizgen … | head`: the reader left; not an error
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            raise typer.Exit(0) from None
         except Exception as exc:  # the edge: never show a traceback to a user
             if os.environ.get("QUIZGEN_DEBUG"):
                 raise

@@ -29,6 +29,7 @@ from quizgen.exporters.common import (
     check_metadata,
     fmt_number,
     option_texts_for_shuffled,
+    to_html,
 )
 from quizgen.exporters.registry import register
 
@@ -41,7 +42,7 @@ def bb_field(html: str) -> str:
 
 
 def _html(text: str, *, inline: bool = True) -> str:
-    return bb_field(markup.to_html(text, inline=inline))
+    return bb_field(to_html(text, inline=inline))
 
 
 def _has_math(item: Item) -> bool:

@@ -77,6 +77,25 @@ def check_metadata(item: Item, log: LossLog, caps: Capabilities, *, kept: Iterab
         log.warn(item, "metadata", "not carried by this format: " + ", ".join(lost))
 
 
+# ------------------------------------------------------------------ text → HTML
+
+_NEEDS_PARSER = frozenset("$*_`\\[]<>&#|!~\n\r\t")
+_BLOCK_START = frozenset("-+=0123456789 ")
+
+
+def to_html(text: str, *, inline: bool = False) -> str:
+    """:func:`quizgen.markup.to_html`, with a shortcut for text the parser would only wrap.
+
+    A single line without any Markdown or math character (no ``$ * _ ` \\ [ ] < > & # | ! ~``,
+    no line break or non-printable character, no list/heading marker at its start) parses to one paragraph of literal
+    text; its HTML is the text itself. Everything else goes through the one shared parser.
+    """
+    t = text.strip(" ")
+    if not t or t[0] in _BLOCK_START or not t.isprintable() or not _NEEDS_PARSER.isdisjoint(t):
+        return markup.to_html(text, inline=inline)
+    return t if inline else f"<p>{t}</p>"
+
+
 # ------------------------------------------------------------------ Moodle grades
 
 MOODLE_FRACTIONS: tuple[float, ...] = (

@@ -33,21 +33,25 @@ from quizgen.exporters.common import (
     fmt_number,
     option_texts_for_shuffled,
     snap_fraction,
+    to_html,
 )
 from quizgen.exporters.registry import register
 
-_SPECIAL = re.compile(r"([~=#{}:\\])")
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
+
+
+_ESCAPES = str.maketrans({c: "\\" + c for c in "~=#{}:\\"} | {"\r": "", "\n": "&\\#10;"})
 
 
 def gift_escape(text: str) -> str:
     """Escape every GIFT control character; newlines become HTML character references."""
-    text = _CONTROL.sub("", text).replace("\r", "").replace("\n", "&#10;")
-    return _SPECIAL.sub(r"\\\1", text)
+    if _CONTROL.search(text):
+        text = _CONTROL.sub("", text)
+    return text.translate(_ESCAPES)
 
 
 def _html(text: str, *, inline: bool = False) -> str:
-    return gift_escape(markup.to_html(text, inline=inline))
+    return gift_escape(to_html(text, inline=inline))
 
 
 def _plain(text: str) -> str:
@@ -68,9 +72,9 @@ def _feedback(text: str) -> str:
 
 def _general(item: Item) -> str:
     if item.general_feedback:
-        html = f'<div class="quizgen-feedback">{markup.to_html(item.general_feedback)}</div>'
+        html = f'<div class="quizgen-feedback">{to_html(item.general_feedback)}</div>'
         if item.explanation:
-            html += f'<div class="quizgen-solution">{markup.to_html(item.explanation)}</div>'
+            html += f'<div class="quizgen-solution">{to_html(item.explanation)}</div>'
         return "\t####" + gift_escape(html) + "\n"
     if item.explanation:
         return "\t####" + _html(item.explanation) + "\n"
@@ -78,7 +82,7 @@ def _general(item: Item) -> str:
 
 
 def _stem(item: Item, log: LossLog) -> str:
-    html = markup.to_html(item.stem)
+    html = to_html(item.stem)
     svg = figure_svg(item)
     if svg is not None and item.figure is not None:
         alt = (item.figure.alt or item.figure.caption or "figure").replace('"', "&quot;")

@@ -36,6 +36,7 @@ from quizgen.exporters.common import (
     keep_order,
     media_type_of,
     snap_fraction,
+    to_html,
 )
 from quizgen.exporters.registry import register
 
@@ -65,7 +66,7 @@ class _Writer:
         return text
 
     def html(self, text: str, *, inline: bool = False) -> str:
-        return self.clean(markup.to_html(text, inline=inline))
+        return self.clean(to_html(text, inline=inline))
 
     def text_el(self, tag: str, text: str, *, inline: bool = False, extra: str = "") -> str:
         body = self.html(text, inline=inline) if text else ""

@@ -41,7 +41,7 @@ _MASSES = (
 class _AtwoodNumeric(FormulaGenerator):
     topic = TOPIC
     with_figure = True
-    params = _MASSES
+    params: tuple[Param, ...] = _MASSES
     symbol_units = {"m1": "kg", "m2": "kg", "g": "m/s^2", "d": "m"}
 
     def constraints_ok(self, p: Mapping[str, ParamValue]) -> bool:

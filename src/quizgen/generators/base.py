@@ -16,6 +16,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any, Literal
 
 import numpy as np
@@ -72,21 +73,26 @@ class Param:
         if self.step <= 0 or self.high < self.low:
             raise GenerationError(f"parameter {self.name}: need step > 0 and high >= low")
 
-    @property
+    @cached_property
     def size(self) -> int:
         if self.choices:
             return len(self.choices)
         assert self.low is not None and self.high is not None and self.step is not None
         return int(math.floor((self.high - self.low) / self.step + 1e-9)) + 1
 
-    @property
+    @cached_property
     def display_decimals(self) -> int:
         if self.decimals is not None:
             return self.decimals
-        if self.step is None:
-            return 0
-        text = f"{self.step:.10f}".rstrip("0")
-        return len(text.split(".")[1]) if "." in text else 0
+
+        def places(x: float) -> int:
+            text = f"{x:.10f}".rstrip("0")
+            return len(text.split(".")[1]) if "." in text else 0
+
+        if self.step is None:  # choices: as many places as the most precise numeric choice
+            nums = [c for c in self.choices if isinstance(c, float)]
+            return max((places(c) for c in nums), default=0)
+        return places(self.step)
 
     def value_at(self, k: int) -> ParamValue:
         if self.choices:

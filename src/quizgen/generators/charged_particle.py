@@ -122,6 +122,12 @@ class ChargedLagrangian(SymbolicChoiceGenerator):
     def choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
+        key, cands = cached_choices(type(self), tuple(sorted(params.items())))
+        return key, list(cands)
+
+    def make_choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
         gauge, ef = str(params["gauge"]), str(params["efield"])
         d = charged_model(gauge, ef)
         A = _A[gauge][0]  # noqa: N806
@@ -170,6 +176,16 @@ class ChargedLagrangian(SymbolicChoiceGenerator):
         )
 
 
+@lru_cache(maxsize=32)
+def _partials_tex(gauge: str, efield: str, comp: str) -> tuple[str, str]:
+    """LaTeX of ∂L/∂q̇ and ∂L/∂q for one coordinate (once per structure)."""
+    d = charged_model(gauge, efield)
+    qs = x if comp == "x" else y
+    names = {xd: r"\dot x", yd: r"\dot y", zd: r"\dot z"}
+    return (str(sp.latex(d.momenta[comp], symbol_names=names)),
+            str(sp.latex(sp.diff(d.lagrangian, qs), symbol_names=names)))
+
+
 class ChargedEquation(SymbolicChoiceGenerator):
     id = "charged_particle.equation-of-motion"
     title = "Equation of motion of a charged particle from L = T − U (choose)"
@@ -183,6 +199,12 @@ class ChargedEquation(SymbolicChoiceGenerator):
         return VARIABLES
 
     def choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
+        key, cands = cached_choices(type(self), tuple(sorted(params.items())))
+        return key, list(cands)
+
+    def make_choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
         gauge, ef, comp = str(params["gauge"]), str(params["efield"]), str(params["component"])
@@ -233,10 +255,7 @@ class ChargedEquation(SymbolicChoiceGenerator):
 
     def worked(self, params: Mapping[str, ParamValue]) -> Worked:
         gauge, ef, comp = str(params["gauge"]), str(params["efield"]), str(params["component"])
-        d = charged_model(gauge, ef)
-        qs = x if comp == "x" else y
-        p = sp.latex(d.momenta[comp], symbol_names={xd: r"\dot x", yd: r"\dot y"})
-        dl = sp.latex(sp.diff(d.lagrangian, qs), symbol_names={xd: r"\dot x", yd: r"\dot y"})
+        p, dl = _partials_tex(gauge, ef, comp)
         key, _ = self.choices(params)
         return (
             Worked()
@@ -331,6 +350,15 @@ class CyclotronFrequency(FormulaGenerator):
             .text("The speed stays constant (the magnetic force does no work), so the orbit is a "
                   "circle traversed at this angular frequency, whatever the speed.")
         )
+
+
+@lru_cache(maxsize=256)
+def cached_choices(
+    cls: type[SymbolicChoiceGenerator], items: tuple[tuple[str, ParamValue], ...]
+) -> tuple[SymbolicCandidate, tuple[SymbolicCandidate, ...]]:
+    """Options of a structure, built once: these families' options depend only on the structure."""
+    key, cands = cls().make_choices(dict(items))  # type: ignore[attr-defined]
+    return key, tuple(cands)
 
 
 GENERATORS = (ChargedLagrangian, ChargedEquation, CyclotronFrequency)

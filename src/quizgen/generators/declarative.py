@@ -30,6 +30,7 @@ rendered in a forked worker with time and memory limits (:func:`run_limited`).
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -55,6 +56,7 @@ from quizgen.generators.base import (
 )
 from quizgen.generators.template_sandbox import CompiledTemplate, check_template
 from quizgen.symbolic import numeric, units
+from quizgen.symbolic.latex import readable_form, substitution_template
 from quizgen.symbolic.mechanics import compile_expr
 from quizgen.symbolic.parse import (
     FUNCTION_NAMES,
@@ -150,7 +152,18 @@ class GeneratorSpec(_Strict):
     stem: str
     explanation: str = ""
     distractors: list[DistractorSpec] = Field(default_factory=list, max_length=12)
-    figure: Any = None
+    figure: Any = Field(default=None, description="Reserved; ignored by this schema version.")
+
+    @pydantic.field_validator("version", mode="before")
+    @classmethod
+    def _version_text(cls, v: Any) -> Any:
+        return str(v) if isinstance(v, int) and not isinstance(v, bool) else v
+
+
+def json_schema() -> dict[str, Any]:
+    """JSON Schema of a YAML generator document (for editors and the schema command)."""
+    schema: dict[str, Any] = GeneratorSpec.model_json_schema(by_alias=True)
+    return schema
 
 
 # -- errors with FILE:LINE ---------------------------------------------------------------------
@@ -244,22 +257,6 @@ class CompiledSpec:
     unknown_line: int = 0
 
 
-def _placeholder(rank: int) -> str:
-    """A symbol name standing for a value in the substituted LaTeX.
-
-    Fixed-width base-4 over ``J < Q < W < Z`` so placeholders sort like the names they stand
-    for (sympy orders factors by name), and ending in ``X`` so that no LaTeX modifier suffix
-    (``dot``, ``hat``, ``bar``, …) applies.
-    """
-    letters = "JQWZ"
-    digits = ""
-    n = rank
-    for _ in range(4):
-        digits = letters[n % 4] + digits
-        n //= 4
-    return "XQZJ" + digits + "X"
-
-
 def _load_model_file(name: str) -> tuple[ModelSpec, str, YamlDoc]:
     if not NAME_RE.match(name.replace("-", "_")):
         raise ParseError(f"invalid model name {name!r}")
@@ -278,49 +275,6 @@ def _load_model_file(name: str) -> tuple[ModelSpec, str, YamlDoc]:
     except pydantic.ValidationError as exc:
         raise _pydantic_error(exc, ctx) from None
     return ModelSpec(**spec.model_dump(exclude={"schema_"})), str(path), doc
-
-
-def _half_power_form(e: sympy.Expr) -> sympy.Expr | None:
-    """``c·√a·√b/√d`` → ``c·√(ab/d)`` (unevaluated), or None when ``e`` has no such factors."""
-    if not isinstance(e, sympy.Mul):
-        return None
-    half, other = [], []
-    for f in e.args:
-        if isinstance(f, sympy.Pow) and f.exp in (sympy.Rational(1, 2), sympy.Rational(-1, 2)):
-            half.append(f)
-        else:
-            other.append(f)
-    if len(half) < 2:
-        return None
-    inner = sympy.powsimp(sympy.Mul(*half) ** 2, force=True)
-    root = sympy.Pow(inner, sympy.Rational(1, 2), evaluate=False)
-    return sympy.Mul(*other, root, evaluate=False) if other else root
-
-
-def _display_form(e: sympy.Expr) -> sympy.Expr:
-    """A readable equivalent of ``e`` for the worked solution (fewest minus signs, shortest).
-
-    Display only: symbols lose their assumptions so that ``√2·√g·√h`` can become ``√(2gh)``.
-    """
-    plain = e.xreplace({s: sympy.Symbol(s.name) for s in e.free_symbols})
-    forms: list[sympy.Expr] = [plain]
-    try:
-        forms += [sympy.powsimp(plain, force=True), sympy.factor(plain)]
-    except Exception:  # factor/powsimp can fail on exotic input; the plain form still works
-        pass
-    for c in list(forms):
-        n, d = sympy.fraction(sympy.together(c))
-        if d != 1:
-            flipped = sympy.Mul(sympy.expand(-n), sympy.Pow(sympy.expand(-d), -1, evaluate=False),
-                                evaluate=False)
-            forms.append(flipped)
-        h = _half_power_form(c)
-        if h is not None:
-            forms.append(h)
-    def score(c: sympy.Expr) -> tuple[int, int]:
-        t = sympy.latex(c)
-        return (t.count("-"), len(t))
-    return min(forms, key=score)
 
 
 def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
@@ -426,15 +380,17 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
     solve_for = [table[n] for n in var_units if n not in given]
     involved = [lhs - rhs for lhs, rhs in residuals if (lhs - rhs).free_symbols & set(solve_for)]
     try:
-        solutions = sympy.solve(involved, solve_for, dict=True)
+        # check=False: every root is validated numerically per variant (real, positive where
+        # declared, valid_if, and substituted back into every equation), which is stricter
+        # than sympy's symbolic check and avoids its slow lazy imports
+        solutions = sympy.solve(involved, solve_for, dict=True, check=False)
     except NotImplementedError:
         raise ctx.fail(("unknown",), f"sympy cannot solve the model for {spec.unknown}",
                        GenerationError) from None
     given_syms = {table[n] for n in given}
     roots: list[Root] = []
     var_tex = {n: model.symbols.get(n) or sympy.latex(table[n]) for n in var_units}
-    placeholders = {n: _placeholder(i) for i, n in enumerate(sorted(given))}
-    ph_syms = {table[n]: sympy.Symbol(placeholders[n]) for n in given}
+    placeholders: dict[str, str] = {}
     seen_roots: set[str] = set()
     for sol in solutions:
         u = sol.get(table[spec.unknown])
@@ -447,10 +403,10 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
             continue
         seen_roots.add(key)
         values = {s.name: e for s, e in sol.items() if e.free_symbols <= given_syms}
-        shown = _display_form(u)
+        shown = readable_form(u)
         plain_tex = {sympy.Symbol(n): var_tex[n] for n in var_units}
         tex = sympy.latex(shown, symbol_names=plain_tex)
-        sub_tex = sympy.latex(_display_form(u.xreplace(ph_syms)), mul_symbol="dot")
+        sub_tex, placeholders = substitution_template(u, list(given))
         roots.append(Root(values=values, tex=tex, sub_tex=sub_tex))
     if not roots:
         raise ctx.fail(("unknown",), f"the model cannot be solved for {spec.unknown!r} from "
@@ -556,6 +512,10 @@ def _template_names(spec: GeneratorSpec) -> list[str]:
 Fn = Callable[..., Any]
 
 
+def _params_key(params: Mapping[str, ParamValue]) -> tuple[tuple[str, ParamValue], ...]:
+    return tuple(sorted(params.items()))
+
+
 def _stable(x: float) -> float:
     return float(f"{x:.12g}") if math.isfinite(x) else x
 
@@ -616,6 +576,8 @@ class DeclarativeGenerator(Generator):
             for p in spec.params
         )
         self._param_by_name = {p.name: p for p in self.params}
+        self._shown_cache: dict[tuple[str, float], tuple[str, str]] = {}
+        self._last = threading.local()  # the solution sample() just found, reused by solve()
         args = compiled.given
         self._args = args
         self._roots: list[dict[str, Fn]] = [
@@ -664,10 +626,11 @@ class DeclarativeGenerator(Generator):
             if not self._constraints_hold(values):
                 continue
             try:
-                self._solve_values(values)
+                solved = self._solve_values(values)
             except GenerationError as exc:
                 reason = exc.message
                 continue
+            self._last.solved = (_params_key(values), solved)
             return values
         raise GenerationError(
             f"{self.id}: no parameter set out of {MAX_CONSTRAINT_RETRIES} draws was usable; "
@@ -709,7 +672,7 @@ class DeclarativeGenerator(Generator):
                     ok = False
                     break
                 vals[name] = v
-            if not ok:
+            if not ok or not self._satisfies_model(vals):
                 continue
             if self._valid_if:
                 wide = self._wide_args(vals, params)
@@ -743,7 +706,7 @@ class DeclarativeGenerator(Generator):
                 out.append(math.nan)
         return out
 
-    def _check_back(self, vals: Mapping[str, float], params: Mapping[str, ParamValue]) -> None:
+    def _satisfies_model(self, vals: Mapping[str, float]) -> bool:
         """Substitute every value into every model equation: both sides must agree."""
         args = [vals.get(n, math.nan) for n in self._all_names]
         for names, f_lhs, f_rhs in self._residuals:
@@ -752,13 +715,20 @@ class DeclarativeGenerator(Generator):
             lhs, rhs = _call(f_lhs, args), _call(f_rhs, args)
             scale = max(abs(lhs), abs(rhs), 1e-300)
             if not (math.isfinite(lhs) and math.isfinite(rhs)) or abs(lhs - rhs) > CHECK_RTOL * scale:
-                raise GenerationError(
-                    f"{self.id}: the solution does not satisfy the model ({lhs!r} != {rhs!r})"
-                )
+                return False
+        return True
+
+    def _check_back(self, vals: Mapping[str, float], params: Mapping[str, ParamValue]) -> None:
+        if not self._satisfies_model(vals):
+            raise GenerationError(f"{self.id}: the solution does not satisfy the model")
 
     def solve(self, params: Mapping[str, ParamValue]) -> Solution:
         c = self.compiled
-        vals, k = self._solve_values(params)
+        last = getattr(self._last, "solved", None)
+        if last is not None and last[0] == _params_key(params):
+            vals, k = last[1]  # solved (and checked) a moment ago by sample()
+        else:
+            vals, k = self._solve_values(params)
         # 12 significant digits: ulp-level libm differences between machines never show,
         # not even when a displayed value sits exactly on a rounding tie
         answer = _stable(vals[c.unknown] * c.answer_factor)
@@ -767,7 +737,16 @@ class DeclarativeGenerator(Generator):
 
     # -- presentation -------------------------------------------------------------------------
     def _shown(self, name: str, value: float) -> tuple[str, str]:
-        """(text, LaTeX) of a parameter value at its display precision."""
+        """(text, LaTeX) of a parameter value at its display precision (cached)."""
+        key = (name, value)
+        hit = self._shown_cache.get(key)
+        if hit is None:
+            if len(self._shown_cache) > 50_000:
+                self._shown_cache.clear()
+            hit = self._shown_cache[key] = self._format_param(name, value)
+        return hit
+
+    def _format_param(self, name: str, value: float) -> tuple[str, str]:
         p = self._param_by_name[name]
         text = numeric.format_decimals(value, p.display_decimals)
         if abs(value) >= 1e5 or (value != 0 and abs(value) < 1e-3):
@@ -952,6 +931,8 @@ def load_yaml_generator(
     else:
         from quizgen.symbolic.sandbox import run_limited
 
+        warm_up()
+
         try:
             compiled = run_limited(_load_and_compile, source, name,
                                    timeout_s=UNTRUSTED_TIMEOUT_S, memory_mb=UNTRUSTED_MEMORY_MB)
@@ -962,6 +943,30 @@ def load_yaml_generator(
     gen = DeclarativeGenerator(compiled, trusted=trusted)
     _smoke_test(gen)
     return gen
+
+
+_WARM = threading.Lock()
+_warmed = False
+
+
+def warm_up() -> None:
+    """Load one shipped generator in-process, once, before any untrusted one is forked.
+
+    sympy imports its solvers lazily and builds caches on first use; without this every
+    forked worker would redo that work (about a second) inside its time limit. Servers may
+    call it at start-up.
+    """
+    global _warmed
+    with _WARM:
+        if _warmed:
+            return
+        _warmed = True
+        import sympy.physics.units  # noqa: F401 - sympy imports it lazily inside solve()
+
+        files = shipped_files()
+        if files:
+            gen = DeclarativeGenerator(_load_and_compile(files[0].read_bytes(), files[0].name))
+            gen.generate(0, 0, gen.forms[0])
 
 
 def _smoke_test(gen: DeclarativeGenerator) -> None:
@@ -1003,7 +1008,9 @@ __all__ = [
     "DeclarativeGenerator",
     "GeneratorSpec",
     "compile_document",
+    "json_schema",
     "load_yaml_generator",
     "load_yaml_generators",
     "shipped_files",
+    "warm_up",
 ]

@@ -1,10 +1,13 @@
 """Renderer-neutral figures drawn from a variant's parameters (pendulum, Atwood, spring–mass,
-inclined plane, particle system). Geometry only: no physics is computed here."""
+inclined plane, particle system). Geometry only: no physics is computed here.
+
+Figures are frozen models, so builders with scalar arguments are cached and shared."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import lru_cache
 
 from quizgen.domain.figure import (
     Arc,
@@ -24,6 +27,7 @@ def _fmt(x: float, unit: str) -> str:
     return f"{x:g}\\,\\mathrm{{{unit}}}" if unit else f"{x:g}"
 
 
+@lru_cache(maxsize=4096)
 def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None) -> Figure:
     """A bob on a string at angle ``theta_deg`` from the vertical, with the angle marked."""
     w, h = 6.0, 6.0
@@ -51,6 +55,7 @@ def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None) ->
                   alt=f"Pendulum of length {length_m:g} m displaced by {theta_deg:g} degrees.")
 
 
+@lru_cache(maxsize=4096)
 def atwood(m1_kg: float, m2_kg: float) -> Figure:
     """Two masses over a pulley; box sizes grow with the masses."""
     w, h = 6.0, 7.0
@@ -78,6 +83,7 @@ def atwood(m1_kg: float, m2_kg: float) -> Figure:
                   alt=f"Atwood machine with masses {m1_kg:g} kg and {m2_kg:g} kg over a pulley.")
 
 
+@lru_cache(maxsize=4096)
 def spring_mass(k_n_per_m: float, m_kg: float, amplitude_m: float | None = None) -> Figure:
     """A block on a frictionless floor attached to a wall by a spring."""
     w, h = 8.0, 3.5
@@ -99,6 +105,7 @@ def spring_mass(k_n_per_m: float, m_kg: float, amplitude_m: float | None = None)
                   alt=f"Block of mass {m_kg:g} kg on a spring of constant {k_n_per_m:g} N/m.")
 
 
+@lru_cache(maxsize=4096)
 def incline(angle_deg: float, mass_kg: float | None = None, height_m: float | None = None) -> Figure:
     """A block on a frictionless incline of angle ``angle_deg``."""
     w, h = 8.0, 5.0

@@ -8,8 +8,8 @@ for the equation-of-motion family) and cached; variants only substitute numbers.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from collections.abc import Hashable, Mapping, Sequence
+from fractions import Fraction
 from functools import lru_cache
 from typing import Any
 
@@ -26,7 +26,7 @@ DALEMBERT = "classical-mechanics/dalembert"
 G = 9.81
 
 Fx, Fy, F, P = sp.symbols("F_x F_y F P", real=True)
-r, l, m, g, m1, m2 = sp.symbols("r l m g m1 m2", positive=True)
+r, ell, m, g, m1, m2 = sp.symbols("r l m g m1 m2", positive=True)
 theta, alpha, beta, s, x = sp.symbols("theta alpha beta s x", real=True)
 
 _JACOBIAN_FEEDBACK = (
@@ -50,12 +50,27 @@ def force_model(scenario: str) -> tuple[sp.Expr, tuple[sp.Expr, ...], tuple[sp.E
         force: tuple[sp.Expr, ...] = (Fx, Fy)
         q = theta if scenario == "polar-theta" else r
     elif scenario == "pendulum":
-        pos, force, q = (l * sp.sin(theta), -l * sp.cos(theta)), (F, -m * g), theta
+        pos, force, q = (ell * sp.sin(theta), -ell * sp.cos(theta)), (F, -m * g), theta
     elif scenario == "incline":
         pos, force, q = (s * sp.cos(alpha), s * sp.sin(alpha)), (P, -m * g), s
     else:  # pragma: no cover - structures are a closed set
         raise ValueError(scenario)
     return generalised_force([pos], [force], q), pos, force, q
+
+
+@lru_cache(maxsize=8)
+def force_steps(scenario: str) -> tuple[str, tuple[str, ...]]:
+    """LaTeX of the coordinate and of the derivation steps (once per scenario)."""
+    Q, pos, force, q = force_model(scenario)  # noqa: N806
+    qtex = sp.latex(q)
+    return qtex, (
+        rf"Q_{{{qtex}}} = \sum_i \mathbf F_i\cdot\frac{{\partial \mathbf r_i}}{{\partial {qtex}}}",
+        rf"\mathbf r = \left({sp.latex(pos[0])},\ {sp.latex(pos[1])}\right), \qquad "
+        rf"\frac{{\partial \mathbf r}}{{\partial {qtex}}} = "
+        rf"\left({sp.latex(sp.diff(pos[0], q))},\ {sp.latex(sp.diff(pos[1], q))}\right)",
+        rf"\mathbf F = \left({sp.latex(force[0])},\ {sp.latex(force[1])}\right) "
+        rf"\quad\Rightarrow\quad Q_{{{qtex}}} = {sp.latex(Q)}",
+    )
 
 
 class _GeneralisedForce(FormulaGenerator):
@@ -98,16 +113,10 @@ class _GeneralisedForce(FormulaGenerator):
 
     def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
         scenario = str(p["scenario"])
-        Q, pos, force, q = force_model(scenario)
-        qtex = sp.latex(q)
-        w = Worked().eq(
-            rf"Q_{{{qtex}}} = \sum_i \mathbf F_i\cdot\frac{{\partial \mathbf r_i}}{{\partial {qtex}}}"
-        )
-        w.eq(rf"\mathbf r = \left({sp.latex(pos[0])},\ {sp.latex(pos[1])}\right), \qquad "
-             rf"\frac{{\partial \mathbf r}}{{\partial {qtex}}} = "
-             rf"\left({sp.latex(sp.diff(pos[0], q))},\ {sp.latex(sp.diff(pos[1], q))}\right)")
-        w.eq(rf"\mathbf F = \left({sp.latex(force[0])},\ {sp.latex(force[1])}\right) "
-             rf"\quad\Rightarrow\quad Q_{{{qtex}}} = {sp.latex(Q)}")
+        qtex, steps = force_steps(scenario)
+        w = Worked()
+        for step in steps:
+            w.eq(step)
         if scenario in ("pendulum", "incline"):
             w.text("The tension (or normal reaction) is a force of constraint: it is perpendicular "
                    "to the virtual displacement and does no virtual work, so it does not enter Q.")
@@ -158,11 +167,11 @@ class GeneralisedForceAngular(_GeneralisedForce):
             }
         else:
             extra = {
-                "d:sin-cos-swap": F * l * sp.sin(theta) - m * g * l * sp.cos(theta),
-                "d:wrong-power": Q / l,
-                "d:wrong-sign": F * l * sp.cos(theta) + m * g * l * sp.sin(theta),
-                "d:component-dropped": F * l * sp.cos(theta),
-                "d:mass-for-weight": F * l * sp.cos(theta) - m * l * sp.sin(theta),
+                "d:sin-cos-swap": F * ell * sp.sin(theta) - m * g * ell * sp.cos(theta),
+                "d:wrong-power": Q / ell,
+                "d:wrong-sign": F * ell * sp.cos(theta) + m * g * ell * sp.sin(theta),
+                "d:component-dropped": F * ell * sp.cos(theta),
+                "d:mass-for-weight": F * ell * sp.cos(theta) - m * ell * sp.sin(theta),
             }
         return {"answer": Q, **extra}, self.ARGS
 
@@ -443,6 +452,15 @@ def eom_forms(kinetic: str, potential: str, coord: str = "q") -> dict[str, sp.Ex
     return {name: sp.expand(e) for name, e in out.items()}
 
 
+@lru_cache(maxsize=32)
+def eom_pieces(kinetic: str, potential: str, coord: str) -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
+    """M(q), V(q), ∂L/∂q̇ and ∂L/∂q of a structure (for the stem and the worked solution)."""
+    q, qd, _ = _coord(coord)
+    T, V = _tv(kinetic, potential, q, qd)  # noqa: N806
+    L = T - V  # noqa: N806
+    return sp.diff(T, qd, 2), V, sp.diff(L, qd), sp.diff(L, q)
+
+
 # -- fast display: decomposed once per structure, numbers filled in per variant ----------------
 
 _Term = tuple[Any, str, int]  # compiled coefficient f(A, B, k, c), LaTeX of the q-part, order
@@ -456,7 +474,9 @@ def _qpart(qpart: sp.Expr, q: sp.Symbol) -> tuple[str, int]:
         return sp.latex(q), 1
     if isinstance(qpart, sp.Pow) and qpart.base == q:
         return f"{sp.latex(q)}^{{{qpart.exp}}}", int(qpart.exp)
-    return str(sp.latex(qpart)), 100 + len(str(qpart))
+    if isinstance(qpart, sp.sin | sp.cos) and qpart.args[0] == q:
+        return rf"\{type(qpart).__name__} {sp.latex(q)}", 100 + (type(qpart) is sp.cos)
+    return str(sp.latex(qpart)), 200 + len(str(qpart))
 
 
 @lru_cache(maxsize=512)
@@ -518,8 +538,7 @@ def render(e: sp.Expr, coord: str, numbers: Sequence[float]) -> str:
         elif len(vals) == 1:
             sign, mag = _fraction_tex(vals[0][0])
             qtex = vals[0][1]
-            coef = qtex if (mag == "1" and qtex) else ("" if mag == "1" else mag) + (
-                rf"{qtex}\," if qtex else "")
+            coef = ("" if mag == "1" else mag) + (rf"{qtex}\," if qtex else "")
             pieces.append(("-" if sign == "-" else "") + coef + var_tex)
         else:
             pieces.append(rf"\left({_poly_tex(vals)}\right){var_tex}")
@@ -578,10 +597,8 @@ class LagrangianEquation(SymbolicChoiceGenerator):
 
     def _tv_tex(self, p: Mapping[str, ParamValue]) -> tuple[str, str]:
         coord = str(p["coord"])
-        q, qd, _ = _coord(coord)
-        T, V = _tv(str(p["kinetic"]), str(p["potential"]), q, qd)  # noqa: N806
+        mass, V, _, _ = eom_pieces(str(p["kinetic"]), str(p["potential"]), coord)  # noqa: N806
         nums = self.numbers(p)
-        mass = sp.diff(T, qd, 2)
         mtex = render(mass, coord, nums)
         qdt = rf"\dot{{{coord}}}"
         t_tex = (rf"\tfrac12\,{mtex}\,{qdt}^{{2}}" if mass.is_number or str(p["kinetic"]) == "constant"
@@ -597,17 +614,15 @@ class LagrangianEquation(SymbolicChoiceGenerator):
 
     def worked(self, params: Mapping[str, ParamValue]) -> Worked:
         coord = str(params["coord"])
-        q, qd, _ = _coord(coord)
-        T, V = _tv(str(params["kinetic"]), str(params["potential"]), q, qd)  # noqa: N806
+        _, _, dl_dqd, dl_dq = eom_pieces(str(params["kinetic"]), str(params["potential"]), coord)
         nums = self.numbers(params)
-        L = T - V  # noqa: N806
         t_tex, v_tex = self._tv_tex(params)
         key, _ = self.choices(params)
         return (
             Worked()
             .eq(rf"L = T - V = {t_tex} - \left({v_tex}\right)")
-            .eq(rf"\frac{{\partial L}}{{\partial \dot{{{coord}}}}} = {render(sp.diff(L, qd), coord, nums)}, "
-                rf"\qquad \frac{{\partial L}}{{\partial {coord}}} = {render(sp.diff(L, q), coord, nums)}")
+            .eq(rf"\frac{{\partial L}}{{\partial \dot{{{coord}}}}} = {render(dl_dqd, coord, nums)}, "
+                rf"\qquad \frac{{\partial L}}{{\partial {coord}}} = {render(dl_dq, coord, nums)}")
             .eq(rf"\frac{{d}}{{dt}}\frac{{\partial L}}{{\partial \dot{{{coord}}}}} - "
                 rf"\frac{{\partial L}}{{\partial {coord}}} = 0 \quad\Rightarrow\quad {key.tex}")
         )

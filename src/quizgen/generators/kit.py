@@ -25,6 +25,7 @@ import math
 import time
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,7 @@ class Compiled:
     problems: tuple[str, ...] = ()
 
 
+@lru_cache(maxsize=1024)
 def unit_tex(unit: str) -> str:
     """``m/s^2`` → ``\\mathrm{m/s^{2}}`` (for parameters quoted in stems)."""
     if not unit:
@@ -76,6 +78,12 @@ def unit_tex(unit: str) -> str:
         out.append("\\," if ch == " " else ch)
         i += 1
     return "\\mathrm{" + "".join(out) + "}"
+
+
+@lru_cache(maxsize=65536)
+def _show(value: float, unit: str, decimals: int) -> str:
+    text = f"{value:.{decimals}f}"
+    return f"{text}\\ {unit_tex(unit)}" if unit else text
 
 
 def key_value(x: float) -> float:
@@ -116,12 +124,15 @@ class PhysicsGenerator(Generator):
 
     def show(self, params: Mapping[str, ParamValue], name: str) -> str:
         """A parameter as LaTeX with its unit, at its declared display precision."""
-        p = next(q for q in self.params if q.name == name)
         v = params[name]
         if isinstance(v, str):
             return v
-        text = f"{float(v):.{p.display_decimals}f}"
-        return f"{text}\\ {unit_tex(p.unit)}" if p.unit else text
+        by_name = self.__dict__.get("_param_by_name")
+        if by_name is None:
+            by_name = {q.name: (q.unit, q.display_decimals) for q in self.params}
+            self.__dict__["_param_by_name"] = by_name
+        unit, decimals = by_name[name]
+        return _show(float(v), unit, decimals)
 
     def _meta(self) -> dict[str, Any]:
         return {

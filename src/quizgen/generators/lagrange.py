@@ -206,6 +206,40 @@ def _tex(e: Any) -> str:
     return str(sp.latex(e, symbol_names=_NAMES, order="grlex"))
 
 
+@lru_cache(maxsize=1024)
+def _eom_choices(
+    family: int, a: int, b: int
+) -> tuple[SymbolicCandidate, tuple[SymbolicCandidate, ...]]:
+    """Key and distractors for one (family, a, b): built once, reused by every variant.
+
+    Options show the numbers; the sympy objects they carry keep a and b symbolic, so the
+    equivalence checks are done (and cached) once per family: an option that differs from
+    the key for symbolic a, b > 0 differs for every a, b ≥ 1 on this grid as well (the
+    distractors change a sign, a derivative or a power, never just a coefficient).
+    """
+    d = _eom_model(family)
+    nums = {_a: sp.Integer(a), _b: sp.Integer(b)}
+    Vs = _POTENTIALS[family]
+    dVs = sp.expand(sp.diff(Vs, _x))
+    key = sp.expand(d.equations[0].lhs - d.equations[0].rhs)  # m ẍ + V'(x), derived
+    if sp.expand(key - (_m * _xdd + dVs)) != 0:  # pragma: no cover - derivation self-check
+        raise GenerationError("lagrange.eom-generated: derived equation differs from m x'' + V'(x)")
+    # power-rule slip: d(c xⁿ)/dx written as c xⁿ⁻¹ (the factor n forgotten)
+    slip = sp.expand(sum(t / _x for t in sp.Add.make_args(sp.expand(Vs)) if t.has(_x)))
+
+    def eq(lead: str, sign: str, rest: Any) -> str:
+        return rf"{lead} {sign} \left({_tex(sp.expand(rest.subs(nums)))}\right) = 0"
+
+    mxdd, mxd = r"m\ddot{x}", r"m\dot{x}"
+    cands = (
+        SymbolicCandidate(eq(mxdd, "-", dVs), _m * _xdd - dVs, "sign-of-V-in-L"),
+        SymbolicCandidate(eq(mxd, "+", dVs), _m * _xd + dVs, "dropped-dot"),
+        SymbolicCandidate(eq(mxdd, "+", slip), _m * _xdd + slip, "power-rule-slip"),
+        SymbolicCandidate(eq(mxdd, "+", Vs), _m * _xdd + Vs, "potential-for-force"),
+    )
+    return SymbolicCandidate(eq(mxdd, "+", dVs), key), cands
+
+
 class GeneratedEquationOfMotion(SymbolicChoiceGenerator):
     id = "lagrange.eom-generated"
     title = "Equation of motion from a generated Lagrangian L = ½mẋ² − V(x)"
@@ -222,50 +256,36 @@ class GeneratedEquationOfMotion(SymbolicChoiceGenerator):
     def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
         return ("x", "xdot", "xddot")
 
-    def _numbers(self, params: Mapping[str, ParamValue]) -> dict[Any, Any]:
-        return {_a: sp.Integer(int(float(params["a"]))), _b: sp.Integer(int(float(params["b"])))}
-
     def choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
-        family = int(params["family"])
-        d = _eom_model(family)
-        nums = self._numbers(params)
-        V = _POTENTIALS[family].subs(nums)
-        dV = sp.expand(sp.diff(V, _x))
-        key = sp.expand((d.equations[0].lhs - d.equations[0].rhs).subs(nums))  # m ẍ + V'(x)
-        # power-rule slip: d(c xⁿ)/dx written as c xⁿ⁻¹ (the factor n forgotten)
-        slip = sp.expand(sum(t / _x for t in sp.Add.make_args(sp.expand(V)) if t.has(_x)))
+        key, cands = _eom_choices(int(params["family"]), int(float(params["a"])),
+                                  int(float(params["b"])))
+        return key, list(cands)
 
-        def eq(lead: str, sign: str, rest: Any) -> str:
-            return rf"{lead} {sign} \left({_tex(rest)}\right) = 0"
-
-        mxdd, mxd = r"m\ddot{x}", r"m\dot{x}"
-        cands = [
-            SymbolicCandidate(eq(mxdd, "-", dV), _m * _xdd - dV, "sign-of-V-in-L"),
-            SymbolicCandidate(eq(mxd, "+", dV), _m * _xd + dV, "dropped-dot"),
-            SymbolicCandidate(eq(mxdd, "+", slip), _m * _xdd + slip, "power-rule-slip"),
-            SymbolicCandidate(eq(mxdd, "+", V), _m * _xdd + V, "potential-for-force"),
-        ]
-        if sp.expand(key - (_m * _xdd + dV)) != 0:  # pragma: no cover - derivation self-check
-            raise GenerationError(f"{self.id}: derived equation differs from m x'' + V'(x)")
-        return SymbolicCandidate(eq(mxdd, "+", dV), key), cands
+    def _texts(self, params: Mapping[str, ParamValue]) -> tuple[str, str]:
+        return _eom_texts(int(params["family"]), int(float(params["a"])), int(float(params["b"])))
 
     def stem(self, params: Mapping[str, ParamValue]) -> str:
-        V = _POTENTIALS[int(params["family"])].subs(self._numbers(params))
         return (f"A particle of mass $m$ moving on the $x$-axis has the Lagrangian "
-                f"$L = \\frac{{1}}{{2}} m\\dot{{x}}^{{2}} - \\left({_tex(V)}\\right)$ "
+                f"$L = \\frac{{1}}{{2}} m\\dot{{x}}^{{2}} - \\left({self._texts(params)[0]}\\right)$ "
                 "(SI units). Its Lagrange equation of motion is")
 
     def worked(self, params: Mapping[str, ParamValue]) -> Worked:
-        V = _POTENTIALS[int(params["family"])].subs(self._numbers(params))
-        dV = sp.expand(sp.diff(V, _x))
+        dv = self._texts(params)[1]
         return (
             Worked()
             .eq(r"\frac{\partial L}{\partial\dot x} = m\dot x, \qquad \frac{\partial L}{\partial x} = "
-                rf"-\frac{{dV}}{{dx}} = -\left({_tex(dV)}\right)")
-            .eq(rf"\frac{{d}}{{dt}}\left(m\dot x\right) + {_tex(dV)} = 0")
+                rf"-\frac{{dV}}{{dx}} = -\left({dv}\right)")
+            .eq(rf"\frac{{d}}{{dt}}\left(m\dot x\right) + {dv} = 0")
         )
+
+
+@lru_cache(maxsize=1024)
+def _eom_texts(family: int, a: int, b: int) -> tuple[str, str]:
+    """LaTeX of V(x) and V'(x) for one (family, a, b)."""
+    V = _POTENTIALS[family].subs({_a: sp.Integer(a), _b: sp.Integer(b)})
+    return _tex(V), _tex(sp.expand(sp.diff(V, _x)))
 
 
 GENERATORS = (GeneralisedForce, TablePulley, Principles, GeneratedEquationOfMotion)

@@ -19,9 +19,10 @@ Every function raises :class:`~quizgen.errors.GenerationError` when no valid set
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
+from itertools import chain
 from typing import Any, Literal
 
 import numpy as np
@@ -163,11 +164,14 @@ def _key_option(text: str, feedback: str) -> Option:
 # -- numeric -----------------------------------------------------------------------------------
 
 
-def _near_miss(key: float, rules: NumericRules) -> list[NumericCandidate]:
+def _near_miss(key: float, rules: NumericRules) -> Iterator[NumericCandidate]:
+    """The documented fallback ladder, produced lazily (usually never reached)."""
     if rules.integer:
-        steps = (1, -1, 2, -2, 3, -3, 4, 5, 6)
-        return [NumericCandidate(float(round(key) + s), "near-miss") for s in steps]
-    return [NumericCandidate(key * f, "near-miss") for f in NEAR_MISS_FACTORS]
+        for step in (1, -1, 2, -2, 3, -3, 4, 5, 6):
+            yield NumericCandidate(float(round(key) + step), "near-miss")
+        return
+    for f in NEAR_MISS_FACTORS:
+        yield NumericCandidate(key * f, "near-miss")
 
 
 def numeric_options(
@@ -190,7 +194,7 @@ def numeric_options(
     texts: set[str] = {key_text}
     wrong: list[Option] = []
     names: list[str] = []
-    for cand in [*candidates, *_near_miss(key, rules)]:
+    for cand in chain(candidates, _near_miss(key, rules)):
         if len(wrong) == n_options - 1:
             break
         v = cand.value

@@ -71,6 +71,12 @@ class RadialEquation(SymbolicChoiceGenerator):
     def choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
+        key, cands = cached_choices(type(self), tuple(sorted(params.items())))
+        return key, list(cands)
+
+    def make_choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
         sc = str(params["scenario"])
         _, d = bead_model(sc)
         key = d.equations[0].lhs - d.equations[0].rhs
@@ -329,6 +335,15 @@ class BeadConstraintClass(ConceptChoiceGenerator):
                   f"(no inequality, no non-integrable velocity relation): it is **holonomic**. It {time}.")
             .text(f"**Answer:** {key.lower()}.")
         )
+
+
+@lru_cache(maxsize=256)
+def cached_choices(
+    cls: type[SymbolicChoiceGenerator], items: tuple[tuple[str, ParamValue], ...]
+) -> tuple[SymbolicCandidate, tuple[SymbolicCandidate, ...]]:
+    """Options of a structure, built once: these families' options depend only on the structure."""
+    key, cands = cls().make_choices(dict(items))  # type: ignore[attr-defined]
+    return key, tuple(cands)
 
 
 GENERATORS = (RadialEquation, BeadPosition, BeadEquilibrium, BeadConstraintClass)

@@ -197,8 +197,16 @@ class CompiledTemplate:
         self.source = source
         self.what = what
         self._template = ENV.from_string(source)
+        tree = ENV.parse(source)
+        self.static = all(
+            isinstance(n, nodes.Template | nodes.Output | nodes.TemplateData)
+            for n in tree.find_all(nodes.Node)
+        )
+        self._static_text = self._template.render() if self.static else ""
 
     def render(self, context: Mapping[str, Any]) -> str:
+        if self.static:  # plain text: nothing to evaluate
+            return self._static_text
         ENV.budget.calls = 0
         try:
             out = self._template.render(**context)

@@ -23,7 +23,7 @@ from quizgen.errors import ImportError_
 
 @dataclass(frozen=True)
 class ZipLimits:
-    max_members: int = 5000
+    max_members: int = 50_000
     max_total_bytes: int = 512 * 1024 * 1024
     max_member_bytes: int = 64 * 1024 * 1024
     max_ratio: float = 200.0

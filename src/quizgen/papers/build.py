@@ -16,6 +16,7 @@ import csv
 import hashlib
 import io
 import json
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +44,7 @@ class PaperBuildResult:
     files: list[Path] = field(default_factory=list)
     manifest: dict[str, Any] = field(default_factory=dict)
     cache: dict[str, float] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
 
 
 def resolve_candidates(
@@ -127,8 +129,17 @@ def _question_record(spec: PaperSpec, q: Question, bank_of: Mapping[str, str]) -
         rec["permutation"] = list(q.permutation)
     if q.match_order:
         rec["match_order"] = list(q.match_order)
-    rec["item"] = item_to_json_dict(q.item)
+    rec["item"] = manifest_item(q.item)
     return rec
+
+
+def manifest_item(item: Item) -> dict[str, Any]:
+    """``item_to_json_dict`` with the figure in full: ``exclude_defaults`` would drop the
+    figure elements' ``kind`` discriminators and make the JSON unparseable."""
+    data = item_to_json_dict(item)
+    if item.figure is not None:
+        data["figure"] = item.figure.model_dump(mode="json")
+    return data
 
 
 def build_manifest(paper: Paper, bank_of: Mapping[str, str] | None = None) -> dict[str, Any]:
@@ -194,6 +205,29 @@ def render_set_files(paper: Paper, pset: PaperSet, roots: Mapping[str, Path] | N
     return out
 
 
+def paper_formulas(paper: Paper) -> list[str]:
+    """Every formula the paper's documents typeset (for pre-warming the formula cache)."""
+    from quizgen import markup
+    from quizgen.render.mathtext import split_lines
+
+    texts: list[str] = list(paper.spec.instructions)
+    texts += [s.instructions for s in paper.spec.sections]
+    for pset in paper.sets:
+        for q in pset.questions:
+            it = q.item
+            texts += [it.stem, it.explanation, it.general_feedback, q.key_value]
+            texts += [o.text for o in getattr(it, "options", None) or []]
+            if it.figure is not None:
+                texts.append(it.figure.caption)
+                texts += [el.text for el in it.figure.elements if el.kind == "label"]
+    out: list[str] = []
+    for text in texts:
+        if text and "$" in text:
+            for tex in markup.math_sources(text):
+                out.extend(split_lines(tex) or [])
+    return out
+
+
 def build_paper(
     spec: PaperSpec,
     out_dir: Path,
@@ -206,19 +240,28 @@ def build_paper(
     generators: GeneratorSource | None = None,
 ) -> PaperBuildResult:
     """Assemble ``spec`` and write all its files into ``out_dir`` (created if missing)."""
+    from quizgen.papers.variant_cache import default_generators
     from quizgen.render import pdf
-    from quizgen.render.formula_cache import default_cache
+    from quizgen.render.formula_cache import default_cache, prewarm
+
+    t_start = time.perf_counter()
 
     folders: dict[str, Path] = {}
     if candidates is None:
         candidates, folders = resolve_candidates(spec, bank_roots)
     bank_of = {it.id: name for name, items in candidates.items() for it in items}
-    paper = assemble(spec, candidates, generators=generators)
+    t_load = time.perf_counter()
+    cached = default_generators() if generators is None else None
+    paper = assemble(spec, candidates, generators=generators or cached)
+    if cached is not None:
+        cached.flush()
+    t_assemble = time.perf_counter()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     files: list[Path] = []
     cache = default_cache()
     before = cache.stats.as_dict()
+    prewarm(paper_formulas(paper))  # a cold cache is filled on every core at once
     for pset in paper.sets:
         for name, data in render_set_files(paper, pset, folders, html).items():
             _write(out_dir / name, data, files, progress)
@@ -236,4 +279,8 @@ def build_paper(
     delta = {k: after[k] - before[k] for k in ("memory_hits", "disk_hits", "misses")}
     looked = sum(delta.values())
     delta["hit_rate"] = round((delta["memory_hits"] + delta["disk_hits"]) / looked, 4) if looked else 0.0
-    return PaperBuildResult(paper=paper, files=files, manifest=manifest, cache=delta)
+    t_end = time.perf_counter()
+    timings = {"load_s": round(t_load - t_start, 4), "assemble_s": round(t_assemble - t_load, 4),
+               "render_s": round(t_end - t_assemble, 4), "total_s": round(t_end - t_start, 4)}
+    return PaperBuildResult(paper=paper, files=files, manifest=manifest, cache=delta,
+                            timings=timings)

@@ -10,6 +10,7 @@ at the end of a build (and at exit). Set ``QUIZGEN_FORMULA_CACHE=off`` to skip t
 from __future__ import annotations
 
 import atexit
+import functools
 import hashlib
 import json
 import os
@@ -18,7 +19,13 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
-from quizgen.render.mathtext import FONTSET, LAYOUT_VERSION, MathBox, layout_uncached
+from quizgen.render.mathtext import (
+    FONTSET,
+    LAYOUT_VERSION,
+    REFERENCE_SIZE,
+    MathBox,
+    layout_uncached,
+)
 
 
 @dataclass
@@ -44,11 +51,15 @@ class CacheStats:
         }
 
 
-def _key(tex: str, size: float) -> str:
+@functools.lru_cache(maxsize=1)
+def _prefix() -> str:
     import matplotlib
 
-    body = f"{LAYOUT_VERSION}|{matplotlib.__version__}|{FONTSET}|{size:.3f}|{tex}"
-    return hashlib.sha256(body.encode()).hexdigest()
+    return f"{LAYOUT_VERSION}|{matplotlib.__version__}|{FONTSET}|{REFERENCE_SIZE:.3f}|"
+
+
+def _key(tex: str) -> str:
+    return hashlib.sha256((_prefix() + tex).encode()).hexdigest()
 
 
 class FormulaCache:
@@ -58,6 +69,7 @@ class FormulaCache:
         self.path = path
         self.stats = CacheStats()
         self._memory: dict[str, MathBox] = {}
+        self._scaled: dict[tuple[str, float], MathBox] = {}
         self._pending: dict[str, str] = {}
         self._lock = threading.Lock()
         self._db: sqlite3.Connection | None = None
@@ -80,7 +92,21 @@ class FormulaCache:
         return self._db
 
     def get_or_layout(self, tex: str, size: float) -> MathBox:
-        key = _key(tex, size)
+        """The layout of ``tex`` at ``size`` points (laid out once at the reference size)."""
+        hit = self._scaled.get((tex, size))
+        if hit is not None:
+            with self._lock:
+                self.stats.memory_hits += 1
+            return hit
+        box = self._reference(tex).scaled(size / REFERENCE_SIZE)
+        with self._lock:
+            if len(self._scaled) > 100_000:
+                self._scaled.clear()
+            self._scaled[(tex, size)] = box
+        return box
+
+    def _reference(self, tex: str) -> MathBox:
+        key = _key(tex)
         with self._lock:
             box = self._memory.get(key)
             if box is not None:
@@ -97,7 +123,7 @@ class FormulaCache:
                     self._memory[key] = box
                     self.stats.disk_hits += 1
                     return box
-        box = layout_uncached(tex, size)
+        box = layout_uncached(tex, REFERENCE_SIZE)
         with self._lock:
             self.stats.misses += 1
             self._memory[key] = box
@@ -126,6 +152,37 @@ class FormulaCache:
     def clear_memory(self) -> None:
         with self._lock:
             self._memory.clear()
+            self._scaled.clear()
+
+    def missing(self, texs: list[str]) -> list[str]:
+        """Formulas (distinct, in order) that are neither in memory nor on disk."""
+        out: list[str] = []
+        seen: set[str] = set()
+        db = self._conn()
+        for tex in texs:
+            if tex in seen:
+                continue
+            seen.add(tex)
+            key = _key(tex)
+            if key in self._memory:
+                continue
+            if db is not None:
+                try:
+                    if db.execute("SELECT 1 FROM formula WHERE k = ?", (key,)).fetchone():
+                        continue
+                except sqlite3.Error:
+                    pass
+            out.append(tex)
+        return out
+
+    def add_layouts(self, boxes: dict[str, MathBox]) -> None:
+        """Store layouts computed elsewhere (e.g. in worker processes)."""
+        with self._lock:
+            for tex, box in boxes.items():
+                key = _key(tex)
+                self._memory[key] = box
+                if self.path is not None:
+                    self._pending[key] = json.dumps(box.to_data(), separators=(",", ":"))
 
     def reset_stats(self) -> None:
         self.stats = CacheStats()
@@ -156,3 +213,43 @@ def set_default_cache(cache: FormulaCache | None) -> None:
     if _DEFAULT is not None:
         _DEFAULT.flush()
     _DEFAULT = cache
+
+
+def _layout_many(texs: list[str]) -> dict[str, dict[str, object]]:
+    out: dict[str, dict[str, object]] = {}
+    for tex in texs:
+        try:
+            out[tex] = layout_uncached(tex, REFERENCE_SIZE).to_data()
+        except Exception:  # reported when the renderer meets the formula itself
+            continue
+    return out
+
+
+def prewarm(texs: list[str], *, workers: int | None = None, min_parallel: int = 40) -> int:
+    """Lay out the formulas the cache lacks, on several cores when there are many.
+
+    Returns how many were laid out. Formulas that fail are skipped here; the renderer
+    raises the proper RenderError (naming the item) when it meets them.
+    """
+    cache = default_cache()
+    todo = cache.missing(texs)
+    if not todo:
+        return 0
+    n_workers = workers if workers is not None else min(os.cpu_count() or 1, 4)
+    if n_workers <= 1 or len(todo) < min_parallel:
+        results = _layout_many(todo)
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        chunks = [todo[k::n_workers] for k in range(n_workers)]
+        ctx = multiprocessing.get_context("spawn" if os.name == "nt" else "fork")
+        results = {}
+        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
+            for part in pool.map(_layout_many, chunks):
+                results.update(part)
+    cache.add_layouts({tex: MathBox.from_data(data) for tex, data in results.items()})
+    with cache._lock:
+        cache.stats.misses += len(results)
+    cache.flush()
+    return len(results)

@@ -22,8 +22,9 @@ from typing import Any
 
 from quizgen.errors import RenderError
 
-LAYOUT_VERSION = 2
+LAYOUT_VERSION = 3
 FONTSET = "dejavuserif"
+REFERENCE_SIZE = 10.0  # every formula is laid out once at this size and scaled to others
 
 Glyph = tuple[str, float, str, float, float]  # font file name, size, char, x, y (y up)
 Rule = tuple[float, float, float, float]  # x, y, width, height (y up from baseline)
@@ -56,6 +57,19 @@ class MathBox:
             depth=float(data["d"]),
             glyphs=tuple((str(f), float(s), str(c), float(x), float(y)) for f, s, c, x, y in data["g"]),
             rules=tuple((float(a), float(b), float(c), float(d)) for a, b, c, d in data["r"]),
+        )
+
+    def scaled(self, factor: float) -> MathBox:
+        """The same layout magnified (formulas are laid out once, at REFERENCE_SIZE)."""
+        if factor == 1.0:
+            return self
+        f = factor
+        return MathBox(
+            width=self.width * f,
+            height=self.height * f,
+            depth=self.depth * f,
+            glyphs=tuple((n, sz * f, c, x * f, y * f) for n, sz, c, x, y in self.glyphs),
+            rules=tuple((x * f, y * f, w * f, h * f) for x, y, w, h in self.rules),
         )
 
     def fonts(self) -> set[str]:

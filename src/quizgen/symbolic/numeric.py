@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Sequence
+from functools import lru_cache
 
 SCI_LOW = 1e-2  # so 2.0e-3 prints as 2.0 × 10⁻³ (the issue's own example)
 SCI_HIGH = 1e5
@@ -96,6 +97,7 @@ def _normalise_unit(unit: str) -> str:
     return u
 
 
+@lru_cache(maxsize=1024)
 def pretty_unit(unit: str) -> str:
     """Unicode unit text: ``m/s^2`` → ``m/s²``, ``N*m`` / ``N m`` → ``N·m``, ``deg`` → ``°``."""
     u = _normalise_unit(unit)
@@ -104,6 +106,7 @@ def pretty_unit(unit: str) -> str:
     return u.replace("*", "·")
 
 
+@lru_cache(maxsize=1024)
 def latex_unit(unit: str) -> str:
     """LaTeX unit body (for ``\\mathrm{…}``): ``m/s^2`` → ``m/s^{2}``, ``N*m`` → ``N\\,m``."""
     u = _normalise_unit(unit)

@@ -1,0 +1,119 @@
+"""The service's command line: ``db upgrade|current``, ``user create``, ``key list|create|
+revoke``, ``bank dump`` and ``serve`` (on a free local port, briefly)."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from quizgen.bank import service as svc
+from quizgen.bank.sql import SqlRepository
+from quizgen.cli import app
+from quizgen.settings import get_settings
+
+
+@pytest.fixture
+def cli_env(db_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[str]:
+    monkeypatch.setenv("QUIZGEN_DATABASE_URL", db_url)
+    monkeypatch.setenv("QUIZGEN_DATA_DIR", str(tmp_path / "data"))
+    get_settings.cache_clear()
+    yield db_url
+    get_settings.cache_clear()
+
+
+def run(*args: str) -> tuple[int, str, str]:
+    r = CliRunner().invoke(app, list(args))
+    return r.exit_code, r.stdout, r.stderr
+
+
+def test_users_and_keys(cli_env: str) -> None:
+    assert run("db", "upgrade")[0] == 0
+    code, out, _ = run("db", "current", "--json")
+    assert code == 0 and json.loads(out)["revision"]
+    code, out, _ = run("user", "create", "ann", "--role", "admin", "--json")
+    assert code == 0
+    created = json.loads(out)
+    key = created["key"]
+    assert created["role"] == "admin" and len(key) >= 43
+    code, out, err = run("user", "create", "ann")
+    assert code != 0 and "already exists" in err and "Traceback" not in err
+    code, _, err = run("user", "create", "bo", "--role", "root")
+    assert code != 0 and "role" in err
+    repo = SqlRepository.from_url(cli_env)
+    try:
+        assert svc.authenticate(repo, key).name == "ann"
+        code, out, _ = run("key", "create", "ann", "--label", "ci")
+        second = out.strip()
+        assert code == 0 and second != key and svc.authenticate(repo, second).name == "ann"
+        code, out, _ = run("key", "list", "--json")
+        rows = json.loads(out)
+        assert [r["label"] for r in rows] == ["initial", "ci"]
+        assert key not in out and second not in out  # only prefixes are shown
+        assert run("key", "revoke", str(rows[0]["id"]))[0] == 0
+        assert run("key", "revoke", str(rows[0]["id"]))[0] != 0
+        assert repo.user_by_key_hash(svc.hash_key(key)) is None
+        stored = {k.prefix for k in repo.list_keys()}
+        assert all(len(p) <= 12 for p in stored)
+    finally:
+        repo.engine.dispose()
+
+
+def test_bank_dump(cli_env: str, tmp_path: Path) -> None:
+    from quizgen.cli.serve_cmd import prepare
+
+    prepare()
+    prepare()  # idempotent
+    code, _, err = run("bank", "dump", "classical-mechanics", "-o", str(tmp_path / "out"))
+    assert code == 0, err
+    code, out, _ = run("bank", "validate", str(tmp_path / "out"))
+    assert code == 0
+    assert run("bank", "dump", "no-such-bank", "-o", str(tmp_path / "x"))[0] != 0
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def test_serve_starts_with_the_seed_bank(tmp_path: Path) -> None:
+    port = _free_port()
+    env = {**os.environ, "QUIZGEN_DATA_DIR": str(tmp_path / "data")}
+    env.pop("QUIZGEN_DATABASE_URL", None)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "from quizgen.cli import main; main()", "serve", "--port",
+         str(port), "--log-level", "warning"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    base = f"http://127.0.0.1:{port}"
+    try:
+        for _ in range(150):
+            try:
+                health = json.loads(urllib.request.urlopen(base + "/healthz", timeout=1).read())
+                break
+            except OSError:
+                if proc.poll() is not None:
+                    pytest.fail(proc.stderr.read().decode() if proc.stderr else "exited")
+                time.sleep(0.2)
+        else:
+            pytest.fail("server did not start")
+        assert health["status"] == "ok"
+        assert (tmp_path / "data" / "quizgen.sqlite3").is_file()
+        banks = json.loads(urllib.request.urlopen(base + "/v1/banks", timeout=5).read())
+        assert [b["name"] for b in banks["banks"]] == ["classical-mechanics"]
+        docs = urllib.request.urlopen(base + "/docs", timeout=5).read().decode()
+        assert "swagger" in docs.lower()
+        schema = json.loads(urllib.request.urlopen(base + "/openapi.json", timeout=5).read())
+        assert "/v1/items" in schema["paths"]
+    finally:
+        proc.terminate()
+        proc.wait(timeout=20)
