@@ -32,10 +32,13 @@ def _clear_derivation_caches() -> None:
                 clear()
 
 
+CLOCK = time.process_time  # CPU seconds of this process: rates do not depend on other load
+
+
 def _rate(fn, n: int) -> float:  # type: ignore[no-untyped-def]
-    t0 = time.perf_counter()
+    t0 = CLOCK()
     fn(n)
-    return n / (time.perf_counter() - t0)
+    return n / max(CLOCK() - t0, 1e-9)
 
 
 def bench_generators(n_items: int) -> list[tuple[str, float, dict[str, float]]]:
@@ -47,9 +50,9 @@ def bench_generators(n_items: int) -> list[tuple[str, float, dict[str, float]]]:
         _clear_derivation_caches()
         if isinstance(gen, FormulaGenerator):
             gen._compiled.clear()
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         gen.generate(0, 0, gen.forms[0])
-        cold = time.perf_counter() - t0
+        cold = CLOCK() - t0
         rates: dict[str, float] = {}
         for form in gen.forms:
             gen.generate(1, 0, form)  # warm
@@ -98,11 +101,11 @@ def bench_evaluation(n_naive: int, n_scalar: int, n_batch: int) -> list[tuple[st
         fb = compile_expr(expr, args)
         batch = [rng.uniform(1, 10, n_batch) for _ in args]
         fb(*batch)
-        t0 = time.perf_counter()
+        t0 = CLOCK()
         reps = 20
         for _ in range(reps):
             fb(*batch)
-        batched = reps * n_batch / (time.perf_counter() - t0)
+        batched = reps * n_batch / (CLOCK() - t0)
         out.append((label, _rate(naive, n_naive), _rate(scalar, n_scalar), batched))
     return out
 
@@ -112,6 +115,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer repetitions")
     args = ap.parse_args()
     n_items = 300 if args.quick else 2000
+    print("rates per CPU second (time.process_time), so other load on the machine does not skew them")
     print(f"{'generator':<40} {'cold ms':>8} {'mcq items/s':>12} {'numeric items/s':>16}")
     rows = bench_generators(n_items)
     for gid, cold, rates in rows:

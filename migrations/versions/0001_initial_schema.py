@@ -2,7 +2,7 @@
 
 Revision ID: 0001
 Revises:
-Create Date: 2026-12-13 21:15:54.273882
+Create Date: 2026-12-13 21:49:34.120109
 """
 
 from __future__ import annotations
@@ -171,7 +171,6 @@ def upgrade() -> None:
         sa.Column("difficulty", sa.Integer(), nullable=True),
         sa.Column("bloom", sa.String(length=20), nullable=True),
         sa.Column("search_text", sa.Text(), nullable=False),
-        sa.Column("data", sa.Text(), nullable=False),
         sa.Column("created", sa.DateTime(), nullable=False),
         sa.Column("updated", sa.DateTime(), nullable=False),
         sa.Column("deleted", sa.Boolean(), nullable=False),
@@ -183,8 +182,6 @@ def upgrade() -> None:
     )
     with op.batch_alter_table("items", schema=None) as batch_op:
         batch_op.create_index("ix_items_bank_topic", ["bank_id", "topic"], unique=False)
-        batch_op.create_index("ix_items_topic", ["topic"], unique=False)
-        batch_op.create_index(batch_op.f("ix_items_type"), ["type"], unique=False)
 
     op.create_table(
         "student_links",
@@ -284,8 +281,6 @@ def downgrade() -> None:
 
     op.drop_table("student_links")
     with op.batch_alter_table("items", schema=None) as batch_op:
-        batch_op.drop_index(batch_op.f("ix_items_type"))
-        batch_op.drop_index("ix_items_topic")
         batch_op.drop_index("ix_items_bank_topic")
 
     op.drop_table("items")

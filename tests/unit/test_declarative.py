@@ -227,6 +227,7 @@ BAD = [
     ("bad-template.yaml", ParseError, 14, "unknown variable 'omega_q'"),
     ("bad-syntax.yaml", ParseError, 6, "YAML syntax error"),
     ("bad-given.yaml", ParseError, 8, "has no parameter"),
+    ("bad-figure.yaml", ParseError, 16, "must not show what the question asks for"),
 ]
 
 
@@ -283,3 +284,27 @@ def test_param_override_and_forms(gens: list[DeclarativeGenerator]) -> None:
         gen.generate(0, 0, "numeric", params={"m1": 3.0, "m2": 3.0})  # breaks m1 >= m2 + 0.5
     data = json.loads(item.model_dump_json())
     assert data["variant"]["generator"] == "yaml.atwood-acceleration"
+
+
+def test_figures_from_parameters(gens: list[DeclarativeGenerator]) -> None:
+    with_figure = {g.id for g in gens if g.compiled.spec.figure is not None}
+    assert {"yaml.atwood-acceleration", "yaml.pendulum-small-angle-period",
+            "yaml.sho-period"} <= with_figure
+    gen = next(g for g in gens if g.id == "yaml.atwood-acceleration")
+    item = gen.generate(4, 0, "mcq")
+    p = item.variant.params  # type: ignore[union-attr]
+    assert item.figure is not None
+    labels = [e.text for e in item.figure.elements if getattr(e, "kind", "") == "label"]
+    assert any(f"{float(p['m1']):g}" in t for t in labels)
+
+
+def test_real_root_chosen_among_complex_ones() -> None:
+    """x³ + x = y has one real root and two complex ones; only the real one is valid."""
+    gen = load_yaml_generator(FIXTURES / "cubic.yaml", trusted=True)
+    assert len(gen.compiled.roots) == 3
+    for seed in range(30):
+        item = gen.generate(seed, 0, "numeric")
+        assert isinstance(item, NumericItem)
+        y = float(item.variant.params["y"])  # type: ignore[union-attr]
+        real = [r.real for r in np.roots([1, 0, 1, -y]) if abs(r.imag) < 1e-9]
+        assert item.answer.value == pytest.approx(real[0], rel=1e-9)

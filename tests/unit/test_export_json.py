@@ -36,7 +36,7 @@ def _cli(args: list[str]) -> tuple[int, str, str]:
 
     from quizgen.cli import app
 
-    res = CliRunner(mix_stderr=False).invoke(app, args)
+    res = CliRunner().invoke(app, args)
     return res.exit_code, res.stdout, res.stderr
 
 
@@ -55,8 +55,9 @@ def test_cli_export_bank_with_topic_filter(tmp_path) -> None:  # type: ignore[no
 
 
 def test_cli_export_paper_manifest_dedupes_items(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from quizgen.domain import item_to_json_dict
     from tests.fixtures.export_items import SC_BASIC, TF_ITEM
+
+    from quizgen.domain import item_to_json_dict
 
     q = [{"item": item_to_json_dict(SC_BASIC)}, {"item": item_to_json_dict(TF_ITEM)}]
     manifest = {"schema": "quizgen-paper-manifest/1",
@@ -70,8 +71,9 @@ def test_cli_export_paper_manifest_dedupes_items(tmp_path) -> None:  # type: ign
 
 
 def test_cli_strict_fails_and_leaves_no_file(tmp_path) -> None:  # type: ignore[no-untyped-def]
-    from quizgen.domain import item_to_json_dict
     from tests.fixtures.export_items import TF_ITEM
+
+    from quizgen.domain import item_to_json_dict
 
     path = tmp_path / "manifest.json"
     path.write_text(json.dumps({"sets": [{"letter": "A", "questions": [{"item": item_to_json_dict(TF_ITEM)}]}]}))

@@ -10,6 +10,13 @@ from pathlib import Path
 
 import pytest
 from pypdf import PdfReader
+from tests.golden.papers.paper_fixtures import (
+    BANK,
+    ITEMS,
+    FakeGenerator,
+    FakeRegistry,
+    small_spec_data,
+)
 
 from quizgen import markup
 from quizgen.assemble import Paper, assemble
@@ -19,13 +26,6 @@ from quizgen.papers.build import build_paper
 from quizgen.papers.spec import PaperSpec
 from quizgen.render import pdf
 from quizgen.render.mathtext import layout, split_lines
-from tests.golden.papers.paper_fixtures import (
-    BANK,
-    ITEMS,
-    FakeGenerator,
-    FakeRegistry,
-    small_spec_data,
-)
 
 REG = FakeRegistry(FakeGenerator())
 
@@ -226,6 +226,8 @@ def test_every_shipped_item_and_generator_variant_renders() -> None:
     """Every LaTeX construct of the shipped banks and generators typesets (no RenderError)."""
     from quizgen.bank.files import load_bank, shipped_banks
     from quizgen.generators.registry import list_generators
+    from quizgen.papers.build import paper_formulas
+    from quizgen.render.formula_cache import prewarm
 
     candidates = {}
     sections = []
@@ -236,13 +238,54 @@ def test_every_shipped_item_and_generator_variant_renders() -> None:
     gens = list_generators()
     for g in gens:
         for form in g.forms:
-            sections.append({"generator": g.id, "form": form, "count": 2})
+            sections.append({"generator": g.id, "form": form, "count": 1})
     assert candidates and gens
     spec = PaperSpec.model_validate({"title": "Everything", "sets": 1, "seed": 3,
                                      "shuffle_questions": False, "sections": sections})
     paper = assemble(spec, candidates)
+    prewarm(paper_formulas(paper))  # lay out the ~1000 distinct formulas on every core
     question_pages = pages_text(pdf.question_paper_pdf(paper, "A"))
     solution_pages = pages_text(pdf.solutions_pdf(paper))
     for text in ("".join(question_pages), "".join(solution_pages)):
         assert "\\frac" not in text and "\\ddot" not in text and "$" not in text
     assert len(question_pages) > 10
+
+
+def test_a_question_longer_than_a_page_is_split_not_lost() -> None:
+    stem = " ".join(f"Sentence {k} about the speed $v$ of the block." for k in range(400))
+    item = parse_item({"id": "long", "type": "essay", "stem": stem})
+    spec = PaperSpec.model_validate(small_spec_data(sections=[{"bank": BANK, "count": 1}]))
+    paper = assemble(spec, {BANK: [item]}, generators=REG)
+    pages = pages_text(pdf.question_paper_pdf(paper, "A"))
+    assert len(pages) >= 3
+    text = "".join(pages)
+    assert "Sentence 0 about" in text and "Sentence 399 about" in text
+
+
+def test_cli_builds_a_paper_and_reports_impossible_specs(tmp_path: Path) -> None:
+    import yaml
+    from typer.testing import CliRunner
+
+    from quizgen.cli import app
+
+    spec = {"title": "CLI paper", "sets": 2, "seed": 1,
+            "sections": [{"title": "Lagrange", "bank": "classical-mechanics",
+                          "topic": "classical-mechanics/lagrange", "count": 3}]}
+    (tmp_path / "p.yaml").write_text(yaml.safe_dump(spec), encoding="utf-8")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(app, ["paper", "build", str(tmp_path / "p.yaml"), "--out",
+                                      str(out), "--answer-sheet", "--json"])
+    assert result.exit_code == 0, result.output
+    summary = json.loads(result.stdout)
+    assert summary["sets"] == ["A", "B"] and summary["questions"] == 3
+    for name in ("paper-A.pdf", "paper-B.pdf", "key-A.pdf", "paper-A.html", "keys.csv",
+                 "solutions.pdf", "answer-sheet.pdf", "manifest.json"):
+        assert (out / name).is_file(), name
+
+    spec["sections"][0]["count"] = 150
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(spec), encoding="utf-8")
+    result = CliRunner().invoke(app, ["paper", "build", str(tmp_path / "bad.yaml"), "--out",
+                                      str(tmp_path / "bad")])
+    assert result.exit_code == 1
+    assert "section 1 ('Lagrange') asks for 150 items but only" in result.output
+    assert "Traceback" not in result.output

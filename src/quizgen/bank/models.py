@@ -1,7 +1,7 @@
 """SQLAlchemy 2 typed ORM tables. The Alembic migrations in ``migrations/`` create exactly these
 (``tests/integration/test_migrations.py`` checks there is no autogenerate diff).
 
-Items are split in three: ``items`` (one row per item id in a bank: its current version,
+Items are split in three: ``items`` (one row per item id in a bank: which version is current,
 denormalised search columns, soft-delete mark), ``item_versions`` (every version's JSON,
 never changed or deleted, so papers and exports can pin exact versions) and ``item_tags``
 (an indexed table, not a scanned JSON column).
@@ -92,7 +92,6 @@ class ItemRow(Base):
     __table_args__ = (
         UniqueConstraint("bank_id", "item_id", name="uq_items_bank_item"),
         Index("ix_items_bank_topic", "bank_id", "topic"),
-        Index("ix_items_topic", "topic"),
     )
     pk: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
     bank_id: Mapped[int] = mapped_column(ForeignKey("banks.id", ondelete="CASCADE"))
@@ -100,12 +99,11 @@ class ItemRow(Base):
     version: Mapped[int] = mapped_column(Integer)
     version_id: Mapped[int] = mapped_column(BigInteger().with_variant(Integer(), "sqlite"))
     content_hash: Mapped[str] = mapped_column(String(64))
-    type: Mapped[str] = mapped_column(String(20), index=True)
+    type: Mapped[str] = mapped_column(String(20))
     topic: Mapped[str] = mapped_column(String(300), default="")
     difficulty: Mapped[int | None] = mapped_column(Integer, nullable=True)
     bloom: Mapped[str | None] = mapped_column(String(20), nullable=True)
     search_text: Mapped[str] = mapped_column(Text, default="")
-    data: Mapped[str] = mapped_column(Text)
     created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     updated: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     deleted: Mapped[bool] = mapped_column(Boolean, default=False)

@@ -150,7 +150,7 @@ def _doc(r: Document) -> DocRec:
 
 _ITEM_COLS = (
     ItemRow.pk, ItemRow.bank_id, BankRow.name, ItemRow.item_id, ItemRow.version,
-    ItemRow.version_id, ItemRow.content_hash, ItemRow.data, ItemRow.created, ItemRow.updated,
+    ItemRow.version_id, ItemRow.content_hash, ItemVersion.data, ItemRow.created, ItemRow.updated,
     ItemRow.deleted,
 )
 
@@ -166,6 +166,10 @@ def _fix_times(row: Any) -> tuple[Any, ...]:
         if isinstance(r[i], str):
             r[i] = datetime.fromisoformat(r[i])
     return tuple(r)
+
+
+_CURRENT = ItemVersion
+_ON_CURRENT = ItemVersion.id == ItemRow.version_id
 
 
 def _stored(row: Any) -> StoredItem:
@@ -378,10 +382,9 @@ class SqlRepository:
             vids = self._reserve(s, "item_versions", "id", len(items))
             _bulk(conn, "items", (
                 "pk", "bank_id", "item_id", "version", "version_id", "content_hash", "type",
-                "topic", "difficulty", "bloom", "search_text", "data", "created", "updated",
-                "deleted"), [
+                "topic", "difficulty", "bloom", "search_text", "created", "updated", "deleted"), [
                 (pk, bank_id, it.item_id, 1, vid, it.content_hash, it.type, it.topic,
-                 it.difficulty, it.bloom, it.search_text, it.data, now, now, no)
+                 it.difficulty, it.bloom, it.search_text, now, now, no)
                 for pk, vid, it in zip(pks, vids, items, strict=True)
             ])
             _bulk(conn, "item_versions", (
@@ -418,7 +421,7 @@ class SqlRepository:
 
     def _stored_by_pk(self, s: Session, pk: int) -> StoredItem:
         row = s.execute(
-            select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
+            select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT)
             .where(ItemRow.pk == pk)
         ).one()
         return _stored(row)
@@ -438,7 +441,6 @@ class SqlRepository:
         row.difficulty = item.difficulty
         row.bloom = item.bloom
         row.search_text = item.search_text
-        row.data = item.data
         row.updated = now
         row.deleted = False
         s.execute(delete(ItemTag).where(ItemTag.item_pk == row.pk))
@@ -454,7 +456,7 @@ class SqlRepository:
             if row is None:
                 now = utcnow()
                 row = ItemRow(bank_id=bank_id, item_id=item.item_id, version=0, version_id=0,
-                              content_hash="", type=item.type, data="", created=now,
+                              content_hash="", type=item.type, created=now,
                               updated=now, deleted=False)
                 s.add(row)
                 s.flush()
@@ -466,7 +468,7 @@ class SqlRepository:
     def get_item(self, bank_id: int, item_id: str) -> StoredItem | None:
         with self._read() as s:
             row = s.execute(
-                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id).where(
+                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT).where(
                     ItemRow.bank_id == bank_id, ItemRow.item_id == item_id,
                     ItemRow.deleted.is_(False),
                 )
@@ -522,7 +524,7 @@ class SqlRepository:
     def bank_items(self, bank_id: int) -> list[StoredItem]:
         with self._read() as s:
             rows = s.execute(
-                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id)
+                select(*_ITEM_COLS).join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT)
                 .where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
                 .order_by(ItemRow.pk)
             )
@@ -597,7 +599,7 @@ class SqlRepository:
             order = t0.item_pk
             stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
                 t0.tag == bindparam("tag0", ""))
-        stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).where(
+        stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT).where(
             ItemRow.deleted.is_(False), self._visible_banks(reader, bindparam("uid", 0)))
         if after:
             stmt = stmt.where(order > bindparam("after", 0))

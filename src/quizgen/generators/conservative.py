@@ -6,13 +6,12 @@ from collections.abc import Hashable, Mapping
 from functools import lru_cache
 from typing import Any
 
-import numpy as np
 import sympy as sp
 
 from quizgen.errors import GenerationError
 from quizgen.generators.base import Param, ParamValue, Solution
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
-from quizgen.generators.options import NumericRules, SymbolicCandidate, shuffled
+from quizgen.generators.options import NumericRules, SymbolicCandidate
 from quizgen.generators.solution import Worked, qty
 
 TOPIC = "classical-mechanics/particle/conservative-forces"
@@ -142,15 +141,6 @@ class CurlTest(SymbolicChoiceGenerator):
         ]
         return Solution(answer=key, values={"key": SymbolicCandidate(key, None),
                                             "candidates": cands})
-
-    def _build(self, params: Mapping[str, ParamValue], solution: Solution, form: Any,
-               rng: np.random.Generator) -> Any:
-        # vary which perturbations appear, then assemble as usual
-        solution = Solution(answer=solution.answer, values={
-            "key": solution.values["key"],
-            "candidates": shuffled(rng, solution.values["candidates"]),
-        })
-        return super()._build(params, solution, form, rng)
 
     def stem(self, params: Mapping[str, ParamValue]) -> str:
         return ("Which of the following force fields, defined on all of space, is conservative "

@@ -13,7 +13,7 @@ worked solution, and distractor rules named after the misconception catalogue::
     answer: {unit: kg, sig_figs: 3, tolerance_rel: 0.01}
     stem: "... {{ a_tex }} ..."
     distractors:
-      - {misconception: sum-for-difference, expression: "m2*(g - a)/(g + a)"}
+      - {misconception: inverted-ratio, expression: "m2*(g - a)/(g + a)"}
 
 At load time (once): the model equations are parsed and dimension-checked, ``sympy.solve``
 finds every root for the unknown (and the other non-given variables) in terms of the given
@@ -42,7 +42,7 @@ import sympy
 from pydantic import BaseModel, ConfigDict, Field
 
 from quizgen.bank.yaml_safe import YamlDoc, load_yaml
-from quizgen.domain import Item, NumericAnswer, NumericItem, SingleChoiceItem
+from quizgen.domain import Figure, Item, NumericAnswer, NumericItem, SingleChoiceItem
 from quizgen.errors import GenerationError, LimitExceeded, ParseError, QuizgenError
 from quizgen.generators.base import (
     MAX_CONSTRAINT_RETRIES,
@@ -132,6 +132,17 @@ def _both_forms() -> list[Literal["mcq", "numeric"]]:
     return ["mcq", "numeric"]
 
 
+FIGURE_KINDS = ("pendulum", "atwood", "spring_mass", "incline")
+
+
+class FigureSpec(_Strict):
+    """A figure from :mod:`quizgen.generators.figures`; each argument names a parameter or
+    model variable (model units; parameters not in the model as given) or is a number."""
+
+    kind: Literal["pendulum", "atwood", "spring_mass", "incline"]
+    args: dict[str, str | float] = Field(default_factory=dict)
+
+
 class GeneratorSpec(_Strict):
     schema_: Literal["quizgen-generator/1"] = Field(alias="schema")
     id: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]{0,79}$")
@@ -152,7 +163,7 @@ class GeneratorSpec(_Strict):
     stem: str
     explanation: str = ""
     distractors: list[DistractorSpec] = Field(default_factory=list, max_length=12)
-    figure: Any = Field(default=None, description="Reserved; ignored by this schema version.")
+    figure: FigureSpec | None = None
 
     @pydantic.field_validator("version", mode="before")
     @classmethod
@@ -459,6 +470,27 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
             raise ctx.wrap(("distractors", i, "expression"), exc, "distractor") from None
         distractors.append((d.misconception, expr, d.feedback))
 
+    # -- figure ---------------------------------------------------------------------------------
+    if spec.figure is not None:
+        import inspect
+
+        from quizgen.generators import figures
+
+        accepted = inspect.signature(getattr(figures, spec.figure.kind)).parameters
+        for arg, value in spec.figure.args.items():
+            if arg not in accepted:
+                raise ctx.fail(("figure", "args", arg),
+                               f"figure {spec.figure.kind!r} takes no argument {arg!r} "
+                               f"(it takes {', '.join(accepted)})")
+            if isinstance(value, str) and value not in given and value not in param_names:
+                raise ctx.fail(("figure", "args", arg),
+                               f"{value!r} is not a parameter: a figure must not show what "
+                               "the question asks for")
+        missing = [n for n, prm in accepted.items()
+                   if prm.default is inspect.Parameter.empty and n not in spec.figure.args]
+        if missing:
+            raise ctx.fail(("figure",), f"figure {spec.figure.kind!r} needs {', '.join(missing)}")
+
     # -- templates ------------------------------------------------------------------------------
     names = _template_names(spec)
     for field_name in ("stem", "explanation"):
@@ -534,8 +566,8 @@ def _choice_decimals(choices: Sequence[float]) -> int:
 def _call(fn: Fn, args: Sequence[float]) -> float:
     try:
         v = fn(*args)
-    except (ValueError, ZeroDivisionError, OverflowError):
-        return math.nan
+    except (ValueError, TypeError, ZeroDivisionError, OverflowError):
+        return math.nan  # outside the real domain (math.sqrt(-1), complex roots, overflow)
     if isinstance(v, complex):
         return v.real if abs(v.imag) <= 1e-12 * max(1.0, abs(v.real)) else math.nan
     try:
@@ -818,11 +850,13 @@ class DeclarativeGenerator(Generator):
         a = c.spec.answer
         key = float(solution.answer)
         stem, explanation, feedback = self.render(params, solution.steps)
+        fig = self._figure(params, solution)
         meta: dict[str, Any] = {
             "topic": self.topic,
             "tags": list(self.tags),
             "difficulty": self.difficulty,
             "bloom": self.bloom,
+            "figure": fig,
         }
         if form == "numeric":
             answer = NumericAnswer(
@@ -852,6 +886,23 @@ class DeclarativeGenerator(Generator):
                                key_feedback=f"Correct: ${symbol} = {key_tex}$.")
         item = SingleChoiceItem(stem=stem, options=oset.options, explanation=explanation, **meta)
         return item, oset
+
+    def _figure(self, params: Mapping[str, ParamValue], solution: Solution) -> Figure | None:
+        spec = self.compiled.spec.figure
+        if spec is None:
+            return None
+        from quizgen.generators import figures
+
+        args: dict[str, float] = {}
+        for arg, ref in spec.args.items():
+            if not isinstance(ref, str):
+                args[arg] = float(ref)
+            elif ref in self.compiled.given:
+                args[arg] = float(solution.values[ref])  # given model variable, model units
+            else:
+                args[arg] = float(params[ref])  # a parameter outside the model, as drawn
+        fig: Figure = getattr(figures, spec.kind)(**args)
+        return fig
 
     def build(
         self,

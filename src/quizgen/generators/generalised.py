@@ -15,6 +15,8 @@ from typing import Any
 
 import sympy as sp
 
+from quizgen.domain import Figure
+from quizgen.generators import figures
 from quizgen.generators.base import Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericCandidate, NumericRules, SymbolicCandidate
@@ -110,6 +112,18 @@ class _GeneralisedForce(FormulaGenerator):
         feedback = {"wrong-power": _JACOBIAN_FEEDBACK, "wrong-sign": _SIGN_FEEDBACK}
         return [NumericCandidate(v, name[2:], feedback.get(name[2:], ""))
                 for name, v in values.items() if name.startswith("d:")]
+
+    with_figure = True
+
+    def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
+        """The pendulum and the incline are drawn; the polar-coordinate particle is not."""
+        scenario = str(params["scenario"])
+        if scenario == "pendulum":
+            return figures.pendulum(float(params["length"]), float(params["angle"]),
+                                    float(params["m"]))
+        if scenario == "incline":
+            return figures.incline(float(params["angle"]), float(params["m"]))
+        return None
 
     def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
         scenario = str(p["scenario"])

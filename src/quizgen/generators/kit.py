@@ -40,6 +40,7 @@ from quizgen.generators.options import (
     SymbolicCandidate,
     TextCandidate,
     numeric_options,
+    shuffled,
     symbolic_options,
     text_options,
 )
@@ -318,7 +319,9 @@ class SymbolicChoiceGenerator(PhysicsGenerator):
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
         key: SymbolicCandidate = solution.values["key"]
-        oset = symbolic_options(key, solution.values["candidates"], rng,
+        # shuffle first so every catalogue distractor appears across variants
+        cands = shuffled(rng, solution.values["candidates"])
+        oset = symbolic_options(key, cands, rng,
                                 variables=self.equation_variables(params),
                                 key_feedback="Correct.")
         fig = self.figure(params) if self.with_figure else None
@@ -351,7 +354,8 @@ class ConceptChoiceGenerator(PhysicsGenerator):
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
-        oset = text_options(str(solution.answer), solution.values["candidates"], rng,
+        cands = shuffled(rng, solution.values["candidates"])
+        oset = text_options(str(solution.answer), cands, rng,
                             key_feedback="Correct.")
         item = SingleChoiceItem(stem=self.stem(params), options=oset.options,
                                 explanation=self.worked(params).render(), **self._meta())

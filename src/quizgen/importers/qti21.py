@@ -558,7 +558,9 @@ class Qti2Importer:
         result = QtiImportResult()
         used: set[str] = set()
         seen = 0
-        for member in _manifest_items(archive):
+        listed = _manifest_items(archive)
+        listed_set = set(listed)
+        for member in listed:
             if is_junk(member):
                 continue
             where = f"{archive.label}!{member}"
@@ -575,7 +577,8 @@ class Qti2Importer:
                 for ref in _findall(root, "assessmentItemRef"):
                     href = attr(ref, "href")
                     target = join_member(member, href) if href else None
-                    if target and target in archive and target not in _manifest_items(archive):
+                    if target and target in archive and target not in listed_set:
+                        listed_set.add(target)
                         iroot = parse_xml(archive.read(target), filename=target)
                         seen += 1
                         _read_item_root(iroot, where=f"{archive.label}!{target}", member=target,

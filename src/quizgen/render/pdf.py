@@ -179,7 +179,7 @@ def _set_code(paper: Paper, letter: str) -> str:
 
 
 def _header(paper: Paper, pset: PaperSet, st: dict[str, ParagraphStyle], *,
-            heading: str | None = None) -> list[Flowable]:
+            heading: str | None = None, set_label: str | None = None) -> list[Flowable]:
     spec = paper.spec
     out: list[Flowable] = []
     if spec.institution:
@@ -189,7 +189,8 @@ def _header(paper: Paper, pset: PaperSet, st: dict[str, ParagraphStyle], *,
         out.append(Paragraph(esc(course), st["course"]))
     out.append(Paragraph(esc(heading or spec.title), st["title"]))
     out.append(Spacer(1, 6))
-    setbox = Table([[Paragraph(f"SET {esc(pset.letter)}", st["setbox"])]], colWidths=[26 * mm])
+    label = set_label or f"SET {pset.letter}"
+    setbox = Table([[Paragraph(esc(label), st["setbox"])]], colWidths=[max(26 * mm, 9 * len(label))])
     setbox.setStyle(TableStyle([
         ("BOX", (0, 0), (-1, -1), 1.2, colors.black),
         ("TOPPADDING", (0, 0), (-1, -1), 3),
@@ -464,16 +465,19 @@ def key_pdf(paper: Paper, letter: str) -> bytes:
     st = _styles()
     story: list[Flowable] = [*_header(paper, pset, st, heading=f"Answer key — {paper.spec.title}")]
     head = [Paragraph(h, st["th"]) for h in ("Q.", "Key", "Answer", "Marks", "Penalty")]
+    widths = [28, 70, FRAME_W - 28 - 70 - 46 - 52, 46, 52]
     rows: list[list[Any]] = [head]
     for q in pset.questions:
         ctx = f"key of question {q.number} (item {q.source.id})"
         key = f"({q.key})" if q.is_choice and q.key else q.key
+        if not key and isinstance(q.item, EssayItem):
+            key = "essay"
         answer = markup_flowables(q.key_value, SMALL, context=ctx) if q.key_value else ""
         rows.append([Paragraph(str(q.number), st["small"]), Paragraph(f"<b>{esc(key)}</b>",
                      st["small"]), answer, Paragraph(_fmt_marks(q.marks), st["small"]),
                      Paragraph(_fmt_marks(q.negative_marks) if q.negative_marks else "—",
                                st["small"])])
-    t = Table(rows, colWidths=[26, 52, FRAME_W - 26 - 52 - 44 - 48, 44, 48], repeatRows=1)
+    t = Table(rows, colWidths=widths, repeatRows=1)
     t.setStyle(TableStyle([
         ("GRID", (0, 0), (-1, -1), 0.4, colors.HexColor("#888888")),
         ("BACKGROUND", (0, 0), (-1, 0), colors.HexColor("#eeeeee")),
@@ -517,7 +521,9 @@ def solutions_pdf(paper: Paper) -> bytes:
         if n:
             story.append(PageBreak())
         heading = f"Solutions — {paper.spec.title}"
-        story.extend(_header(paper, pset, st, heading=heading))
+        shared = not paper.variants_differ and len(paper.sets) > 1
+        story.extend(_header(paper, pset, st, heading=heading,
+                             set_label="ALL SETS" if shared else None))
         if not paper.variants_differ and len(paper.sets) > 1:
             story.append(Paragraph(
                 "Numbered as in Set A; the other sets hold the same questions in another order "
@@ -559,10 +565,13 @@ class _AnswerSheet(Flowable):  # type: ignore[misc]
         c: Canvas = self.canv
         spec = self.paper.spec
         top = self.height
+        mid = (self.width - 80) / 2  # centred in the space left of the set box
         c.setFont(SERIF_BOLD, 13)
-        c.drawCentredString(self.width / 2, top - 14, spec.institution or spec.title)
+        c.drawCentredString(mid, top - 14, spec.institution or spec.title)
         c.setFont(SERIF, 10.5)
-        c.drawCentredString(self.width / 2, top - 30, f"{spec.title} — ANSWER SHEET")
+        c.drawCentredString(mid, top - 30, spec.title)
+        c.setFont(SANS_BOLD, 9)
+        c.drawCentredString(mid, top - 44, "OMR ANSWER SHEET")
         c.setLineWidth(1.2)
         c.rect(self.width - 70, top - 36, 70, 30)
         c.setFont(SANS_BOLD, 15)
@@ -570,7 +579,7 @@ class _AnswerSheet(Flowable):  # type: ignore[misc]
         c.setFont(SANS, 7)
         c.drawCentredString(self.width - 35, top - 44, "set code")
         # set-code bubbles
-        y = top - 60
+        y = top - 64
         c.setFont(SANS, 8)
         c.drawString(0, y, "Set:")
         for k, s in enumerate(self.paper.sets):

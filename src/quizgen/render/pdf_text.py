@@ -416,7 +416,8 @@ class RichParagraph(Flowable):  # type: ignore[misc]
         text_width = max(avail_width - self.label_width - self.tag_width, 20.0)
         if self._lines and abs(text_width - getattr(self, "_text_width", -1.0)) < 1e-6:
             return self.width, self.height
-        self._lines = _break_cached(self._atoms, text_width)
+        fixed: list[_Line] | None = getattr(self, "_fixed", None)
+        self._lines = fixed if fixed is not None else _break_cached(self._atoms, text_width)
         st = self.style
         self._gaps = []
         total = 0.0
@@ -437,7 +438,26 @@ class RichParagraph(Flowable):  # type: ignore[misc]
         return self.width, self.height
 
     def split(self, avail_width: float, avail_height: float) -> list[Flowable]:
-        return []  # a paragraph is small; questions handle page breaks
+        """Split between lines (only paragraphs taller than what is left get here)."""
+        self.wrap(avail_width, avail_height)
+        used, n = 0.0, 0
+        for gap in self._gaps:
+            if used + gap + self.style.size * 0.3 > avail_height:
+                break
+            used += gap
+            n += 1
+        if n == 0 or n >= len(self._lines):
+            return []
+        first, rest = self._clone(self._lines[:n], True), self._clone(self._lines[n:], False)
+        return [first, rest]
+
+    def _clone(self, lines: list[_Line], keep_label: bool) -> RichParagraph:
+        part = RichParagraph((), self.style, label=self.label if keep_label else "",
+                             label_width=self.label_width, tag=self.tag if keep_label else "",
+                             tag_width=self.tag_width, label_font=self.label_font,
+                             center=self.center)
+        part._fixed = lines
+        return part
 
     def draw(self) -> None:
         canv: Canvas = self.canv
@@ -456,6 +476,10 @@ class RichParagraph(Flowable):  # type: ignore[misc]
                 slack = self._text_width - ln.width
                 if 0 < slack < self._text_width * 0.2:
                     extra = min(slack / ln.spaces, st.size * 0.45)
+            if k == 0 and self.label:  # first, so the text layer reads "1. The stem …"
+                lw = pdfmetrics.stringWidth(self.label, self.label_font, st.size)
+                out.word(self.label, self.label_font, st.size, 0, y, lw)
+                out.flush()
             bump = 0.0
             next_space = 0
             for idx, (ax, atom) in enumerate(ln.atoms):
@@ -463,11 +487,6 @@ class RichParagraph(Flowable):  # type: ignore[misc]
                     bump += extra
                     next_space += 1
                 _draw_atom(out, atom, x0 + shift + ax + bump, y)
-            if k == 0 and self.label:
-                out.flush()
-                lw = pdfmetrics.stringWidth(self.label, self.label_font, st.size)
-                out.word(self.label, self.label_font, st.size, 0, y, lw)
-                out.flush()
             if k == 0 and self.tag:
                 out.flush()
                 tw = pdfmetrics.stringWidth(self.tag, st.font, st.size * 0.9)

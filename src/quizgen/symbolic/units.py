@@ -140,8 +140,8 @@ def expr_dims(expr: sympy.Basic, symbol_dims: Mapping[str, Dims]) -> Dims:
         if expr.name not in symbol_dims:
             raise _DimensionMismatch(f"symbol {expr.name!r} has no declared unit")
         return _clean(symbol_dims[expr.name])
-    if isinstance(expr, sympy.Number) or expr in (sympy.pi, sympy.E):
-        return {}
+    if isinstance(expr, sympy.Number) or getattr(expr, "is_number", False):
+        return {}  # any constant (2, π, e, I, √3, sin 1) is dimensionless
     if isinstance(expr, sympy.Add):
         dims = [expr_dims(a, symbol_dims) for a in expr.args]
         first = dims[0]

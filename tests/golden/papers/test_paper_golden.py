@@ -12,9 +12,6 @@ from pathlib import Path
 
 import pytest
 from pypdf import PdfReader
-
-from quizgen.papers.build import build_paper
-from quizgen.papers.spec import PaperSpec
 from tests.golden.papers.paper_fixtures import (
     BANK,
     ITEMS,
@@ -22,6 +19,9 @@ from tests.golden.papers.paper_fixtures import (
     FakeRegistry,
     small_spec_data,
 )
+
+from quizgen.papers.build import build_paper
+from quizgen.papers.spec import PaperSpec
 
 HERE = Path(__file__).resolve().parent
 

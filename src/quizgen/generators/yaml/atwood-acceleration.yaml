@@ -16,6 +16,7 @@ model: atwood
 given: [m1, m2, g]
 unknown: a
 answer: {unit: m/s^2, sig_figs: 3, tolerance_rel: 0.01}
+figure: {kind: atwood, args: {m1_kg: m1, m2_kg: m2}}
 stem: |
   An ideal Atwood machine carries the masses $m_1 = {{ m1_tex }}$ and $m_2 = {{ m2_tex }}$
   on a light inextensible string over a light frictionless pulley. Taking $g = {{ g_tex }}$,

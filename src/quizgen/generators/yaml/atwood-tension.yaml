@@ -16,6 +16,7 @@ model: atwood
 given: [m1, m2, g]
 unknown: T
 answer: {unit: N, sig_figs: 3, tolerance_rel: 0.01}
+figure: {kind: atwood, args: {m1_kg: m1, m2_kg: m2}}
 stem: |
   In an ideal Atwood machine the masses $m_1 = {{ m1_tex }}$ and $m_2 = {{ m2_tex }}$ hang
   from a light string over a light frictionless pulley ($g = {{ g_tex }}$). What is the

@@ -14,6 +14,7 @@ model: pendulum
 given: [l, g]
 unknown: T
 answer: {unit: s, sig_figs: 3, tolerance_rel: 0.01}
+figure: {kind: pendulum, args: {length_m: l, theta_deg: theta0}}
 stem: |
   A simple pendulum of length $l = {{ l_tex }}$ is released from rest at an amplitude
   $\theta_0 = {{ theta0_tex }}$. Using the small-angle approximation $\sin\theta \approx \theta$

@@ -13,6 +13,7 @@ model: sho
 given: [m, k]
 unknown: T
 answer: {unit: s, sig_figs: 3, tolerance_rel: 0.01}
+figure: {kind: spring_mass, args: {k_n_per_m: k, m_kg: m}}
 stem: |
   A block of mass $m = {{ m_tex }}$ on a frictionless surface is attached to an ideal spring
   of stiffness $k = {{ k_tex }}$. What is the period of its oscillations?

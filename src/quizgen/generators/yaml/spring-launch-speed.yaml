@@ -14,6 +14,7 @@ model: spring-launch
 given: [k, x, m]
 unknown: v
 answer: {unit: m/s, sig_figs: 3, tolerance_rel: 0.01}
+figure: {kind: spring_mass, args: {k_n_per_m: k, m_kg: m}}
 stem: |
   A block of mass $m = {{ m_tex }}$ rests against an ideal spring of stiffness $k = {{ k_tex }}$
   compressed by ${{ x_tex }}$ on a frictionless horizontal surface. The spring is released.
