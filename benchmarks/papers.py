@@ -24,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -40,10 +39,16 @@ def _one_build(out: str, seed: int | None = None) -> dict[str, Any]:
     spec = load_spec(SPEC)
     if seed is not None:
         spec = spec.model_copy(update={"seed": seed})
-    cpu0 = time.process_time()
+    cpu0, kids0 = time.process_time(), _children_cpu()
     result = build_paper(spec, Path(out), answer_sheet=True)
-    cpu = round(time.process_time() - cpu0, 3)
+    cpu = round(time.process_time() - cpu0 + _children_cpu() - kids0, 3)
     return {**result.timings, "cpu_s": cpu, "files": len(result.files), "cache": result.cache}
+
+
+def _children_cpu() -> float:
+    """CPU seconds of finished child processes (the formula pre-warm workers)."""
+    t = os.times()
+    return t.children_user + t.children_system
 
 
 def _child(mode: str, out: str) -> None:
@@ -91,18 +96,16 @@ def _run_child(mode: str, data_dir: str, out: str) -> tuple[dict[str, Any], floa
     return json.loads(proc.stdout.strip().splitlines()[-1]), wall
 
 
-def _batch_job(args: tuple[str, int]) -> float:
-    out, seed = args
-    t0 = time.perf_counter()
-    _one_build(out, seed)
-    return time.perf_counter() - t0
-
-
 def _batch(n: int, workers: int, root: str) -> dict[str, float]:
-    jobs = [(os.path.join(root, f"w{workers}-{k}"), 1000 + k) for k in range(n)]
+    """N papers with different seeds (new generator variants each) via ``build_many``."""
+    from quizgen.papers.build import build_many
+    from quizgen.papers.spec import load_spec
+
+    spec = load_spec(SPEC)
+    jobs = [(spec.model_copy(update={"seed": 1000 * workers + k}), Path(root) / f"w{workers}-{k}")
+            for k in range(n)]
     t0 = time.perf_counter()
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        list(pool.map(_batch_job, jobs))
+    build_many(jobs, answer_sheet=True, workers=workers)
     elapsed = time.perf_counter() - t0
     return {"papers": n, "workers": workers, "seconds": round(elapsed, 2),
             "papers_per_minute": round(60 * n / elapsed, 1)}

@@ -14,6 +14,7 @@ source is *not* interpreted; it is kept as literal text (and escaped by HTML ren
 from __future__ import annotations
 
 import html
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -227,8 +228,19 @@ def _table(tokens: list[Token], i: int) -> tuple[Table, int]:
     return Table(tuple(header), tuple(rows)), i + 1
 
 
-@lru_cache(maxsize=8192)
+# One-line texts without block syntax (most option texts and many stems) are parsed as
+# inline content only: the same tree as a full parse, at a fraction of the cost.
+_BLOCK_START = re.compile(r"^(?:\s{4}|\s*(?:[#>*+|-]|\d+[.)](?:\s|$)|\$\$|```|~~~|=+\s*$))")
+
+
+@lru_cache(maxsize=16384)
 def _parse_cached(text: str) -> tuple[Block, ...]:
+    stripped = text.strip()
+    if not stripped:
+        return ()
+    if "\n" not in stripped and "\r" not in stripped and not _BLOCK_START.match(text):
+        tokens = _MD.parseInline(stripped)
+        return (Paragraph(_inlines(tokens[0].children or [])),) if tokens else ()
     blocks, _ = _blocks(_MD.parse(text), 0, None)
     return tuple(blocks)
 

@@ -28,7 +28,7 @@ class Settings(BaseSettings):
     max_upload_bytes: int = 10 * 1024 * 1024
     max_json_depth: int = 64
     request_timeout_seconds: float = 60.0  # time box of an expensive call (generate, build, …)
-    student_link_hours: float = 7 * 24
+    student_link_max_hours: float = 90 * 24
     max_page_size: int = 200
 
     def sqlite_path(self) -> Path:

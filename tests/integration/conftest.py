@@ -70,6 +70,9 @@ def drop_pg_schema(schema: str) -> None:
     engine.dispose()
 
 
+_PG_REPO: dict[str, SqlRepository] = {}
+
+
 @pytest.fixture(scope="session")
 def pg_session_url() -> Iterator[str]:
     """One migrated schema for the whole session (tables emptied before each test)."""
@@ -81,10 +84,10 @@ def pg_session_url() -> Iterator[str]:
     try:
         yield url
     finally:
+        repo = _PG_REPO.pop(url, None)
+        if repo is not None:
+            repo.engine.dispose()
         drop_pg_schema(schema)
-
-
-_PG_REPO: dict[str, SqlRepository] = {}
 
 
 def _truncate(repo: SqlRepository) -> None:

@@ -172,3 +172,41 @@ def test_rate_limit_per_key(api: Api) -> None:
 def test_unknown_routes_and_methods(api: Api) -> None:
     assert_4xx(api.client.get("/v1/nope"), 404)
     assert_4xx(api.client.put("/v1/banks", headers=api.h("alice")), 405)
+
+
+def test_archive_member_limit(api: Api, bank: str) -> None:
+    import io
+    import zipfile
+
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as zf:
+        for k in range(30):
+            zf.writestr(f"item-{k}.xml", "<x/>")
+    api.settings.max_upload_members = 20
+    r = api.client.post("/v1/imports", data={"format": "qti21", "bank": bank},
+                        files={"file": ("many.zip", buf.getvalue(), "application/zip")},
+                        headers=api.h("alice"))
+    assert_4xx(r, 413)
+    assert "20 members" in r.json()["detail"]
+
+
+def test_paper_size_limit(api: Api) -> None:
+    api.settings.max_paper_questions = 10
+    spec = {"title": "Too long", "sections": [{"bank": "classical-mechanics", "count": 11}]}
+    r = api.client.post("/v1/papers", json=spec, headers=api.h("alice"))
+    assert_4xx(r, 413)
+
+
+def test_expensive_calls_are_time_boxed(api: Api) -> None:
+    import time
+
+    from quizgen.api.limits import Timeout, time_boxed
+
+    with pytest.raises(Timeout):
+        time_boxed(0.05, time.sleep, 2)
+    assert time_boxed(5, sum, [1, 2]) == 3
+    api.settings.request_timeout_seconds = 1e-6
+    r = api.client.post("/v1/generators/atwood.acceleration/variants",
+                        json={"seed": 3, "count": 100}, headers=api.h("alice"))
+    assert r.status_code == 503, r.text
+    assert r.json()["type"].endswith("/timeout") and r.headers["content-type"].startswith(PROBLEM)

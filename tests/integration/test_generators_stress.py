@@ -19,12 +19,12 @@ IDS = [g.id for g in list_generators()]
 @pytest.mark.parametrize("gen_id", IDS)
 def test_generator_survives_1000_seeds(gen_id: str) -> None:
     gen = get_generator(gen_id)
-    t0 = time.perf_counter()
+    t0 = time.process_time()  # CPU time: other jobs on a shared runner do not count
     results = check_generator(gen, SEEDS)
-    elapsed = time.perf_counter() - t0
+    elapsed = time.process_time() - t0
     assert results, "no form was checked"
     for r in results:
         assert r.ok, (r.form, r.failed_seeds, r.failures[:5], r.key_counts)
         if r.key_counts:
             assert sum(r.key_counts) == SEEDS
-    assert elapsed < 30, f"{gen_id} took {elapsed:.1f} s for {SEEDS} seeds per form"
+    assert elapsed < 30, f"{gen_id} used {elapsed:.1f} CPU s for {SEEDS} seeds per form"

@@ -7,12 +7,12 @@ import itertools
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from tests.property.qti_strategies import KINDS, item_batch
+from tests.qti_support import VALIDATE_PY, assert_zip_valid, semantic
 
 from quizgen.exporters.base import ExportOptions
 from quizgen.exporters.registry import get_exporter
 from quizgen.importers.registry import get_importer
-from tests.property.qti_strategies import KINDS, item_batch
-from tests.qti_support import VALIDATE_PY, assert_zip_valid, semantic
 
 _counter = itertools.count()
 

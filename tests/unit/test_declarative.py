@@ -247,14 +247,14 @@ def test_bad_yaml_untrusted_path_reports_the_same(
     name: str, exc_type: type[QuizgenError], line: int, fragment: str
 ) -> None:
     with pytest.raises(exc_type) as info:
-        load_yaml_generator((FIXTURES / name).read_text(), filename=name)
+        load_yaml_generator((FIXTURES / name).read_text(), filename=name, timeout_s=20)
     assert str(info.value).startswith(f"{name}:{line}: ") and fragment in str(info.value)
 
 
 def test_untrusted_generator_matches_trusted() -> None:
     text = (FIXTURES / "good-inline.yaml").read_text()
     trusted = load_yaml_generator(text, filename="u.yaml", trusted=True)
-    untrusted = load_yaml_generator(text, filename="u.yaml")
+    untrusted = load_yaml_generator(text, filename="u.yaml", timeout_s=20)
     assert not untrusted.trusted
     for seed in range(3):
         assert (

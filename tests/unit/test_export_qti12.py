@@ -9,25 +9,25 @@ from urllib.parse import unquote
 import lxml.html
 import pytest
 from lxml import etree
+from tests.fixtures.export_items import (
+    ALL_ITEMS,
+    FIGURE_ITEM,
+    MC_WEIGHTED,
+    NUM_ABS,
+    SA_CASE,
+    SC_BASIC,
+    SC_LETTER_REFS,
+    SC_NO_SHUFFLE,
+    SC_PENALTY,
+    export_bytes,
+)
+from tests.qti_support import assert_zip_valid, check_zip_golden, need_validator
 
 from quizgen.domain.items import Option, SingleChoiceItem
 from quizgen.errors import ExportError
 from quizgen.exporters.qti12 import Qti12Exporter
 from quizgen.exporters.registry import get_exporter
 from quizgen.markup import math_sources
-from tests.fixtures.export_items import (
-    ALL_ITEMS,
-    FIGURE_ITEM,
-    MC_WEIGHTED,
-    NUM_ABS,
-    SC_BASIC,
-    SC_LETTER_REFS,
-    SC_PENALTY,
-    SC_NO_SHUFFLE,
-    SA_CASE,
-    export_bytes,
-)
-from tests.qti_support import assert_zip_valid, check_zip_golden, need_validator
 
 Q = "{http://www.imsglobal.org/xsd/ims_qtiasiv1p2}"
 

@@ -7,11 +7,6 @@ import zipfile
 
 import pytest
 from lxml import etree
-
-from quizgen.errors import ExportError
-from quizgen.exporters.registry import get_exporter
-from quizgen.markup import math_sources
-from quizgen.render.mathml import tex_from_mathml
 from tests.fixtures.export_items import (
     ALL_ITEMS,
     ESSAY_ITEM,
@@ -25,6 +20,11 @@ from tests.fixtures.export_items import (
     export_bytes,
 )
 from tests.qti_support import assert_zip_valid, check_zip_golden, need_validator, v2_integrity
+
+from quizgen.errors import ExportError
+from quizgen.exporters.registry import get_exporter
+from quizgen.markup import math_sources
+from quizgen.render.mathml import tex_from_mathml
 
 FMT = "qti21"
 NS = "http://www.imsglobal.org/xsd/imsqti_v2p1"

@@ -7,9 +7,6 @@ import zipfile
 
 import pytest
 from lxml import etree
-
-from quizgen.exporters.registry import get_exporter
-from quizgen.render.mathml import tex_from_mathml
 from tests.fixtures.export_items import (
     ALL_ITEMS,
     ESSAY_ITEM,
@@ -19,6 +16,9 @@ from tests.fixtures.export_items import (
     export_bytes,
 )
 from tests.qti_support import assert_zip_valid, check_zip_golden, need_validator, v2_integrity
+
+from quizgen.exporters.registry import get_exporter
+from quizgen.render.mathml import tex_from_mathml
 
 NS = "http://www.imsglobal.org/xsd/imsqtiasi_v3p0"
 Q = f"{{{NS}}}"

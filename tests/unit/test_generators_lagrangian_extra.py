@@ -176,8 +176,8 @@ def test_generalised_force_by_finite_differences(gen_id: str) -> None:
         assert item.answer.value == pytest.approx(q_expected, rel=1e-8, abs=1e-9)
     assert seen == set(type(gen(gen_id)).scenarios)  # type: ignore[attr-defined]
     for seed in range(60):
-        value, p = mcq_key_value(gen_id, seed)
-        pos, q0, force = _position(str(p["scenario"]), p)
+        value, mp = mcq_key_value(gen_id, seed)
+        pos, q0, force = _position(str(mp["scenario"]), mp)
         dr = (pos(q0 + h) - pos(q0 - h)) / (2 * h)
         assert value == round_sig(float(force @ dr), 3)
 
@@ -194,9 +194,12 @@ def test_generalised_force_conservative_part_is_minus_grad_v() -> None:
         th, length, mass, f = (math.radians(float(p["angle"])), float(p["length"]),
                                float(p["m"]), float(p["F1"]))
         h = 1e-6
-        V = lambda q: -mass * G * length * math.cos(q)  # noqa: E731, N806
-        W = lambda q: f * length * math.sin(q)  # noqa: E731, N806 - work potential of the constant F
-        expected = -(V(th + h) - V(th - h)) / (2 * h) + (W(th + h) - W(th - h)) / (2 * h)
+
+        def w_minus_v(q: float, m_: float = mass, l_: float = length, f_: float = f) -> float:
+            # W = F l sin θ is the work potential of the constant F, V = −m g l cos θ
+            return f_ * l_ * math.sin(q) + m_ * G * l_ * math.cos(q)
+
+        expected = (w_minus_v(th + h) - w_minus_v(th - h)) / (2 * h)
         assert item.answer.value == pytest.approx(expected, rel=1e-7)
 
 
@@ -229,8 +232,8 @@ def test_dalembert_matches_newton() -> None:
         assert item.answer.value == pytest.approx(acc, rel=1e-9)
     assert scenarios == {"incline-hanging", "double-incline"}
     for seed in range(60):
-        value, p = mcq_key_value("generalised.dalembert", seed)
-        assert value == round_sig(_newton(p)[0], 3)
+        value, mp = mcq_key_value("generalised.dalembert", seed)
+        assert value == round_sig(_newton(mp)[0], 3)
 
 
 # -- Lagrange's equation for a generated system ---------------------------------------------------
@@ -339,7 +342,7 @@ def test_lagrangian_eom_energy_conserved_along_key_trajectory() -> None:
         f = _eom_fn(key.expr, p)
         mass, pot = _system(p)
 
-        def rhs(t: float, y: np.ndarray) -> list[float]:
+        def rhs(t: float, y: np.ndarray, f: Callable[..., float] = f) -> list[float]:
             q, v = float(y[0]), float(y[1])
             f0, f1 = f(q, v, 0.0), f(q, v, 1.0)
             return [v, -f0 / (f1 - f0)]  # the key is linear in q̈
@@ -420,7 +423,8 @@ def test_radial_equation_key_by_finite_differences() -> None:
             pts = rng.uniform([0.2, -1, -1, 0], [2, 1, 1, 3], size=(5, 4))
             el = np.array([_bead_el(scenario, vals, *pt) for pt in pts])
 
-            def ev(e: sp.Expr, pt: np.ndarray, vals: dict[str, float] = vals) -> float:
+            def ev(e: sp.Expr, pt: np.ndarray, vals: dict[str, float] = vals,
+                   syms: dict[str, sp.Symbol] = syms) -> float:
                 sub = {syms.get(n, sp.Symbol(n)): x for n, x in vals.items()}
                 sub.update({sp.Symbol("r", real=True): pt[0], sp.Symbol("rdot", real=True): pt[1],
                             sp.Symbol("rddot", real=True): pt[2], sp.Symbol("t", real=True): pt[3]})
@@ -461,7 +465,7 @@ def test_bead_position_matches_integrated_equation_of_motion() -> None:
         assert item.variant is not None
         p = item.variant.params
         w, r0, t_end = float(p["omega"]), float(p["r0"]) / 100, float(p["t"])
-        sol = solve_ivp(lambda t, y: [y[1], w * w * y[0]], (0.0, t_end), [r0, 0.0],
+        sol = solve_ivp(lambda t, y, w=w: [y[1], w * w * y[0]], (0.0, t_end), [r0, 0.0],
                         method="DOP853", rtol=1e-12, atol=1e-14)
         assert item.answer.value == pytest.approx(float(sol.y[0, -1]), rel=1e-7)
 
@@ -578,9 +582,16 @@ def _lagrange_residual_fd(lag: Callable[[np.ndarray, np.ndarray], float], x: np.
 
         def p_of(s: float, e: np.ndarray = e) -> float:
             xs, vs = x + v * s + 0.5 * a * s * s, v + a * s
-            return d(lambda h: lag(xs, vs + h * e), 0.0, 1e-3)
 
-        out[j] = d(p_of, 0.0, 1e-3) - d(lambda h: lag(x + h * e, v), 0.0, 1e-3)
+            def along_v(h: float, e: np.ndarray = e) -> float:
+                return lag(xs, vs + h * e)
+
+            return d(along_v, 0.0, 1e-3)
+
+        def along_x(h: float, e: np.ndarray = e) -> float:
+            return lag(x + h * e, v)
+
+        out[j] = d(p_of, 0.0, 1e-3) - d(along_x, 0.0, 1e-3)
     return out
 
 
@@ -593,9 +604,10 @@ def test_charged_lagrangian_key_gives_lorentz_force_and_distractors_do_not() -> 
             c = _charged_state_values(rng)
             consts = {sp.Symbol(n, positive=True): v for n, v in c.items()}
 
-            def lag_of(e: sp.Expr) -> Callable[[np.ndarray, np.ndarray], float]:
+            def lag_of(e: sp.Expr, consts: dict[sp.Symbol, float] = consts
+                       ) -> Callable[[np.ndarray, np.ndarray], float]:
                 f = sp.lambdify(order, e.subs(consts), "math")
-                return lambda xx, vv: float(f(*xx, *vv))
+                return lambda xs, vs: float(f(*xs, *vs))
 
             x0, v0 = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
             acc = _lorentz(c["q"], c["m"], c["B"], c["E"], ef, v0)
@@ -663,3 +675,15 @@ def test_worked_numeric_solutions_end_with_units() -> None:
         assert item.answer.unit == g.answer_unit
         rng = make_rng(4)
         assert g.sample(rng) == item.variant.params  # type: ignore[union-attr]
+
+
+def test_figures_for_the_pendulum_and_the_incline_only() -> None:
+    seen = set()
+    for gen_id in ("generalised.generalised-force", "generalised.generalised-force-linear"):
+        for seed in range(40):
+            item = gen(gen_id).generate(seed, 0, "numeric")
+            assert item.variant is not None
+            scenario = item.variant.params["scenario"]
+            seen.add(scenario)
+            assert (item.figure is not None) == (scenario in ("pendulum", "incline"))
+    assert seen == {"polar-theta", "polar-r", "pendulum", "incline"}

@@ -113,3 +113,17 @@ def test_choice_params_display_their_own_precision() -> None:
     assert P("g", "m/s^2", choices=(9.81,)).display_decimals == 2
     assert P("n", choices=(2, 3)).display_decimals == 0
     assert P("m", "kg", 0.5, 5.0, 0.5).display_decimals == 1
+
+
+def test_key_slots_are_independent_across_generators() -> None:
+    """Same seed, different generators: key slots agree about 1/4 of the time, not always."""
+    from quizgen.domain import SingleChoiceItem
+    from quizgen.generators.registry import get_generator
+
+    a, b = get_generator("oscillator.equation"), get_generator("atwood.equation")
+    same = 0
+    for seed in range(200):
+        ia, ib = a.generate(seed, 0, "mcq"), b.generate(seed, 0, "mcq")
+        assert isinstance(ia, SingleChoiceItem) and isinstance(ib, SingleChoiceItem)
+        same += ia.correct_index() == ib.correct_index()
+    assert 20 <= same <= 80

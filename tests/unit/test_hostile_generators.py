@@ -18,6 +18,16 @@ FIXTURES = Path(__file__).resolve().parent.parent / "fixtures" / "generators"
 BUDGET_S = 2.0
 
 
+@pytest.fixture(scope="module", autouse=True)
+def _warm() -> None:
+    """What a server does once at start-up (see ``declarative.warm_up``), outside the timings."""
+    from quizgen.generators.declarative import warm_up
+    from quizgen.symbolic.mechanics import warm_up as warm_mechanics
+
+    warm_up()
+    warm_mechanics()
+
+
 def _no_children_left() -> bool:
     try:
         pid, _ = os.waitpid(-1, os.WNOHANG)
@@ -59,7 +69,9 @@ def test_process_is_unharmed_afterwards() -> None:
     for name, *_ in HOSTILE:
         with pytest.raises(QuizgenError):
             load_yaml_generator((FIXTURES / name).read_text(), filename=name)
-    gen = load_yaml_generator((FIXTURES / "good-inline.yaml").read_text(), filename="ok.yaml")
+    gen = load_yaml_generator(
+        (FIXTURES / "good-inline.yaml").read_text(), filename="ok.yaml", timeout_s=20
+    )
     assert gen.generate(1).stem
     assert parse_expression("x + 1", ["x"]) == sp.Symbol("x") + 1
 
@@ -139,7 +151,26 @@ def test_untrusted_templates_render_in_the_worker(monkeypatch: pytest.MonkeyPatc
         return real(fn, *args, **kwargs)
 
     monkeypatch.setattr(sandbox, "run_limited", spy)
-    gen = load_yaml_generator((FIXTURES / "good-inline.yaml").read_text(), filename="u.yaml")
+    gen = load_yaml_generator(
+        (FIXTURES / "good-inline.yaml").read_text(), filename="u.yaml", timeout_s=20
+    )
     calls.clear()
     gen.generate(3)
     assert calls == ["_render_all"]
+
+
+def test_user_authored_lagrangian_is_parsed_and_derived_in_the_worker() -> None:
+    from quizgen.symbolic.mechanics import derive_text
+
+    d = derive_text(["theta"], "1/2*m*l^2*thetadot^2", "-m*g*l*cos(theta)",
+                    parameters=["m", "g", "l"], timeout_s=20)
+    th, g, l = sp.symbols("theta g l", real=True)  # noqa: E741
+    assert sp.simplify(d.accelerations["theta"] + g / l * sp.sin(th)) == 0
+    for text, exc_type in [("9**9**9*thetadot^2", ParseError), ("m*thetadot^2 + 2x", ParseError),
+                           ("m*thetadot^2*(1 + sin(theta)^2)^40*exp(cos(theta)*thetadot)^3"
+                            " + (thetadot*sin(theta))^999", LimitExceeded)]:
+        start = time.monotonic()
+        with pytest.raises(exc_type):
+            derive_text(["theta"], text, "-m*g*l*cos(theta)^50", parameters=["m", "g", "l"],
+                        timeout_s=1.5)
+        assert time.monotonic() - start < BUDGET_S

@@ -94,3 +94,25 @@ def test_mathml_sanitiser_keeps_only_mathml() -> None:
     assert tex_to_mathml("\\frac{1}{2}").startswith("<math")
     fallback = tex_to_mathml("\\frac{")
     assert "\\" not in fallback
+
+
+def test_figure_svg_is_valid_escaped_xml() -> None:
+    from lxml import etree
+
+    from quizgen.domain.figure import Figure, Label, Rect, Spring
+    from quizgen.render.svg import figure_to_svg
+
+    fig = Figure(width=4, height=2, alt="a <spring> & block", elements=[
+        Spring(start=(0, 1), end=(2, 1)),
+        Rect(corner=(2, 0.5), size=(1, 1), fill="url(javascript:x)"),
+        Label(at=(2.5, 1), text="$m_1$ </text><script>x</script>", anchor="left"),
+    ])
+    svg = figure_to_svg(fig, width_px=200)
+    root = etree.fromstring(svg.encode())
+    assert root.tag == "{http://www.w3.org/2000/svg}svg"
+    assert float(root.get("width")) >= 200
+    assert not root.xpath("//*[local-name()='script']")
+    assert "javascript" not in svg  # colours are allow-listed
+    texts = root.xpath("//*[local-name()='text']/text()")
+    assert texts and texts[0].startswith("m₁") and "<script>" in texts[0]
+    assert root.xpath("//*[local-name()='title']/text()") == ["a <spring> & block"]

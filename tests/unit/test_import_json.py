@@ -27,7 +27,7 @@ def test_bare_array_and_bad_item_reported_with_line() -> None:
 
 
 @pytest.mark.parametrize("data", [b"{not json", b'{"schema": "other/1", "items": []}',
-                                  b'{"schema": "quizgen-items/1"}', b"[" * 100 + b"]" * 100])
+                                  b'{"schema": "quizgen-items/1"}', b"[" * 100_000 + b"]" * 100_000])
 def test_refused(data: bytes) -> None:
     with pytest.raises(ImportError_):
         get_importer("json").read(data, filename="i.json")

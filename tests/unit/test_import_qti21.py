@@ -8,10 +8,10 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from tests.fixtures.export_items import ALL_ITEMS, SC_BASIC, export_bytes
 
 from quizgen.errors import ImportError_
 from quizgen.importers.registry import get_importer
-from tests.fixtures.export_items import ALL_ITEMS, SC_BASIC, export_bytes
 
 NS21 = "http://www.imsglobal.org/xsd/imsqti_v2p1"
 NS22 = "http://www.imsglobal.org/xsd/imsqti_v2p2"

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 from lxml import etree
+from tests.qti_support import check_bytes, need_validator
 
 from quizgen.render.mathml import MATHML_NS, convert_tex, tex_from_mathml, tex_to_mathml
-from tests.qti_support import check_bytes, need_validator
 
 FORMULAS = [
     r"\frac{a}{b}", r"\sqrt[3]{x}", r"\dot{q} \ddot x \vec{F} \hat p", r"\left( x \right)",
@@ -63,3 +63,27 @@ def test_schema_valid(template: str) -> None:
             doc = template.replace("{}", tex_to_mathml(tex, display)).encode()
             status, errors = check_bytes("item.xml", doc)
             assert status == "ok", (tex, errors)
+
+
+def _direct(tex: str, display: bool) -> str:
+    from quizgen.render import mathml
+
+    mathml.convert_tex.cache_clear()
+    orig = mathml._via_template
+    mathml._via_template = lambda t, d: None  # type: ignore[assignment]
+    try:
+        return mathml.convert_tex(tex, display).xml
+    finally:
+        mathml._via_template = orig  # type: ignore[assignment]
+        mathml.convert_tex.cache_clear()
+
+
+@pytest.mark.parametrize("tex", [
+    r"3\,\mathrm{kg}", r"m = 2.5 + 10^{-3}", r"\frac{12}{7}", r"\sqrt[3]{8}", r"x^2_3",
+    r"\text{3 kg}", r"a_{1} + 4.9", r"-15", r"1{,}000", r"x^2", r"a < 2 \& b", r"\frac12",
+    r"\frac{3}{4}\cdot 5 < 7", r"9 + 8 + 7 + 6 + 5 + 4 + 3 + 2 + 1", r"x^{23} + 2^{10}",
+    r"\overset{2}{3} \underset{4}{5}", r"v = 3\,\mathrm{m/s}, \; p = 0.6 \cdot 10^{4}",
+])
+def test_number_template_cache_gives_the_same_mathml(tex: str) -> None:
+    for display in (False, True):
+        assert convert_tex(tex, display).xml == _direct(tex, display)

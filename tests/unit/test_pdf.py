@@ -289,3 +289,47 @@ def test_cli_builds_a_paper_and_reports_impossible_specs(tmp_path: Path) -> None
     assert result.exit_code == 1
     assert "section 1 ('Lagrange') asks for 150 items but only" in result.output
     assert "Traceback" not in result.output
+
+
+def _glyph_positions(data: bytes) -> list[tuple[str, float, float]]:
+    out: list[tuple[str, float, float]] = []
+
+    def visit(text: str, cm: list[float], tm: list[float], font: object, size: float) -> None:
+        if text.strip():
+            out.append((text.strip(), tm[4] * cm[0] + cm[4], tm[5] * cm[3] + cm[5]))
+
+    for page in PdfReader(io.BytesIO(data)).pages:
+        page.extract_text(visitor_text=visit)
+    return out
+
+
+def test_inline_math_sits_on_the_baseline_and_display_math_is_centred() -> None:
+    item = parse_item({"id": "pos", "type": "essay",
+                       "stem": "Here θ-free words and $\\theta$ inline.\n\n$$\\sum_i m_i = M$$"})
+    spec = PaperSpec.model_validate(small_spec_data(sections=[{"bank": BANK, "count": 1}]))
+    paper = assemble(spec, {BANK: [item]}, generators=REG)
+    glyphs = _glyph_positions(pdf.question_paper_pdf(paper, "A"))
+    words = next(g for g in glyphs if g[0].startswith("Here"))
+    theta = next(g for g in glyphs if g[0] == "θ")
+    assert abs(theta[2] - words[2]) < 0.01  # same baseline
+    sigma = next(g for g in glyphs if g[0] == "∑")
+    body_left = pdf.MARGIN_X + pdf.NUM_W
+    centre = body_left + (pdf.FRAME_W - pdf.NUM_W) / 2
+    assert centre - 60 < sigma[1] < centre  # a ~50 pt formula centred in the column
+    assert sigma[2] < words[2]  # below the paragraph
+
+
+def test_formula_cache_persists_layouts_across_runs(tmp_path: Path) -> None:
+    from quizgen.render.formula_cache import FormulaCache
+
+    first = FormulaCache(tmp_path / "f.sqlite3")
+    box = first.get_or_layout("\\frac{\\partial L}{\\partial \\dot q}", 10.5)
+    again = first.get_or_layout("\\frac{\\partial L}{\\partial \\dot q}", 12.0)
+    assert first.stats.misses == 1 and first.stats.memory_hits == 1  # one layout, two sizes
+    assert abs(again.width / box.width - 12.0 / 10.5) < 1e-9
+    first.flush()
+    second = FormulaCache(tmp_path / "f.sqlite3")
+    assert second.get_or_layout("\\frac{\\partial L}{\\partial \\dot q}", 10.5) == box
+    assert second.stats.disk_hits == 1 and second.stats.misses == 0
+    assert second.stats.hit_rate == 1.0
+    assert "∂" in box.text()

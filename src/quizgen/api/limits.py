@@ -8,9 +8,9 @@ import time
 from collections.abc import Callable
 from typing import Any, TypeVar
 
-import orjson
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from quizgen.db import fastjson
 from quizgen.errors import LimitExceeded, QuizgenError
 
 T = TypeVar("T")
@@ -80,7 +80,7 @@ class BodyLimitMiddleware:
 
 
 async def _refuse(send: Send, max_bytes: int) -> None:
-    body = orjson.dumps({
+    body = fastjson.dumps({
         "type": "https://quizgen.invalid/problems/limit-exceeded", "title": "Limit exceeded",
         "status": 413, "detail": f"request body over {max_bytes} bytes",
     })

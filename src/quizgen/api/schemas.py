@@ -157,7 +157,7 @@ class PaperPublic(_Out):
 
 
 class StudentLinkCreate(_In):
-    hours: float = Field(default=168.0, gt=0, le=24 * 90)
+    hours: float = Field(default=168.0, gt=0, le=24 * 90, description="Validity (capped).")
 
 
 class StudentLinkPublic(_Out):

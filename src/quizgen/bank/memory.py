@@ -116,6 +116,10 @@ class MemoryRepository:
                 return self._users.get(rec.user_id)
         return None
 
+    def active_key_hashes(self, prefix: str) -> list[tuple[int, str]]:
+        return [(rec.user_id, h) for rec, h in self._keys.values()
+                if rec.prefix == prefix and rec.revoked is None]
+
     # banks and shares
     def create_bank(
         self, name: str, title: str, owner_id: int, *, visibility: str = "private",

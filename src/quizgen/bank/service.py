@@ -16,8 +16,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import orjson
-
 from quizgen.bank.repository import (
     SYSTEM_USER,
     BankRec,
@@ -29,6 +27,7 @@ from quizgen.bank.repository import (
     UserRec,
     search_text_of,
 )
+from quizgen.db import fastjson
 from quizgen.domain.identity import content_hash
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.domain.ops import ensure_id
@@ -41,6 +40,7 @@ from quizgen.errors import (
 )
 
 ROLES = ("admin", "instructor")
+KEY_PREFIX = 10  # "qz_" + 7 random characters: shown in listings, used to find the hash
 MAX_ID = 200
 MAX_TOPIC = 300
 MAX_TAG = 200
@@ -91,15 +91,20 @@ def new_key() -> str:
 def issue_key(repo: Repository, user_id: int, label: str = "") -> tuple[str, int]:
     """Create a key for ``user_id``; the plain key is returned once and never stored."""
     key = new_key()
-    rec = repo.add_key(user_id, hash_key(key), key[:10], label)
+    rec = repo.add_key(user_id, hash_key(key), key[:KEY_PREFIX], label)
     return key, rec.id
 
 
 def authenticate(repo: Repository, key: str) -> Principal:
+    """The key's owner: candidates are found by the key's public prefix, then the SHA-256 of
+    the presented key is compared with each stored hash in constant time."""
     digest = hash_key(key)
-    user = repo.user_by_key_hash(digest)
-    # The look-up is by the hash (an index probe); compare again in constant time anyway.
-    if user is None or not hmac.compare_digest(digest, hash_key(key)):
+    user_id = None
+    for uid, stored in repo.active_key_hashes(key[:KEY_PREFIX]):
+        if hmac.compare_digest(stored, digest):
+            user_id = uid
+    user = repo.get_user(user_id) if user_id is not None else None
+    if user is None:
         raise AuthError("invalid or revoked API key")
     return Principal.of(user)
 
@@ -209,7 +214,7 @@ def new_item(item: Item) -> NewItem:
         data.pop(key, None)
     return NewItem(
         item_id=item.id,
-        data=orjson.dumps(data).decode(),
+        data=fastjson.dumps(data).decode(),
         content_hash=content_hash(data),
         type=item.type,
         topic=item.topic,
@@ -224,7 +229,8 @@ def _check_columns(item: Item) -> None:
     """The indexed columns' limits, checked alike on every database."""
     problems = []
     if len(item.id) > MAX_ID or not _ID_OK(item.id):
-        problems.append(f"id must be 1-{MAX_ID} characters without control characters or ':'")
+        problems.append(f"id must be 1-{MAX_ID} characters without control characters, "
+                        "':' or '/'")
     if len(item.topic) > MAX_TOPIC or "\x00" in item.topic:
         problems.append(f"topic must be at most {MAX_TOPIC} characters")
     if len(item.tags) > MAX_TAGS or any(len(t) > MAX_TAG or "\x00" in t for t in item.tags):
@@ -234,13 +240,14 @@ def _check_columns(item: Item) -> None:
 
 
 def _ID_OK(text: str) -> bool:  # noqa: N802 - reads as a predicate constant
-    return bool(text) and ":" not in text and all(c >= " " and c != "\x7f" for c in text)
+    return bool(text) and not set(text) & {":", "/"} and all(c >= " " and c != "\x7f"
+                                                           for c in text)
 
 
 def item_of(stored: StoredItem | str, version: int | None = None) -> Item:
     """The domain item of a stored row (or version JSON), with its ``version`` set."""
     text = stored if isinstance(stored, str) else stored.data
-    data = orjson.loads(text)
+    data = fastjson.loads(text)
     v = version if version is not None else (
         stored.version if isinstance(stored, StoredItem) else None)
     if v is not None:

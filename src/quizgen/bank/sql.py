@@ -71,9 +71,10 @@ from quizgen.bank.repository import (
     like_escape,
     utcnow,
 )
-from quizgen.errors import ConflictError, NotFoundError
+from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
 SQLITE_BUSY_MS = 60_000
+ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 _WRITE = "quizgen_write"
 
 
@@ -81,7 +82,9 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     """An engine for ``url``; SQLite gets WAL, busy timeout and IMMEDIATE write transactions."""
     parsed = make_url(url)
     if parsed.get_backend_name() != "sqlite":
-        kwargs.setdefault("pool_pre_ping", True)
+        # No pre-ping: it costs a round trip per request; a dropped connection surfaces as
+        # a 503 problem once and is replaced by the pool.
+        kwargs.setdefault("pool_recycle", 1800)
         kwargs.setdefault("pool_size", 10)
         kwargs.setdefault("max_overflow", 20)
         return create_engine(url, **kwargs)
@@ -116,6 +119,22 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
 def _bulk(conn: Connection, table: str, columns: Sequence[str], rows: list[tuple[Any, ...]]) -> None:
     """``INSERT`` many rows through the driver's executemany (names are ours, never input)."""
     if not rows:
+        return
+    if conn.dialect.name == "postgresql":  # COPY: an order of magnitude above executemany
+        import psycopg
+
+        raw = conn.connection.driver_connection
+        assert raw is not None
+        try:
+            with raw.cursor() as cur, cur.copy(
+                f"COPY {table} ({', '.join(columns)}) FROM STDIN"
+            ) as copy:
+                for row in rows:
+                    copy.write_row(row)
+        except psycopg.errors.IntegrityError as exc:
+            raise ConflictError("conflicting write (already exists?)") from exc
+        except psycopg.errors.DataError as exc:
+            raise ValidationError("a value cannot be stored (NUL character, or too long)") from exc
         return
     mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
     sql = (f"INSERT INTO {table} ({', '.join(columns)}) "
@@ -187,6 +206,9 @@ class SqlRepository:
         self.engine = engine
         self._write_engine = engine.execution_options(**{_WRITE: True})
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
+        # A single SELECT needs no BEGIN/ROLLBACK round trips on PostgreSQL.
+        self._query_engine = (engine.execution_options(isolation_level="AUTOCOMMIT")
+                              if engine.dialect.name == "postgresql" else engine)
 
     @classmethod
     def from_url(cls, url: str, **kwargs: Any) -> SqlRepository:
@@ -266,6 +288,13 @@ class SqlRepository:
                 .where(ApiKey.key_hash == key_hash, ApiKey.revoked.is_(None))
             )
             return _user(row) if row else None
+
+    def active_key_hashes(self, prefix: str) -> list[tuple[int, str]]:
+        """(user id, SHA-256) of the unrevoked keys starting with ``prefix`` (not secret)."""
+        with self._read() as s:
+            rows = s.execute(select(ApiKey.user_id, ApiKey.key_hash).where(
+                ApiKey.prefix == prefix, ApiKey.revoked.is_(None)))
+            return [(int(r[0]), str(r[1])) for r in rows]
 
     # ------------------------------------------------------------------ banks and shares
     def create_bank(
@@ -396,6 +425,9 @@ class SqlRepository:
                 (pk, tag) for pk, it in zip(pks, items, strict=True)
                 for tag in dict.fromkeys(it.tags)
             ])
+            if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
+                for table in ("items", "item_versions", "item_tags"):
+                    conn.exec_driver_sql(f"ANALYZE {table}")
             return len(pks)
 
     @staticmethod
@@ -571,7 +603,7 @@ class SqlRepository:
             values[f"tag{i}"] = tag
         for i, word in enumerate(words):
             values[f"word{i}"] = f"%{like_escape(word)}%"
-        with self.engine.connect() as conn:
+        with self._query_engine.connect() as conn:
             sql, names, consts = self._search_sql(conn, shape)
             values = {**consts, **values}
             params: Any = tuple(values[n] for n in names) if names is not None else values

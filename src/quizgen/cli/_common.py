@@ -34,7 +34,7 @@ def warn(message: str) -> None:
 
 def report_problems(problems: list[Problem]) -> None:
     for p in problems:
-        prefix = "warning: " if p.severity == "warning" else ""
+        prefix = {"warning": "warning: ", "info": "note: "}.get(p.severity, "")
         typer.echo(f"{p.location}: {prefix}{p.message}", err=True)
 
 

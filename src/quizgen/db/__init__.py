@@ -1,9 +1,8 @@
 """Database schema management: Alembic, driven from code so it works from an installed wheel.
 
-``upgrade(url)`` is what ``quizgen db upgrade`` and ``quizgen serve`` run.  On SQLite the
-upgrade happens under a process-wide file lock-free guard: Alembic's own version table update
-runs in the migration transaction, so two workers starting together are serialised by the
-database lock (``BEGIN IMMEDIATE``), and the loser finds the schema at head.
+``upgrade(url)`` is what ``quizgen db upgrade`` and ``quizgen serve`` run (``serve`` does it
+once, in the parent process, before any worker starts). The migration scripts are located via
+:mod:`quizgen.paths`, so this works from an installed wheel as well as from a checkout.
 """
 
 from __future__ import annotations

@@ -331,4 +331,8 @@ def item_to_json_dict(item: Item) -> dict[str, Any]:
     """The item as JSON-compatible data, default-valued fields omitted except ``id``/``type``."""
     data: dict[str, Any] = item.model_dump(mode="json", exclude_defaults=True)
     data = {"id": item.id, "type": item.type, **data}
+    if item.figure is not None:  # discriminators (`kind`) are defaults but must stay
+        data["figure"] = item.figure.model_dump(mode="json")
+    if item.variant is not None:
+        data["variant"] = item.variant.model_dump(mode="json")
     return data

@@ -12,7 +12,8 @@ def ensure_id(item: Item) -> Item:
     """Return ``item`` with its ``id`` derived from content if it has none."""
     if item.id:
         return item
-    data = item.model_dump(mode="json")
+    data = item.model_dump(mode="json", exclude_defaults=True)
+    data["type"] = item.type
     return item.model_copy(update={"id": derive_id(data)})
 
 

@@ -107,12 +107,8 @@ class _Builder:
     # --- small helpers ---------------------------------------------------------------------
     def el(self, parent: etree._Element | None, tag: str, **attrs: str) -> etree._Element:
         if parent is None:
-            e = etree.Element(self._q + tag, nsmap=_ns({None: self.f.ns, "xsi": XSI}))
-        else:
-            e = etree.SubElement(parent, self._q + tag)
-        for k, v in attrs.items():
-            e.set(k, v)
-        return e
+            return etree.Element(self._q + tag, attrs, nsmap=_ns({None: self.f.ns, "xsi": XSI}))
+        return etree.SubElement(parent, self._q + tag, attrs)
 
     def math(self, tex: str, display: bool) -> str:
         res = convert_tex(tex, display)
@@ -378,7 +374,11 @@ def _after_stem(body: etree._Element, q: str) -> int:
 
 
 def _title(item: Item) -> str:
-    plain = " ".join(to_plain(item.stem).split())
+    """A short plain title: the stem's first line without markup (cheap: no full render)."""
+    first = item.stem.strip().split("\n", 1)[0]
+    if len(first) > 80:
+        first = first[:80]
+    plain = " ".join(to_plain(first).split())
     return plain[:77] + "…" if len(plain) > 80 else plain or item.id
 
 

@@ -179,6 +179,12 @@ def html(text: str, math: MathFn | None, *, inline: bool = False) -> str:
 
 def append_xhtml(parent: etree._Element, fragment: str, ns: str) -> None:
     """Parse an XHTML fragment (from ``to_html``) into ``parent`` in namespace ``ns``."""
+    if "<" not in fragment and "&" not in fragment:  # plain text: no parse needed
+        if len(parent):
+            parent[-1].tail = (parent[-1].tail or "") + fragment
+        else:
+            parent.text = (parent.text or "") + fragment
+        return
     wrapper = etree.fromstring(
         f'<wrap xmlns="{ns}">{fragment}</wrap>'.encode(),
         etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=True),

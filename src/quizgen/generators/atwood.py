@@ -172,6 +172,9 @@ class AtwoodEquation(SymbolicChoiceGenerator):
     tags = ("atwood", "equation-of-motion")
     params = (Param("coord", choices=("x", "y")),)
 
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        return str(params["coord"])
+
     def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
         q = str(params["coord"])
         return (q, q + "dot", q + "ddot")

@@ -207,7 +207,9 @@ class Generator(ABC):
             variant_id=variant_id(self.id, self.version, chosen, form),
         )
         item = item.model_copy(update={"variant": variant, "topic": item.topic or self.topic})
-        data = item.model_dump(mode="json")
+        data = item.model_dump(mode="json", exclude_defaults=True)
+        data["type"] = item.type
+        data["variant"] = variant.model_dump(mode="json")
         return item.model_copy(update={"id": item.id or derive_id(data)})
 
     def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:

@@ -25,6 +25,10 @@ FAMILY_MODULES: tuple[str, ...] = (
     "lagrange",
     "bead",
     "charged",
+    # written by a second engineer (G2) on the same kit pattern
+    "generalised",
+    "rotating_bead",
+    "charged_particle",
 )
 
 

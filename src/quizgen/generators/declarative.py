@@ -387,57 +387,6 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
     if spec.unknown in given:
         raise ctx.fail(("unknown",), f"{spec.unknown!r} is both given and unknown")
 
-    # -- solve for the unknown ------------------------------------------------------------------
-    solve_for = [table[n] for n in var_units if n not in given]
-    involved = [lhs - rhs for lhs, rhs in residuals if (lhs - rhs).free_symbols & set(solve_for)]
-    try:
-        # check=False: every root is validated numerically per variant (real, positive where
-        # declared, valid_if, and substituted back into every equation), which is stricter
-        # than sympy's symbolic check and avoids its slow lazy imports
-        solutions = sympy.solve(involved, solve_for, dict=True, check=False)
-    except NotImplementedError:
-        raise ctx.fail(("unknown",), f"sympy cannot solve the model for {spec.unknown}",
-                       GenerationError) from None
-    given_syms = {table[n] for n in given}
-    roots: list[Root] = []
-    var_tex = {n: model.symbols.get(n) or sympy.latex(table[n]) for n in var_units}
-    placeholders: dict[str, str] = {}
-    seen_roots: set[str] = set()
-    for sol in solutions:
-        u = sol.get(table[spec.unknown])
-        if u is None or not u.free_symbols <= given_syms:
-            continue
-        if sympy.count_ops(u) > MAX_EXPR_OPS:
-            raise ctx.fail(("unknown",), "the solved expression is too large", LimitExceeded)
-        key = sympy.srepr(u)
-        if key in seen_roots:
-            continue
-        seen_roots.add(key)
-        values = {s.name: e for s, e in sol.items() if e.free_symbols <= given_syms}
-        shown = readable_form(u)
-        plain_tex = {sympy.Symbol(n): var_tex[n] for n in var_units}
-        tex = sympy.latex(shown, symbol_names=plain_tex)
-        sub_tex, placeholders = substitution_template(u, list(given))
-        roots.append(Root(values=values, tex=tex, sub_tex=sub_tex))
-    if not roots:
-        raise ctx.fail(("unknown",), f"the model cannot be solved for {spec.unknown!r} from "
-                       f"{', '.join(given)}", GenerationError)
-    for r in roots:
-        try:
-            units.check_dimension(r.values[spec.unknown], var_units, spec.answer.unit,
-                                  context=f"answer {spec.unknown}")
-        except QuizgenError as exc:
-            raise ctx.wrap(("answer", "unit"), exc) from None
-    try:
-        answer_factor = units.conversion_factor(var_units[spec.unknown], spec.answer.unit)
-    except QuizgenError as exc:
-        raise ctx.wrap(("answer", "unit"), exc) from None
-    power_bases = frozenset(
-        n for n in given
-        if any(p.base == table[n] and p.exp not in (sympy.Rational(1, 2), -1, sympy.Rational(-1, 2))
-               for r in roots for p in r.values[spec.unknown].atoms(sympy.Pow))
-    )
-
     # -- relations and distractors --------------------------------------------------------------
     all_table = dict(table)
     for n in param_names:
@@ -509,6 +458,57 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
             except ParseError as exc:
                 raise ctx.wrap(("distractors", i, "feedback"), exc) from None
 
+    # -- solve for the unknown ------------------------------------------------------------------
+    solve_for = [table[n] for n in var_units if n not in given]
+    involved = [lhs - rhs for lhs, rhs in residuals if (lhs - rhs).free_symbols & set(solve_for)]
+    try:
+        # check=False: every root is validated numerically per variant (real, positive where
+        # declared, valid_if, and substituted back into every equation), which is stricter
+        # than sympy's symbolic check and avoids its slow lazy imports
+        solutions = sympy.solve(involved, solve_for, dict=True, check=False)
+    except NotImplementedError:
+        raise ctx.fail(("unknown",), f"sympy cannot solve the model for {spec.unknown}",
+                       GenerationError) from None
+    given_syms = {table[n] for n in given}
+    roots: list[Root] = []
+    var_tex = {n: model.symbols.get(n) or sympy.latex(table[n]) for n in var_units}
+    placeholders: dict[str, str] = {}
+    seen_roots: set[str] = set()
+    for sol in solutions:
+        u = sol.get(table[spec.unknown])
+        if u is None or not u.free_symbols <= given_syms:
+            continue
+        if sympy.count_ops(u) > MAX_EXPR_OPS:
+            raise ctx.fail(("unknown",), "the solved expression is too large", LimitExceeded)
+        key = sympy.srepr(u)
+        if key in seen_roots:
+            continue
+        seen_roots.add(key)
+        values = {s.name: e for s, e in sol.items() if e.free_symbols <= given_syms}
+        shown = readable_form(u)
+        plain_tex = {sympy.Symbol(n): var_tex[n] for n in var_units}
+        tex = sympy.latex(shown, symbol_names=plain_tex)
+        sub_tex, placeholders = substitution_template(u, list(given))
+        roots.append(Root(values=values, tex=tex, sub_tex=sub_tex))
+    if not roots:
+        raise ctx.fail(("unknown",), f"the model cannot be solved for {spec.unknown!r} from "
+                       f"{', '.join(given)}", GenerationError)
+    for r in roots:
+        try:
+            units.check_dimension(r.values[spec.unknown], var_units, spec.answer.unit,
+                                  context=f"answer {spec.unknown}")
+        except QuizgenError as exc:
+            raise ctx.wrap(("answer", "unit"), exc) from None
+    try:
+        answer_factor = units.conversion_factor(var_units[spec.unknown], spec.answer.unit)
+    except QuizgenError as exc:
+        raise ctx.wrap(("answer", "unit"), exc) from None
+    power_bases = frozenset(
+        n for n in given
+        if any(p.base == table[n] and p.exp not in (sympy.Rational(1, 2), -1, sympy.Rational(-1, 2))
+               for r in roots for p in r.values[spec.unknown].atoms(sympy.Pow))
+    )
+
     return CompiledSpec(
         spec=spec,
         file=file,
@@ -579,10 +579,18 @@ def _call(fn: Fn, args: Sequence[float]) -> float:
 class DeclarativeGenerator(Generator):
     """A :class:`Generator` driven by a compiled YAML document."""
 
-    def __init__(self, compiled: CompiledSpec, *, trusted: bool = True) -> None:
+    def __init__(
+        self,
+        compiled: CompiledSpec,
+        *,
+        trusted: bool = True,
+        timeout_s: float = UNTRUSTED_TIMEOUT_S,
+        memory_mb: int = UNTRUSTED_MEMORY_MB,
+    ) -> None:
         spec = compiled.spec
         self.compiled = compiled
         self.trusted = trusted
+        self.limits = (timeout_s, memory_mb)  # for rendering untrusted templates
         self.id = spec.id
         self.version = spec.version
         self.title = spec.title
@@ -834,8 +842,8 @@ class DeclarativeGenerator(Generator):
             return _render_all(self, ctx, tuple(steps))
         from quizgen.symbolic.sandbox import run_limited
 
-        return run_limited(_render_all, self, ctx, tuple(steps), timeout_s=UNTRUSTED_TIMEOUT_S,
-                           memory_mb=UNTRUSTED_MEMORY_MB)
+        return run_limited(_render_all, self, ctx, tuple(steps), timeout_s=self.limits[0],
+                           memory_mb=self.limits[1])
 
     def _build(
         self,
@@ -969,6 +977,8 @@ def load_yaml_generator(
     *,
     filename: str = "",
     trusted: bool = False,
+    timeout_s: float = UNTRUSTED_TIMEOUT_S,
+    memory_mb: int = UNTRUSTED_MEMORY_MB,
 ) -> DeclarativeGenerator:
     """One generator from a ``Path`` or from YAML text.
 
@@ -986,12 +996,13 @@ def load_yaml_generator(
 
         try:
             compiled = run_limited(_load_and_compile, source, name,
-                                   timeout_s=UNTRUSTED_TIMEOUT_S, memory_mb=UNTRUSTED_MEMORY_MB)
+                                   timeout_s=timeout_s, memory_mb=memory_mb)
         except LimitExceeded as exc:
             if exc.message.startswith(f"{name or '<input>'}:"):
                 raise
             raise _located(LimitExceeded, name, 0, f"loading the generator: {exc.message}") from None
-    gen = DeclarativeGenerator(compiled, trusted=trusted)
+    gen = DeclarativeGenerator(compiled, trusted=trusted, timeout_s=timeout_s,
+                               memory_mb=memory_mb)
     _smoke_test(gen)
     return gen
 

@@ -21,6 +21,7 @@ add the module to :data:`quizgen.generators.builtin.FAMILY_MODULES`.
 
 from __future__ import annotations
 
+import hashlib
 import math
 import time
 from collections.abc import Callable, Hashable, Mapping
@@ -113,6 +114,20 @@ class PhysicsGenerator(Generator):
     def prepare(self) -> tuple[str, ...]:
         """Derive and self-check once; returns any problems (e.g. a failed dimension check)."""
         return ()
+
+    def option_rng(self, rng: np.random.Generator) -> np.random.Generator:
+        """A stream for option order and key slot, keyed by this generator's id as well.
+
+        Without it, generators that consume the same number of parameter draws would put the
+        key in the same slot for the same seed (a paper built from one seed would read
+        "c, c, c…"). Still uniform and deterministic: one raw draw mixed with a hash of the id.
+        """
+        salt = self.__dict__.get("_salt")
+        if salt is None:
+            salt = int(hashlib.sha256(self.id.encode()).hexdigest()[:16], 16)
+            self.__dict__["_salt"] = salt
+        raw = int(rng.bit_generator.random_raw())
+        return np.random.Generator(np.random.PCG64(np.random.SeedSequence([raw, salt])))
 
     def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
         rng = make_rng(seed, index)
@@ -278,7 +293,8 @@ class FormulaGenerator(PhysicsGenerator):
             return item, None
         rules = self.option_rules()
         oset = numeric_options(
-            key, self.candidates(params, values), self.answer_unit, rng, rules=rules,
+            key, self.candidates(params, values), self.answer_unit, self.option_rng(rng),
+            rules=rules,
             key_feedback=f"Correct: ${self.answer_symbol} = {qty(key, self.answer_unit, rules.sig)}$.",
         )
         item = SingleChoiceItem(stem=stem, options=oset.options, explanation=worked, figure=fig,
@@ -310,15 +326,27 @@ class SymbolicChoiceGenerator(PhysicsGenerator):
     def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
         return None
 
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        """When ``choices`` depends only on this key, results are cached (None: no caching)."""
+        return None
+
     def solve(self, params: Mapping[str, ParamValue]) -> Solution:
-        key, cands = self.choices(params)
-        return Solution(answer=key.expr, values={"key": key, "candidates": cands})
+        ck = self.choice_key(params)
+        cache: dict[Hashable, Any] = self.__dict__.setdefault("_choice_cache", {})
+        if ck is not None and ck in cache:
+            key, cands = cache[ck]
+        else:
+            key, cands = self.choices(params)
+            if ck is not None:
+                cache[ck] = (key, tuple(cands))
+        return Solution(answer=key.expr, values={"key": key, "candidates": list(cands)})
 
     def _build(
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
         key: SymbolicCandidate = solution.values["key"]
+        rng = self.option_rng(rng)
         # shuffle first so every catalogue distractor appears across variants
         cands = shuffled(rng, solution.values["candidates"])
         oset = symbolic_options(key, cands, rng,
@@ -354,6 +382,7 @@ class ConceptChoiceGenerator(PhysicsGenerator):
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
+        rng = self.option_rng(rng)
         cands = shuffled(rng, solution.values["candidates"])
         oset = text_options(str(solution.answer), cands, rng,
                             key_feedback="Correct.")

@@ -177,6 +177,9 @@ class OscillatorEquation(SymbolicChoiceGenerator):
     tags = ("oscillator", "equation-of-motion")
     params = (Param("coord", choices=COORDS),)
 
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        return str(params["coord"])
+
     def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
         q = str(params["coord"])
         return (q, q + "dot", q + "ddot")
@@ -219,6 +222,9 @@ class OscillatorLagrangian(SymbolicChoiceGenerator):
     topic = TOPIC
     tags = ("oscillator", "lagrangian")
     params = (Param("coord", choices=COORDS),)
+
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        return str(params["coord"])
 
     def choices(
         self, params: Mapping[str, ParamValue]

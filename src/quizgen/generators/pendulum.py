@@ -45,6 +45,9 @@ class PendulumEquation(SymbolicChoiceGenerator):
     tags = ("pendulum", "lagrange", "equation-of-motion")
     params = (Param("coord", choices=tuple(COORDS)),)
 
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        return str(params["coord"])
+
     def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
         q = str(params["coord"])
         return (q, q + "dot", q + "ddot")
@@ -90,6 +93,9 @@ class PendulumLagrangian(SymbolicChoiceGenerator):
     topic = TOPIC
     tags = ("pendulum", "lagrangian")
     params = (Param("coord", choices=tuple(COORDS)),)
+
+    def choice_key(self, params: Mapping[str, ParamValue]) -> Hashable:
+        return str(params["coord"])
 
     def choices(
         self, params: Mapping[str, ParamValue]

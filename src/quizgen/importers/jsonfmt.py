@@ -7,7 +7,6 @@ reported (``items[N]``, with its line in the file) and skipped, the rest imports
 from __future__ import annotations
 
 import json
-from typing import Any
 
 import pydantic
 
@@ -19,22 +18,6 @@ from quizgen.importers.registry import register
 from quizgen.importers.safexml import read_text
 
 SCHEMA = "quizgen-items/1"
-MAX_DEPTH = 64
-
-
-def _depth(obj: Any, limit: int) -> int:
-    stack: list[tuple[Any, int]] = [(obj, 1)]
-    deepest = 0
-    while stack:
-        cur, d = stack.pop()
-        deepest = max(deepest, d)
-        if d > limit:
-            return d
-        if isinstance(cur, dict):
-            stack.extend((v, d + 1) for v in cur.values())
-        elif isinstance(cur, list):
-            stack.extend((v, d + 1) for v in cur)
-    return deepest
 
 
 def _item_lines(text: str, count: int, item_depth: int) -> list[int]:
@@ -75,8 +58,8 @@ class JsonImporter:
             doc = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ImportError_(f"{filename}:{exc.lineno}: not valid JSON: {exc.msg}") from None
-        if _depth(doc, MAX_DEPTH) > MAX_DEPTH:
-            raise ImportError_(f"{filename}: JSON nested deeper than {MAX_DEPTH} levels")
+        except RecursionError:
+            raise ImportError_(f"{filename}: JSON nested too deeply") from None
         if isinstance(doc, dict):
             if doc.get("schema") != SCHEMA:
                 raise ImportError_(
@@ -89,12 +72,19 @@ class JsonImporter:
             raise ImportError_(f"{filename}: expected a list of items")
         result = MediaImportResult()
         seen: set[str] = set()
-        lines = _item_lines(text, len(raw_items), 3 if isinstance(doc, dict) else 2) if raw_items else []
+        lines: list[int] | None = None  # computed only when a problem needs a line number
+
+        def line_of(k: int) -> int:
+            nonlocal lines
+            if lines is None:
+                lines = _item_lines(text, len(raw_items), 3 if isinstance(doc, dict) else 2)
+            return lines[k] if k < len(lines) else 0
+
         for k, raw in enumerate(raw_items):
-            line = lines[k] if k < len(lines) else 0
             try:
                 item = parse_item(raw)
             except pydantic.ValidationError as exc:
+                line = line_of(k)
                 result.skipped += 1
                 for err in exc.errors()[:5]:
                     loc = ".".join(str(p) for p in err.get("loc", ()))
@@ -102,14 +92,11 @@ class JsonImporter:
                         Problem(f"items[{k}].{loc}: {err.get('msg', '')}", Location(filename, line))
                     )
                 continue
-            before = len(seen)
             item = unique_id(ensure_id(item), seen)
-            if len(seen) == before:  # pragma: no cover - unique_id always records
-                continue
             if raw.get("id") and item.id != raw.get("id"):
                 result.problems.append(
                     Problem(f"items[{k}]: duplicate id {raw['id']!r} renamed {item.id!r}",
-                            Location(filename, line), "warning")
+                            Location(filename, line_of(k)), "warning")
                 )
             result.items.append(item)
         return result

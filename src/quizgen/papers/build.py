@@ -284,3 +284,30 @@ def build_paper(
                "render_s": round(t_end - t_assemble, 4), "total_s": round(t_end - t_start, 4)}
     return PaperBuildResult(paper=paper, files=files, manifest=manifest, cache=delta,
                             timings=timings)
+
+
+def _build_job(job: tuple[PaperSpec, str, bool]) -> list[str]:
+    spec, out, answer_sheet = job
+    return [str(p) for p in build_paper(spec, Path(out), answer_sheet=answer_sheet).files]
+
+
+def build_many(
+    jobs: Sequence[tuple[PaperSpec, Path]],
+    *,
+    answer_sheet: bool = False,
+    workers: int | None = None,
+) -> list[list[Path]]:
+    """Build many papers (e.g. one per class or per seed) on every core; files per job.
+
+    Each worker process keeps its own memory caches and shares the on-disk formula and
+    variant caches, so a batch warms up once per worker, not once per paper.
+    """
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    n = workers if workers is not None else min(os.cpu_count() or 1, len(jobs) or 1)
+    payload = [(spec, str(out), answer_sheet) for spec, out in jobs]
+    if n <= 1 or len(jobs) <= 1:
+        return [[Path(p) for p in _build_job(j)] for j in payload]
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        return [[Path(p) for p in files] for files in pool.map(_build_job, payload)]

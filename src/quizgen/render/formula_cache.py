@@ -235,15 +235,21 @@ def prewarm(texs: list[str], *, workers: int | None = None, min_parallel: int = 
     todo = cache.missing(texs)
     if not todo:
         return 0
+    import threading
+
     n_workers = workers if workers is not None else min(os.cpu_count() or 1, 4)
-    if n_workers <= 1 or len(todo) < min_parallel:
+    # fork is cheap but unsafe once other threads exist (a lock held elsewhere would be
+    # inherited locked); then spawn fresh interpreters, worth it only for larger batches.
+    can_fork = os.name != "nt" and threading.active_count() == 1
+    threshold = min_parallel if can_fork else max(min_parallel, 200)
+    if n_workers <= 1 or len(todo) < threshold:
         results = _layout_many(todo)
     else:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
         chunks = [todo[k::n_workers] for k in range(n_workers)]
-        ctx = multiprocessing.get_context("spawn" if os.name == "nt" else "fork")
+        ctx = multiprocessing.get_context("fork" if can_fork else "spawn")
         results = {}
         with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
             for part in pool.map(_layout_many, chunks):

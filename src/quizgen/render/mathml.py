@@ -10,6 +10,7 @@ importer recovers the exact formula. A formula latex2mathml cannot convert becom
 
 from __future__ import annotations
 
+import html
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -193,10 +194,82 @@ def _charref(m: re.Match[str]) -> str:
     return chr(code)
 
 
-@lru_cache(maxsize=16384)
+# A number the template cache may replace: not glued to a command, a script or other digits.
+_NUMBER = re.compile(
+    r"(?<![A-Za-z\\.\d])(?:(?<=[\^_])\d(?![\d.])|(?<![\^_])\d+(?:\.\d+)?(?![\d.]))"
+)
+_DIGIT = re.compile(r"\d")
+
+
+_SLOT = re.compile(r"<mn>([1-9])</mn>")
+_ANN_OPEN = f'<annotation encoding="{TEX_ENCODING}">'
+
+
+@lru_cache(maxsize=4096)
+def _template(template: str, count: int, display: bool) -> tuple[str, str] | None:
+    """(head, tail) of the finished ``<math>`` string for a placeholder formula, or None when
+    its placeholders do not come back as exactly one ``<mn>k</mn>`` each (see below)."""
+    math = _latex2mathml(template, display)
+    _clean(math)
+    math.set("display", "block" if display else "inline")
+    slots = 0
+    for node in math.iter():
+        for text in (node.text, node.tail):
+            if text and _DIGIT.search(text) and not (
+                    text is node.text and etree.QName(node).localname == "mn" and len(text) == 1):
+                return None
+        if etree.QName(node).localname == "mn" and node.text and node.text.isdigit():
+            if node.attrib:
+                return None
+            slots += 1
+    if slots != count:
+        return None
+    _semantics(math, "")
+    etree.cleanup_namespaces(math, top_nsmap=_ns({None: MATHML_NS}))
+    xml = etree.tostring(math, encoding="unicode")
+    head, sep, tail = xml.rpartition(_ANN_OPEN)
+    if not sep or any(xml.count(f"<mn>{k}</mn>") != 1 for k in range(1, count + 1)):
+        return None
+    tail = tail.removeprefix("</annotation>").removeprefix("/>")
+    return head + _ANN_OPEN, "</annotation>" + tail if not tail.startswith("</annotation>") \
+        else tail
+
+
+def _via_template(tex: str, display: bool) -> str | None:
+    """``tex`` converted through a cached placeholder formula, or None if that is not safe.
+
+    Generated items differ mostly in their numbers and latex2mathml costs milliseconds per
+    formula, so numbers are replaced by the placeholder digits 1…9, the placeholder formula is
+    converted once, and the numbers go back into its ``<mn>`` elements. This is used only when
+    it gives the same tree: every digit of the TeX was replaced, at most nine numbers, and each
+    placeholder comes back as exactly one plain ``<mn>`` with no other digit in any text.
+    """
+    numbers = [m.group(0) for m in _NUMBER.finditer(tex)]
+    if not numbers or len(numbers) > 9:
+        return None
+    counter = iter(range(1, 10))
+    template = _NUMBER.sub(lambda m: str(next(counter)), tex)
+    if len(_DIGIT.findall(template)) != len(numbers):
+        return None
+    parts = _template(template, len(numbers), display)
+    if parts is None:
+        return None
+    head, tail = parts
+    # one pass, so an inserted number is never taken for a later placeholder
+    head = _SLOT.sub(lambda m: f"<mn>{numbers[int(m.group(1)) - 1]}</mn>", head)
+    return head + html.escape(tex, quote=False) + tail
+
+
+@lru_cache(maxsize=4096)
 def convert_tex(tex: str, display: bool = False) -> MathResult:
     """Convert one formula; failures give an ``<mtext>`` fallback and a warning."""
     warning: str | None = None
+    try:
+        fast = _via_template(tex, display)
+    except Exception:  # latex2mathml failed on the placeholder form: take the slow path
+        fast = None
+    if fast is not None:
+        return MathResult(fast)
     try:
         math = _latex2mathml(tex, display)
         if etree.QName(math).localname != "math":

@@ -8,7 +8,7 @@ only — never keys, correct flags, feedback, explanations or seeds.
 from __future__ import annotations
 
 import io
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -265,7 +265,7 @@ def _instructions(paper: Paper) -> list[Flowable]:
 # --- questions ------------------------------------------------------------------------------
 
 
-def _assets(item: Item, roots: AssetRoots | None, indent: float) -> list[Flowable]:
+def _assets(item: Item, roots: AssetRoots | None) -> list[Flowable]:
     from reportlab.platypus import Image
 
     if not item.assets or roots is None or item.id not in roots:
@@ -366,7 +366,7 @@ def question_flowables(q: Question, *, roots: AssetRoots | None = None,
     )
     if item.figure is not None:
         out.append(FigureFlowable(item.figure, 250, 165, indent=NUM_W, context=ctx))
-    out.extend(_Indent(f, NUM_W) for f in _assets(item, roots, NUM_W))
+    out.extend(_Indent(f, NUM_W) for f in _assets(item, roots))
     body_w = FRAME_W - NUM_W - MARKS_W
     out.append(Spacer(1, 3))
     if isinstance(item, SingleChoiceItem | MultipleChoiceItem):
@@ -652,5 +652,3 @@ def answer_sheet_pdf(paper: Paper) -> bytes:
     return _build(story, title=f"Answer sheet — {spec.title}",
                   footer=(spec.paper_code or spec.title) + " · ANSWER SHEET", head="")
 
-
-Progress = Callable[[str], None]

@@ -22,7 +22,6 @@ from reportlab.pdfbase import pdfmetrics
 from reportlab.pdfbase.ttfonts import TTFont
 from reportlab.pdfgen.canvas import Canvas
 from reportlab.platypus import Flowable, Preformatted, Spacer, Table, TableStyle
-from reportlab.platypus.flowables import KeepTogether
 
 from quizgen import markup
 from quizgen.errors import RenderError
@@ -638,10 +637,6 @@ class _Indented(Flowable):  # type: ignore[misc]
 
     def draw(self) -> None:
         self.inner.drawOn(self.canv, self.indent, 0)
-
-
-def keep(flowables: list[Flowable]) -> Flowable:
-    return KeepTogether(flowables)
 
 
 def inline_width(text: str, style: TextStyle = OPTION, context: str = "text") -> float | None:

@@ -397,3 +397,76 @@ def evaluate(expr: sympy.Expr, values: Mapping[str, float]) -> float:
         with np.errstate(all="ignore"):
             out = compile_expr(expr, names)(*np.asarray(args, dtype=float))
         return float(out) if np.isreal(out) else math.nan
+
+
+# -- user-authored models -----------------------------------------------------------------------
+
+
+def _parse_and_derive(
+    coords: tuple[str, ...],
+    texts: tuple[str, str, str | None],
+    names: tuple[str, ...],
+    time_symbol: str,
+) -> Derivation:
+    from quizgen.symbolic.parse import parse_expression
+
+    table = {n: sympy.Symbol(n, real=True) for n in names}
+    T, V = (parse_expression(t, table) for t in texts[:2])  # noqa: N806
+    U = parse_expression(texts[2], table) if texts[2] is not None else None  # noqa: N806
+    return _derive(coords, T, V, U if U is not None else sympy.S.Zero, {}, time_symbol)
+
+
+_WARMED = threading.Event()
+
+
+def warm_up() -> None:
+    """One derivation in this process, so forked workers inherit sympy's imports and caches.
+
+    (sympy imports much of itself lazily on first use; a cold worker would spend a good
+    part of its time limit on that.)
+    """
+    if _WARMED.is_set():
+        return
+    m, g, l, q, qd = sympy.symbols("m g l q qdot", positive=True)  # noqa: E741
+    derive(["q"], m * l**2 * qd**2 / 2, -m * g * l * sympy.cos(q))
+    _WARMED.set()
+
+
+def derive_text(
+    coords: Sequence[str],
+    T: str,  # noqa: N803
+    V: str,  # noqa: N803
+    *,
+    U: str | None = None,  # noqa: N803
+    parameters: Sequence[str] = (),
+    time_symbol: str = "t",
+    timeout_s: float = 2.0,
+    memory_mb: int = 512,
+) -> Derivation:
+    """Parse and derive a user-authored model (text) in a forked worker with limits.
+
+    ``T``, ``V`` and ``U`` may use the coordinates, their ``…dot`` velocities, the
+    ``parameters`` and ``time_symbol``. Parse errors come back as ParseError with a column;
+    runaway algebra as LimitExceeded. The result enters the structure cache.
+    """
+    from quizgen.symbolic.sandbox import run_limited
+
+    warm_up()
+    coords = tuple(coords)
+    names = tuple(
+        dict.fromkeys([*coords, *(velocity_name(q) for q in coords), *parameters, time_symbol])
+    )
+    key = ("text", coords, T, V, U, names, time_symbol)
+    with _LOCK:
+        hit = _DERIVE_CACHE.get(key)
+    if hit is not None:
+        return hit
+    result: Derivation = run_limited(
+        _parse_and_derive, coords, (T, V, U), names, time_symbol,
+        timeout_s=timeout_s, memory_mb=memory_mb,
+    )
+    with _LOCK:
+        _DERIVE_CACHE[key] = result
+        while len(_DERIVE_CACHE) > CACHE_SIZE:
+            _DERIVE_CACHE.popitem(last=False)
+    return result

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
-import orjson
 from fastapi.responses import Response
 
 from quizgen.bank.repository import StoredItem
+from quizgen.db import fastjson
 
 
 def item_json(s: StoredItem) -> bytes:
-    head = orjson.dumps({
+    head = fastjson.dumps({
         "ref": s.ref, "bank": s.bank, "id": s.item_id, "version": s.version,
         "content_hash": s.content_hash, "updated": s.updated,
     })
@@ -21,7 +21,7 @@ def item_json(s: StoredItem) -> bytes:
 
 def page_response(items: Iterable[StoredItem], next_cursor: str | None) -> Response:
     body = (b'{"items":[' + b",".join(item_json(s) for s in items) + b'],"next_cursor":'
-            + orjson.dumps(next_cursor) + b"}")
+            + fastjson.dumps(next_cursor) + b"}")
     return Response(body, media_type="application/json")
 
 

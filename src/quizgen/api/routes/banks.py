@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import APIRouter, Body, Response
 
@@ -20,7 +20,7 @@ from quizgen.api.schemas import (
 )
 from quizgen.bank import service as svc
 from quizgen.bank.repository import BankRec, Repository
-from quizgen.domain.items import parse_item
+from quizgen.domain.items import Item
 from quizgen.errors import NotFoundError, ValidationError
 
 router = APIRouter(prefix="/v1/banks", tags=["banks"])
@@ -98,13 +98,12 @@ def remove_share(bank: str, user: str, repo: Repo, caller: User) -> Response:
 @router.post("/{bank}/items", response_model=ItemPublic, status_code=201)
 def add_item(
     bank: str,
-    body: Annotated[dict[str, Any], Body(description="An item (see the Item schema).")],
+    item: Annotated[Item, Body(description="The item; its id is derived if omitted.")],
     repo: Repo,
     caller: User,
 ) -> Response:
     """Add an item (its id is derived from content if omitted); an existing id → 409."""
     rec = svc.bank_for_write(repo, caller, bank)
-    item = parse_item(body)
     ni = svc.new_item(item)
     if repo.get_item(rec.id, ni.item_id) is not None:
         from quizgen.errors import ConflictError

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Response
+from starlette.concurrency import run_in_threadpool
 
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response, page_response
@@ -17,7 +18,7 @@ router = APIRouter(prefix="/v1/items", tags=["items"])
 
 
 @router.get("", response_model=ItemPage)
-def search_items(
+async def search_items(
     repo: Repo,
     caller: Caller,
     q: Annotated[str, Query(max_length=500, description="Words in the text")] = "",
@@ -31,12 +32,19 @@ def search_items(
     cursor: Annotated[str | None, Query(max_length=100)] = None,
 ) -> Response:
     """Items the caller can see, oldest first; pass ``next_cursor`` back as ``cursor``."""
-    bank_id = svc.bank_for_read(repo, caller, bank).id if bank else None
-    page = repo.search(ItemQuery(
-        reader=caller.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tag or ()),
-        type=type or "", difficulty=difficulty, bloom=bloom or "", limit=limit, cursor=cursor,
-    ))
-    return page_response(page.items, page.next_cursor)
+
+    def run() -> Response:
+        bank_id = svc.bank_for_read(repo, caller, bank).id if bank else None
+        page = repo.search(ItemQuery(
+            reader=caller.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tag or ()),
+            type=type or "", difficulty=difficulty, bloom=bloom or "", limit=limit,
+            cursor=cursor,
+        ))
+        return page_response(page.items, page.next_cursor)
+
+    # In a worker thread even for SQLite: sqlite3 releases the GIL while a query runs, and
+    # measured with wrk this beats running the read on the event loop.
+    return await run_in_threadpool(run)
 
 
 @router.get("/{ref}", response_model=ItemPublic)

@@ -98,6 +98,6 @@ def share_paper(paper_id: str, body: StudentLinkCreate, repo: Repo, user: User,
     """An unguessable, expiring link serving the question paper only (no key, no answers)."""
     doc = svc.doc_for_owner(repo, user, KIND, paper_id)
     token = secrets.token_urlsafe(32)
-    hours = min(body.hours, cfg.student_link_hours * 13)
+    hours = min(body.hours, cfg.student_link_max_hours)
     link = repo.add_link(svc.hash_key(token), doc.id, utcnow() + timedelta(hours=hours))
     return StudentLinkPublic(url=f"/v1/public/papers/{token}", token=token, expires=link.expires)
