@@ -51,8 +51,9 @@ from quizgen.importers.qti_common import (
 )
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
-from quizgen.importers.safezip import Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
+from quizgen.importers.safezip import DEFAULT_LIMITS, Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
 
+MEMBER_MAX = DEFAULT_LIMITS.max_member_bytes  # package members: the zip caps apply
 UNIT_CLASS = "quizgen-unit"
 CANVAS_TYPES = {
     "multiple_choice_question": "single_choice",
@@ -659,7 +660,7 @@ class Qti12Importer:
             data = archive.read(member)
             if b"questestinterop" not in data[:4096] and b"questestinterop" not in data:
                 continue
-            root = parse_xml(data, filename=where)
+            root = parse_xml(data, filename=where, max_bytes=MEMBER_MAX)
             if _ln(root) != "questestinterop":
                 continue
             shuffle = _canvas_shuffle(archive, member)

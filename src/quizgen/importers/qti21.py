@@ -49,13 +49,14 @@ from quizgen.importers.qti_common import (
 )
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
-from quizgen.importers.safezip import Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
+from quizgen.importers.safezip import DEFAULT_LIMITS, Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
 
 QTI2_NAMESPACES = {
     "http://www.imsglobal.org/xsd/imsqti_v2p1": "2.1",
     "http://www.imsglobal.org/xsd/imsqti_v2p2": "2.2",
     "http://www.imsglobal.org/xsd/imsqtiasi_v3p0": "3.0",
 }
+MEMBER_MAX = DEFAULT_LIMITS.max_member_bytes  # package members: the zip caps apply
 UNIT_CLASS = "quizgen-unit"
 SUPPORTED = {"choiceInteraction", "textEntryInteraction", "inlineChoiceInteraction",
              "extendedTextInteraction", "matchInteraction"}
@@ -568,7 +569,7 @@ class Qti2Importer:
                 result.problems.append(Problem(f"manifest names {member!r}, which is missing",
                                                Location(where), "error"))
                 continue
-            root = parse_xml(archive.read(member), filename=where)
+            root = parse_xml(archive.read(member), filename=where, max_bytes=MEMBER_MAX)
             ns = etree.QName(root).namespace or ""
             if ns not in QTI2_NAMESPACES:
                 continue

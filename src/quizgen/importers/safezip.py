@@ -25,7 +25,7 @@ from quizgen.errors import ImportError_
 class ZipLimits:
     max_members: int = 50_000
     max_total_bytes: int = 512 * 1024 * 1024
-    max_member_bytes: int = 64 * 1024 * 1024
+    max_member_bytes: int = 256 * 1024 * 1024  # one Canvas assessment of 10k items: ~70 MB
     max_ratio: float = 200.0
     ratio_min_bytes: int = 1024 * 1024  # small members may compress well (XML does)
 

@@ -22,7 +22,7 @@ from typing import Any
 
 from quizgen.errors import RenderError
 
-LAYOUT_VERSION = 3
+LAYOUT_VERSION = 4
 FONTSET = "dejavuserif"
 REFERENCE_SIZE = 10.0  # every formula is laid out once at this size and scaled to others
 
@@ -126,14 +126,18 @@ def _arg(s: str, i: int) -> tuple[str, int] | None:
     return s[i], i + 1
 
 
-_NARGS = {"frac": 2, "overset": 2, "underset": 2, "binom": 2, "xrightarrow": 1, "xleftarrow": 1}
+_ONE_ARG = ("mathbf", "mathrm", "mathit", "mathsf", "mathtt", "mathcal", "mathbb", "mathfrak",
+            "boldsymbol", "text", "operatorname", "overline", "vec", "hat", "bar", "dot", "ddot",
+            "tilde", "widehat", "widetilde", "overrightarrow", "overleftarrow")
+_NARGS = {"frac": 2, "overset": 2, "underset": 2, "binom": 2, "xrightarrow": 1, "xleftarrow": 1,
+          **dict.fromkeys(_ONE_ARG, 1)}
 
 
 def _brace(tex: str) -> str:
     """Brace unbraced arguments (``\\frac12`` → ``\\frac{1}{2}``), rewrite ``\\xrightarrow``."""
     out: list[str] = []
     i = 0
-    pattern = re.compile(r"\\(frac|overset|underset|binom|xrightarrow|xleftarrow)(?![A-Za-z])")
+    pattern = re.compile(r"\\(" + "|".join(_NARGS) + r")(?![A-Za-z])")
     while True:
         m = pattern.search(tex, i)
         if m is None:
