@@ -103,7 +103,9 @@ Block = Paragraph | Heading | MathBlock | CodeBlock | ListBlock | Table
 def _md() -> MarkdownIt:
     md = MarkdownIt("commonmark", {"html": False, "linkify": False, "typographer": False})
     md.enable("table")
-    md.disable(["html_inline", "html_block", "image", "link", "autolink"], ignoreInvalid=True)
+    md.disable(
+        ["html_inline", "html_block", "image", "link", "autolink", "reference"], ignoreInvalid=True
+    )
     md.use(dollarmath_plugin, allow_space=True, allow_digits=False, double_inline=True)
     return md
 
@@ -159,7 +161,9 @@ def _merge_text(nodes: list[Inline]) -> tuple[Inline, ...]:
     return tuple(merged)
 
 
-def _blocks(tokens: list[Token], i: int, stop: str | None) -> tuple[list[Block], int]:
+def _blocks(
+    tokens: list[Token], i: int, stop: str | None, lines: Sequence[str] = ()
+) -> tuple[list[Block], int]:
     blocks: list[Block] = []
     while i < len(tokens):
         tok = tokens[i]
@@ -186,7 +190,7 @@ def _blocks(tokens: list[Token], i: int, stop: str | None) -> tuple[list[Block],
             i += 1
             while tokens[i].type != close:
                 if tokens[i].type == "list_item_open":
-                    inner, i = _blocks(tokens, i + 1, "list_item_close")
+                    inner, i = _blocks(tokens, i + 1, "list_item_close", lines)
                     items.append(tuple(inner))
                 else:
                     i += 1
@@ -195,7 +199,9 @@ def _blocks(tokens: list[Token], i: int, stop: str | None) -> tuple[list[Block],
         elif t == "table_open":
             table, i = _table(tokens, i + 1)
             blocks.append(table)
-        elif t == "hr":
+        elif t == "hr":  # a rule line is kept as its text: item text never loses characters
+            src = lines[tok.map[0]].strip() if tok.map and lines else tok.markup
+            blocks.append(Paragraph((Text(src),)))
             i += 1
         else:
             if tok.type == "inline":
@@ -241,7 +247,7 @@ def _parse_cached(text: str) -> tuple[Block, ...]:
     if "\n" not in stripped and "\r" not in stripped and not _BLOCK_START.match(text):
         tokens = _MD.parseInline(stripped)
         return (Paragraph(_inlines(tokens[0].children or [])),) if tokens else ()
-    blocks, _ = _blocks(_MD.parse(text), 0, None)
+    blocks, _ = _blocks(_MD.parse(text), 0, None, text.splitlines())
     return tuple(blocks)
 
 

@@ -77,6 +77,13 @@ def _distinct(texts: list[str]) -> bool:
     return len(set(norm)) == len(norm)
 
 
+def _distinct_plain(texts: list[str]) -> bool:
+    """Distinct also without markup (Canvas shows matching sides as plain text)."""
+    from quizgen.markup import to_plain
+
+    return _distinct(texts) and _distinct([to_plain(t) for t in texts])
+
+
 @st.composite
 def common(draw: Any, ident: str) -> dict[str, Any]:
     return {
@@ -161,9 +168,10 @@ def short_answer(draw: Any, ident: str) -> Item:
 
 @st.composite
 def matching(draw: Any, ident: str) -> Item:
-    prompts = draw(st.lists(inline_text(max_tokens=3), min_size=2, max_size=4).filter(_distinct))
+    prompts = draw(st.lists(inline_text(max_tokens=3), min_size=2, max_size=4)
+                   .filter(_distinct_plain))
     matches = draw(st.lists(inline_text(max_tokens=2), min_size=len(prompts),
-                            max_size=len(prompts) + 2).filter(_distinct))
+                            max_size=len(prompts) + 2).filter(_distinct_plain))
     pairs = [MatchPair(prompt=p, match=m) for p, m in zip(prompts, matches, strict=False)]
     return MatchingItem(answer=MatchingAnswer(pairs=pairs, distractors=matches[len(prompts):]),
                         shuffle=draw(st.booleans()), **draw(common(ident)))

@@ -196,7 +196,8 @@ def test_derived_ids_are_stable(item: Item) -> None:
     data.pop("id")
     through_yaml = load_yaml(dump_yaml(data)).data
     assert ensure_id(parse_item(through_yaml)).id == first.id
-    assert derive_id(first.model_dump(mode="json")) == first.id
+    # the rule: derive_id over the JSON form without default-valued fields
+    assert derive_id(item_to_json_dict(first)) == first.id
     # metadata that does not define the question does not change the id
     retagged = anonymous.model_copy(update={"tags": ["x"], "explanation": "changed"})
     assert ensure_id(retagged).id == first.id

@@ -10,7 +10,7 @@ from quizgen.markup import Emph, Math, Paragraph, Strong, Text
 
 
 def _full(text: str) -> tuple[markup.Block, ...]:
-    blocks, _ = markup._blocks(markup._MD.parse(text), 0, None)
+    blocks, _ = markup._blocks(markup._MD.parse(text), 0, None, text.splitlines())
     return tuple(blocks)
 
 

@@ -333,3 +333,15 @@ def test_formula_cache_persists_layouts_across_runs(tmp_path: Path) -> None:
     assert second.stats.disk_hits == 1 and second.stats.misses == 0
     assert second.stats.hit_rate == 1.0
     assert "∂" in box.text()
+
+
+def test_normalise_and_display_style() -> None:
+    from quizgen.render.mathtext import display_style, normalise
+
+    assert normalise("\\tfrac12 m v^2") == "\\frac{1}{2} m v^2"
+    assert normalise("\\left\\lvert x \\right\\rvert \\le 1").split() == ["\\left|", "x", "\\right|", "\\leq", "1"]
+    assert normalise("q\\,\\mathbf v") == "q\\,\\mathbf{v}"
+    assert normalise("\\xrightarrow{a}") == "\\overset{a}{\\rightarrow}"
+    assert display_style("\\frac{\\frac{a}{b}}{c} + x^{\\frac{1}{2}} + \\sqrt{\\frac{k}{m}}") == (
+        "\\dfrac{\\frac{a}{b}}{c} + x^{\\frac{1}{2}} + \\sqrt{\\dfrac{k}{m}}"
+    )

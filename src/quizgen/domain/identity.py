@@ -49,7 +49,11 @@ def defining_fields(data: dict[str, Any]) -> dict[str, Any]:
     var = data.get("variant")
     if var:
         out["variant"] = {
-            k: var.get(k) for k in ("generator", "version", "seed", "index", "form")
+            "generator": var.get("generator"),
+            "version": var.get("version"),
+            "seed": var.get("seed"),
+            "index": var.get("index", 0),
+            "form": var.get("form", "mcq"),
         }
     return out
 

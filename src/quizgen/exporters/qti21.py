@@ -16,6 +16,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import BinaryIO
 
 from lxml import etree
@@ -91,6 +92,7 @@ QTI21 = V2Flavour(
 _KEBAB = re.compile(r"(?<!^)([A-Z])")
 
 
+@lru_cache(maxsize=1024)
 def _kebab(name: str) -> str:
     return _KEBAB.sub(r"-\1", name).lower()
 
@@ -105,10 +107,21 @@ class _Builder:
         self._q = f"{{{flavour.ns}}}"
 
     # --- small helpers ---------------------------------------------------------------------
+    def t(self, tag: str) -> str:
+        """Full element name in this flavour's vocabulary (3.0: ``qti-`` kebab-case)."""
+        if self.f.v3 and tag not in HTML_TAGS:
+            return self._q + "qti-" + _kebab(tag)
+        return self._q + tag
+
+    def put(self, el: etree._Element, name: str, value: str) -> None:
+        el.set(_kebab(name) if self.f.v3 else name, value)
+
     def el(self, parent: etree._Element | None, tag: str, **attrs: str) -> etree._Element:
+        if self.f.v3:
+            attrs = {_kebab(k): v for k, v in attrs.items()}
         if parent is None:
-            return etree.Element(self._q + tag, attrs, nsmap=_ns({None: self.f.ns, "xsi": XSI}))
-        return etree.SubElement(parent, self._q + tag, attrs)
+            return etree.Element(self.t(tag), attrs, nsmap=_ns({None: self.f.ns, "xsi": XSI}))
+        return etree.SubElement(parent, self.t(tag), attrs)
 
     def math(self, tex: str, display: bool) -> str:
         res = convert_tex(tex, display)
@@ -164,8 +177,8 @@ class _Builder:
         mf = self.el(root, "modalFeedback", outcomeIdentifier=outcome, identifier=ident,
                      showHide="show")
         if title:
-            mf.set("title", title)
-        self.flow(mf, text)
+            self.put(mf, "title", title)
+        self.flow(self.el(mf, "contentBody") if self.f.v3 else mf, text)
 
     # --- item -------------------------------------------------------------------------------
     def build(self, item: Item, key: str, media_href: str | None) -> etree._Element:
@@ -204,13 +217,11 @@ class _Builder:
             self.modal(root, "FEEDBACK", ident, text)
         if not len(rp):
             root.remove(rp)
-        body = root.find(self._q + "itemBody")
+        body = root.find(self.t("itemBody"))
         if body is not None and media_href:
-            p = self.el(None, "p")
+            p = etree.Element(self.t("p"))
             self.el(p, "img", src=media_href, alt=figure_alt(item))
-            body.insert(_after_stem(body, self._q), p)
-        if self.f.v3:
-            to_v3(root, self.f.ns)
+            body.insert(_after_stem(body), p)
         return root
 
     def body(self, root: etree._Element, item: Item) -> etree._Element:
@@ -230,10 +241,10 @@ class _Builder:
         scores = choice_scores(item)
         mapping = self.el(rd, "mapping", defaultValue="0")
         if multiple:
-            mapping.set("lowerBound", "0")
-            mapping.set("upperBound", fmt_num(item.marks))
+            self.put(mapping, "lowerBound", "0")
+            self.put(mapping, "upperBound", fmt_num(item.marks))
         elif item.negative_marks:
-            mapping.set("defaultValue", fmt_num(-item.negative_marks))
+            self.put(mapping, "defaultValue", fmt_num(-item.negative_marks))
         for ident, opt, sc in zip(ids, item.options, scores, strict=True):
             if not multiple and not opt.correct and opt.fraction is None:
                 continue  # falls to defaultValue (the penalty)
@@ -249,7 +260,7 @@ class _Builder:
         for ident, opt, fixed in zip(ids, item.options, plan.fixed, strict=True):
             sc_el = self.el(ci, "simpleChoice", identifier=ident)
             if fixed:
-                sc_el.set("fixed", "true")
+                self.put(sc_el, "fixed", "true")
             self.flow(sc_el, opt.text, inline=True)
         return [(i, o.feedback) for i, o in zip(ids, item.options, strict=True) if o.feedback.strip()]
 
@@ -281,7 +292,7 @@ class _Builder:
                 expectedLength=str(max(8, len(fmt_num(item.answer.value)) + 2)))
         if item.answer.unit:
             unit = self.el(p, "span")
-            unit.set("class", UNIT_CLASS)
+            self.put(unit, "class", UNIT_CLASS)
             unit.text = item.answer.unit
             unit.getprevious().tail = " "  # type: ignore[union-attr]
 
@@ -356,19 +367,26 @@ class _Builder:
         body = self.body(root, item)
         ext = self.el(body, "extendedTextInteraction", responseIdentifier="RESPONSE")
         if item.answer.response_template:
-            ext.set("placeholderText", item.answer.response_template)
+            self.put(ext, "placeholderText", item.answer.response_template)
         if item.answer.grader_info.strip():
             rb = self.el(body, "rubricBlock", view="scorer")
+            if self.f.v3:
+                self.put(rb, "use", "scoring")
+                rb = self.el(rb, "contentBody")
             self.flow(rb, item.answer.grader_info)
 
 
-def _after_stem(body: etree._Element, q: str) -> int:
+def _is_interaction(tag: str) -> bool:
+    return tag.endswith(("Interaction", "-interaction"))
+
+
+def _after_stem(body: etree._Element) -> int:
     """Index just before the first interaction (or interaction paragraph) in the body."""
     for k, child in enumerate(body):
         tag = etree.QName(child).localname
-        if tag.endswith("Interaction") or tag == "rubricBlock":
+        if _is_interaction(tag) or tag in ("rubricBlock", "qti-rubric-block"):
             return k
-        if tag == "p" and any(etree.QName(c).localname.endswith("Interaction") for c in child):
+        if tag == "p" and any(_is_interaction(etree.QName(c).localname) for c in child):
             return k
     return len(body)
 

@@ -214,18 +214,21 @@ def figure_alt(item: Item) -> str:
     return fig.alt or fig.caption or "figure"
 
 
+_LEVEL = 1  # fast deflate: XML still shrinks ~8×, and writing stays well inside the time targets
+
+
 class ZipWriter:
     """A deflated zip on a (possibly unseekable) binary stream, written member by member."""
 
     def __init__(self, out: BinaryIO) -> None:
-        self.zf = zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=6)
+        self.zf = zipfile.ZipFile(out, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=_LEVEL)
         self.names: set[str] = set()
 
     def write(self, name: str, data: bytes) -> None:
         info = zipfile.ZipInfo(name, date_time=(2020, 1, 1, 0, 0, 0))  # reproducible bytes
         info.compress_type = zipfile.ZIP_DEFLATED
         info.external_attr = 0o644 << 16
-        self.zf.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED, compresslevel=6)
+        self.zf.writestr(info, data, compress_type=zipfile.ZIP_DEFLATED, compresslevel=_LEVEL)
         self.names.add(name)
 
     def open(self, name: str) -> BinaryIO:

@@ -51,7 +51,15 @@ from quizgen.importers.qti_common import (
 )
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
-from quizgen.importers.safezip import DEFAULT_LIMITS, Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
+from quizgen.importers.safezip import (
+    DEFAULT_LIMITS,
+    Archive,
+    FolderArchive,
+    SafeZip,
+    is_junk,
+    is_zip,
+    join_member,
+)
 
 MEMBER_MAX = DEFAULT_LIMITS.max_member_bytes  # package members: the zip caps apply
 UNIT_CLASS = "quizgen-unit"

@@ -49,7 +49,15 @@ from quizgen.importers.qti_common import (
 )
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
-from quizgen.importers.safezip import DEFAULT_LIMITS, Archive, FolderArchive, SafeZip, is_junk, is_zip, join_member
+from quizgen.importers.safezip import (
+    DEFAULT_LIMITS,
+    Archive,
+    FolderArchive,
+    SafeZip,
+    is_junk,
+    is_zip,
+    join_member,
+)
 
 QTI2_NAMESPACES = {
     "http://www.imsglobal.org/xsd/imsqti_v2p1": "2.1",

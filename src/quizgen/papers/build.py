@@ -208,7 +208,7 @@ def render_set_files(paper: Paper, pset: PaperSet, roots: Mapping[str, Path] | N
 def paper_formulas(paper: Paper) -> list[str]:
     """Every formula the paper's documents typeset (for pre-warming the formula cache)."""
     from quizgen import markup
-    from quizgen.render.mathtext import split_lines
+    from quizgen.render.mathtext import display_style, split_lines
 
     texts: list[str] = list(paper.spec.instructions)
     texts += [s.instructions for s in paper.spec.sections]
@@ -223,6 +223,9 @@ def paper_formulas(paper: Paper) -> list[str]:
     out: list[str] = []
     for text in texts:
         if text and "$" in text:
+            for block in markup.parse(text):
+                if isinstance(block, markup.MathBlock):  # laid out in display style
+                    out.extend(display_style(line) for line in split_lines(block.tex))
             for tex in markup.math_sources(text):
                 out.extend(split_lines(tex) or [])
     return out

@@ -22,7 +22,7 @@ from typing import Any
 
 from quizgen.errors import RenderError
 
-LAYOUT_VERSION = 4
+LAYOUT_VERSION = 5
 FONTSET = "dejavuserif"
 REFERENCE_SIZE = 10.0  # every formula is laid out once at this size and scaled to others
 
@@ -84,7 +84,7 @@ class MathBox:
 _SIMPLE = [
     (re.compile(r"\\(?:displaystyle|textstyle|scriptstyle|limits|nolimits|nonumber|notag)(?![A-Za-z])"), ""),
     (re.compile(r"\\(?:tag|label)\{[^{}]*\}"), ""),
-    (re.compile(r"\\[dt]frac(?![A-Za-z])"), r"\\frac"),
+    (re.compile(r"\\tfrac(?![A-Za-z])"), r"\\frac"),
     (re.compile(r"\\(?:big|Big|bigg|Bigg)[lrm]?(?![A-Za-z])"), ""),
     (re.compile(r"\\(?:lvert|rvert|vert)(?![A-Za-z])"), "|"),
     (re.compile(r"\\(?:lVert|rVert)(?![A-Za-z])"), r"\\Vert "),
@@ -129,7 +129,7 @@ def _arg(s: str, i: int) -> tuple[str, int] | None:
 _ONE_ARG = ("mathbf", "mathrm", "mathit", "mathsf", "mathtt", "mathcal", "mathbb", "mathfrak",
             "boldsymbol", "text", "operatorname", "overline", "vec", "hat", "bar", "dot", "ddot",
             "tilde", "widehat", "widetilde", "overrightarrow", "overleftarrow")
-_NARGS = {"frac": 2, "overset": 2, "underset": 2, "binom": 2, "xrightarrow": 1, "xleftarrow": 1,
+_NARGS = {"frac": 2, "dfrac": 2, "overset": 2, "underset": 2, "binom": 2, "xrightarrow": 1, "xleftarrow": 1,
           **dict.fromkeys(_ONE_ARG, 1)}
 
 
@@ -170,6 +170,47 @@ def normalise(tex: str) -> str:
         out = pattern.sub(repl, out)
     out = _brace(out.replace("&", ""))
     return out.strip()
+
+
+def display_style(tex: str) -> str:
+    """TeX's display style for a display formula: outer fractions become ``\\dfrac``.
+
+    Fraction arguments and sub/superscripts keep the smaller text style, as in TeX; groups
+    such as ``\\sqrt{…}`` or ``\\left( … \\right)`` stay in display style.
+    """
+    out: list[str] = []
+    i = 0
+    while i < len(tex):
+        m = re.match(r"\\d?frac(?![A-Za-z])", tex[i:])
+        if m:
+            a = _arg(tex, i + len(m.group(0)))
+            b = _arg(tex, a[1]) if a else None
+            if a and b:
+                out.append(f"\\dfrac{{{a[0]}}}{{{b[0]}}}")
+                i = b[1]
+                continue
+        ch = tex[i]
+        if ch in "^_":
+            a = _arg(tex, i + 1)
+            if a:
+                out.append(f"{ch}{{{a[0]}}}")
+                i = a[1]
+                continue
+        if ch == "{":
+            a = _arg(tex, i)
+            if a:
+                out.append("{" + display_style(a[0]) + "}")
+                i = a[1]
+                continue
+        if ch == "\\":
+            cmd = re.match(r"\\(?:[A-Za-z]+|.)", tex[i:])
+            token = cmd.group(0) if cmd else ch
+            out.append(token)
+            i += len(token)
+            continue
+        out.append(ch)
+        i += 1
+    return "".join(out)
 
 
 def split_lines(tex: str) -> list[str]:

@@ -25,7 +25,7 @@ from reportlab.platypus import Flowable, Preformatted, Spacer, Table, TableStyle
 
 from quizgen import markup
 from quizgen.errors import RenderError
-from quizgen.render.mathtext import MathBox, font_dir, layout, split_lines
+from quizgen.render.mathtext import MathBox, display_style, font_dir, layout, split_lines
 
 SERIF = "QZSerif"
 SERIF_BOLD = "QZSerif-Bold"
@@ -502,9 +502,9 @@ class DisplayMath(Flowable):  # type: ignore[misc]
                  context: str = "text") -> None:
         super().__init__()
         self.indent = indent
-        size = style.size * 1.08
+        size = style.size * 1.04
         try:
-            self.boxes = [layout(line, size) for line in split_lines(tex)]
+            self.boxes = [layout(display_style(line), size) for line in split_lines(tex)]
         except RenderError as exc:
             raise RenderError(f"{context}: {exc.message}") from None
         self.gap = 4.0
