@@ -72,8 +72,9 @@ def atwood(m1_kg: float, m2_kg: float) -> Figure:
         Line(start=(c[0] + a, c[1]), end=(c[0] + a, y2 + s2)),
         Rect(corner=(c[0] - a - s1 / 2, y1), size=(s1, s1), fill="#dddddd"),
         Rect(corner=(c[0] + a - s2 / 2, y2), size=(s2, s2), fill="#dddddd"),
-        Label(at=(c[0] - a - s1 / 2 - 0.15, y1 + s1 / 2), text=f"$m_1 = {_fmt(m1_kg, 'kg')}$",
-              anchor="right", size=0.8),
+        # below its box, clear of the x arrow beside it
+        Label(at=(c[0] - a, y1 - 0.2), text=f"$m_1 = {_fmt(m1_kg, 'kg')}$",
+              anchor="below", size=0.8),
         Label(at=(c[0] + a + s2 / 2 + 0.15, y2 + s2 / 2), text=f"$m_2 = {_fmt(m2_kg, 'kg')}$",
               anchor="left", size=0.8),
         Arrow(start=(c[0] - a - s1 / 2 - 0.4, y1 + s1), end=(c[0] - a - s1 / 2 - 0.4, y1 + s1 - 1.0)),
@@ -121,9 +122,12 @@ def incline(angle_deg: float, mass_kg: float | None = None, height_m: float | No
               size=0.8),
     ]
     bx, by = x0 + 0.75 * run, 0.5 + 0.75 * top
-    els.append(Rect(corner=(bx - 0.35, by), size=(0.7, 0.7), angle_deg=angle_deg, fill="#cccccc"))
-    els.append(Arrow(start=(bx, by + 0.35), end=(bx, by - 0.8)))
-    els.append(Label(at=(bx + 0.1, by - 0.8), text="$mg$", anchor="left", size=0.8))
+    # the box rests on the slope: its lower corner lies on the incline, rotated about it
+    corner = (bx - 0.35 * math.cos(a), by - 0.35 * math.sin(a))
+    els.append(Rect(corner=corner, size=(0.7, 0.7), angle_deg=angle_deg, fill="#cccccc"))
+    centre = (bx - 0.35 * math.sin(a), by + 0.35 * math.cos(a))
+    els.append(Arrow(start=centre, end=(centre[0], centre[1] - 1.1)))
+    els.append(Label(at=(centre[0] + 0.1, centre[1] - 1.0), text="$mg$", anchor="left", size=0.8))
     if mass_kg is not None:
         els.append(Label(at=(bx - 0.4, by + 0.9), text=f"$m = {_fmt(mass_kg, 'kg')}$",
                          anchor="above", size=0.8))

@@ -443,10 +443,12 @@ def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = 
     current = -1
     for q in pset.questions:
         group = spec.group_of(q.section)
+        block = [*question_flowables(q, roots=roots), Spacer(1, 9)]
         if multi and group != current:
             current = group
-            story.extend(_section_heading(paper, pset, group))
-        story.append(KeepTogether([*question_flowables(q, roots=roots), Spacer(1, 9)]))
+            # a section heading never stands alone at the foot of a page
+            block = [*_section_heading(paper, pset, group), *block]
+        story.append(KeepTogether(block))
     story.append(Spacer(1, 10))
     story.append(Paragraph("— End of question paper —", st["h2"]))
     return _build(story, title=f"{spec.title} — Set {pset.letter}", footer=_set_code(paper, letter),
