@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import threading
 
 from quizgen.errors import NotFoundError
 from quizgen.exporters.base import Exporter
@@ -19,6 +20,8 @@ _MODULES = (
     "qti30",
 )
 _LOADED = False
+_LOADING = False
+_LOCK = threading.RLock()
 
 
 def register(exporter: Exporter) -> Exporter:
@@ -27,16 +30,24 @@ def register(exporter: Exporter) -> Exporter:
 
 
 def _load() -> None:
-    global _LOADED
+    """Import the shipped modules once; other threads wait until the registry is complete."""
+    global _LOADED, _LOADING
     if _LOADED:
         return
-    _LOADED = True
-    for mod in _MODULES:
+    with _LOCK:
+        if _LOADED or _LOADING:  # _LOADING: a module being imported asked again (same thread)
+            return
+        _LOADING = True
         try:
-            importlib.import_module(f"quizgen.exporters.{mod}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"quizgen.exporters.{mod}":
-                raise
+            for mod in _MODULES:
+                try:
+                    importlib.import_module(f"quizgen.exporters.{mod}")
+                except ModuleNotFoundError as exc:
+                    if exc.name != f"quizgen.exporters.{mod}":
+                        raise
+        finally:
+            _LOADING = False
+        _LOADED = True
 
 
 def get_exporter(name: str) -> Exporter:

@@ -10,6 +10,7 @@ Public contract used by papers, exporters, API and CLI:
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Mapping
 
 from quizgen.domain import Item
@@ -18,6 +19,8 @@ from quizgen.generators.base import Form, Generator, ParamValue
 
 _REGISTRY: dict[str, Generator] = {}
 _LOADED = False
+_LOADING = False
+_LOCK = threading.RLock()
 
 MAX_VARIANTS_PER_CALL = 10_000
 
@@ -30,13 +33,21 @@ def register(gen: Generator) -> Generator:
 
 
 def _load_builtin() -> None:
-    global _LOADED
+    """Import the shipped modules once; other threads wait until the registry is complete."""
+    global _LOADED, _LOADING
     if _LOADED:
         return
-    _LOADED = True
-    from quizgen.generators import builtin
+    with _LOCK:
+        if _LOADED or _LOADING:  # _LOADING: a module being imported asked again (same thread)
+            return
+        _LOADING = True
+        try:
+            from quizgen.generators import builtin
 
-    builtin.load_all(register)
+            builtin.load_all(register)
+        finally:
+            _LOADING = False
+        _LOADED = True
 
 
 def list_generators() -> list[Generator]:

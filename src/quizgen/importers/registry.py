@@ -7,6 +7,7 @@ is skipped, so a format becomes available just by adding its module to ``_MODULE
 from __future__ import annotations
 
 import importlib
+import threading
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -26,6 +27,8 @@ _MODULES = (
 )
 _REGISTRY: dict[str, Importer] = {}
 _LOADED = False
+_LOADING = False
+_LOCK = threading.RLock()
 
 
 @dataclass
@@ -67,17 +70,25 @@ def register(importer: Importer) -> Importer:
 
 
 def _load() -> None:
-    global _LOADED
+    """Import the shipped modules once; other threads wait until the registry is complete."""
+    global _LOADED, _LOADING
     if _LOADED:
         return
-    _LOADED = True
-    for mod in _MODULES:
-        full = f"quizgen.importers.{mod}"
+    with _LOCK:
+        if _LOADED or _LOADING:  # _LOADING: a module being imported asked again (same thread)
+            return
+        _LOADING = True
         try:
-            importlib.import_module(full)
-        except ModuleNotFoundError as exc:
-            if exc.name != full:
-                raise
+            for mod in _MODULES:
+                full = f"quizgen.importers.{mod}"
+                try:
+                    importlib.import_module(full)
+                except ModuleNotFoundError as exc:
+                    if exc.name != full:
+                        raise
+        finally:
+            _LOADING = False
+        _LOADED = True
 
 
 def get_importer(name: str) -> Importer:
