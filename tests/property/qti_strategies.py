@@ -77,6 +77,11 @@ def _distinct(texts: list[str]) -> bool:
     return len(set(norm)) == len(norm)
 
 
+def _distinct_inline_math(texts: list[str]) -> bool:
+    """Distinct also when display math is shown inline (Canvas has no display flag)."""
+    return _distinct(texts) and _distinct([t.replace("$$", "$") for t in texts])
+
+
 def _distinct_plain(texts: list[str]) -> bool:
     """Distinct also without markup (Canvas shows matching sides as plain text)."""
     from quizgen.markup import to_plain
@@ -98,7 +103,7 @@ def common(draw: Any, ident: str) -> dict[str, Any]:
 @st.composite
 def options(draw: Any, n_correct: int | None) -> list[dict[str, Any]]:
     texts = draw(st.lists(inline_text(max_tokens=4, nasty=OPTION_NASTY), min_size=2,
-                          max_size=5).filter(_distinct))
+                          max_size=5).filter(_distinct_inline_math))
     k = len(texts)
     if n_correct is None:
         correct = draw(st.sets(st.integers(0, k - 1), min_size=1, max_size=k))
