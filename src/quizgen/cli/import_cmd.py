@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from quizgen.cli._common import cli_errors, emit_json, fail, info
+from quizgen.cli._common import cli_errors, emit_json, fail, info, warn
 
 if TYPE_CHECKING:
     from quizgen.domain.items import Item
@@ -61,6 +61,19 @@ def _summary(items: list[Item]) -> None:
         typer.echo(f"{n:>4}. [{label}] {stem}  — {detail}")
 
 
+def _write_media(root: Path, media: dict[str, bytes]) -> None:
+    """Write imported media under ``root`` at their asset paths (never outside it)."""
+    base = root.resolve()
+    for rel, blob in sorted(media.items()):
+        target = (base / rel).resolve()
+        if not target.is_relative_to(base):
+            fail(f"refusing to write media outside {base}: {rel}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes(blob)
+    if media:
+        info(f"wrote {len(media)} media files under {base}")
+
+
 def _store_into(bank: str, items: list[Item]) -> None:
     try:
         service = importlib.import_module("quizgen.bank.service")
@@ -106,8 +119,16 @@ def import_file(
     from quizgen.importers.registry import get_importer
 
     importer = get_importer(fmt)
-    data, name = _read_input(file)
-    result = importer.read(data, filename=name)
+    if str(file) != "-" and file.is_dir():
+        read_path = getattr(importer, "read_path", None)
+        if not callable(read_path):
+            fail(f"{file} is a folder; the {fmt} importer reads a single file")
+        result = read_path(file)
+        name = str(file)
+    else:
+        data, name = _read_input(file)
+        result = importer.read(data, filename=name)
+    media = result.media_files()
     items = list(result.items)
     if topic is not None:
         items = [with_updates(i, {"topic": topic}) for i in items]
@@ -115,10 +136,17 @@ def import_file(
     if output is not None:
         from quizgen.bank.files import write_items_file
 
+        output.parent.mkdir(parents=True, exist_ok=True)
         write_items_file(output, items, comment=f"imported from {name} by quizgen import {fmt}")
         info(f"wrote {len(items)} items to {output}")
+        _write_media(output.parent, media)
     if into is not None:
         _store_into(into, items)
+        if media and output is None:
+            warn(
+                f"{len(media)} media files are referenced by the items but not stored in the "
+                "database bank; add -o FILE.yaml to write them beside an items file"
+            )
     if json_out:
         emit_json([item_to_json_dict(i) for i in items])
     elif output is None and into is None:

@@ -266,6 +266,9 @@ class MediaImportResult(ImportResult):
 
     assets: dict[str, bytes] = field(default_factory=dict)
 
+    def media_files(self) -> dict[str, bytes]:
+        return self.assets
+
 
 def first_error(exc: Any) -> str:
     """A one-line message for a pydantic ValidationError (first error, with its field path)."""

@@ -43,6 +43,9 @@ class QtiImportResult(ImportResult):
 
     files: dict[str, bytes] = field(default_factory=dict)
 
+    def media_files(self) -> dict[str, bytes]:
+        return self.files
+
 
 def line_of(el: etree._Element) -> int:
     """The element's source line, 0 if unknown (lxml's stubs type it loosely)."""

@@ -39,6 +39,10 @@ class ImportResult:
     problems: list[Problem] = field(default_factory=list)
     skipped: int = 0
 
+    def media_files(self) -> dict[str, bytes]:
+        """Bytes of imported media (images…), keyed by the asset path the items refer to."""
+        return {}
+
     @property
     def errors(self) -> list[Problem]:
         return [p for p in self.problems if p.severity == "error"]
