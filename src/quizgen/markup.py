@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import html
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
@@ -241,6 +241,85 @@ _BLOCK_START = re.compile(r"^(?:\s{4}|\s*(?:[#>*+|-]|\d+[.)](?:\s|$)|\$\$|```|~~
 
 @lru_cache(maxsize=16384)
 def _parse_cached(text: str) -> tuple[Block, ...]:
+    filled = _parse_by_template(text)
+    return filled if filled is not None else _parse_uncached(text)
+
+
+# Generated items differ mostly in their numbers, and numbers never change Markdown structure
+# here (ordered lists, fences and entities excepted: they take the full path). So every digit
+# run is replaced by "0", the template is parsed once, and the numbers are put back in document
+# order. The count of placeholders found must equal the count of numbers, else a full parse.
+_DIGITS = re.compile(r"\d+")
+_LIST_NUMBER = re.compile(r"(?m)^[\s>*+|-]*\d+[.)]")  # "1." may start a list; "0." may not
+
+
+def _parse_by_template(text: str) -> tuple[Block, ...] | None:
+    if "&" in text or "```" in text or "~~~" in text or _LIST_NUMBER.search(text):
+        return None
+    numbers = _DIGITS.findall(text)
+    if not numbers:
+        return None
+    tree = _parse_template(_DIGITS.sub("0", text))
+    it = iter(numbers)
+    try:
+        filled = tuple(_fill_block(b, it) for b in tree)
+    except (StopIteration, _NoTemplateError):
+        return None
+    if next(it, None) is not None:
+        return None
+    return filled
+
+
+class _NoTemplateError(Exception):
+    pass
+
+
+@lru_cache(maxsize=4096)
+def _parse_template(template: str) -> tuple[Block, ...]:
+    return _parse_uncached(template)
+
+
+def _fill_str(s: str, it: Iterator[str]) -> str:
+    if "0" not in s:
+        return s
+    return "".join(next(it) if ch == "0" else ch for ch in s)
+
+
+def _fill_inl(n: Inline, it: Iterator[str]) -> Inline:
+    if isinstance(n, Text):
+        return Text(_fill_str(n.text, it))
+    if isinstance(n, Math):
+        return Math(_fill_str(n.tex, it), n.display)
+    if isinstance(n, Code):
+        return Code(_fill_str(n.text, it))
+    if isinstance(n, Emph):
+        return Emph(tuple(_fill_inl(c, it) for c in n.children))
+    if isinstance(n, Strong):
+        return Strong(tuple(_fill_inl(c, it) for c in n.children))
+    return n
+
+
+def _fill_block(b: Block, it: Iterator[str]) -> Block:
+    if isinstance(b, Paragraph):
+        return Paragraph(tuple(_fill_inl(n, it) for n in b.inlines))
+    if isinstance(b, Heading):
+        return Heading(b.level, tuple(_fill_inl(n, it) for n in b.inlines))
+    if isinstance(b, MathBlock):
+        return MathBlock(_fill_str(b.tex, it))
+    if isinstance(b, CodeBlock):
+        return CodeBlock(_fill_str(b.text, it))
+    if isinstance(b, ListBlock):
+        if b.ordered:  # the start number is structure, not text
+            raise _NoTemplateError
+        items = tuple(tuple(_fill_block(x, it) for x in item) for item in b.items)
+        return ListBlock(False, b.start, items)
+    return Table(
+        tuple(tuple(_fill_inl(n, it) for n in cell) for cell in b.header),
+        tuple(tuple(tuple(_fill_inl(n, it) for n in cell) for cell in row) for row in b.rows),
+    )
+
+
+def _parse_uncached(text: str) -> tuple[Block, ...]:
     stripped = text.strip()
     if not stripped:
         return ()

@@ -50,3 +50,22 @@ _alphabet = st.sampled_from(list("ab $*_`#-|1.\\{}") + [" x ", "$y$", "**z**", "
 def test_fast_path_gives_the_same_tree_as_a_full_parse(text: str) -> None:
     markup._parse_cached.cache_clear()
     assert tuple(markup.parse(text)) == _full(text)
+
+
+_numeric_alphabet = st.sampled_from(
+    list("0123456789 .-*_$|#\n") + ["1. ", "$x_1 = 2.5$", "**3** ", "| 4 | 5 |\n|---|---|\n", "\n\n"]
+)
+
+
+@settings(max_examples=600, deadline=None)
+@given(st.lists(_numeric_alphabet, max_size=30).map("".join))
+def test_number_template_path_gives_the_same_tree(text: str) -> None:
+    markup._parse_cached.cache_clear()
+    assert markup._parse_cached(text) == markup._parse_uncached(text)
+
+
+def test_number_templates_are_shared_between_variants() -> None:
+    markup._parse_template.cache_clear()
+    for v in ("1.5", "2.25", "30.0"):
+        markup.parse(f"Mass $m = {v}\\,\\mathrm{{kg}}$ and **speed** {v} m/s.\n\n$$a = {v}$$")
+    assert markup._parse_template.cache_info().misses == 1
