@@ -40,14 +40,23 @@ from quizgen.exporters.registry import register
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
 
 
-_ESCAPES = str.maketrans({c: "\\" + c for c in "~=#{}:\\"} | {"\r": "", "\n": "&\\#10;"})
+
+
+_SPECIAL = re.compile(r"[~=#{}:\\\r\n]")
 
 
 def gift_escape(text: str) -> str:
     """Escape every GIFT control character; newlines become HTML character references."""
     if _CONTROL.search(text):
         text = _CONTROL.sub("", text)
-    return text.translate(_ESCAPES)
+    if not _SPECIAL.search(text):
+        return text
+    # str.replace runs at C speed; str.translate with a dict is slow on long base64 images
+    text = text.replace("\\", "\\\\")
+    for ch in "~=#{}:":
+        if ch in text:
+            text = text.replace(ch, "\\" + ch)
+    return text.replace("\r", "").replace("\n", "&\\#10;")
 
 
 def _html(text: str, *, inline: bool = False) -> str:
