@@ -250,16 +250,26 @@ def _parse_cached(text: str) -> tuple[Block, ...]:
 # run is replaced by "0", the template is parsed once, and the numbers are put back in document
 # order. The count of placeholders found must equal the count of numbers, else a full parse.
 _DIGITS = re.compile(r"\d+")
+_DIGITS_SPLIT = re.compile(r"(\d+)")
 _LIST_NUMBER = re.compile(r"(?m)^[\s>*+|-]*\d+[.)]")  # "1." may start a list; "0." may not
 
 
-def _parse_by_template(text: str) -> tuple[Block, ...] | None:
+def _template_of(text: str) -> tuple[str, list[str]] | None:
+    """(template with every digit run as "0", the digit runs) when the template path applies."""
     if "&" in text or "```" in text or "~~~" in text or _LIST_NUMBER.search(text):
         return None
-    numbers = _DIGITS.findall(text)
-    if not numbers:
+    pieces = _DIGITS_SPLIT.split(text)
+    if len(pieces) == 1:
         return None
-    tree = _parse_template(_DIGITS.sub("0", text))
+    return "0".join(pieces[0::2]), pieces[1::2]
+
+
+def _parse_by_template(text: str) -> tuple[Block, ...] | None:
+    found = _template_of(text)
+    if found is None:
+        return None
+    template, numbers = found
+    tree = _parse_template(template)
     it = iter(numbers)
     try:
         filled = tuple(_fill_block(b, it) for b in tree)
@@ -282,7 +292,12 @@ def _parse_template(template: str) -> tuple[Block, ...]:
 def _fill_str(s: str, it: Iterator[str]) -> str:
     if "0" not in s:
         return s
-    return "".join(next(it) if ch == "0" else ch for ch in s)
+    parts = s.split("0")
+    out = [parts[0]]
+    for part in parts[1:]:
+        out.append(next(it))
+        out.append(part)
+    return "".join(out)
 
 
 def _fill_inl(n: Inline, it: Iterator[str]) -> Inline:
@@ -381,6 +396,12 @@ def has_math(text: str) -> bool:
 
 def to_plain(text: str, math: Callable[[str, bool], str] | None = None) -> str:
     """Text without Markdown markup; formulas via ``math(tex, display)`` or kept as ``$tex$``."""
+    if math is None:
+        return _plain_default(text)
+    return _render_plain(parse(text), math)
+
+
+def _render_plain(blocks: Sequence[Block], math: Callable[[str, bool], str] | None) -> str:
 
     def m(tex: str, display: bool) -> str:
         if math is not None:
@@ -420,7 +441,7 @@ def to_plain(text: str, math: Callable[[str, bool], str] | None = None) -> str:
                 lines.extend(" | ".join(inl(c) for c in row) for row in b.rows)
         return lines
 
-    return "\n".join(blk(parse(text)))
+    return "\n".join(blk(blocks))
 
 
 def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline: bool = False) -> str:
@@ -430,6 +451,14 @@ def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline
     KaTeX and Moodle's TeX filter understand. ``inline=True`` drops the outer ``<p>`` of a
     single paragraph (for option texts).
     """
+    if math is None:
+        return _html_default(text, inline)
+    return _render_html(parse(text), math, inline)
+
+
+def _render_html(
+    blocks: Sequence[Block], math: Callable[[str, bool], str] | None, inline: bool
+) -> str:
 
     def m(tex: str, display: bool) -> str:
         if math is not None:
@@ -478,10 +507,59 @@ def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline
                 parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
         return "".join(parts)
 
-    blocks = parse(text)
     if inline and len(blocks) == 1 and isinstance(blocks[0], Paragraph):
         return inl(blocks[0].inlines)
     return blk(blocks)
+
+
+# With the default math renderer, rendering never creates, drops or reorders a digit: a
+# number-template's output, split at its "0" placeholders, is filled with the text's numbers
+# in document order (the same order ``_fill_block`` uses). So variants that differ only in
+# their numbers render their template once. Ordered lists (their start number) and a
+# placeholder count that does not match take the ordinary path.
+
+
+def _has_ordered_list(blocks: Sequence[Block]) -> bool:
+    for b in blocks:
+        if isinstance(b, ListBlock) and (b.ordered or any(_has_ordered_list(i) for i in b.items)):
+            return True
+    return False
+
+
+@lru_cache(maxsize=4096)
+def _template_pieces(template: str, html_out: bool, inline: bool) -> tuple[str, ...] | None:
+    tree = _parse_template(template)
+    if _has_ordered_list(tree):
+        return None
+    out = _render_html(tree, None, inline) if html_out else _render_plain(tree, None)
+    return tuple(out.split("0"))
+
+
+def _by_template(text: str, html_out: bool, inline: bool) -> str | None:
+    found = _template_of(text)
+    if found is None:
+        return None
+    template, numbers = found
+    pieces = _template_pieces(template, html_out, inline)
+    if pieces is None or len(pieces) != len(numbers) + 1:
+        return None
+    out = list(pieces) * 2  # any list of the right length; overwritten below
+    del out[2 * len(numbers) + 1 :]
+    out[0::2] = pieces
+    out[1::2] = numbers
+    return "".join(out)
+
+
+@lru_cache(maxsize=16384)
+def _html_default(text: str, inline: bool) -> str:
+    filled = _by_template(text, True, inline)
+    return filled if filled is not None else _render_html(parse(text), None, inline)
+
+
+@lru_cache(maxsize=16384)
+def _plain_default(text: str) -> str:
+    filled = _by_template(text, False, False)
+    return filled if filled is not None else _render_plain(parse(text), None)
 
 
 def tree_as_data(text: str) -> list[Any]:

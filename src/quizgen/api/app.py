@@ -14,6 +14,7 @@ from fastapi.middleware.cors import CORSMiddleware
 from quizgen import __version__
 from quizgen.api import errors
 from quizgen.api.deps import KeyCache
+from quizgen.api.fastpath import FastSearchMiddleware
 from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
 from quizgen.bank.repository import Repository
 from quizgen.settings import Settings, get_settings
@@ -46,6 +47,7 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
     for name in ROUTE_MODULES:
         module = importlib.import_module(f"quizgen.api.routes.{name}")
         app.include_router(module.router)
+    app.add_middleware(FastSearchMiddleware)  # innermost: CORS and body limits still apply
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["*"], allow_headers=["Authorization", "Content-Type"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import threading
 import time
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import Depends, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
@@ -56,21 +56,30 @@ async def get_principal(
     creds: Annotated[HTTPAuthorizationCredentials | None, Depends(_bearer)],
 ) -> Principal:
     """The caller (anonymous without a key); a bad key is 401; every caller is rate limited."""
-    bucket: TokenBucket = request.app.state.bucket
-    if creds is None:
-        if request.headers.get("authorization"):
+    return await resolve_principal(
+        request.app.state, creds.credentials if creds is not None else None,
+        bool(request.headers.get("authorization")),
+        request.client.host if request.client else "?",
+    )
+
+
+async def resolve_principal(state: Any, key: str | None, has_header: bool,
+                            client_host: str) -> Principal:
+    """:func:`get_principal` without FastAPI (also used by :mod:`quizgen.api.fastpath`)."""
+    bucket: TokenBucket = state.bucket
+    if key is None:
+        if has_header:
             raise AuthError("use 'Authorization: Bearer <key>'")
-        bucket.take("ip:" + (request.client.host if request.client else "?"))
+        bucket.take("ip:" + client_host)
         return ANONYMOUS
-    key = creds.credentials
     if len(key) > 200:
         raise AuthError("invalid or revoked API key")
     digest = hash_key(key)
     bucket.take("key:" + digest)
-    cache: KeyCache = request.app.state.key_cache
+    cache: KeyCache = state.key_cache
     p = cache.get(digest)
     if p is None:
-        p = await run_in_threadpool(authenticate, request.app.state.repo, key)
+        p = await run_in_threadpool(authenticate, state.repo, key)
         cache.put(digest, p)
     return p
 

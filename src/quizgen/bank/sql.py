@@ -8,6 +8,7 @@ lock instead of failing with "database is locked" when a read transaction upgrad
 
 from __future__ import annotations
 
+import functools
 import json
 import uuid
 from collections.abc import Iterator, Sequence
@@ -31,7 +32,7 @@ from sqlalchemy import (
     update,
 )
 from sqlalchemy.engine import Connection, make_url
-from sqlalchemy.exc import IntegrityError
+from sqlalchemy.exc import DBAPIError, IntegrityError
 from sqlalchemy.orm import Session, aliased
 from sqlalchemy.sql import text
 from sqlalchemy.sql.elements import ColumnElement
@@ -74,6 +75,7 @@ from quizgen.bank.repository import (
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
 SQLITE_BUSY_MS = 60_000
+SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 _WRITE = "quizgen_write"
 
@@ -178,12 +180,15 @@ _ITEM_COLS = (
 _CompiledSearch = tuple[str, tuple[str, ...] | None, dict[str, Any]]
 
 
+_parse_time = functools.lru_cache(maxsize=4096)(datetime.fromisoformat)  # bulk loads share one
+
+
 def _fix_times(row: Any) -> tuple[Any, ...]:
     """Raw SQLite rows carry datetimes as text; parse them like SQLAlchemy would."""
     r = list(row)
     for i in (8, 9):
         if isinstance(r[i], str):
-            r[i] = datetime.fromisoformat(r[i])
+            r[i] = _parse_time(r[i])
     return tuple(r)
 
 
@@ -206,6 +211,7 @@ class SqlRepository:
         self.engine = engine
         self._write_engine = engine.execution_options(**{_WRITE: True})
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
+        self._dbapi_error: type[Exception] = engine.dialect.loaded_dbapi.Error
         # A single SELECT needs no BEGIN/ROLLBACK round trips on PostgreSQL.
         self._query_engine = (engine.execution_options(isolation_level="AUTOCOMMIT")
                               if engine.dialect.name == "postgresql" else engine)
@@ -406,29 +412,44 @@ class SqlRepository:
             now: Any = utcnow()
             if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
                 now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
-            no = 0 if sqlite else False
-            pks = self._reserve(s, "items", "pk", len(items))
-            vids = self._reserve(s, "item_versions", "id", len(items))
-            _bulk(conn, "items", (
-                "pk", "bank_id", "item_id", "version", "version_id", "content_hash", "type",
-                "topic", "difficulty", "bloom", "search_text", "created", "updated", "deleted"), [
-                (pk, bank_id, it.item_id, 1, vid, it.content_hash, it.type, it.topic,
-                 it.difficulty, it.bloom, it.search_text, now, now, no)
-                for pk, vid, it in zip(pks, vids, items, strict=True)
-            ])
-            _bulk(conn, "item_versions", (
-                "id", "item_pk", "version", "content_hash", "data", "author_id", "created"), [
-                (vid, pk, 1, it.content_hash, it.data, author_id, now)
-                for pk, vid, it in zip(pks, vids, items, strict=True)
-            ])
-            _bulk(conn, "item_tags", ("item_pk", "tag"), [
-                (pk, tag) for pk, it in zip(pks, items, strict=True)
-                for tag in dict.fromkeys(it.tags)
-            ])
-            if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
-                for table in ("items", "item_versions", "item_tags"):
-                    conn.exec_driver_sql(f"ANALYZE {table}")
-            return len(pks)
+            if sqlite and len(items) >= ANALYZE_AFTER:
+                # A large page cache while the indexes grow (restored below); 64 MiB at most.
+                conn.exec_driver_sql("PRAGMA cache_size=-65536")
+            try:
+                return self._add_items(s, conn, bank_id, items, author_id, now)
+            finally:
+                if sqlite and len(items) >= ANALYZE_AFTER:
+                    conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
+
+    def _add_items(self, s: Session, conn: Connection, bank_id: int, items: Sequence[NewItem],
+                   author_id: int | None, now: Any) -> int:
+        """The body of :meth:`add_items` (one write transaction)."""
+        sqlite = conn.dialect.name == "sqlite"
+        no = 0 if sqlite else False
+        pks = self._reserve(s, "items", "pk", len(items))
+        vids = self._reserve(s, "item_versions", "id", len(items))
+        _bulk(conn, "items", (
+            "pk", "bank_id", "item_id", "version", "version_id", "content_hash", "type",
+            "topic", "difficulty", "bloom", "search_text", "created", "updated", "deleted"), [
+            (pk, bank_id, it.item_id, 1, vid, it.content_hash, it.type, it.topic,
+             it.difficulty, it.bloom, it.search_text, now, now, no)
+            for pk, vid, it in zip(pks, vids, items, strict=True)
+        ])
+        _bulk(conn, "item_versions", (
+            "id", "item_pk", "version", "content_hash", "data", "author_id", "created"), [
+            (vid, pk, 1, it.content_hash, it.data, author_id, now)
+            for pk, vid, it in zip(pks, vids, items, strict=True)
+        ])
+        _bulk(conn, "item_tags", ("item_pk", "tag"), [
+            (pk, tag) for pk, it in zip(pks, items, strict=True)
+            for tag in dict.fromkeys(it.tags)
+        ])
+        if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
+            if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
+                conn.exec_driver_sql("PRAGMA analysis_limit=1000")
+            for table in ("items", "item_versions", "item_tags"):
+                conn.exec_driver_sql(f"ANALYZE {table}")
+        return len(pks)
 
     @staticmethod
     def _reserve(s: Session, table: str, column: str, n: int) -> list[int]:
@@ -603,13 +624,33 @@ class SqlRepository:
             values[f"tag{i}"] = tag
         for i, word in enumerate(words):
             values[f"word{i}"] = f"%{like_escape(word)}%"
-        with self._query_engine.connect() as conn:
-            sql, names, consts = self._search_sql(conn, shape)
+        sqlite = self.engine.dialect.name == "sqlite"
+        cached = self._sql_cache.get(shape)
+        if cached is not None and sqlite:
+            # The pooled DBAPI connection directly: pysqlite is in autocommit mode (see
+            # make_engine), so one SELECT is its own read transaction — no BEGIN/ROLLBACK.
+            sql, names, consts = cached
             values = {**consts, **values}
             params: Any = tuple(values[n] for n in names) if names is not None else values
-            raw = conn.exec_driver_sql(sql, params).all()
-            conn.rollback()
-        sqlite = self.engine.dialect.name == "sqlite"
+            dbapi = self.engine.raw_connection()
+            try:
+                cur = dbapi.cursor()
+                try:
+                    cur.execute(sql, params)
+                    raw: Sequence[Any] = cur.fetchall()
+                except self._dbapi_error as exc:  # as SQLAlchemy would raise it
+                    raise DBAPIError.instance(sql, params, exc, self._dbapi_error) from exc
+                finally:
+                    cur.close()
+            finally:
+                dbapi.close()
+        else:
+            with self._query_engine.connect() as conn:
+                sql, names, consts = self._search_sql(conn, shape)
+                values = {**consts, **values}
+                params = tuple(values[n] for n in names) if names is not None else values
+                raw = conn.exec_driver_sql(sql, params).all()
+                conn.rollback()
         rows = [_stored(_fix_times(r) if sqlite else r) for r in raw]
         more = len(rows) > limit
         rows = rows[:limit]

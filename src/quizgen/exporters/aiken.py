@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
+from functools import lru_cache
 from typing import BinaryIO
 
 from quizgen import markup
@@ -24,8 +25,11 @@ def _tex(tex: str, display: bool) -> str:
     return f"\\[{tex}\\]" if display else f"\\({tex}\\)"
 
 
+@lru_cache(maxsize=16384)
 def aiken_line(text: str) -> str:
-    """Text on one line: Markdown dropped, math as ``\\( \\)``, whitespace runs collapsed."""
+    """Text on one line: Markdown dropped, math as ``\\( \\)``, whitespace runs collapsed.
+
+    Pure, so cached by text (options such as "None of these" repeat across a bank)."""
     return " ".join(markup.to_plain(text, math=_tex).split())
 
 

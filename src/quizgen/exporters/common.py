@@ -16,6 +16,7 @@ import hashlib
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 from quizgen import markup
@@ -83,6 +84,7 @@ _NEEDS_PARSER = frozenset("$*_`\\[]<>&#|!~\n\r\t")
 _BLOCK_START = frozenset("-+=0123456789 ")
 
 
+@lru_cache(maxsize=16384)  # pure: cached by text (feedback and option texts repeat)
 def to_html(text: str, *, inline: bool = False) -> str:
     """:func:`quizgen.markup.to_html`, with a shortcut for text the parser would only wrap.
 
@@ -105,8 +107,11 @@ MOODLE_FRACTIONS: tuple[float, ...] = (
 _ALL_FRACTIONS = tuple(sorted({*MOODLE_FRACTIONS, *(-f for f in MOODLE_FRACTIONS)}))
 
 
+@lru_cache(maxsize=1024)
 def snap_fraction(pct: float) -> tuple[float, bool]:
-    """The nearest grade Moodle accepts, and whether it equals ``pct`` (within 0.01 %)."""
+    """The nearest grade Moodle accepts, and whether it equals ``pct`` (within 0.01 %).
+
+    Cached: items use a handful of distinct grades (100, 0, -33.3…)."""
     best = min(_ALL_FRACTIONS, key=lambda f: abs(f - pct))
     return best, abs(best - pct) <= 0.01
 
@@ -489,9 +494,65 @@ def html_to_markdown(html_text: str, images: HtmlImages | None = None) -> str:
 
     Parsed with lxml's HTML parser (no entity or network access). Images are collected in
     ``images`` and left out of the text; links keep their text; unknown tags keep their text.
+    The conversion is pure, so it is cached by the fragment (with the images it found):
+    a bank repeats feedback and option texts many times.
     """
     if images is None:
         images = HtmlImages()
+    if len(html_text) > _CACHE_MAX_CHARS:  # embedded images: rarely repeated, large keys
+        return _html_to_markdown(html_text, images)
+    text, found = _html_to_markdown_cached(html_text)
+    images.found.extend(found)
+    return text
+
+
+_CACHE_MAX_CHARS = 4096
+
+
+@lru_cache(maxsize=16384)
+def _html_to_markdown_cached(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]]:
+    filled = _by_number_template(html_text)
+    if filled is not None:
+        return filled
+    return _convert_html(html_text)
+
+
+@lru_cache(maxsize=4096)
+def _convert_html(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]]:
+    images = HtmlImages()
+    text = _html_to_markdown(html_text, images)
+    return text, tuple(images.found)
+
+
+# Generated variants differ only in their numbers. Where no digit sits inside a tag (tag
+# names such as h2, attributes such as start= or src=), no entity is present and no ordered
+# list numbers its items, the conversion treats a digit run like any other text: so the
+# fragment with every digit run as "0" is converted once and the numbers are put back in
+# document order (the count of placeholders must match, else the ordinary path).
+_DIGIT_RUN = re.compile(r"(\d+)")
+_TAG_WITH_DIGIT = re.compile(r"<[^>]*\d")
+_ORDERED = re.compile(r"<\s*ol", re.IGNORECASE)
+
+
+def _by_number_template(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]] | None:
+    if "&" in html_text or _TAG_WITH_DIGIT.search(html_text) or _ORDERED.search(html_text):
+        return None
+    pieces = _DIGIT_RUN.split(html_text)
+    if len(pieces) == 1:
+        return None
+    numbers = pieces[1::2]
+    text, found = _convert_html("0".join(pieces[0::2]))
+    parts = text.split("0")
+    if len(parts) != len(numbers) + 1:
+        return None
+    out = parts * 2  # the right length after the cut; every slot is overwritten
+    del out[2 * len(numbers) + 1 :]
+    out[0::2] = parts
+    out[1::2] = numbers
+    return "".join(out), found
+
+
+def _html_to_markdown(html_text: str, images: HtmlImages) -> str:
     if not html_text or not html_text.strip():
         return ""
     if "<" not in html_text and "&" not in html_text:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import re
+import threading
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -177,6 +178,18 @@ def html(text: str, math: MathFn | None, *, inline: bool = False) -> str:
     return to_html(text, math, inline=inline)
 
 
+_PARSERS = threading.local()
+
+
+def _parser() -> etree.XMLParser:
+    """One fragment parser per thread (a parser is reused, not shared across threads)."""
+    parser: etree.XMLParser | None = getattr(_PARSERS, "parser", None)
+    if parser is None:
+        parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=True)
+        _PARSERS.parser = parser
+    return parser
+
+
 def append_xhtml(parent: etree._Element, fragment: str, ns: str) -> None:
     """Parse an XHTML fragment (from ``to_html``) into ``parent`` in namespace ``ns``."""
     if "<" not in fragment and "&" not in fragment:  # plain text: no parse needed
@@ -185,10 +198,7 @@ def append_xhtml(parent: etree._Element, fragment: str, ns: str) -> None:
         else:
             parent.text = (parent.text or "") + fragment
         return
-    wrapper = etree.fromstring(
-        f'<wrap xmlns="{ns}">{fragment}</wrap>'.encode(),
-        etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=True),
-    )
+    wrapper = etree.fromstring(f'<wrap xmlns="{ns}">{fragment}</wrap>'.encode(), _parser())
     if wrapper.text:
         if len(parent):
             parent[-1].tail = (parent[-1].tail or "") + wrapper.text

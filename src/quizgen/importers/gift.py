@@ -47,7 +47,12 @@ def _escape(text: str) -> str:
     return text.replace("\\n", "\n")
 
 
+_PLACEHOLDER = re.compile("[\ue000-\ue006]")
+
+
 def _unescape(text: str) -> str:
+    if not _PLACEHOLDER.search(text):  # most texts hold no escape: one scan, not seven
+        return text
     for k, v in _UNESC.items():
         text = text.replace(k, v)
     return text

@@ -41,14 +41,12 @@ _BLOOM = {"remember", "understand", "apply", "analyze", "evaluate", "create"}
 
 
 def _child(el: etree._Element, tag: str) -> etree._Element | None:
-    for c in el:
-        if c.tag == tag:
-            return c
-    return None
+    # lxml's find walks the children in C; a plain name matches un-namespaced tags only
+    return el.find(tag)
 
 
 def _children(el: etree._Element, tag: str) -> list[etree._Element]:
-    return [c for c in el if c.tag == tag]
+    return el.findall(tag)
 
 
 def _value(el: etree._Element, tag: str, default: str = "") -> str:

@@ -17,6 +17,7 @@ import mimetypes
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from lxml import etree
 
@@ -55,9 +56,16 @@ def line_of(el: etree._Element) -> int:
 
 def localname(el: etree._Element) -> str:
     """Element name in QTI 2.x camelCase, also for QTI 3.0 ``qti-kebab-case`` elements."""
-    if not isinstance(el.tag, str):
+    tag = el.tag
+    if not isinstance(tag, str):
         return ""
-    name = etree.QName(el).localname
+    return _localname(tag)
+
+
+@lru_cache(maxsize=4096)
+def _localname(tag: str) -> str:
+    """Cached by the Clark-notation tag (``{ns}name``): a file uses a few dozen names."""
+    name = tag.rsplit("}", 1)[-1]
     if name.startswith("qti-"):
         parts = name[4:].split("-")
         name = parts[0] + "".join(p[:1].upper() + p[1:] for p in parts[1:])

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable
+from functools import lru_cache
 from xml.sax.saxutils import escape
 
 from quizgen.domain.figure import (
@@ -36,8 +37,16 @@ def _colour(value: str | None, default: str = "none") -> str:
     return value if _COLOUR.match(value) else default
 
 
-def _f(x: float) -> str:
+def _fmt(x: float) -> str:
     return f"{x:.2f}".rstrip("0").rstrip(".") or "0"
+
+
+_fmt_cached = lru_cache(maxsize=65536)(_fmt)
+
+
+def _f(x: float) -> str:
+    # cached by value (figures repeat coordinates); zero bypasses it: -0.0 == 0.0 as a key
+    return _fmt_cached(x) if x else _fmt(x)
 
 
 def spring_points(start: tuple[float, float], end: tuple[float, float], coils: int,

@@ -7,6 +7,7 @@ accents dropped to their base. It never returns a backslash command verbatim.
 from __future__ import annotations
 
 import re
+from functools import lru_cache
 
 SYMBOLS: dict[str, str] = {
     "alpha": "α", "beta": "β", "gamma": "γ", "delta": "δ", "epsilon": "ε", "varepsilon": "ε",
@@ -70,6 +71,7 @@ def _script(text: str, table: dict[int, int], marker: str) -> str:
     return f"{marker}{text}" if len(text) == 1 else f"{marker}({text})"
 
 
+@lru_cache(maxsize=8192)
 def tex_to_unicode(tex: str) -> str:
     """A plain-text rendering of a formula (lossy, but readable and free of TeX commands)."""
     out: list[str] = []
@@ -130,6 +132,7 @@ def tex_to_unicode(tex: str) -> str:
     return "".join(out)
 
 
+@lru_cache(maxsize=8192)
 def markup_to_unicode(text: str) -> str:
     """Item text (Markdown + math) as plain Unicode text."""
     from quizgen.markup import to_plain

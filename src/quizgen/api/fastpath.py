@@ -1,0 +1,143 @@
+"""A fast path for the hottest route, ``GET /v1/items`` (item search).
+
+FastAPI's per-request work for that route (routing through every router, solving nine query
+parameters and two dependencies) cost about twice the query itself (``benchmarks/api.py``).
+This pure ASGI middleware answers the *plain* requests — well-formed query strings within the
+declared limits, a ``Bearer`` key or none — with the same functions the route uses
+(:func:`~quizgen.api.deps.resolve_principal`, ``repo.search``, ``page_response``) and the same
+problem responses. Anything else (unknown or repeated parameters, blank values, ``type``/
+``bloom`` filters, odd headers) goes to the FastAPI route unchanged, before any side effect,
+so validation errors (422) and the OpenAPI schema stay FastAPI's.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from typing import Any
+from urllib.parse import parse_qsl
+
+from sqlalchemy.exc import DataError, OperationalError, SQLAlchemyError
+from starlette.concurrency import run_in_threadpool
+from starlette.responses import Response
+from starlette.types import ASGIApp, Receive, Scope, Send
+
+from quizgen.api.deps import resolve_principal
+from quizgen.api.errors import problem, quizgen_problem
+from quizgen.api.routes._render import page_response
+from quizgen.bank import service as svc
+from quizgen.bank.repository import MAX_PAGE, ItemQuery
+from quizgen.errors import QuizgenError
+
+PATH = "/v1/items"
+log = logging.getLogger("quizgen.api")
+# The route's Query() limits: value length per parameter (tag: up to 20 values, each short).
+_MAX_LEN = {"q": 500, "bank": 200, "topic": 300, "tag": 20, "cursor": 100}
+_INT = re.compile(r"[1-9][0-9]{0,3}")
+_TOKEN = re.compile(r"[!-~]{1,200}")  # printable ASCII, no spaces
+
+
+def _parse(query: bytes) -> dict[str, Any] | None:
+    """The search arguments, or None when FastAPI should handle (and validate) the request."""
+    args: dict[str, Any] = {"q": "", "bank": None, "topic": "", "tags": [], "limit": 20,
+                            "cursor": None, "difficulty": None}
+    seen: set[str] = set()
+    for name, value in parse_qsl(query.decode("latin-1"), keep_blank_values=True):
+        if not value or name not in _MAX_LEN and name not in ("limit", "difficulty"):
+            return None
+        if name == "tag":
+            if len(args["tags"]) >= 20 or len(value) > _MAX_LEN["tag"]:
+                return None
+            args["tags"].append(value)
+            continue
+        if name in seen:
+            return None
+        seen.add(name)
+        if name in ("limit", "difficulty"):
+            if not _INT.fullmatch(value):
+                return None
+            n = int(value)
+            if n > (MAX_PAGE if name == "limit" else 5):
+                return None
+            args[name] = n
+        elif len(value) > _MAX_LEN[name]:
+            return None
+        else:
+            args[name] = value
+    return args
+
+
+def _bearer(scope: Scope) -> tuple[bool, str | None] | None:
+    """(ok, key) from the headers: no Authorization header → (True, None); a plain
+    ``Bearer <key>`` → (True, key); anything else → None (FastAPI decides)."""
+    key: str | None = None
+    for name, value in scope.get("headers", ()):
+        if name == b"authorization":
+            if key is not None:
+                return None
+            scheme, _, token = value.decode("latin-1").partition(" ")
+            if scheme.lower() != "bearer" or not _TOKEN.fullmatch(token):
+                return None
+            key = token
+    return True, key
+
+
+class FastSearchMiddleware:
+    """Serve plain ``GET /v1/items`` searches without FastAPI's routing and validation."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if (scope["type"] != "http" or scope["path"] != PATH or scope["method"] != "GET"
+                or scope.get("root_path")):
+            await self.app(scope, receive, send)
+            return
+        args = _parse(scope.get("query_string", b""))
+        auth = _bearer(scope) if args is not None else None
+        if args is None or auth is None:
+            await self.app(scope, receive, send)
+            return
+        response = await self._search(scope, args, auth[1])
+        await response(scope, receive, send)
+
+    @staticmethod
+    async def _search(scope: Scope, args: dict[str, Any], key: str | None) -> Response:
+        state = scope["app"].state
+        client = scope.get("client")
+        try:
+            caller = await resolve_principal(state, key, False, client[0] if client else "?")
+            repo = state.repo
+
+            def run() -> Response:
+                bank_id = svc.bank_for_read(repo, caller, args["bank"]).id \
+                    if args["bank"] else None
+                page = repo.search(ItemQuery(
+                    reader=caller.reader, bank_id=bank_id, q=args["q"], topic=args["topic"],
+                    tags=tuple(args["tags"]), type="", difficulty=args["difficulty"], bloom="",
+                    limit=args["limit"], cursor=args["cursor"],
+                ))
+                return page_response(page.items, page.next_cursor)
+
+            if args["q"]:  # a text search may scan many rows: off the event loop
+                return await run_in_threadpool(run)
+            # Index-driven pages take ~0.1 ms in SQLite: a worker-thread hop costs more than
+            # that and, measured with wrk, halves the throughput.
+            return run()
+        except QuizgenError as exc:  # the same mapping as quizgen.api.errors.install
+            return quizgen_problem(exc)
+        except DataError:
+            return problem(422, "validation-error",
+                           "a value cannot be stored (NUL character, or too long)")
+        except RecursionError:
+            return problem(422, "validation-error", "the request is nested too deeply")
+        except OperationalError as exc:
+            log.error("database error: %s", exc.__class__.__name__)
+            return problem(503, "storage-error", "the database is unavailable; try again")
+        except SQLAlchemyError as exc:
+            log.error("database error: %s", exc.__class__.__name__)
+            return problem(503, "storage-error", "the database could not complete the request")
+        except Exception:
+            log.exception("unhandled error")
+            return problem(500, "internal-error",
+                           "an internal error occurred; it has been logged")
