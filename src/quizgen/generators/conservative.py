@@ -131,7 +131,9 @@ class CurlTest(SymbolicChoiceGenerator):
         Param("c", "", 1.0, 5.0, 1.0),
     )
 
-    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+    def choices(
+        self, params: Mapping[str, ParamValue]
+    ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
         key, perturbed = _variant(int(params["shape"]), int(float(params["a"])),
                                   int(float(params["b"])), int(float(params["c"])))
         cands = [
@@ -139,8 +141,12 @@ class CurlTest(SymbolicChoiceGenerator):
                               "This field fails the curl test: its mixed partial derivatives differ.")
             for tex, name in perturbed
         ]
-        return Solution(answer=key, values={"key": SymbolicCandidate(key, None),
-                                            "candidates": cands})
+        return SymbolicCandidate(key, None), cands
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        # the key is compared as text (no sympy object), so the answer is its LaTeX
+        key, cands = self.choices(params)
+        return Solution(answer=key.tex, values={"key": key, "candidates": cands})
 
     def stem(self, params: Mapping[str, ParamValue]) -> str:
         return ("Which of the following force fields, defined on all of space, is conservative "

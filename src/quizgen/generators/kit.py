@@ -24,6 +24,7 @@ from __future__ import annotations
 import hashlib
 import math
 import time
+from abc import abstractmethod
 from collections.abc import Callable, Hashable, Mapping
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
@@ -99,11 +100,12 @@ class PhysicsGenerator(Generator):
     answer_symbol: str = "x"
     with_figure: bool = False
 
+    @abstractmethod
     def _build(
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
     def build(
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
@@ -175,9 +177,9 @@ class FormulaGenerator(PhysicsGenerator):
         """What changes the derivation (default: nothing, one derivation per generator)."""
         return None
 
+    @abstractmethod
     def derive(self, structure: Hashable) -> tuple[dict[str, Any], tuple[str, ...]]:
         """Sympy expressions (``answer``, ``d:<misconception>``, others) and argument names."""
-        raise NotImplementedError
 
     def si_args(self, params: Mapping[str, ParamValue], args: tuple[str, ...]) -> tuple[float, ...]:
         """Argument values in SI (default: the parameters of the same names, as floats)."""
@@ -188,11 +190,13 @@ class FormulaGenerator(PhysicsGenerator):
     ) -> list[NumericCandidate]:
         return []
 
+    @abstractmethod
     def stem(self, params: Mapping[str, ParamValue], values: Mapping[str, float]) -> str:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
+    @abstractmethod
     def worked(self, params: Mapping[str, ParamValue], values: Mapping[str, float]) -> Worked:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
     def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
         return None
@@ -312,16 +316,19 @@ class SymbolicChoiceGenerator(PhysicsGenerator):
         """For equation options (``expr = 0``): the dynamical variables (see ``equivalent_equations``)."""
         return None
 
+    @abstractmethod
     def choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
+    @abstractmethod
     def stem(self, params: Mapping[str, ParamValue]) -> str:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
+    @abstractmethod
     def worked(self, params: Mapping[str, ParamValue]) -> Worked:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
     def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
         return None
@@ -365,14 +372,17 @@ class ConceptChoiceGenerator(PhysicsGenerator):
     forms: tuple[Form, ...] = ("mcq",)
     bloom = "understand"
 
+    @abstractmethod
     def choices(self, params: Mapping[str, ParamValue]) -> tuple[str, list[TextCandidate]]:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
+    @abstractmethod
     def stem(self, params: Mapping[str, ParamValue]) -> str:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
+    @abstractmethod
     def worked(self, params: Mapping[str, ParamValue]) -> Worked:
-        raise NotImplementedError
+        """Provided by each generator family."""
 
     def solve(self, params: Mapping[str, ParamValue]) -> Solution:
         key, cands = self.choices(params)
