@@ -6,15 +6,18 @@ upgrades nothing (``quizgen serve`` does that first) and opens the configured da
 
 from __future__ import annotations
 
+import gc
 import importlib
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from starlette.types import Receive, Scope, Send
 
 from quizgen import __version__
 from quizgen.api import errors
 from quizgen.api.deps import KeyCache
-from quizgen.api.fastpath import FastSearchMiddleware
+from quizgen.api.fastpath import PATH, FastSearchMiddleware
 from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
 from quizgen.bank.repository import Repository
 from quizgen.settings import Settings, get_settings
@@ -31,13 +34,32 @@ Errors are RFC 9457 problem details (`application/problem+json`).
 """
 
 
+class QuizgenAPI(FastAPI):
+    """FastAPI with the item-search fast path in front of the whole middleware stack."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self._fast_search = FastSearchMiddleware(self._full_stack)
+
+    async def _full_stack(self, scope: Scope, receive: Receive, send: Send) -> None:
+        await super().__call__(scope, receive, send)
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] == "http" and scope["path"] == PATH:
+            scope["app"] = self
+            await self._fast_search(scope, receive, send)
+        else:
+            await super().__call__(scope, receive, send)
+
+
 def create_app(settings: Settings | None = None, repo: Repository | None = None) -> FastAPI:
     settings = settings or get_settings()
+    served = repo is None  # uvicorn's factory call; tests pass their own repository
     if repo is None:
         from quizgen.bank.sql import SqlRepository
 
         repo = SqlRepository.from_url(settings.effective_database_url())
-    app = FastAPI(title="quizgen", version=__version__, description=DESCRIPTION,
+    app = QuizgenAPI(title="quizgen", version=__version__, description=DESCRIPTION,
                   docs_url="/docs", redoc_url=None, openapi_url="/openapi.json")
     app.state.settings = settings
     app.state.repo = repo
@@ -47,12 +69,17 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
     for name in ROUTE_MODULES:
         module = importlib.import_module(f"quizgen.api.routes.{name}")
         app.include_router(module.router)
-    app.add_middleware(FastSearchMiddleware)  # innermost: CORS and body limits still apply
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
                            allow_methods=["*"], allow_headers=["Authorization", "Content-Type"])
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     _warm_registries()
+    if served:
+        # Everything loaded so far (sympy, the registries, the app) lives as long as the
+        # server: keeping it out of the collector's generations takes the full collections
+        # off the request path (tens of milliseconds each with sympy loaded).
+        gc.collect()
+        gc.freeze()
     return app
 
 

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import threading
+import asyncio
 import time
+from collections.abc import Awaitable, Callable
 from typing import Annotated, Any
 
 from fastapi import Depends, Request
@@ -21,24 +22,63 @@ _bearer = HTTPBearer(auto_error=False, description="An API key: `Authorization: 
 
 
 class KeyCache:
-    """Recently verified keys (by hash) → principal, so hot paths skip a database round trip."""
+    """Recently verified keys (by hash) → principal, so hot paths skip a database round trip.
 
-    def __init__(self, ttl: float = KEY_CACHE_SECONDS) -> None:
+    One caller at a time verifies a key (the others await its result), and a hit in the last
+    ``refresh`` seconds of its life is verified again by the one caller that sees it while
+    the rest keep using it: under load the entry never expires all at once, which would
+    send every in-flight request to the database together.
+    """
+
+    def __init__(self, ttl: float = KEY_CACHE_SECONDS, refresh: float = 0.5,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.ttl = ttl
+        self.clock = clock
+        self.refresh = min(refresh, ttl / 2)
         self._data: dict[str, tuple[float, Principal]] = {}
-        self._lock = threading.Lock()
+        self._loading: dict[str, asyncio.Future[Principal]] = {}
 
     def get(self, digest: str) -> Principal | None:
         hit = self._data.get(digest)
-        if hit is None or hit[0] < time.monotonic():
+        if hit is None or hit[0] <= self.clock():
             return None
         return hit[1]
 
     def put(self, digest: str, p: Principal) -> None:
-        with self._lock:
-            if len(self._data) > 10_000:
-                self._data.clear()
-            self._data[digest] = (time.monotonic() + self.ttl, p)
+        if len(self._data) > 10_000:
+            self._data.clear()
+        self._data[digest] = (self.clock() + self.ttl, p)
+
+    async def principal(self, digest: str,
+                        load: Callable[[], Awaitable[Principal]]) -> Principal:
+        """The cached principal for ``digest``, or ``await load()`` (once for all callers)."""
+        now = self.clock()
+        hit = self._data.get(digest)
+        loading = self._loading.get(digest)
+        if hit is not None and now < hit[0]:
+            if now < hit[0] - self.refresh or loading is not None:
+                return hit[1]
+        elif loading is not None and loading.get_loop() is asyncio.get_running_loop():
+            return await asyncio.shield(loading)
+        fut: asyncio.Future[Principal] = asyncio.get_running_loop().create_future()
+        self._loading[digest] = fut
+        try:
+            p = await load()
+        except Exception as exc:
+            if isinstance(exc, AuthError):
+                self._data.pop(digest, None)
+            fut.set_exception(exc)
+            fut.exception()  # retrieved: no "never retrieved" warning without waiters
+            raise
+        except BaseException:
+            fut.cancel()
+            raise
+        finally:
+            if self._loading.get(digest) is fut:
+                del self._loading[digest]
+        self.put(digest, p)
+        fut.set_result(p)
+        return p
 
 
 async def get_repo(request: Request) -> Repository:
@@ -77,11 +117,7 @@ async def resolve_principal(state: Any, key: str | None, has_header: bool,
     digest = hash_key(key)
     bucket.take("key:" + digest)
     cache: KeyCache = state.key_cache
-    p = cache.get(digest)
-    if p is None:
-        p = await run_in_threadpool(authenticate, state.repo, key)
-        cache.put(digest, p)
-    return p
+    return await cache.principal(digest, lambda: run_in_threadpool(authenticate, state.repo, key))
 
 
 async def get_user(principal: Annotated[Principal, Depends(get_principal)]) -> Principal:

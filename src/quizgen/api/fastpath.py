@@ -3,9 +3,9 @@
 FastAPI's per-request work for that route (routing through every router, solving nine query
 parameters and two dependencies) cost about twice the query itself (``benchmarks/api.py``).
 This pure ASGI middleware answers the *plain* requests — well-formed query strings within the
-declared limits, a ``Bearer`` key or none — with the same functions the route uses
-(:func:`~quizgen.api.deps.resolve_principal`, ``repo.search``, ``page_response``) and the same
-problem responses. Anything else (unknown or repeated parameters, blank values, ``type``/
+declared limits, a ``Bearer`` key or none — with the route's functions
+(:func:`~quizgen.api.deps.resolve_principal`; ``repo.search_json``, which renders the
+documents the route's ``repo.search`` + ``page_response`` do) and the same problem responses. Anything else (unknown or repeated parameters, blank values, ``type``/
 ``bloom`` filters, odd headers) goes to the FastAPI route unchanged, before any side effect,
 so validation errors (422) and the OpenAPI schema stay FastAPI's.
 """
@@ -24,7 +24,7 @@ from starlette.types import ASGIApp, Receive, Scope, Send
 
 from quizgen.api.deps import resolve_principal
 from quizgen.api.errors import problem, quizgen_problem
-from quizgen.api.routes._render import page_response
+from quizgen.api.routes._render import json_page_response
 from quizgen.bank import service as svc
 from quizgen.bank.repository import MAX_PAGE, ItemQuery
 from quizgen.errors import QuizgenError
@@ -67,11 +67,18 @@ def _parse(query: bytes) -> dict[str, Any] | None:
     return args
 
 
+# Headers that need the full middleware stack: CORS (Origin) and body limits (a GET body).
+_STACK_HEADERS = frozenset((b"origin", b"content-length", b"transfer-encoding"))
+
+
 def _bearer(scope: Scope) -> tuple[bool, str | None] | None:
     """(ok, key) from the headers: no Authorization header → (True, None); a plain
-    ``Bearer <key>`` → (True, key); anything else → None (FastAPI decides)."""
+    ``Bearer <key>`` → (True, key); anything else, or a header in ``_STACK_HEADERS``
+    → None (FastAPI decides)."""
     key: str | None = None
     for name, value in scope.get("headers", ()):
+        if name in _STACK_HEADERS:
+            return None
         if name == b"authorization":
             if key is not None:
                 return None
@@ -83,7 +90,12 @@ def _bearer(scope: Scope) -> tuple[bool, str | None] | None:
 
 
 class FastSearchMiddleware:
-    """Serve plain ``GET /v1/items`` searches without FastAPI's routing and validation."""
+    """Serve plain ``GET /v1/items`` searches without FastAPI's routing and validation.
+
+    It wraps the whole application (see :class:`quizgen.api.app.QuizgenAPI`), so the requests
+    it answers skip every middleware too; those that need one (CORS, body limits) carry a
+    header that sends them down the full stack.
+    """
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
@@ -112,12 +124,12 @@ class FastSearchMiddleware:
             def run() -> Response:
                 bank_id = svc.bank_for_read(repo, caller, args["bank"]).id \
                     if args["bank"] else None
-                page = repo.search(ItemQuery(
+                page = repo.search_json(ItemQuery(
                     reader=caller.reader, bank_id=bank_id, q=args["q"], topic=args["topic"],
                     tags=tuple(args["tags"]), type="", difficulty=args["difficulty"], bloom="",
                     limit=args["limit"], cursor=args["cursor"],
                 ))
-                return page_response(page.items, page.next_cursor)
+                return json_page_response(page)
 
             if args["q"]:  # a text search may scan many rows: off the event loop
                 return await run_in_threadpool(run)

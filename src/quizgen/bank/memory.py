@@ -14,6 +14,7 @@ from dataclasses import replace
 from datetime import datetime
 from typing import Any
 
+from quizgen.bank.itemdoc import stored_item_json
 from quizgen.bank.repository import (
     MAX_PAGE,
     BankRec,
@@ -21,6 +22,7 @@ from quizgen.bank.repository import (
     FileRec,
     ItemPage,
     ItemQuery,
+    JsonPage,
     KeyRec,
     LinkRec,
     NewItem,
@@ -314,6 +316,10 @@ class MemoryRepository:
         more = len(rows) > limit
         rows = rows[:limit]
         return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+
+    def search_json(self, query: ItemQuery) -> JsonPage:
+        page = self.search(query)
+        return JsonPage([stored_item_json(s) for s in page.items], page.next_cursor)
 
     # documents
     def add_doc(

@@ -6,7 +6,7 @@ Two implementations pass the same contract tests (``tests/integration/test_stora
 
 The repository knows nothing about callers: access control lives in
 :mod:`quizgen.bank.service`, which passes ``reader`` ids into searches so a query only
-sees what the caller may see.  Records are plain frozen dataclasses, never ORM objects.
+sees what the caller may see.  Records are plain frozen dataclasses (or named tuples), never ORM objects.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from typing import Any, Literal, Protocol
+from typing import Any, Literal, NamedTuple, Protocol
 
 from quizgen.domain.items import Item
 from quizgen.errors import ValidationError
@@ -71,9 +71,11 @@ class ShareRec:
     role: str
 
 
-@dataclass(frozen=True)
-class StoredItem:
-    """One item as stored: its bank, current version, and the JSON text of that version."""
+class StoredItem(NamedTuple):
+    """One item as stored: its bank, current version, and the JSON text of that version.
+
+    A named tuple rather than a frozen dataclass: a search page builds one per row, and a
+    tuple is built several times faster (``benchmarks/api.py``)."""
 
     pk: int
     bank_id: int
@@ -153,6 +155,14 @@ class ItemQuery:
 @dataclass(frozen=True)
 class ItemPage:
     items: list[StoredItem] = field(default_factory=list)
+    next_cursor: str | None = None
+
+
+@dataclass(frozen=True)
+class JsonPage:
+    """A search page as public item documents (:mod:`quizgen.bank.itemdoc`), ready to send."""
+
+    items: list[bytes] = field(default_factory=list)
     next_cursor: str | None = None
 
 
@@ -266,6 +276,7 @@ class Repository(Protocol):
     def get_version(self, version_id: int) -> VersionRec | None: ...
     def bank_items(self, bank_id: int) -> list[StoredItem]: ...
     def search(self, query: ItemQuery) -> ItemPage: ...
+    def search_json(self, query: ItemQuery) -> JsonPage: ...
     def count_items(self, bank_id: int) -> int: ...
 
     # documents (generators, papers, exports, imports), their files, pins and links

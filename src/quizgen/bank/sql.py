@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import json
+import threading
 import uuid
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -27,6 +28,7 @@ from sqlalchemy import (
     exists,
     func,
     insert,
+    literal_column,
     or_,
     select,
     update,
@@ -37,6 +39,7 @@ from sqlalchemy.orm import Session, aliased
 from sqlalchemy.sql import text
 from sqlalchemy.sql.elements import ColumnElement
 
+from quizgen.bank.itemdoc import SQLITE_ITEM_JSON, stored_item_json
 from quizgen.bank.models import (
     ApiKey,
     BankRow,
@@ -59,6 +62,7 @@ from quizgen.bank.repository import (
     FileRec,
     ItemPage,
     ItemQuery,
+    JsonPage,
     KeyRec,
     LinkRec,
     NewItem,
@@ -183,25 +187,22 @@ _CompiledSearch = tuple[str, tuple[str, ...] | None, dict[str, Any]]
 _parse_time = functools.lru_cache(maxsize=4096)(datetime.fromisoformat)  # bulk loads share one
 
 
-def _fix_times(row: Any) -> tuple[Any, ...]:
-    """Raw SQLite rows carry datetimes as text; parse them like SQLAlchemy would."""
-    r = list(row)
-    for i in (8, 9):
-        if isinstance(r[i], str):
-            r[i] = _parse_time(r[i])
-    return tuple(r)
-
-
 _CURRENT = ItemVersion
 _ON_CURRENT = ItemVersion.id == ItemRow.version_id
 
 
 def _stored(row: Any) -> StoredItem:
-    return StoredItem(
-        pk=row[0], bank_id=row[1], bank=row[2], item_id=row[3], version=row[4],
-        version_id=row[5], content_hash=row[6], data=row[7], created=row[8], updated=row[9],
-        deleted=bool(row[10]),
-    )
+    return StoredItem(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7], row[8],
+                      row[9], bool(row[10]))
+
+
+def _stored_raw(row: Any) -> StoredItem:
+    """A raw SQLite row: datetimes arrive as text; parse them as SQLAlchemy would."""
+    created, updated = row[8], row[9]
+    return StoredItem(row[0], row[1], row[2], row[3], row[4], row[5], row[6], row[7],
+                      _parse_time(created) if isinstance(created, str) else created,
+                      _parse_time(updated) if isinstance(updated, str) else updated,
+                      bool(row[10]))
 
 
 class SqlRepository:
@@ -211,6 +212,7 @@ class SqlRepository:
         self.engine = engine
         self._write_engine = engine.execution_options(**{_WRITE: True})
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
+        self._local = threading.local()
         self._dbapi_error: type[Exception] = engine.dialect.loaded_dbapi.Error
         # A single SELECT needs no BEGIN/ROLLBACK round trips on PostgreSQL.
         self._query_engine = (engine.execution_options(isolation_level="AUTOCOMMIT")
@@ -594,6 +596,29 @@ class SqlRepository:
         """Filtered keyset page. The SQL of each filter *shape* is compiled once and run
         through the driver directly: building and compiling a Select costs more than the
         query itself on a hot path (see ``benchmarks/api.py``)."""
+        limit, shape, values = self._search_args(query, rendered=False)
+        raw = self._run_search(shape, values)
+        sqlite = self.engine.dialect.name == "sqlite"
+        rows = [_stored_raw(r) for r in raw] if sqlite else [_stored(r) for r in raw]
+        more = len(rows) > limit
+        rows = rows[:limit]
+        return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+
+    def search_json(self, query: ItemQuery) -> JsonPage:
+        """:meth:`search` as public item documents; SQLite renders them in the query."""
+        if self.engine.dialect.name != "sqlite":
+            page = self.search(query)
+            return JsonPage([stored_item_json(s) for s in page.items], page.next_cursor)
+        limit, shape, values = self._search_args(query, rendered=True)
+        raw = self._run_search(shape, values)
+        more = len(raw) > limit
+        return JsonPage([r[1] for r in raw[:limit]],
+                        encode_cursor(raw[limit - 1][0]) if more else None)
+
+    @staticmethod
+    def _search_args(query: ItemQuery, *,
+                     rendered: bool) -> tuple[int, tuple[Any, ...], dict[str, Any]]:
+        """(page size, filter shape, bound values) of a search."""
         limit = max(1, min(query.limit, MAX_PAGE))
         values: dict[str, Any] = {"lim": limit + 1}
         after = decode_cursor(query.cursor)
@@ -603,7 +628,7 @@ class SqlRepository:
         rkind = "admin" if reader.admin else "anon" if reader.user_id is None else "user"
         shape = (rkind, bool(after), query.bank_id is not None, bool(query.topic),
                  bool(query.type), query.difficulty is not None, bool(query.bloom), len(tags),
-                 len(words))
+                 len(words), rendered)
         if rkind == "user":
             values["uid"] = reader.user_id
         if after:
@@ -613,6 +638,9 @@ class SqlRepository:
         if query.topic:
             t = query.topic.strip("/")
             values["topic"] = t
+            # Everything under "t/" sorts in ["t/", "t0"): '0' follows '/' in code points.
+            values["topic_lo"] = t + "/"
+            values["topic_hi"] = t + "0"
             values["topic_like"] = like_escape(t) + "/%"
         if query.type:
             values["type"] = query.type
@@ -624,49 +652,57 @@ class SqlRepository:
             values[f"tag{i}"] = tag
         for i, word in enumerate(words):
             values[f"word{i}"] = f"%{like_escape(word)}%"
-        sqlite = self.engine.dialect.name == "sqlite"
+        return limit, shape, values
+
+    def _run_search(self, shape: tuple[Any, ...], values: dict[str, Any]) -> Sequence[Any]:
         cached = self._sql_cache.get(shape)
-        if cached is not None and sqlite:
-            # The pooled DBAPI connection directly: pysqlite is in autocommit mode (see
-            # make_engine), so one SELECT is its own read transaction — no BEGIN/ROLLBACK.
+        if cached is not None and self.engine.dialect.name == "sqlite":
+            # The DBAPI connection directly: one SELECT is its own read transaction.
             sql, names, consts = cached
             values = {**consts, **values}
             params: Any = tuple(values[n] for n in names) if names is not None else values
-            dbapi = self.engine.raw_connection()
+            cur = self._sqlite_reader().cursor()
             try:
-                cur = dbapi.cursor()
-                try:
-                    cur.execute(sql, params)
-                    raw: Sequence[Any] = cur.fetchall()
-                except self._dbapi_error as exc:  # as SQLAlchemy would raise it
-                    raise DBAPIError.instance(sql, params, exc, self._dbapi_error) from exc
-                finally:
-                    cur.close()
+                cur.execute(sql, params)
+                raw: Sequence[Any] = cur.fetchall()
+            except self._dbapi_error as exc:  # as SQLAlchemy would raise it
+                self._local.reader = None  # a fresh connection next time
+                raise DBAPIError.instance(sql, params, exc, self._dbapi_error) from exc
             finally:
-                dbapi.close()
-        else:
-            with self._query_engine.connect() as conn:
-                sql, names, consts = self._search_sql(conn, shape)
-                values = {**consts, **values}
-                params = tuple(values[n] for n in names) if names is not None else values
-                raw = conn.exec_driver_sql(sql, params).all()
-                conn.rollback()
-        rows = [_stored(_fix_times(r) if sqlite else r) for r in raw]
-        more = len(rows) > limit
-        rows = rows[:limit]
-        return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+                cur.close()
+            return raw
+        with self._query_engine.connect() as conn:
+            sql, names, consts = self._search_sql(conn, shape)
+            values = {**consts, **values}
+            params = tuple(values[n] for n in names) if names is not None else values
+            raw = conn.exec_driver_sql(sql, params).all()
+            conn.rollback()
+        return raw
+
+    def _sqlite_reader(self) -> Any:
+        """This thread's own SQLite connection for searches, detached from the pool (it is
+        closed with the thread): a pool checkout and return cost a third of a page query.
+        pysqlite is in autocommit mode (see make_engine), so each SELECT is its own read
+        transaction and sees every commit made before it."""
+        conn = getattr(self._local, "reader", None)
+        if conn is None:
+            conn = self.engine.raw_connection()
+            conn.detach()
+            self._local.reader = conn
+        return conn
 
     def _search_sql(self, conn: Connection, shape: tuple[Any, ...]) -> _CompiledSearch:
         cached = self._sql_cache.get(shape)
         if cached is not None:
             return cached
-        rkind, after, bank, topic, typ, diff, bloom, ntags, nwords = shape
+        rkind, after, bank, topic, typ, diff, bloom, ntags, nwords, rendered = shape
         reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
                   else Reader(user_id=-1))
         # With a tag filter the query is driven by the (tag, item_pk) index: rows arrive in
         # item order, so a page stops after ~limit matches instead of scanning the table.
         order: Any = ItemRow.pk
-        stmt = select(*_ITEM_COLS)
+        stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
+            else select(*_ITEM_COLS)
         if ntags:
             t0 = aliased(ItemTag, name="t0")
             order = t0.item_pk
@@ -678,7 +714,13 @@ class SqlRepository:
             stmt = stmt.where(order > bindparam("after", 0))
         if bank:
             stmt = stmt.where(ItemRow.bank_id == bindparam("bank", 0))
-        if topic:
+        if topic and conn.dialect.name == "sqlite":
+            # A range on SQLite's binary collation: about twice as fast as a bound LIKE
+            # pattern, and case-sensitive like the other backends (SQLite's LIKE is not).
+            stmt = stmt.where(or_(ItemRow.topic == bindparam("topic", ''),
+                                  and_(ItemRow.topic >= bindparam("topic_lo", ''),
+                                       ItemRow.topic < bindparam("topic_hi", ''))))
+        elif topic:  # PostgreSQL's text order follows the collation: LIKE stays exact
             stmt = stmt.where(or_(ItemRow.topic == bindparam("topic", ''),
                                   ItemRow.topic.like(bindparam("topic_like", ''), escape="\\")))
         if typ:

@@ -1,4 +1,4 @@
-"""Fast JSON for stored items: the stored JSON text is spliced in, never re-validated."""
+"""Responses of stored items (documents from :mod:`quizgen.bank.itemdoc`)."""
 
 from __future__ import annotations
 
@@ -6,24 +6,20 @@ from collections.abc import Iterable
 
 from fastapi.responses import Response
 
-from quizgen.bank.repository import StoredItem
+from quizgen.bank.itemdoc import stored_item_json as item_json
+from quizgen.bank.repository import JsonPage, StoredItem
 from quizgen.db import fastjson
 
 
-def item_json(s: StoredItem) -> bytes:
-    head = fastjson.dumps({
-        "ref": s.ref, "bank": s.bank, "id": s.item_id, "version": s.version,
-        "content_hash": s.content_hash, "updated": s.updated,
-    })
-    data = s.data.encode()
-    return head[:-1] + b',"item":{"version":' + str(s.version).encode() + b"," + data[1:] + b"}"
-
-
 def page_response(items: Iterable[StoredItem], next_cursor: str | None) -> Response:
-    body = (b'{"items":[' + b",".join(item_json(s) for s in items) + b'],"next_cursor":'
-            + fastjson.dumps(next_cursor) + b"}")
-    return Response(body, media_type="application/json")
+    return json_page_response(JsonPage([item_json(s) for s in items], next_cursor))
 
 
 def item_response(s: StoredItem, status_code: int = 200) -> Response:
     return Response(item_json(s), status_code=status_code, media_type="application/json")
+
+
+def json_page_response(page: JsonPage) -> Response:
+    body = (b'{"items":[' + b",".join(page.items) + b'],"next_cursor":'
+            + fastjson.dumps(page.next_cursor) + b"}")
+    return Response(body, media_type="application/json")
