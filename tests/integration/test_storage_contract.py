@@ -6,11 +6,15 @@ from datetime import timedelta
 from typing import Any
 
 import pytest
+from sqlalchemy import insert
+from sqlalchemy.exc import IntegrityError
 
 from quizgen.bank import service as svc
+from quizgen.bank.models import ItemTag
 from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
+from quizgen.bank.sql import SqlRepository
 from quizgen.domain.items import Item, parse_item
-from quizgen.errors import ConflictError, ValidationError
+from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
 
 def make_item(n: int, **fields: Any) -> Item:
@@ -97,6 +101,24 @@ def test_item_ids_unique_within_a_bank_only(repo: Repository) -> None:
     with pytest.raises(ConflictError):
         repo.add_items(b1, [svc.new_item(make_item(1))], author_id=owner)
     assert repo.count_items(b1) == repo.count_items(b2) == 1
+
+
+def test_bulk_add_checks_bank_and_author(repo: Repository) -> None:
+    owner, bank = setup_bank(repo)
+    batch = [svc.new_item(make_item(n)) for n in range(3)]
+    with pytest.raises(NotFoundError):
+        repo.add_items(bank + 999, batch, author_id=owner)
+    with pytest.raises(NotFoundError):
+        repo.add_items(bank, batch, author_id=owner + 999)
+    assert repo.count_items(bank) == 0
+    assert repo.add_items(bank, batch, author_id=None) == 3
+    if isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite":
+        # the bulk path switches SQLite's foreign keys off for its transaction only
+        with repo.engine.connect() as conn:
+            assert conn.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
+        with pytest.raises(IntegrityError):  # so an orphan row is still refused
+            with repo.engine.begin() as conn:
+                conn.execute(insert(ItemTag).values(item_pk=10**9, tag="orphan"))
 
 
 def test_search_filters(repo: Repository) -> None:

@@ -217,6 +217,10 @@ class MemoryRepository:
 
     def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
         with self._lock:
+            if bank_id not in self._banks:
+                raise NotFoundError(f"no bank with id {bank_id}")
+            if author_id is not None and author_id not in self._users:
+                raise NotFoundError(f"no user with id {author_id}")
             keys = [(bank_id, it.item_id) for it in items]
             if len(set(keys)) != len(keys) or any(k in self._by_id for k in keys):
                 raise ConflictError("conflicting write (already exists?)")

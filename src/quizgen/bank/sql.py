@@ -82,6 +82,7 @@ SQLITE_BUSY_MS = 60_000
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 _WRITE = "quizgen_write"
+_NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
 
 
 def make_engine(url: str, **kwargs: Any) -> Engine:
@@ -116,8 +117,16 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
 
     @event.listens_for(engine, "begin")
     def _on_begin(conn: Any) -> None:
-        write = conn.get_execution_options().get(_WRITE, False)
-        conn.exec_driver_sql("BEGIN IMMEDIATE" if write else "BEGIN")
+        options = conn.get_execution_options()
+        if options.get(_NO_FK, False):  # only outside a transaction; restored at check-in
+            conn.exec_driver_sql("PRAGMA foreign_keys=OFF")
+            conn.connection.info[_NO_FK] = True
+        conn.exec_driver_sql("BEGIN IMMEDIATE" if options.get(_WRITE, False) else "BEGIN")
+
+    @event.listens_for(engine.pool, "checkin")
+    def _on_checkin(dbapi_conn: Any, record: Any) -> None:
+        if dbapi_conn is not None and record.info.pop(_NO_FK, False):
+            dbapi_conn.execute("PRAGMA foreign_keys=ON")
 
     return engine
 
@@ -211,6 +220,8 @@ class SqlRepository:
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self._write_engine = engine.execution_options(**{_WRITE: True})
+        self._bulk_engine = (engine.execution_options(**{_WRITE: True, _NO_FK: True})
+                             if engine.dialect.name == "sqlite" else self._write_engine)
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
         self._local = threading.local()
         self._dbapi_error: type[Exception] = engine.dialect.loaded_dbapi.Error
@@ -234,8 +245,8 @@ class SqlRepository:
             yield s
 
     @contextmanager
-    def _write(self) -> Iterator[Session]:
-        with Session(self._write_engine, expire_on_commit=False) as s:
+    def _write(self, engine: Engine | None = None) -> Iterator[Session]:
+        with Session(engine or self._write_engine, expire_on_commit=False) as s:
             try:
                 with s.begin():
                     yield s
@@ -405,10 +416,12 @@ class SqlRepository:
     def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
         """Bulk insert of new items: ids reserved up front, then the driver's executemany with
         plain tuples (no ORM, no RETURNING, no per-row SQLAlchemy processing), so 100k items
-        load in seconds. Ids must not exist yet in the bank (else ``ConflictError``)."""
+        load in seconds. Ids must not exist yet in the bank (else ``ConflictError``).
+        On SQLite the foreign keys are not checked row by row (a seventh of the load time):
+        every row refers to the bank and author checked here or to rows inserted with it."""
         if not items:
             return 0
-        with self._write() as s:
+        with self._write(self._bulk_engine) as s:
             conn = s.connection()
             sqlite = conn.dialect.name == "sqlite"
             now: Any = utcnow()
@@ -427,6 +440,10 @@ class SqlRepository:
                    author_id: int | None, now: Any) -> int:
         """The body of :meth:`add_items` (one write transaction)."""
         sqlite = conn.dialect.name == "sqlite"
+        if s.get(BankRow, bank_id) is None:
+            raise NotFoundError(f"no bank with id {bank_id}")
+        if author_id is not None and s.get(User, author_id) is None:
+            raise NotFoundError(f"no user with id {author_id}")
         no = 0 if sqlite else False
         pks = self._reserve(s, "items", "pk", len(items))
         vids = self._reserve(s, "item_versions", "id", len(items))
