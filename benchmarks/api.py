@@ -165,10 +165,14 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         lua = tmp / "variants.lua"
         lua.write_text('wrk.method = "POST"\nwrk.body = \'{"seed": 42, "count": 1}\'\n'
                        'wrk.headers["Content-Type"] = "application/json"\n')
-        wrk(base + SEARCH, key, 2, args.connections)  # warm-up
+        variants = base + f"/v1/generators/{GENERATOR}/variants"
+        # Warm-up: the first variant request derives and compiles the generator's model
+        # (its cold time is in benchmarks/generators.py); measured here is steady state.
+        wrk(base + SEARCH, key, 2, args.connections)
+        wrk(variants, key, 2, args.connections, str(lua))
         result["item_search"] = wrk(base + SEARCH, key, args.duration, args.connections)
-        result["variant_generation"] = wrk(base + f"/v1/generators/{GENERATOR}/variants", key,
-                                           args.duration, args.connections, str(lua))
+        result["variant_generation"] = wrk(variants, key, args.duration, args.connections,
+                                           str(lua))
     finally:
         if server is not None:
             server.terminate()

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import asyncio
 import concurrent.futures
+import functools
 import threading
 import time
 from collections.abc import Callable
@@ -108,6 +110,16 @@ def json_depth(value: Any, limit: int) -> int:
 
 
 _POOL = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="quizgen-slow")
+
+
+async def time_boxed_async(seconds: float, fn: Callable[..., T], *args: Any) -> T:
+    """:func:`time_boxed` for ``async`` routes: the event loop awaits the worker thread, so
+    no request thread sits blocked on it (a sync route holds one for the whole call)."""
+    future = asyncio.get_running_loop().run_in_executor(_POOL, functools.partial(fn, *args))
+    try:
+        return await asyncio.wait_for(future, seconds)
+    except TimeoutError:
+        raise Timeout(f"the operation took longer than {seconds:g} s") from None
 
 
 def time_boxed(seconds: float, fn: Callable[..., T], *args: Any, **kwargs: Any) -> T:

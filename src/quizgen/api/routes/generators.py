@@ -12,9 +12,10 @@ import importlib
 from typing import Any
 
 from fastapi import APIRouter
+from starlette.concurrency import run_in_threadpool
 
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import time_boxed
+from quizgen.api.limits import time_boxed, time_boxed_async
 from quizgen.api.schemas import (
     GeneratorList,
     GeneratorPublic,
@@ -118,22 +119,28 @@ def get_generator(gen_id: str, repo: Repo, caller: User) -> GeneratorPublic:
     return _public(gen, doc, owner.name if owner else None)
 
 
-def _generate(gen: Generator, body: VariantRequest) -> list[Item]:
-    return [gen.generate(body.seed, k, body.as_, body.params) for k in range(body.count)]
+def _generate(repo: Repository, caller: svc.Principal, gen_id: str,
+              body: VariantRequest) -> tuple[Generator, list[Item]]:
+    gen, _ = _resolve(repo, caller, gen_id)  # an uploaded generator is compiled here
+    return gen, [gen.generate(body.seed, k, body.as_, body.params) for k in range(body.count)]
+
+
+def _store(repo: Repository, caller: svc.Principal, bank_name: str,
+           items: list[Item]) -> list[str]:
+    bank = svc.bank_for_write(repo, caller, bank_name)
+    return [repo.put_item(bank.id, svc.new_item(item), author_id=caller.user_id).ref
+            for item in items]
 
 
 @router.post("/{gen_id}/variants", response_model=VariantResponse)
-def variants(gen_id: str, body: VariantRequest, repo: Repo, caller: User,
-             cfg: Config) -> VariantResponse:
+async def variants(gen_id: str, body: VariantRequest, repo: Repo, caller: User,
+                   cfg: Config) -> VariantResponse:
     """``count`` variants for ``seed`` (variant k = generate(seed, k)); optionally stored."""
     if body.count > cfg.max_variants_per_request:
         raise LimitExceeded(f"at most {cfg.max_variants_per_request} variants per request")
-    gen, _ = _resolve(repo, caller, gen_id)
-    items = time_boxed(cfg.request_timeout_seconds, _generate, gen, body)
+    gen, items = await time_boxed_async(cfg.request_timeout_seconds, _generate, repo, caller,
+                                        gen_id, body)
     stored: list[str] = []
     if body.bank is not None:
-        bank = svc.bank_for_write(repo, caller, body.bank)
-        for item in items:
-            stored.append(repo.put_item(bank.id, svc.new_item(item),
-                                        author_id=caller.user_id).ref)
+        stored = await run_in_threadpool(_store, repo, caller, body.bank, items)
     return VariantResponse(generator=gen.id, items=items, stored=stored)
