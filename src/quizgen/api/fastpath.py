@@ -12,13 +12,14 @@ so validation errors (422) and the OpenAPI schema stay FastAPI's.
 
 from __future__ import annotations
 
+import asyncio
+import concurrent.futures
 import logging
 import re
 from typing import Any
 from urllib.parse import parse_qsl
 
 from sqlalchemy.exc import DataError, OperationalError, SQLAlchemyError
-from starlette.concurrency import run_in_threadpool
 from starlette.responses import Response
 from starlette.types import ASGIApp, Receive, Scope, Send
 
@@ -35,6 +36,7 @@ log = logging.getLogger("quizgen.api")
 _MAX_LEN = {"q": 500, "bank": 200, "topic": 300, "tag": 20, "cursor": 100}
 _INT = re.compile(r"[1-9][0-9]{0,3}")
 _TOKEN = re.compile(r"[!-~]{1,200}")  # printable ASCII, no spaces
+_READERS = concurrent.futures.ThreadPoolExecutor(max_workers=4, thread_name_prefix="quizgen-search")
 
 
 def _parse(query: bytes) -> dict[str, Any] | None:
@@ -131,8 +133,10 @@ class FastSearchMiddleware:
                 ))
                 return json_page_response(page)
 
-            if args["q"]:  # a text search may scan many rows: off the event loop
-                return await run_in_threadpool(run)
+            if args["q"] or not repo.local_reads:  # a text search may scan many rows
+                # A few dedicated threads, first come first served: twenty concurrent
+                # queries on a 2-core machine only queue inside the database instead.
+                return await asyncio.get_running_loop().run_in_executor(_READERS, run)
             # Index-driven pages take ~0.1 ms in SQLite: a worker-thread hop costs more than
             # that and, measured with wrk, halves the throughput.
             return run()

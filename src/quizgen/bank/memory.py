@@ -52,6 +52,8 @@ class _Item:
 
 
 class MemoryRepository:
+    local_reads = True
+
     def __init__(self) -> None:
         self._lock = threading.RLock()
         self._users: dict[int, UserRec] = {}

@@ -225,6 +225,10 @@ def like_escape(text: str) -> str:
 class Repository(Protocol):
     """Storage operations; every method is one transaction."""
 
+    #: True where an index-driven search takes well under a millisecond in this process
+    #: (SQLite, the fake): the API may then run it on the event loop, not in a thread.
+    local_reads: bool
+
     # users and keys
     def create_user(self, name: str, role: str) -> UserRec: ...
     def get_user(self, user_id: int) -> UserRec | None: ...

@@ -224,6 +224,8 @@ class SqlRepository:
                              if engine.dialect.name == "sqlite" else self._write_engine)
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
         self._local = threading.local()
+        # A PostgreSQL query is a round trip to another process: never on the event loop.
+        self.local_reads = engine.dialect.name == "sqlite"
         self._dbapi_error: type[Exception] = engine.dialect.loaded_dbapi.Error
         # A single SELECT needs no BEGIN/ROLLBACK round trips on PostgreSQL.
         self._query_engine = (engine.execution_options(isolation_level="AUTOCOMMIT")
