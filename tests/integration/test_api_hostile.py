@@ -198,9 +198,8 @@ def test_paper_size_limit(api: Api) -> None:
 
 
 def test_expensive_calls_are_time_boxed(api: Api) -> None:
-    import time
-
     import asyncio
+    import time
 
     from quizgen.api.limits import Timeout, time_boxed, time_boxed_async
 

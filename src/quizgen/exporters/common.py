@@ -14,10 +14,10 @@ from __future__ import annotations
 import base64
 import hashlib
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
+from typing import Any, TypeVar
 
 from quizgen import markup
 from quizgen.domain import Item
@@ -497,51 +497,95 @@ def html_to_markdown(html_text: str, images: HtmlImages | None = None) -> str:
     The conversion is pure, so it is cached by the fragment (with the images it found):
     a bank repeats feedback and option texts many times.
     """
-    if images is None:
-        images = HtmlImages()
-    if len(html_text) > _CACHE_MAX_CHARS:  # embedded images: rarely repeated, large keys
-        return _html_to_markdown(html_text, images)
-    text, found = _html_to_markdown_cached(html_text)
-    images.found.extend(found)
+    text, found = html_to_markdown_found(html_text)
+    if images is not None:
+        images.found.extend(found)
     return text
 
 
+_Found = tuple[tuple[str, str], ...]
 _CACHE_MAX_CHARS = 4096
 
 
+def html_to_markdown_found(html_text: str) -> tuple[str, _Found]:
+    """:func:`html_to_markdown` with the images it found as (src, alt) pairs."""
+    if len(html_text) > _CACHE_MAX_CHARS:  # embedded images: rarely repeated, large keys
+        return _convert(html_text)
+    return _html_to_markdown_cached(html_text)
+
+
 @lru_cache(maxsize=16384)
-def _html_to_markdown_cached(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]]:
-    filled = _by_number_template(html_text)
-    if filled is not None:
+def _html_to_markdown_cached(html_text: str) -> tuple[str, _Found]:
+    filled = by_number_template(html_text, _convert_html)
+    # a media link's text is found as its alt, where a "0" may be a number placeholder
+    if filled is not None and not any("0" in s for pair in filled[1] for s in pair):
         return filled
-    return _convert_html(html_text)
+    return _by_image_holes(html_text) or _convert_html(html_text)
 
 
-@lru_cache(maxsize=4096)
-def _convert_html(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]]:
+def _convert(html_text: str) -> tuple[str, _Found]:
     images = HtmlImages()
     text = _html_to_markdown(html_text, images)
     return text, tuple(images.found)
 
 
+_convert_html = lru_cache(maxsize=4096)(_convert)  # also by template: shared by many fragments
+
+
+# A figure's <img> carries digits in src and alt (hash, values), which rules out the number
+# template. An image adds nothing to the text, only its (src, alt) to the images found, so a
+# plain <img> tag (double-quoted attributes without < > &) is swapped for a lettered hole, the
+# holed fragment goes through the number template, and each tag is converted on its own for
+# its (src, alt). Only when the template found exactly the holes, in order, is that the answer.
+_IMG_TAG = re.compile(r'<img(?:[ \t\n\r\f]+[A-Za-z-]+="[^"<>&]*")*[ \t\n\r\f]*/?>')
+_HOLES = tuple(f'<img src="quizgen-hole-{c}">' for c in "abcdefghijklmnopqrstuvwxyz")
+_HOLES_FOUND = tuple((f"quizgen-hole-{c}", "") for c in "abcdefghijklmnopqrstuvwxyz")
+
+
+def _by_image_holes(html_text: str) -> tuple[str, _Found] | None:
+    tags = _IMG_TAG.findall(html_text)
+    if not tags or len(tags) > len(_HOLES) or html_text.lower().count("<img") != len(tags):
+        return None
+    holes = iter(_HOLES)
+    filled = by_number_template(_IMG_TAG.sub(lambda _: next(holes), html_text), _convert_html)
+    if filled is None or filled[1] != _HOLES_FOUND[: len(tags)]:
+        return None
+    found: list[tuple[str, str]] = []
+    for tag in tags:  # not cached: a figure's tag is unique to its item
+        text, image = _convert(tag)
+        if text or len(image) != 1:
+            return None
+        found.extend(image)
+    return filled[0], tuple(found)
+
+
 # Generated variants differ only in their numbers. Where no digit sits inside a tag (tag
 # names such as h2, attributes such as start= or src=), no entity is present and no ordered
-# list numbers its items, the conversion treats a digit run like any other text: so the
-# fragment with every digit run as "0" is converted once and the numbers are put back in
-# document order (the count of placeholders must match, else the ordinary path).
-_DIGIT_RUN = re.compile(r"(\d+)")
-_TAG_WITH_DIGIT = re.compile(r"<[^>]*\d")
+# list numbers its items, an HTML → Markdown conversion treats a digit run like any other
+# text: so the fragment with every digit run as "0" is converted once and the numbers are put
+# back in document order (the count of placeholders must match, else the ordinary path).
+_DIGIT_RUN = re.compile(r"([0-9]+)")  # ASCII only: other digits stay in the template
+_TAG_WITH_DIGIT = re.compile(r"<[^>]*[0-9]")
 _ORDERED = re.compile(r"<\s*ol", re.IGNORECASE)
+_Extra = TypeVar("_Extra")
 
 
-def _by_number_template(html_text: str) -> tuple[str, tuple[tuple[str, str], ...]] | None:
+def by_number_template(
+    html_text: str, convert: Callable[[str], tuple[str, _Extra]]
+) -> tuple[str, _Extra] | None:
+    """``convert(html_text)`` computed from its number template, or None where that is unsafe.
+
+    ``convert`` (cached by its argument) returns the Markdown and side results, which come
+    back as the template's: fine for what tags carry (no tag holds a digit here), not for text
+    (a side result holding a "0" may hold a placeholder; the caller must check).
+    """
     if "&" in html_text or _TAG_WITH_DIGIT.search(html_text) or _ORDERED.search(html_text):
         return None
     pieces = _DIGIT_RUN.split(html_text)
     if len(pieces) == 1:
         return None
     numbers = pieces[1::2]
-    text, found = _convert_html("0".join(pieces[0::2]))
+    text, extra = convert("0".join(pieces[0::2]))
     parts = text.split("0")
     if len(parts) != len(numbers) + 1:
         return None
@@ -549,7 +593,7 @@ def _by_number_template(html_text: str) -> tuple[str, tuple[tuple[str, str], ...
     del out[2 * len(numbers) + 1 :]
     out[0::2] = parts
     out[1::2] = numbers
-    return "".join(out), found
+    return "".join(out), extra
 
 
 def _html_to_markdown(html_text: str, images: HtmlImages) -> str:

@@ -7,14 +7,16 @@ reported (``items[N]``, with its line in the file) and skipped, the rest imports
 from __future__ import annotations
 
 import json
+import re
+from typing import Any
 
 import pydantic
 
-from quizgen.domain import parse_item
+from quizgen.domain import ITEM_LIST_ADAPTER, Item, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import MediaImportResult, unique_id
-from quizgen.importers.registry import register
+from quizgen.importers.registry import gc_paused, register
 from quizgen.importers.safexml import read_text
 
 SCHEMA = "quizgen-items/1"
@@ -48,54 +50,103 @@ def _item_lines(text: str, count: int, item_depth: int) -> list[int]:
     return lines
 
 
+class _Document(pydantic.BaseModel):
+    """The whole file for :func:`_validate_whole` (other top-level keys are ignored)."""
+
+    schema_: str = pydantic.Field(alias="schema")
+    items: list[Item]
+
+
+_DOCUMENT = pydantic.TypeAdapter(_Document)
+_ARRAY_START = re.compile(r"[ \t\n\r]*\[")
+
+
+def _validate_whole(text: str) -> tuple[list[Item], int] | None:
+    """Every item, validated straight from the text, and the nesting depth of the items.
+
+    pydantic's own JSON parser builds the models without intermediate dicts, about twice as
+    fast as ``json.loads`` and a validation per item. None if anything at all is wrong: the
+    item-by-item path then refuses the file or reports each bad item, as it always did.
+    """
+    try:
+        if _ARRAY_START.match(text):
+            return ITEM_LIST_ADAPTER.validate_json(text), 2
+        doc = _DOCUMENT.validate_json(text)
+    except (ValueError, RecursionError):  # pydantic's ValidationError is a ValueError
+        return None
+    return (doc.items, 3) if doc.schema_ == SCHEMA else None
+
+
+def _raw_items(text: str, filename: str) -> tuple[list[Any], int]:
+    """The item mappings as ``json.loads`` reads them, and their nesting depth."""
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ImportError_(f"{filename}:{exc.lineno}: not valid JSON: {exc.msg}") from None
+    except RecursionError:
+        raise ImportError_(f"{filename}: JSON nested too deeply") from None
+    if isinstance(doc, dict):
+        if doc.get("schema") != SCHEMA:
+            raise ImportError_(
+                f"{filename}: schema {doc.get('schema')!r} is not {SCHEMA!r}"
+            )
+        raw_items = doc.get("items")
+    else:
+        raw_items = doc
+    if not isinstance(raw_items, list):
+        raise ImportError_(f"{filename}: expected a list of items")
+    return raw_items, 3 if isinstance(doc, dict) else 2
+
+
+class _ItemLines:
+    """Line of each item in the file, computed only when a problem needs one."""
+
+    def __init__(self, text: str, count: int, depth: int) -> None:
+        self.text, self.count, self.depth = text, count, depth
+        self.lines: list[int] | None = None
+
+    def __call__(self, k: int) -> int:
+        if self.lines is None:
+            self.lines = _item_lines(self.text, self.count, self.depth)
+        return self.lines[k] if k < len(self.lines) else 0
+
+
 class JsonImporter:
     name = "json"
     description = "quizgen native JSON items"
 
+    @gc_paused()
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
         text = read_text(data, filename=filename).lstrip("\ufeff")
-        try:
-            doc = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ImportError_(f"{filename}:{exc.lineno}: not valid JSON: {exc.msg}") from None
-        except RecursionError:
-            raise ImportError_(f"{filename}: JSON nested too deeply") from None
-        if isinstance(doc, dict):
-            if doc.get("schema") != SCHEMA:
-                raise ImportError_(
-                    f"{filename}: schema {doc.get('schema')!r} is not {SCHEMA!r}"
-                )
-            raw_items = doc.get("items")
-        else:
-            raw_items = doc
-        if not isinstance(raw_items, list):
-            raise ImportError_(f"{filename}: expected a list of items")
         result = MediaImportResult()
+        whole = _validate_whole(text)
+        if whole is not None:
+            items, depth = whole
+            line_of = _ItemLines(text, len(items), depth)
+            numbered = list(enumerate(items))
+        else:
+            raw_items, depth = _raw_items(text, filename)
+            line_of = _ItemLines(text, len(raw_items), depth)
+            numbered = []
+            for k, raw in enumerate(raw_items):
+                try:
+                    numbered.append((k, parse_item(raw)))
+                except pydantic.ValidationError as exc:
+                    line = line_of(k)
+                    result.skipped += 1
+                    for err in exc.errors()[:5]:
+                        loc = ".".join(str(p) for p in err.get("loc", ()))
+                        result.problems.append(
+                            Problem(f"items[{k}].{loc}: {err.get('msg', '')}",
+                                    Location(filename, line))
+                        )
         seen: set[str] = set()
-        lines: list[int] | None = None  # computed only when a problem needs a line number
-
-        def line_of(k: int) -> int:
-            nonlocal lines
-            if lines is None:
-                lines = _item_lines(text, len(raw_items), 3 if isinstance(doc, dict) else 2)
-            return lines[k] if k < len(lines) else 0
-
-        for k, raw in enumerate(raw_items):
-            try:
-                item = parse_item(raw)
-            except pydantic.ValidationError as exc:
-                line = line_of(k)
-                result.skipped += 1
-                for err in exc.errors()[:5]:
-                    loc = ".".join(str(p) for p in err.get("loc", ()))
-                    result.problems.append(
-                        Problem(f"items[{k}].{loc}: {err.get('msg', '')}", Location(filename, line))
-                    )
-                continue
+        for k, item in numbered:
+            given = item.id
             item = unique_id(ensure_id(item), seen)
-            if raw.get("id") and item.id != raw.get("id"):
+            if given and item.id != given:
                 result.problems.append(
-                    Problem(f"items[{k}]: duplicate id {raw['id']!r} renamed {item.id!r}",
+                    Problem(f"items[{k}]: duplicate id {given!r} renamed {item.id!r}",
                             Location(filename, line_of(k)), "warning")
                 )
             result.items.append(item)

@@ -21,10 +21,9 @@ from quizgen.domain import Item, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
-    HtmlImages,
     MediaImportResult,
     first_error,
-    html_to_markdown,
+    html_to_markdown_found,
     media_name,
     media_type_of,
     plain_to_markdown,
@@ -33,7 +32,7 @@ from quizgen.exporters.common import (
     split_feedback_html,
     unique_id,
 )
-from quizgen.importers.registry import register
+from quizgen.importers.registry import gc_paused, register
 from quizgen.importers.safexml import parse_xml
 
 SUPPORTED = {"multichoice", "truefalse", "numerical", "shortanswer", "matching", "essay"}
@@ -41,19 +40,26 @@ _BLOOM = {"remember", "understand", "apply", "analyze", "evaluate", "create"}
 
 
 def _child(el: etree._Element, tag: str) -> etree._Element | None:
-    # lxml's find walks the children in C; a plain name matches un-namespaced tags only
-    return el.find(tag)
+    """``el.find(tag)``: the first child named ``tag`` (un-namespaced, as find's plain name).
+
+    A loop over the few children of a text or answer element is three times faster than
+    ``find``, which goes through ElementPath (the question's own children are indexed)."""
+    for c in el:
+        if c.tag == tag:
+            return c
+    return None
 
 
 def _children(el: etree._Element, tag: str) -> list[etree._Element]:
-    return el.findall(tag)
+    return list(el.iterchildren(tag))
 
 
 def _value(el: etree._Element, tag: str, default: str = "") -> str:
-    c = _child(el, tag)
-    if c is None:
-        return default
-    return (c.text or "").strip()
+    return _stripped(_child(el, tag), default)
+
+
+def _stripped(el: etree._Element | None, default: str) -> str:
+    return default if el is None else (el.text or "").strip()
 
 
 def _raw_text(el: etree._Element | None) -> tuple[str, str]:
@@ -82,6 +88,12 @@ class _QuestionReader:
         self.result = result
         self.assets: list[dict[str, str]] = []
         self.files: dict[str, bytes] = {}
+        # first child element per tag, indexed once: a question looks up some fifteen of them
+        self.firsts: dict[str, etree._Element] = {}
+        for c in q:
+            tag = c.tag
+            if isinstance(tag, str):
+                self.firsts.setdefault(tag, c)
         for f in q.iter("file"):
             name = f.get("name") or ""
             if (f.get("encoding") or "").lower() == "base64" and name:
@@ -89,6 +101,16 @@ class _QuestionReader:
                     self.files[name] = base64.b64decode("".join((f.text or "").split()), validate=False)
                 except (binascii.Error, ValueError):
                     self.warn(f"embedded file {name!r} is not valid base64; skipped", f)
+
+    def child(self, tag: str) -> etree._Element | None:
+        """The question's first child element ``tag`` (as ``_child(q, tag)``)."""
+        return self.firsts.get(tag)
+
+    def children(self, tag: str) -> list[etree._Element]:
+        return _children(self.q, tag)
+
+    def value(self, tag: str, default: str = "") -> str:
+        return _stripped(self.child(tag), default)
 
     def warn(self, message: str, el: etree._Element | None = None) -> None:
         line = source_line(el if el is not None else self.q)
@@ -108,9 +130,8 @@ class _QuestionReader:
             return plain_to_markdown(raw.strip())
         if fmt == "moodle_auto_format" and "<" not in raw:
             raw = raw.replace("\n", "<br/>")
-        images = HtmlImages()
-        md = html_to_markdown(raw, images)
-        for src, alt in images.found:
+        md, found = html_to_markdown_found(raw)
+        for src, alt in found:
             self.image(src, alt, el)
         return md
 
@@ -135,8 +156,8 @@ class _QuestionReader:
             self.warn(f"external image {src!r} not imported", el)
 
     def legacy_image(self) -> None:
-        name = _value(self.q, "image")
-        b64 = _value(self.q, "image_base64")
+        name = self.value("image")
+        b64 = self.value("image_base64")
         if name and b64:
             try:
                 self._add_media(name, base64.b64decode("".join(b64.split())), "")
@@ -148,10 +169,9 @@ class _QuestionReader:
 
 
 def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
-    q = r.q
-    data: dict[str, Any] = {"stem": r.text(_child(q, "questiontext"))}
+    data: dict[str, Any] = {"stem": r.text(r.child("questiontext"))}
     r.legacy_image()
-    gf_el = _child(q, "generalfeedback")
+    gf_el = r.child("generalfeedback")
     raw, _fmt = _raw_text(gf_el)
     split = split_feedback_html(raw)
     if split is not None:
@@ -165,25 +185,25 @@ def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
         if expl:
             data["explanation"] = expl
     combined = [t for t in ("correctfeedback", "partiallycorrectfeedback", "incorrectfeedback")
-                if _raw_text(_child(q, t))[0].strip()]
+                if _raw_text(r.child(t))[0].strip()]
     if combined:
         r.warn("combined feedback (" + ", ".join(combined) + ") is not kept")
-    hints = [h for h in _children(q, "hint") if _raw_text(h)[0].strip()]
+    hints = [h for h in r.children("hint") if _raw_text(h)[0].strip()]
     if hints:
         r.warn(f"{len(hints)} hint(s) for interactive mode are not kept")
-    grade = _value(q, "defaultgrade")
+    grade = r.value("defaultgrade")
     if grade:
         try:
             data["marks"] = max(0.0, float(grade))
         except ValueError:
             r.warn(f"defaultgrade {grade!r} is not a number; 1 assumed")
-    idnumber = _value(q, "idnumber")
+    idnumber = r.value("idnumber")
     if idnumber:
         data["id"] = idnumber
     if topic:
         data["topic"] = topic
     tags: list[str] = []
-    tags_el = _child(q, "tags")
+    tags_el = r.child("tags")
     for t in _children(tags_el, "tag") if tags_el is not None else []:
         text = _value(t, "text")
         if text.startswith("quizgen-difficulty:") and text.split(":", 1)[1].isdigit():
@@ -205,10 +225,10 @@ def _fraction(a: etree._Element) -> float:
 
 
 def _multichoice(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
-    single = _truthy(_value(r.q, "single", "true"), True)
-    data["shuffle"] = _truthy(_value(r.q, "shuffleanswers", "true"), True)
+    single = _truthy(r.value("single", "true"), True)
+    data["shuffle"] = _truthy(r.value("shuffleanswers", "true"), True)
     options: list[dict[str, Any]] = []
-    for a in _children(r.q, "answer"):
+    for a in r.children("answer"):
         frac = _fraction(a)
         opt: dict[str, Any] = {"text": r.text(a), "correct": frac > 0}
         fb = r.feedback(a)
@@ -226,7 +246,7 @@ def _multichoice(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
         options.append(opt)
     if single and sum(o["correct"] for o in options) != 1:
         single = False
-        for o, a in zip(options, _children(r.q, "answer"), strict=True):
+        for o, a in zip(options, r.children("answer"), strict=True):
             o["fraction"] = _fraction(a)
     if not single:
         correct = [o for o in options if o["correct"]]
@@ -250,7 +270,7 @@ def _multichoice(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
 
 def _truefalse(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     value: bool | None = None
-    for a in _children(r.q, "answer"):
+    for a in r.children("answer"):
         raw, _ = _raw_text(a)
         word = raw.strip().lower()
         is_true = word in ("true", "1", "yes", "vrai", "wahr")
@@ -267,7 +287,7 @@ def _truefalse(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
 
 
 def _numerical(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
-    answers = [a for a in _children(r.q, "answer") if _fraction(a) >= 100]
+    answers = [a for a in r.children("answer") if _fraction(a) >= 100]
     if not answers:
         raise ValueError("no answer with 100 % grade")
     a = answers[0]
@@ -278,10 +298,10 @@ def _numerical(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     tol = _value(a, "tolerance")
     if tol and float(tol) > 0:
         answer["tolerance_abs"] = abs(float(tol))
-    partial = [x for x in _children(r.q, "answer") if 0 < _fraction(x) < 100]
+    partial = [x for x in r.children("answer") if 0 < _fraction(x) < 100]
     if len(answers) > 1 or partial:
         r.warn("further numerical answers (alternatives or partial credit) are not kept")
-    units_el = _child(r.q, "units")
+    units_el = r.child("units")
     if units_el is not None:
         units = _children(units_el, "unit")
         base = [u for u in units if _value(u, "multiplier") in ("1", "1.0", "1.0000000")]
@@ -299,7 +319,7 @@ def _numerical(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
 
 def _shortanswer(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     accepted: list[str] = []
-    for a in _children(r.q, "answer"):
+    for a in r.children("answer"):
         if _fraction(a) < 100:
             if _fraction(a) > 0:
                 r.warn("a short answer with partial credit is not kept", a)
@@ -314,7 +334,7 @@ def _shortanswer(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     data["type"] = "short_answer"
     data["answer"] = {
         "accepted": accepted,
-        "case_sensitive": _truthy(_value(r.q, "usecase", "0"), False),
+        "case_sensitive": _truthy(r.value("usecase", "0"), False),
     }
     return data
 
@@ -322,7 +342,7 @@ def _shortanswer(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
 def _matching(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     pairs: list[dict[str, str]] = []
     distractors: list[str] = []
-    for sq in _children(r.q, "subquestion"):
+    for sq in r.children("subquestion"):
         prompt = r.text(sq)
         ans = _child(sq, "answer")
         match = _value(ans, "text") if ans is not None else ""
@@ -333,7 +353,7 @@ def _matching(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
         else:
             distractors.append(match)
     data["type"] = "matching"
-    data["shuffle"] = _truthy(_value(r.q, "shuffleanswers", "true"), True)
+    data["shuffle"] = _truthy(r.value("shuffleanswers", "true"), True)
     data["answer"] = {"pairs": pairs, "distractors": distractors}
     return data
 
@@ -344,14 +364,14 @@ def _int_or_none(text: str) -> int | None:
 
 def _essay(r: _QuestionReader, data: dict[str, Any]) -> dict[str, Any]:
     answer: dict[str, Any] = {
-        "grader_info": r.text(_child(r.q, "graderinfo")),
-        "response_template": r.text(_child(r.q, "responsetemplate")),
+        "grader_info": r.text(r.child("graderinfo")),
+        "response_template": r.text(r.child("responsetemplate")),
     }
     for key, tag in (("min_words", "minwordlimit"), ("max_words", "maxwordlimit")):
-        v = _int_or_none(_value(r.q, tag))
+        v = _int_or_none(r.value(tag))
         if v:
             answer[key] = v
-    if _value(r.q, "attachments", "0") not in ("", "0"):
+    if r.value("attachments", "0") not in ("", "0"):
         r.warn("file attachments for essay responses are not kept")
     data["type"] = "essay"
     data["answer"] = answer
@@ -372,6 +392,7 @@ class MoodleXmlImporter:
     name = "moodle-xml"
     description = "Moodle XML question bank (multichoice, truefalse, numerical, shortanswer, matching, essay)"
 
+    @gc_paused()
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
         root = parse_xml(data, filename=filename)
         if root.tag != "quiz":

@@ -12,6 +12,7 @@ equation images, inline MathML and ``\\(…\\)`` TeX.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote
@@ -37,8 +38,10 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.errors import ImportError_, Location, Problem
+from quizgen.exporters.common import by_number_template
 from quizgen.importers.qti_common import (
     MATHML_NAMESPACES,
+    Image,
     MarkdownWriter,
     QtiImportResult,
     collect_images,
@@ -49,7 +52,7 @@ from quizgen.importers.qti_common import (
     line_of,
     parse_float,
 )
-from quizgen.importers.registry import register
+from quizgen.importers.registry import gc_paused, register
 from quizgen.importers.safexml import parse_xml
 from quizgen.importers.safezip import (
     DEFAULT_LIMITS,
@@ -90,19 +93,27 @@ class Skip(Exception):
         self.line = line
 
 
+@lru_cache(maxsize=1024)
+def _tag_parts(tag: str) -> tuple[str | None, str]:
+    """(namespace, local name) of a Clark-notation tag; cached: a file uses a few dozen tags."""
+    if tag.startswith("{"):
+        ns, _, local = tag[1:].partition("}")
+        return ns or None, local
+    return None, tag
+
+
 def _ln(el: etree._Element) -> str:
-    return etree.QName(el).localname if isinstance(el.tag, str) else ""
+    tag = el.tag
+    return _tag_parts(tag)[1] if isinstance(tag, str) else ""
 
 
 def _iter(el: etree._Element, name: str) -> list[etree._Element]:
-    return [c for c in el.iter() if isinstance(c.tag, str) and _ln(c) == name]
+    """``el`` and its descendants named ``name`` in any namespace (lxml filters them in C)."""
+    return list(el.iter("{*}" + name))
 
 
 def _first(el: etree._Element, name: str) -> etree._Element | None:
-    for c in el.iter():
-        if isinstance(c.tag, str) and _ln(c) == name:
-            return c
-    return None
+    return next(el.iter("{*}" + name), None)
 
 
 def _inside(el: etree._Element, names: tuple[str, ...], stop: etree._Element) -> bool:
@@ -112,6 +123,54 @@ def _inside(el: etree._Element, names: tuple[str, ...], stop: etree._Element) ->
             return True
         p = p.getparent()
     return False
+
+
+def _unit_text(el: etree._Element) -> str | None:
+    """The unit our exporters write as ``<span class="quizgen-unit">unit: …</span>``."""
+    if UNIT_CLASS not in (el.get("class") or "").split():
+        return None
+    text = " ".join("".join(str(t) for t in el.itertext()).split())
+    return text[5:].strip() if text.lower().startswith("unit:") else text
+
+
+_Side = tuple[tuple[Image, ...], int, str | None]  # images, approximated formulas, last unit
+
+
+def _convert_fragment(fragment: str) -> tuple[str, _Side]:
+    """An HTML ``mattext`` as Markdown, with what the conversion found (a pure function)."""
+    units: list[str] = []
+
+    def special(el: etree._Element) -> str | None:
+        unit = _unit_text(el)
+        if unit is None:
+            return None
+        units.append(unit)
+        return ""
+
+    writer = MarkdownWriter(skip=special)
+    md = html_fragment_to_markdown(fragment, writer)
+    return md, (tuple(writer.images), writer.approx_math, units[-1] if units else None)
+
+
+_convert_cached = lru_cache(maxsize=4096)(_convert_fragment)
+_CACHE_MAX_CHARS = 4096  # longer fragments embed data: images; rarely repeated, large keys
+
+
+@lru_cache(maxsize=16384)
+def _cached_fragment(fragment: str) -> tuple[str, _Side]:
+    if UNIT_CLASS not in fragment:  # a unit's digits would land in the side result
+        filled = by_number_template(fragment, _convert_cached)
+        if filled is not None:
+            return filled
+    return _convert_cached(fragment)
+
+
+def _html_fragment(fragment: str) -> tuple[str, _Side]:
+    """:func:`_convert_fragment`, cached by the fragment and by its number template for
+    generated variants: option texts, feedback and stems recur across thousands of items."""
+    if len(fragment) > _CACHE_MAX_CHARS:
+        return _convert_fragment(fragment)
+    return _cached_fragment(fragment)
 
 
 @dataclass
@@ -184,14 +243,16 @@ class ItemReader:
         self.result = result
         self.shuffle_default = shuffle_default
         self.unit = ""
-        self.writer = MarkdownWriter(skip=self._special)
+        self.writer = MarkdownWriter()
 
-    def _special(self, el: etree._Element) -> str | None:
-        if UNIT_CLASS in (el.get("class") or "").split():
-            text = " ".join("".join(str(t) for t in el.itertext()).split())
-            self.unit = text[5:].strip() if text.lower().startswith("unit:") else text
-            return ""
-        return None
+    def html(self, fragment: str) -> str:
+        """Markdown for an HTML ``mattext``, replaying the conversion's images and unit."""
+        md, (images, approx_math, unit) = _html_fragment(fragment)
+        self.writer.images.extend(images)
+        self.writer.approx_math += approx_math
+        if unit is not None:
+            self.unit = unit
+        return md
 
     def material(self, mat: etree._Element | None) -> str:
         """Markdown for one ``material`` (mattext html/plain, mat_formattedtext, MathML)."""
@@ -199,8 +260,7 @@ class ItemReader:
             return ""
         parts: list[str] = []
         for el in mat.iter():
-            name = _ln(el)
-            ns = etree.QName(el).namespace if isinstance(el.tag, str) else None
+            ns, name = _tag_parts(el.tag) if isinstance(el.tag, str) else (None, "")
             if ns in MATHML_NAMESPACES and name == "math":
                 parts.append(self.writer.mathml(el))
             elif name in ("mattext", "mat_formattedtext", "matemtext"):
@@ -209,14 +269,12 @@ class ItemReader:
                 if not text.strip():
                     continue
                 if "html" in kind or text.lstrip().startswith("<"):
-                    parts.append(html_fragment_to_markdown(text, self.writer))
+                    parts.append(self.html(text))
                 else:
                     parts.append(escape_md(" ".join(text.split())))
             elif name == "matimage":
                 uri = el.get("uri") or ""
                 if uri:
-                    from quizgen.importers.qti_common import Image
-
                     self.writer.images.append(Image(uri, el.get("label") or "",
                                                     line_of(el)))
         return join_blocks(parts)
@@ -586,6 +644,7 @@ def _rewrite_src(src: str) -> str:
     return unquote(src) if "%" in src else src
 
 
+@gc_paused()
 def _read_assessment(root: etree._Element, *, where: str, member: str, archive: Archive | None,
                      result: QtiImportResult, used: set[str], shuffle_default: bool) -> int:
     """Items of one ``questestinterop`` document; returns how many items it held."""

@@ -180,7 +180,7 @@ def mathml_to_tex(el: etree._Element) -> str:
 # --- HTML → Markdown -------------------------------------------------------------------------
 
 
-@dataclass
+@dataclass(frozen=True)  # frozen: cached conversions hand the same images to many items
 class Image:
     src: str
     alt: str

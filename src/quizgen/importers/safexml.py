@@ -177,12 +177,12 @@ def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etre
     dtd = docinfo.internalDTD
     if dtd is not None and list(getattr(dtd, "iterentities", lambda: [])()):
         raise ImportError_(f"{filename}: the document declares XML entities; refused")
-    for node in root.iter():
-        if isinstance(node, etree._Entity):
-            raise ImportError_(
-                f"{filename}:{node.sourceline or 0}: entity reference &{node.name}; is not "
-                "allowed (entities are never expanded)"
-            )
+    node = next(root.iter(etree.Entity), None)  # lxml filters the entity nodes in C
+    if node is not None:
+        raise ImportError_(
+            f"{filename}:{node.sourceline or 0}: entity reference &{node.name}; is not "
+            "allowed (entities are never expanded)"
+        )
     return root
 
 
