@@ -122,8 +122,12 @@ class ItemVersion(Base):
 
 
 class ItemTag(Base):
+    """One row per (item, tag). On SQLite a ``WITHOUT ROWID`` table: the primary key is the
+    table, so a row lives in two B-trees (key, tag index) instead of three."""
+
     __tablename__ = "item_tags"
-    __table_args__ = (Index("ix_item_tags_tag_item", "tag", "item_pk"),)
+    __table_args__ = (Index("ix_item_tags_tag_item", "tag", "item_pk"),
+                      {"sqlite_with_rowid": False})
     item_pk: Mapped[int] = mapped_column(
         ForeignKey("items.pk", ondelete="CASCADE"), primary_key=True
     )

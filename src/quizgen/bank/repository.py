@@ -168,7 +168,8 @@ class JsonPage:
 
 @dataclass(frozen=True)
 class NewItem:
-    """An item to store with its precomputed JSON text, hash and search columns."""
+    """An item to store with its precomputed JSON text, hash and search columns; ``tags`` are
+    kept distinct, in first-seen order (one tag row each)."""
 
     item_id: str
     data: str
@@ -179,6 +180,10 @@ class NewItem:
     bloom: str | None
     tags: tuple[str, ...]
     search_text: str
+
+    def __post_init__(self) -> None:
+        if len(set(self.tags)) != len(self.tags):
+            object.__setattr__(self, "tags", tuple(dict.fromkeys(self.tags)))
 
 
 # ---------------------------------------------------------------- helpers shared by stores

@@ -12,9 +12,11 @@ import functools
 import json
 import threading
 import uuid
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
+from itertools import chain, repeat
+from operator import attrgetter
 from pathlib import Path
 from typing import Any
 
@@ -79,6 +81,8 @@ from quizgen.bank.repository import (
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
 SQLITE_BUSY_MS = 60_000
+SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits) of 4 KiB
+SQLITE_ROWS_PER_INSERT = 1024  # rows per multi-row INSERT in bulk loads
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 _WRITE = "quizgen_write"
@@ -109,6 +113,7 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     def _on_connect(dbapi_conn: Any, _record: Any) -> None:
         dbapi_conn.isolation_level = None  # we emit BEGIN ourselves (see module doc)
         cur = dbapi_conn.cursor()
+        cur.execute(f"PRAGMA page_size={SQLITE_PAGE_SIZE}")  # takes effect on a new file only
         cur.execute("PRAGMA journal_mode=WAL")
         cur.execute(f"PRAGMA busy_timeout={SQLITE_BUSY_MS}")
         cur.execute("PRAGMA foreign_keys=ON")
@@ -131,30 +136,70 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     return engine
 
 
-def _bulk(conn: Connection, table: str, columns: Sequence[str], rows: list[tuple[Any, ...]]) -> None:
-    """``INSERT`` many rows through the driver's executemany (names are ours, never input)."""
-    if not rows:
+def _column(name: str, rows: Sequence[NewItem]) -> list[Any]:
+    """``row.<name>`` for each row, looped in C."""
+    return list(map(attrgetter(name), rows))
+
+
+Column = Sequence[Any]  # one value per row, in row order
+
+
+def _bulk(conn: Connection, table: str, columns: dict[str, Column]) -> None:
+    """``INSERT`` many rows given column by column (names are ours, never input): COPY on
+    PostgreSQL, multi-row ``VALUES`` on SQLite."""
+    n = len(next(iter(columns.values())))
+    if any(len(c) != n for c in columns.values()):
+        raise ValueError(f"columns of {table} differ in length")
+    if not n:
         return
     if conn.dialect.name == "postgresql":  # COPY: an order of magnitude above executemany
-        import psycopg
+        _copy(conn, table, list(columns), zip(*columns.values(), strict=True))
+    else:
+        _sqlite_insert(conn, table, columns, n)
 
-        raw = conn.connection.driver_connection
-        assert raw is not None
-        try:
-            with raw.cursor() as cur, cur.copy(
-                f"COPY {table} ({', '.join(columns)}) FROM STDIN"
-            ) as copy:
-                for row in rows:
-                    copy.write_row(row)
-        except psycopg.errors.IntegrityError as exc:
-            raise ConflictError("conflicting write (already exists?)") from exc
-        except psycopg.errors.DataError as exc:
-            raise ValidationError("a value cannot be stored (NUL character, or too long)") from exc
-        return
-    mark = "?" if conn.dialect.paramstyle == "qmark" else "%s"
-    sql = (f"INSERT INTO {table} ({', '.join(columns)}) "
-           f"VALUES ({', '.join(mark for _ in columns)})")
-    conn.exec_driver_sql(sql, rows)
+
+def _copy(conn: Connection, table: str, names: list[str], rows: Iterable[tuple[Any, ...]]) -> None:
+    """``COPY … FROM STDIN`` through psycopg."""
+    import psycopg
+
+    raw = conn.connection.driver_connection
+    assert raw is not None
+    try:
+        with raw.cursor() as cur, cur.copy(f"COPY {table} ({', '.join(names)}) FROM STDIN") as copy:
+            for row in rows:
+                copy.write_row(row)
+    except psycopg.errors.IntegrityError as exc:
+        raise ConflictError("conflicting write (already exists?)") from exc
+    except psycopg.errors.DataError as exc:
+        raise ValidationError("a value cannot be stored (NUL character, or too long)") from exc
+
+
+def _sqlite_insert(conn: Connection, table: str, columns: dict[str, Column], n: int) -> None:
+    """Many rows per ``INSERT … VALUES (…), (…)``, the parameters interleaved from the columns
+    by slice assignment: one statement step per batch instead of one per row (the driver's
+    per-row overhead was a third of a tag row's cost)."""
+    import sqlite3
+
+    raw = conn.connection.driver_connection
+    assert isinstance(raw, sqlite3.Connection)
+    width = len(columns)
+    per = max(1, min(SQLITE_ROWS_PER_INSERT,
+                     raw.getlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER) // width))
+    head = f"INSERT INTO {table} ({', '.join(columns)}) VALUES "
+    one = "(" + ", ".join("?" * width) + ")"
+    full = head + ", ".join([one] * per)
+    cur = raw.cursor()
+    try:
+        for k in range(0, n, per):
+            rows = min(per, n - k)
+            flat: list[Any] = [None] * (rows * width)
+            for j, col in enumerate(columns.values()):
+                flat[j::width] = col[k:k + rows]
+            cur.execute(full if rows == per else head + ", ".join([one] * rows), flat)
+    except sqlite3.IntegrityError as exc:
+        raise ConflictError("conflicting write (already exists?)") from exc
+    finally:
+        cur.close()
 
 
 def _user(r: User) -> UserRec:
@@ -449,22 +494,27 @@ class SqlRepository:
         no = 0 if sqlite else False
         pks = self._reserve(s, "items", "pk", len(items))
         vids = self._reserve(s, "item_versions", "id", len(items))
-        _bulk(conn, "items", (
-            "pk", "bank_id", "item_id", "version", "version_id", "content_hash", "type",
-            "topic", "difficulty", "bloom", "search_text", "created", "updated", "deleted"), [
-            (pk, bank_id, it.item_id, 1, vid, it.content_hash, it.type, it.topic,
-             it.difficulty, it.bloom, it.search_text, now, now, no)
-            for pk, vid, it in zip(pks, vids, items, strict=True)
-        ])
-        _bulk(conn, "item_versions", (
-            "id", "item_pk", "version", "content_hash", "data", "author_id", "created"), [
-            (vid, pk, 1, it.content_hash, it.data, author_id, now)
-            for pk, vid, it in zip(pks, vids, items, strict=True)
-        ])
-        _bulk(conn, "item_tags", ("item_pk", "tag"), [
-            (pk, tag) for pk, it in zip(pks, items, strict=True)
-            for tag in dict.fromkeys(it.tags)
-        ])
+        # Column by column, looped in C (a Python loop building row tuples cost a tenth of
+        # the insert).
+        n, column = len(items), _column
+        hashes = column("content_hash", items)
+        _bulk(conn, "items", {
+            "pk": pks, "bank_id": [bank_id] * n, "item_id": column("item_id", items),
+            "version": [1] * n, "version_id": vids, "content_hash": hashes,
+            "type": column("type", items), "topic": column("topic", items),
+            "difficulty": column("difficulty", items), "bloom": column("bloom", items),
+            "search_text": column("search_text", items), "created": [now] * n,
+            "updated": [now] * n, "deleted": [no] * n,
+        })
+        _bulk(conn, "item_versions", {
+            "id": vids, "item_pk": pks, "version": [1] * n, "content_hash": hashes,
+            "data": column("data", items), "author_id": [author_id] * n, "created": [now] * n,
+        })
+        tags = column("tags", items)  # distinct per item (NewItem)
+        _bulk(conn, "item_tags", {
+            "item_pk": list(chain.from_iterable(map(repeat, pks, map(len, tags)))),
+            "tag": list(chain.from_iterable(tags)),
+        })
         if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
             if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
                 conn.exec_driver_sql("PRAGMA analysis_limit=1000")
