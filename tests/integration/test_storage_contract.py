@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from datetime import timedelta
 from typing import Any
 
@@ -12,7 +13,12 @@ from sqlalchemy.exc import IntegrityError
 from quizgen.bank import service as svc
 from quizgen.bank.models import ItemTag
 from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
-from quizgen.bank.sql import SqlRepository
+from quizgen.bank.sql import (
+    ANALYZE_AFTER,
+    SQLITE_AUTOCHECKPOINT,
+    SQLITE_CACHE_PAGES,
+    SqlRepository,
+)
 from quizgen.domain.items import Item, parse_item
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
@@ -119,6 +125,51 @@ def test_bulk_add_checks_bank_and_author(repo: Repository) -> None:
         with pytest.raises(IntegrityError):  # so an orphan row is still refused
             with repo.engine.begin() as conn:
                 conn.execute(insert(ItemTag).values(item_pk=10**9, tag="orphan"))
+
+
+def test_large_bulk_load(repo: Repository) -> None:
+    """The large-load path (statistics, page cache, multi-row batches with a remainder, on
+    SQLite a background checkpoint): every row arrives, a conflict leaves nothing behind."""
+    owner, bank = setup_bank(repo)
+    n = ANALYZE_AFTER + 7
+    batch = [svc.new_item(make_item(k, tags=["t-all", f"t-mod{k % 3}", "t-all"]))
+             for k in range(n)]
+    with pytest.raises(ConflictError):  # q0000 twice in one batch
+        repo.add_items(bank, batch[:ANALYZE_AFTER] + [batch[0]], author_id=owner)
+    assert repo.count_items(bank) == 0
+    assert repo.add_items(bank, batch, author_id=owner) == n
+    if isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite":
+        _check_sqlite_after_bulk_load(repo)
+    assert repo.count_items(bank) == n
+    with pytest.raises(ConflictError):
+        repo.add_items(bank, [svc.new_item(make_item(n + 1)), batch[3]], author_id=owner)
+    assert repo.count_items(bank) == n
+    admin = Reader(admin=True)
+    mod2 = all_pages(repo, ItemQuery(reader=admin, tags=("t-mod2",), limit=500))
+    assert mod2 == [f"q{k:04d}" for k in range(n) if k % 3 == 2]
+    last = repo.get_item(bank, f"q{n - 1:04d}")
+    assert last is not None and last.data == batch[-1].data
+
+
+def _check_sqlite_after_bulk_load(repo: SqlRepository) -> None:
+    """Every pooled connection, the loader's among them, has its settings back, and the
+    background checkpoint copied the log into the database file itself."""
+    assert repo.wait_for_checkpoint(timeout=30)
+    idle = repo.engine.pool.checkedin()  # type: ignore[attr-defined]
+    conns = [repo.engine.connect() for _ in range(max(idle, 1))]
+    try:
+        for conn in conns:
+            assert conn.exec_driver_sql("PRAGMA wal_autocheckpoint").scalar() \
+                == SQLITE_AUTOCHECKPOINT
+            assert conn.exec_driver_sql("PRAGMA cache_size").scalar() == SQLITE_CACHE_PAGES
+            assert conn.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
+        pages = conns[0].exec_driver_sql("PRAGMA page_count").scalar()
+        size = conns[0].exec_driver_sql("PRAGMA page_size").scalar()
+    finally:
+        for conn in conns:
+            conn.close()
+    database = repo.engine.url.database
+    assert database is not None and os.path.getsize(database) == pages * size
 
 
 def test_search_filters(repo: Repository) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import hmac
+import re
 import secrets
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -239,9 +240,11 @@ def _check_columns(item: Item) -> None:
         raise ValidationError("item cannot be stored: " + "; ".join(problems))
 
 
+_ID_CHARS = re.compile(r"[^:/\x00-\x1f\x7f]+")  # no control characters, ':' or '/'
+
+
 def _ID_OK(text: str) -> bool:  # noqa: N802 - reads as a predicate constant
-    return bool(text) and not set(text) & {":", "/"} and all(c >= " " and c != "\x7f"
-                                                           for c in text)
+    return _ID_CHARS.fullmatch(text) is not None
 
 
 def item_of(stored: StoredItem | str, version: int | None = None) -> Item:

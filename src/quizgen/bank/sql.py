@@ -78,6 +78,7 @@ from quizgen.bank.repository import (
     like_escape,
     utcnow,
 )
+from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
 SQLITE_BUSY_MS = 60_000
@@ -85,14 +86,24 @@ SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits)
 SQLITE_ROWS_PER_INSERT = 1024  # rows per multi-row INSERT in bulk loads
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
+PG_ANALYZED_ITEM_COLUMNS = "pk, bank_id, topic, type, difficulty, bloom, deleted"
 _WRITE = "quizgen_write"
 _NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
+_NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpointed later
+SQLITE_AUTOCHECKPOINT = 1000  # pages: SQLite's default
 
 
 def make_engine(url: str, **kwargs: Any) -> Engine:
     """An engine for ``url``; SQLite gets WAL, busy timeout and IMMEDIATE write transactions."""
     parsed = make_url(url)
-    if parsed.get_backend_name() != "sqlite":
+    backend = parsed.get_backend_name()
+    if backend not in ("sqlite", "postgresql"):
+        raise ValidationError(f"unsupported database {backend!r}: quizgen stores banks in "
+                              "SQLite (a file, the default) or PostgreSQL")
+    if backend == "sqlite" and parsed.database in (None, "", ":memory:"):
+        raise ValidationError("an in-memory SQLite database cannot be shared by the service's "
+                              "connections: give a file path (sqlite:///path/quizgen.sqlite3)")
+    if backend != "sqlite":
         # No pre-ping: it costs a round trip per request; a dropped connection surfaces as
         # a 503 problem once and is replaced by the pool.
         kwargs.setdefault("pool_recycle", 1800)
@@ -132,6 +143,8 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     def _on_checkin(dbapi_conn: Any, record: Any) -> None:
         if dbapi_conn is not None and record.info.pop(_NO_FK, False):
             dbapi_conn.execute("PRAGMA foreign_keys=ON")
+        if dbapi_conn is not None and record.info.pop(_NO_AUTOCHECKPOINT, False):
+            dbapi_conn.execute(f"PRAGMA wal_autocheckpoint={SQLITE_AUTOCHECKPOINT}")
 
     return engine
 
@@ -267,6 +280,7 @@ class SqlRepository:
         self._write_engine = engine.execution_options(**{_WRITE: True})
         self._bulk_engine = (engine.execution_options(**{_WRITE: True, _NO_FK: True})
                              if engine.dialect.name == "sqlite" else self._write_engine)
+        self._checkpointer = WalCheckpointer(engine) if engine.dialect.name == "sqlite" else None
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
         self._local = threading.local()
         # A PostgreSQL query is a round trip to another process: never on the event loop.
@@ -461,11 +475,13 @@ class SqlRepository:
 
     # ------------------------------------------------------------------ items
     def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
-        """Bulk insert of new items: ids reserved up front, then the driver's executemany with
-        plain tuples (no ORM, no RETURNING, no per-row SQLAlchemy processing), so 100k items
-        load in seconds. Ids must not exist yet in the bank (else ``ConflictError``).
-        On SQLite the foreign keys are not checked row by row (a seventh of the load time):
-        every row refers to the bank and author checked here or to rows inserted with it."""
+        """Bulk insert of new items: ids reserved up front, rows passed column by column to
+        COPY (PostgreSQL) or to multi-row INSERTs (SQLite), no ORM and no per-row SQLAlchemy
+        processing, so 100k items load in seconds. Ids must not exist yet in the bank (else
+        ``ConflictError``). On SQLite the foreign keys are not checked row by row (a seventh
+        of the load time): every row refers to the bank and author checked here or to rows
+        inserted with it; and after a large load the log is copied into the database file on
+        a background thread (:mod:`quizgen.bank.walcheckpoint`)."""
         if not items:
             return 0
         with self._write(self._bulk_engine) as s:
@@ -474,14 +490,25 @@ class SqlRepository:
             now: Any = utcnow()
             if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
                 now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
-            if sqlite and len(items) >= ANALYZE_AFTER:
+            large = sqlite and len(items) >= ANALYZE_AFTER
+            if large:
                 # A large page cache while the indexes grow (restored below); 64 MiB at most.
                 conn.exec_driver_sql("PRAGMA cache_size=-65536")
+                # No checkpoint inside this COMMIT (restored at check-in; see below).
+                conn.exec_driver_sql("PRAGMA wal_autocheckpoint=0")
+                conn.connection.info[_NO_AUTOCHECKPOINT] = True
             try:
-                return self._add_items(s, conn, bank_id, items, author_id, now)
+                added = self._add_items(s, conn, bank_id, items, author_id, now)
             finally:
-                if sqlite and len(items) >= ANALYZE_AFTER:
+                if large:
                     conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
+        if large and self._checkpointer is not None:
+            self._checkpointer.request()
+        return added
+
+    def wait_for_checkpoint(self, timeout: float | None = None) -> bool:
+        """Wait for a pending background WAL checkpoint (SQLite; tests and benchmarks)."""
+        return self._checkpointer.wait(timeout) if self._checkpointer is not None else True
 
     def _add_items(self, s: Session, conn: Connection, bank_id: int, items: Sequence[NewItem],
                    author_id: int | None, now: Any) -> int:
@@ -518,8 +545,11 @@ class SqlRepository:
         if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
             if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
                 conn.exec_driver_sql("PRAGMA analysis_limit=1000")
-            for table in ("items", "item_versions", "item_tags"):
-                conn.exec_driver_sql(f"ANALYZE {table}")
+                for table in ("items", "item_versions", "item_tags"):
+                    conn.exec_driver_sql(f"ANALYZE {table}")
+            else:  # the columns plans depend on; item_versions is only reached by its keys
+                conn.exec_driver_sql(f"ANALYZE items ({PG_ANALYZED_ITEM_COLUMNS})")
+                conn.exec_driver_sql("ANALYZE item_tags")
         return len(pks)
 
     @staticmethod
@@ -528,12 +558,16 @@ class SqlRepository:
         maximum (SQLite, where the write transaction holds the database lock)."""
         conn = s.connection()
         if conn.dialect.name == "postgresql":
-            rows = conn.execute(
-                text("SELECT nextval(pg_get_serial_sequence(:t, :c)) "
-                     "FROM generate_series(1, :n)"),
-                {"t": table, "c": column, "n": n},
-            )
-            return sorted(int(r[0]) for r in rows)
+            # The sequence is looked up once (per row, the catalog lookup was 90 % of the
+            # cost) and the keys come back as one array, in order.
+            seq = conn.execute(text("SELECT pg_get_serial_sequence(:t, :c)"),
+                               {"t": table, "c": column}).scalar_one()
+            keys = conn.execute(
+                text("SELECT array_agg(k ORDER BY k) FROM (SELECT nextval(CAST(:seq AS regclass))"
+                     " AS k FROM generate_series(1, :n)) AS r"),
+                {"seq": seq, "n": n},
+            ).scalar_one()
+            return [int(k) for k in keys]
         tbl = Base.metadata.tables[table]
         top = conn.execute(select(func.max(tbl.c[column]))).scalar() or 0
         return list(range(int(top) + 1, int(top) + 1 + n))
