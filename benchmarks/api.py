@@ -4,7 +4,8 @@
 
 For each database: a fresh database (SQLite file in a temp dir; PostgreSQL in a fresh schema
 ``qzbench_<random>`` of ``--pg-url``, dropped afterwards), bulk load of ``--items`` generated
-items (timed: items/s), then ``quizgen``'s app under uvicorn with 1 worker on 127.0.0.1 and
+items in chunks of 20,000 (timed: items/s as the caller sees it, and with the wait for SQLite's
+background WAL checkpoint), then ``quizgen``'s app under uvicorn with 1 worker on 127.0.0.1 and
 ``wrk`` (20 connections, ≤ 10 s each) on
 
 * item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
@@ -138,10 +139,14 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         for k in range(0, len(prepared), chunk):
             repo.add_items(bank.id, prepared[k:k + chunk], author_id=owner.id)
         t2 = time.perf_counter()
+        repo.wait_for_checkpoint()  # SQLite: the log copied into the database file
+        t3 = time.perf_counter()
         result["bulk_load"] = {
             "prepare_s": round(t1 - t0, 3), "insert_s": round(t2 - t1, 3),
             "insert_items_per_s": round(len(items) / (t2 - t1)),
-            "end_to_end_items_per_s": round(len(items) / (t2 - t0)),
+            "checkpoint_wait_s": round(t3 - t2, 3),
+            "insert_and_checkpoint_items_per_s": round(len(items) / (t3 - t1)),
+            "end_to_end_items_per_s": round(len(items) / (t3 - t0)),
         }
         repo.engine.dispose()
         port = free_port()
