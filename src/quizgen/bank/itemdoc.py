@@ -25,8 +25,10 @@ def stored_item_json(s: StoredItem) -> bytes:
 
 
 # SQLite keeps datetimes as 'YYYY-MM-DD HH:MM:SS[.ffffff]'; the Python side writes ISO 8601
-# with a 'T' and no fraction when it is zero. json_quote escapes as JSON does; the CAST
-# hands the driver bytes, so nothing is decoded or encoded on the way out.
+# with a 'T' and no fraction when it is zero. Names and ids go through json_quote (it escapes
+# as JSON does); the hash (hex) and the timestamp (digits and separators) need no escaping.
+# The stored JSON is cut as bytes (substr of a text counts characters: a scan of the whole
+# document), and the CAST hands the driver bytes, so nothing is decoded or encoded on the way.
 _SQLITE_UPDATED = (
     "replace(CASE WHEN substr(items.updated, 20) = '.000000' "
     "THEN substr(items.updated, 1, 19) ELSE items.updated END, ' ', 'T')"
@@ -36,8 +38,8 @@ SQLITE_ITEM_JSON = (
     " || ',\"bank\":' || json_quote(banks.name)"
     " || ',\"id\":' || json_quote(items.item_id)"
     " || ',\"version\":' || items.version"
-    " || ',\"content_hash\":' || json_quote(items.content_hash)"
-    f" || ',\"updated\":' || json_quote({_SQLITE_UPDATED})"
-    " || ',\"item\":{\"version\":' || items.version || ',' || substr(item_versions.data, 2)"
-    " || '}' AS BLOB)"
+    " || ',\"content_hash\":\"' || items.content_hash"
+    f" || '\",\"updated\":\"' || {_SQLITE_UPDATED}"
+    " || '\",\"item\":{\"version\":' || items.version || ','"
+    " || substr(CAST(item_versions.data AS BLOB), 2) || '}' AS BLOB)"
 )
