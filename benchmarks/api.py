@@ -9,7 +9,9 @@ background WAL checkpoint), then ``quizgen``'s app under uvicorn with 1 worker o
 ``wrk`` (20 connections, ≤ 10 s each) on
 
 * item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
-* variant generation: ``POST /v1/generators/{id}/variants`` with one variant.
+* variant generation: ``POST /v1/generators/{id}/variants`` with one variant;
+
+then, with the server stopped, the import path (``service.sync_items``) into a second bank.
 
 Prints one JSON document (requests/s, p50/p99 latency in ms). Traffic goes to 127.0.0.1 only
 and every run is bounded in time.
@@ -178,6 +180,10 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         result["item_search"] = wrk(base + SEARCH, key, args.duration, args.connections)
         result["variant_generation"] = wrk(variants, key, args.duration, args.connections,
                                            str(lua))
+        server.terminate()
+        server.wait(timeout=20)
+        server = None
+        result["import_sync"] = sync_load(url, items)
     finally:
         if server is not None:
             server.terminate()
@@ -189,6 +195,31 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
             admin.dispose()
         shutil.rmtree(tmp, ignore_errors=True)
     return result
+
+
+def sync_load(url: str, items: list[Any]) -> dict[str, Any]:
+    """The import path (``service.sync_items``, as ``quizgen import`` and the shipped banks use
+    it) into a second, empty bank: rows prepared, existing ids looked up, new ones bulk-added;
+    then the same items again (all unchanged)."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+
+    repo = SqlRepository.from_url(url)
+    try:
+        owner = svc.system_user(repo)
+        bank = repo.create_bank("bench-sync", "Bench sync", owner.id, visibility="public")
+        t0 = time.perf_counter()
+        first = svc.sync_items(repo, bank, items, owner.id)
+        repo.wait_for_checkpoint()
+        t1 = time.perf_counter()
+        again = svc.sync_items(repo, bank, items, owner.id)
+        t2 = time.perf_counter()
+    finally:
+        repo.engine.dispose()
+    assert first.added == len(items) and again.unchanged == len(items), (first, again)
+    return {"new_s": round(t1 - t0, 3), "new_items_per_s": round(len(items) / (t1 - t0)),
+            "unchanged_s": round(t2 - t1, 3),
+            "unchanged_items_per_s": round(len(items) / (t2 - t1))}
 
 
 def main() -> None:

@@ -172,6 +172,37 @@ def _check_sqlite_after_bulk_load(repo: SqlRepository) -> None:
     assert database is not None and os.path.getsize(database) == pages * size
 
 
+def test_item_hashes_and_sync(repo: Repository) -> None:
+    """One lookup for a whole batch of ids (more than one query's worth), then sync_items
+    sorts a file's items into added, changed (a soft-deleted one comes back) and unchanged."""
+    from quizgen.bank.sql import IDS_PER_QUERY
+
+    owner, bank_id = setup_bank(repo)
+    bank = repo.get_bank_by_id(bank_id)
+    assert bank is not None
+    n = IDS_PER_QUERY + 50
+    first = svc.sync_items(repo, bank, [make_item(k) for k in range(n)], owner)
+    assert (first.added, first.changed, first.unchanged) == (n, 0, 0)
+    assert repo.delete_item(bank_id, "q0001")
+    hashes = repo.item_hashes(bank_id, ["q0000", "q0001", "nope", "q0000", f"q{n - 1:04d}"])
+    assert set(hashes) == {"q0000", "q0001", f"q{n - 1:04d}"}
+    assert hashes["q0001"] is None  # soft-deleted
+    current = repo.get_item(bank_id, "q0000")
+    assert current is not None and hashes["q0000"] == current.content_hash
+    assert len(repo.item_hashes(bank_id, [f"q{k:04d}" for k in range(n)])) == n
+    again = [make_item(k) for k in range(n)]
+    again[2] = make_item(2, stem="Changed stem.")
+    again.append(make_item(n + 5))
+    second = svc.sync_items(repo, bank, again, owner)
+    assert (second.added, second.changed, second.unchanged) == (1, 2, n - 2)
+    revived = repo.get_item(bank_id, "q0001")
+    assert revived is not None and revived.version == 2
+    edited = repo.get_item(bank_id, "q0002")
+    assert edited is not None and edited.version == 2
+    with pytest.raises(ConflictError):
+        svc.sync_items(repo, bank, [make_item(7), make_item(7)], owner)
+
+
 def test_search_filters(repo: Repository) -> None:
     owner, bank = setup_bank(repo)
     items = [make_item(n) for n in range(30)]

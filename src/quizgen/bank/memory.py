@@ -253,6 +253,15 @@ class MemoryRepository:
         it = self._live(bank_id, item_id)
         return self._stored(it) if it else None
 
+    def item_hashes(self, bank_id: int, item_ids: Sequence[str]) -> dict[str, str | None]:
+        out: dict[str, str | None] = {}
+        for item_id in item_ids:
+            pk = self._by_id.get((bank_id, item_id))
+            it = self._items.get(pk) if pk is not None else None
+            if it is not None:
+                out[item_id] = None if it.deleted else it.new.content_hash
+        return out
+
     def update_item(
         self, bank_id: int, item_id: str, item: NewItem, *, author_id: int | None,
         expected_version: int | None = None,

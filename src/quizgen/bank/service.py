@@ -303,27 +303,25 @@ class LoadSummary:
 def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
                author_id: int | None) -> LoadSummary:
     """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
-    fresh: list[NewItem] = []
-    changed = unchanged = 0
+    prepared: list[NewItem] = []
     seen: set[str] = set()
     for item in items:
         ni = new_item(item)
         if ni.item_id in seen:
             raise ConflictError(f"duplicate item id {ni.item_id!r}")
         seen.add(ni.item_id)
-        cur = repo.get_item(bank.id, ni.item_id)
-        if cur is None:
-            # may be soft-deleted: put_item revives it as a new version
-            if repo.versions(bank.id, ni.item_id):
-                repo.put_item(bank.id, ni, author_id=author_id)
-                changed += 1
-            else:
-                fresh.append(ni)
-        elif cur.content_hash != ni.content_hash:
+        prepared.append(ni)
+    stored = repo.item_hashes(bank.id, [ni.item_id for ni in prepared])
+    fresh: list[NewItem] = []
+    changed = unchanged = 0
+    for ni in prepared:
+        if ni.item_id not in stored:
+            fresh.append(ni)
+        elif stored[ni.item_id] == ni.content_hash:
+            unchanged += 1
+        else:  # changed, or soft-deleted: put_item adds a version (and revives)
             repo.put_item(bank.id, ni, author_id=author_id)
             changed += 1
-        else:
-            unchanged += 1
     repo.add_items(bank.id, fresh, author_id=author_id)
     return LoadSummary(bank.name, len(fresh), changed, unchanged)
 

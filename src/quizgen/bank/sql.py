@@ -86,7 +86,8 @@ SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits)
 SQLITE_ROWS_PER_INSERT = 1024  # rows per multi-row INSERT in bulk loads
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
-PG_ANALYZED_ITEM_COLUMNS = "pk, bank_id, topic, type, difficulty, bloom, deleted"
+IDS_PER_QUERY = 500  # item ids per IN (...) lookup
+PG_ANALYZED_ITEM_COLUMNS = "pk, bank_id, item_id, version_id, topic, type, difficulty, bloom, deleted"
 _WRITE = "quizgen_write"
 _NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
 _NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpointed later
@@ -632,6 +633,22 @@ class SqlRepository:
                 )
             ).first()
             return _stored(row) if row else None
+
+    def item_hashes(self, bank_id: int, item_ids: Sequence[str]) -> dict[str, str | None]:
+        """Which of ``item_ids`` the bank holds (deleted ones too): one indexed query per
+        ``IDS_PER_QUERY`` ids instead of two per item."""
+        out: dict[str, str | None] = {}
+        unique = list(dict.fromkeys(item_ids))
+        with self._read() as s:
+            for k in range(0, len(unique), IDS_PER_QUERY):
+                rows = s.execute(
+                    select(ItemRow.item_id, ItemRow.content_hash, ItemRow.deleted).where(
+                        ItemRow.bank_id == bank_id,
+                        ItemRow.item_id.in_(unique[k:k + IDS_PER_QUERY]))
+                )
+                for item_id, digest, deleted in rows:
+                    out[item_id] = None if deleted else digest
+        return out
 
     def update_item(
         self, bank_id: int, item_id: str, item: NewItem, *, author_id: int | None,
