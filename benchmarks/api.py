@@ -9,9 +9,16 @@ background WAL checkpoint), then ``quizgen``'s app under uvicorn with 1 worker o
 ``wrk`` (20 connections, ≤ 10 s each) on
 
 * item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
+* varied item search: the same, cycling through 150 tag × topic combinations;
 * variant generation: ``POST /v1/generators/{id}/variants`` with one variant;
 
 then, with the server stopped, the import path (``service.sync_items``) into a second bank.
+
+These machines are shared: a virtual CPU can stop for tens of milliseconds at a time, and a
+p99 then measures the machine as much as the server. So each run also reports, in the same
+minutes, the machine's floor: a busy loop's stalls while nothing else runs (``stalls``), and
+``floor_app.py`` (the same bytes for every request, as large as a search page) under the same
+uvicorn and ``wrk`` (``machine_floor``, measured right after ``item_search``).
 
 Prints one JSON document (requests/s, p50/p99 latency in ms). Traffic goes to 127.0.0.1 only
 and every run is bounded in time.
@@ -52,6 +59,12 @@ TOPICS = [
     "classical-mechanics/lagrange/atwood",
 ]
 SEARCH = "/v1/items?tag=t-07&topic=classical-mechanics/particle&limit=20"
+# The varied search: every tag × three topic prefixes, in turn (the pages an instructor
+# browsing the bank asks for; some combinations have few matches and scan a whole tag).
+VARIED_TOPICS = ["classical-mechanics/particle", "classical-mechanics/lagrange",
+                 "classical-mechanics/system"]
+VARIED = [f"/v1/items?tag=t-{t:02d}&topic={topic}&limit=20"
+          for t in range(50) for topic in VARIED_TOPICS]
 GENERATOR = "atwood.acceleration"
 
 
@@ -108,6 +121,44 @@ def wrk(url: str, key: str, duration: int, connections: int, lua: str | None = N
     }
 
 
+def stalls(seconds: float = 3.0, threshold: float = 0.001) -> dict[str, Any]:
+    """A busy loop's view of the machine: how long it was stopped (gaps over ``threshold``
+    between two readings of the clock) while this process had nothing else to do."""
+    gaps: list[float] = []
+    start = last = time.perf_counter()
+    while last - start < seconds:
+        now = time.perf_counter()
+        if now - last > threshold:
+            gaps.append(now - last)
+        last = now
+    gaps.sort(reverse=True)
+    return {"seconds": seconds, "stopped_share": round(sum(gaps) / seconds, 4),
+            "over_10ms": sum(g > 0.010 for g in gaps),
+            "longest_ms": [round(g * 1000, 1) for g in gaps[:5]]}
+
+
+def serve(args: list[str], env: dict[str, str], cwd: Path | None = None) -> tuple[Any, str]:
+    """uvicorn with 1 worker on a free 127.0.0.1 port, once it answers ``/healthz``."""
+    port = free_port()
+    server = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", *args, "--host", "127.0.0.1", "--port", str(port),
+         "--workers", "1", "--no-access-log", "--log-level", "warning"], env=env, cwd=cwd)
+    base = f"http://127.0.0.1:{port}"
+    for _ in range(100):
+        try:
+            urllib.request.urlopen(base + "/healthz", timeout=1).read()
+            break
+        except OSError:
+            time.sleep(0.2)
+    return server, base
+
+
+def stop(server: Any) -> None:
+    if server is not None:
+        server.terminate()
+        server.wait(timeout=20)
+
+
 def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str, Any]:
     from sqlalchemy import text
 
@@ -127,7 +178,7 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         admin.dispose()
         url = f"{args.pg_url}?options=-csearch_path%3D{schema}"
     result: dict[str, Any] = {"database": kind, "items": len(items)}
-    server = None
+    server = floor = None
     try:
         upgrade(url)
         repo = SqlRepository.from_url(url)
@@ -151,43 +202,45 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
             "end_to_end_items_per_s": round(len(items) / (t3 - t0)),
         }
         repo.engine.dispose()
-        port = free_port()
         env = {**os.environ, "QUIZGEN_DATABASE_URL": url, "QUIZGEN_DATA_DIR": str(tmp),
                "QUIZGEN_RATE_LIMIT_PER_MINUTE": "100000000",
                "QUIZGEN_RATE_LIMIT_BURST": "10000000"}
-        server = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "quizgen.api.app:create_app", "--factory",
-             "--host", "127.0.0.1", "--port", str(port), "--workers", "1", "--no-access-log",
-             "--log-level", "warning"], env=env)
-        base = f"http://127.0.0.1:{port}"
-        for _ in range(100):
-            try:
-                urllib.request.urlopen(base + "/healthz", timeout=1).read()
-                break
-            except OSError:
-                time.sleep(0.2)
+        server, base = serve(["quizgen.api.app:create_app", "--factory"], env)
         req = urllib.request.Request(base + SEARCH, headers={"Authorization": f"Bearer {key}"})
-        page = json.loads(urllib.request.urlopen(req, timeout=5).read())
+        body = urllib.request.urlopen(req, timeout=5).read()
+        page = json.loads(body)
         assert len(page["items"]) == 20, page
+        floor, floor_base = serve(["floor_app:app"], {**env, "FLOOR_BYTES": str(len(body))},
+                                  cwd=Path(__file__).parent)
         lua = tmp / "variants.lua"
         lua.write_text('wrk.method = "POST"\nwrk.body = \'{"seed": 42, "count": 1}\'\n'
                        'wrk.headers["Content-Type"] = "application/json"\n')
+        varied = tmp / "varied.lua"
+        varied.write_text("local paths = {" + ", ".join(f'"{v}"' for v in VARIED) + "}\n"
+                          "local i = 0\n"
+                          "request = function()\n  i = i % #paths + 1\n"
+                          "  return wrk.format(nil, paths[i])\nend\n")
         variants = base + f"/v1/generators/{GENERATOR}/variants"
         # Warm-up: the first variant request derives and compiles the generator's model
         # (its cold time is in benchmarks/generators.py); measured here is steady state.
         wrk(base + SEARCH, key, 2, args.connections)
         wrk(variants, key, 2, args.connections, str(lua))
+        wrk(floor_base + "/", key, 1, args.connections)
+        result["stalls"] = stalls()
         result["item_search"] = wrk(base + SEARCH, key, args.duration, args.connections)
+        result["machine_floor"] = wrk(floor_base + "/", key, args.duration, args.connections)
+        result["item_search_varied"] = wrk(base + SEARCH, key, args.duration, args.connections,
+                                           str(varied))
+        stop(floor)
+        floor = None
         result["variant_generation"] = wrk(variants, key, args.duration, args.connections,
                                            str(lua))
-        server.terminate()
-        server.wait(timeout=20)
+        stop(server)
         server = None
         result["import_sync"] = sync_load(url, items)
     finally:
-        if server is not None:
-            server.terminate()
-            server.wait(timeout=20)
+        stop(server)
+        stop(floor)
         if schema:
             admin = make_engine(args.pg_url)
             with admin.begin() as conn:

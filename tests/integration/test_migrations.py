@@ -63,12 +63,12 @@ def test_upgrade_downgrade_upgrade_without_drift(empty_url: str) -> None:
     assert model_tables <= _tables(empty_url)
 
 
-def _tag_rows(url: str) -> list[tuple[int, str]]:
+def _tag_rows(url: str, columns: str = "item_pk, tag") -> list[tuple[object, ...]]:
     engine = make_engine(url)
     try:
         with engine.connect() as conn:
-            return sorted((int(r[0]), str(r[1])) for r in
-                          conn.exec_driver_sql("SELECT item_pk, tag FROM item_tags"))
+            return sorted(tuple(r) for r in
+                          conn.exec_driver_sql(f"SELECT {columns} FROM item_tags"))
     finally:
         engine.dispose()
 
@@ -84,44 +84,70 @@ def _sqlite_ddl(url: str, table: str) -> str:
         engine.dispose()
 
 
-def test_item_tags_rebuild_keeps_every_tag(empty_url: str) -> None:
-    """0002 rebuilds item_tags as WITHOUT ROWID on SQLite (a no-op on PostgreSQL): the tag
-    rows and the tag search survive the upgrade and the downgrade."""
+def test_item_tags_migrations_keep_every_tag(empty_url: str) -> None:
+    """0002 (WITHOUT ROWID on SQLite) and 0003 (keyed by tag, with bank and topic copied in):
+    down to 0001 and up again, every tag row survives, the copies are the items' current
+    bank and topic, and the tag searches answer as before."""
     from quizgen.bank import service as svc
     from quizgen.bank.repository import ItemQuery, Reader
     from quizgen.bank.sql import SqlRepository
     from quizgen.domain.items import parse_item
 
-    upgrade(empty_url, "0001")
+    def item(k: int, topic: str) -> object:
+        return svc.new_item(parse_item({
+            "id": f"q{k}", "type": "single_choice", "stem": f"Stem {k}?", "topic": topic,
+            "options": [{"text": "a", "correct": True}, {"text": "b"}],
+            "tags": [f"t{k % 3}", "all", f"t{k % 3}"] + (["odd"] if k % 2 else []),
+        }))
+
+    def searches() -> dict[str, list[str]]:
+        repo = SqlRepository.from_url(empty_url)
+        try:
+            found = {}
+            for name, query in {
+                "odd+t1": ItemQuery(reader=Reader(admin=True), tags=("odd", "t1")),
+                "all+topic": ItemQuery(reader=Reader(admin=True), tags=("all",), topic="mech/b"),
+                "t0+bank": ItemQuery(reader=Reader(admin=True), tags=("t0",), bank_id=second),
+            }.items():
+                found[name] = sorted(it.item_id for it in repo.search(query).items)
+            return found
+        finally:
+            repo.engine.dispose()
+
+    upgrade(empty_url)
     repo = SqlRepository.from_url(empty_url)
     try:
         owner = svc.system_user(repo)
-        bank = repo.create_bank("m", "M", owner.id, visibility="public")
-        items = [svc.new_item(parse_item({
-            "id": f"q{k}", "type": "single_choice", "stem": f"Stem {k}?",
-            "options": [{"text": "a", "correct": True}, {"text": "b"}],
-            "tags": [f"t{k % 3}", "all", f"t{k % 3}"] + (["odd"] if k % 2 else []),
-        })) for k in range(12)]
-        repo.add_items(bank.id, items, author_id=owner.id)
+        first = repo.create_bank("m", "M", owner.id, visibility="public").id
+        second = repo.create_bank("n", "N", owner.id, visibility="public").id
+        repo.add_items(first, [item(k, f"mech/{'ab'[k % 2]}") for k in range(12)],
+                       author_id=owner.id)
+        repo.add_items(second, [item(k, "mech/a") for k in range(12, 15)], author_id=owner.id)
+        repo.put_item(first, item(4, "mech/b/moved"), author_id=owner.id)  # a new version
     finally:
         repo.engine.dispose()
-    before = _tag_rows(empty_url)
-    assert len(before) == 12 * 2 + 6  # duplicate tags stored once
+    full = _tag_rows(empty_url, "item_pk, tag, bank_id, topic")
+    assert len(full) == 15 * 2 + 7  # duplicate tags stored once
+    assert [r[3] for r in full if r[0] == 5] == ["mech/b/moved"] * 2  # q4's new topic
+    assert {r[2] for r in full if int(str(r[0])) > 12} == {second}
+    expected = {"odd+t1": ["q1", "q13", "q7"], "all+topic": ["q1", "q11", "q3", "q4", "q5", "q7",
+                                                      "q9"], "t0+bank": ["q12"]}
+    assert searches() == expected
+    pairs = [r[:2] for r in full]
     sqlite = empty_url.startswith("sqlite")
 
+    downgrade(empty_url, "0002")
+    assert _tag_rows(empty_url) == pairs
+    if sqlite:
+        assert "WITHOUT ROWID" in _sqlite_ddl(empty_url, "item_tags").upper()
+    downgrade(empty_url, "0001")
+    assert _tag_rows(empty_url) == pairs
+    if sqlite:
+        assert "WITHOUT ROWID" not in _sqlite_ddl(empty_url, "item_tags").upper()
+
     upgrade(empty_url)
-    assert _tag_rows(empty_url) == before
+    assert _tag_rows(empty_url, "item_pk, tag, bank_id, topic") == full
     assert _diff(empty_url) == []
     if sqlite:
         assert "WITHOUT ROWID" in _sqlite_ddl(empty_url, "item_tags").upper()
-    repo = SqlRepository.from_url(empty_url)
-    try:
-        page = repo.search(ItemQuery(reader=Reader(admin=True), tags=("odd", "t1")))
-        assert sorted(it.item_id for it in page.items) == ["q1", "q7"]
-    finally:
-        repo.engine.dispose()
-
-    downgrade(empty_url, "0001")
-    assert _tag_rows(empty_url) == before
-    if sqlite:
-        assert "WITHOUT ROWID" not in _sqlite_ddl(empty_url, "item_tags").upper()
+    assert searches() == expected

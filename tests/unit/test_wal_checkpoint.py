@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from sqlalchemy import create_engine
 
-from quizgen.bank.sql import make_engine
+from quizgen.bank.sql import SQLITE_BUSY_MS, SQLITE_MMAP_BYTES, make_engine
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ValidationError
 
@@ -56,3 +56,16 @@ def test_nothing_to_do_without_a_file(tmp_path: Path) -> None:
 def test_unsupported_databases_are_refused_with_a_reason(url: str) -> None:
     with pytest.raises(ValidationError, match="SQLite|in-memory"):
         make_engine(url)
+
+
+def test_every_sqlite_connection_gets_the_settings(tmp_path: Path) -> None:
+    engine = make_engine(f"sqlite:///{tmp_path / 'settings.sqlite3'}")
+    try:
+        with engine.connect() as conn:
+            setting = {name: conn.exec_driver_sql(f"PRAGMA {name}").scalar() for name in
+                       ("journal_mode", "busy_timeout", "foreign_keys", "synchronous",
+                        "mmap_size")}
+    finally:
+        engine.dispose()
+    assert setting == {"journal_mode": "wal", "busy_timeout": SQLITE_BUSY_MS,
+                       "foreign_keys": 1, "synchronous": 1, "mmap_size": SQLITE_MMAP_BYTES}

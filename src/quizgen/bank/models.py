@@ -122,16 +122,19 @@ class ItemVersion(Base):
 
 
 class ItemTag(Base):
-    """One row per (item, tag). On SQLite a ``WITHOUT ROWID`` table: the primary key is the
-    table, so a row lives in two B-trees (key, tag index) instead of three."""
+    """One row per (item, tag), keyed and ordered by tag, then item: a tag filter reads one
+    range of the table, in item order. The item's bank and topic are copied in (rewritten
+    with every version), so a tag + topic or tag + bank filter skips other items without
+    reading them. On SQLite a ``WITHOUT ROWID`` table: the primary key is the table."""
 
     __tablename__ = "item_tags"
-    __table_args__ = (Index("ix_item_tags_tag_item", "tag", "item_pk"),
-                      {"sqlite_with_rowid": False})
+    __table_args__ = (Index("ix_item_tags_item", "item_pk"), {"sqlite_with_rowid": False})
+    tag: Mapped[str] = mapped_column(String(200), primary_key=True)
     item_pk: Mapped[int] = mapped_column(
         ForeignKey("items.pk", ondelete="CASCADE"), primary_key=True
     )
-    tag: Mapped[str] = mapped_column(String(200), primary_key=True)
+    bank_id: Mapped[int] = mapped_column(Id)
+    topic: Mapped[str] = mapped_column(String(300))
 
 
 class Document(Base):
