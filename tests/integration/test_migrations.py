@@ -63,6 +63,10 @@ def test_upgrade_downgrade_upgrade_without_drift(empty_url: str) -> None:
     assert model_tables <= _tables(empty_url)
 
 
+WITH_COPIES = ("item_pk, tag, bank_id, "
+               "(SELECT path FROM topics WHERE topics.id = item_tags.topic_id)")
+
+
 def _tag_rows(url: str, columns: str = "item_pk, tag") -> list[tuple[object, ...]]:
     engine = make_engine(url)
     try:
@@ -85,7 +89,7 @@ def _sqlite_ddl(url: str, table: str) -> str:
 
 
 def test_item_tags_migrations_keep_every_tag(empty_url: str) -> None:
-    """0002 (WITHOUT ROWID on SQLite) and 0003 (keyed by tag, with bank and topic copied in):
+    """0002 (WITHOUT ROWID on SQLite) and 0003 (keyed by tag, with bank and topic id copied in):
     down to 0001 and up again, every tag row survives, the copies are the items' current
     bank and topic, and the tag searches answer as before."""
     from quizgen.bank import service as svc
@@ -126,7 +130,7 @@ def test_item_tags_migrations_keep_every_tag(empty_url: str) -> None:
         repo.put_item(first, item(4, "mech/b/moved"), author_id=owner.id)  # a new version
     finally:
         repo.engine.dispose()
-    full = _tag_rows(empty_url, "item_pk, tag, bank_id, topic")
+    full = _tag_rows(empty_url, WITH_COPIES)
     assert len(full) == 15 * 2 + 7  # duplicate tags stored once
     assert [r[3] for r in full if r[0] == 5] == ["mech/b/moved"] * 2  # q4's new topic
     assert {r[2] for r in full if int(str(r[0])) > 12} == {second}
@@ -146,7 +150,7 @@ def test_item_tags_migrations_keep_every_tag(empty_url: str) -> None:
         assert "WITHOUT ROWID" not in _sqlite_ddl(empty_url, "item_tags").upper()
 
     upgrade(empty_url)
-    assert _tag_rows(empty_url, "item_pk, tag, bank_id, topic") == full
+    assert _tag_rows(empty_url, WITH_COPIES) == full
     assert _diff(empty_url) == []
     if sqlite:
         assert "WITHOUT ROWID" in _sqlite_ddl(empty_url, "item_tags").upper()

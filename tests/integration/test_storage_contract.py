@@ -231,6 +231,37 @@ def test_search_filters(repo: Repository) -> None:
     assert repo.count_items(bank) == 32
 
 
+def test_tag_with_topic_and_bank_filters(repo: Repository) -> None:
+    """A tag with a topic prefix or a bank, over pages of 7, after edits that move items to
+    new topics: exactly the items the filters describe (SQL reads copies of topic and bank
+    kept beside each tag)."""
+    owner, first = setup_bank(repo)
+    second = repo.create_bank("b2", "B2", owner, visibility="private").id
+    topics = ["mech/a", "mech/a/deep", "mech/ab", "mech/b", "other"]
+    items = {(first, n): make_item(n, topic=topics[n % 5]) for n in range(40)}
+    items |= {(second, n): make_item(n, topic=topics[(n + 1) % 5]) for n in range(12)}
+    for b in (first, second):
+        repo.add_items(b, [svc.new_item(it) for (bk, _), it in items.items() if bk == b],
+                       author_id=owner)
+    for n in (3, 8, 13):  # edits: a new version under a topic no item had before
+        items[(first, n)] = make_item(n, topic="mech/a/new", stem=f"Edited {n}?")
+        repo.put_item(first, svc.new_item(items[(first, n)]), author_id=owner)
+    admin = Reader(admin=True)
+
+    def ids(**kw: Any) -> list[str]:
+        return sorted(all_pages(repo, ItemQuery(reader=admin, limit=7, **kw)))
+
+    for tag in ("t-all", "t-mod0", "t-mod1", "t-nothing"):
+        for topic in ("mech/a", "mech/ab", "mech", "other", "mech/a/new", "absent"):
+            for bank in (None, first, second):
+                want = sorted(it.id for (b, _), it in items.items()
+                              if tag in it.tags and (bank is None or b == bank)
+                              and (it.topic == topic or it.topic.startswith(topic + "/")))
+                assert ids(tags=(tag,), topic=topic, bank_id=bank) == want, (tag, topic, bank)
+        assert ids(tags=(tag,), bank_id=second) == sorted(
+            it.id for (b, _), it in items.items() if b == second and tag in it.tags)
+
+
 def test_keyset_pagination_visits_each_item_once(repo: Repository) -> None:
     owner, bank = setup_bank(repo)
     repo.add_items(bank, [svc.new_item(make_item(n)) for n in range(45)], author_id=owner)

@@ -121,11 +121,22 @@ class ItemVersion(Base):
     created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
 
 
+class TopicRow(Base):
+    """Every topic path an item has had, numbered: item_tags carries the number (a few bytes)
+    instead of the path. Rows are only ever added."""
+
+    __tablename__ = "topics"
+    __table_args__ = (UniqueConstraint("path", name="uq_topics_path"),)
+    id: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
+    path: Mapped[str] = mapped_column(String(300))
+
+
 class ItemTag(Base):
     """One row per (item, tag), keyed and ordered by tag, then item: a tag filter reads one
-    range of the table, in item order. The item's bank and topic are copied in (rewritten
-    with every version), so a tag + topic or tag + bank filter skips other items without
-    reading them. On SQLite a ``WITHOUT ROWID`` table: the primary key is the table."""
+    range of the table, in item order. The item's bank and topic (as a ``topics`` id) are
+    copied in, rewritten with every version, so a tag + topic or tag + bank filter skips
+    other items without reading them. On SQLite a ``WITHOUT ROWID`` table: the primary key
+    is the table."""
 
     __tablename__ = "item_tags"
     __table_args__ = (Index("ix_item_tags_item", "item_pk"), {"sqlite_with_rowid": False})
@@ -134,7 +145,7 @@ class ItemTag(Base):
         ForeignKey("items.pk", ondelete="CASCADE"), primary_key=True
     )
     bank_id: Mapped[int] = mapped_column(Id)
-    topic: Mapped[str] = mapped_column(String(300))
+    topic_id: Mapped[int] = mapped_column(Id)
 
 
 class Document(Base):

@@ -35,6 +35,8 @@ from sqlalchemy import (
     select,
     update,
 )
+from sqlalchemy.dialects.postgresql import insert as pg_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.engine import Connection, make_url
 from sqlalchemy.exc import DBAPIError, IntegrityError
 from sqlalchemy.orm import Session, aliased
@@ -55,6 +57,7 @@ from quizgen.bank.models import (
     ItemTag,
     ItemVersion,
     StudentLink,
+    TopicRow,
     User,
 )
 from quizgen.bank.repository import (
@@ -162,9 +165,25 @@ def _column(name: str, rows: Sequence[NewItem]) -> list[Any]:
 Column = Sequence[Any]  # one value per row, in row order
 
 
-def _reorder(column: Column, order: Sequence[int]) -> Column:
-    """``column`` in the row order ``order`` gives, looped in C."""
-    return list(map(column.__getitem__, order))
+def _topic_ids(conn: Connection, paths: set[str]) -> dict[str, int]:
+    """The ``topics`` id of each path, numbering new paths (only ever added; a concurrent
+    writer's new path is found, not duplicated)."""
+    found: dict[str, int] = {}
+    wanted = sorted(paths)
+    dialect_insert = pg_insert if conn.dialect.name == "postgresql" else sqlite_insert
+    for k in range(0, len(wanted), IDS_PER_QUERY):
+        part = wanted[k:k + IDS_PER_QUERY]
+        known = dict(conn.execute(select(TopicRow.path, TopicRow.id)
+                                  .where(TopicRow.path.in_(part))).all())
+        new = [p for p in part if p not in known]
+        if new:
+            conn.execute(dialect_insert(TopicRow).values([{"path": p} for p in new])
+                         .on_conflict_do_nothing(index_elements=["path"]))
+            known.update(conn.execute(select(TopicRow.path, TopicRow.id)
+                                      .where(TopicRow.path.in_(new))).all())
+        found.update(known)
+    return found
+
 
 
 def _bulk(conn: Connection, table: str, columns: dict[str, Column]) -> None:
@@ -547,18 +566,16 @@ class SqlRepository:
             "id": vids, "item_pk": pks, "version": [1] * n, "content_hash": hashes,
             "data": column("data", items), "author_id": [author_id] * n, "created": [now] * n,
         })
+        topics = column("topic", items)
+        topic_ids = _topic_ids(conn, set(topics))
         tags = column("tags", items)  # distinct per item (NewItem)
         counts = list(map(len, tags))
-        tag_col = list(chain.from_iterable(tags))
-        # In key order (tag, then item: a stable sort by tag), each insert lands next to
-        # the one before it instead of in one of many tag ranges in turn.
-        order = sorted(range(len(tag_col)), key=tag_col.__getitem__)
         _bulk(conn, "item_tags", {
-            "tag": _reorder(tag_col, order),
-            "item_pk": _reorder(list(chain.from_iterable(map(repeat, pks, counts))), order),
-            "bank_id": [bank_id] * len(tag_col),
-            "topic": _reorder(list(chain.from_iterable(map(repeat, column("topic", items),
-                                                            counts))), order),
+            "tag": list(chain.from_iterable(tags)),
+            "item_pk": list(chain.from_iterable(map(repeat, pks, counts))),
+            "bank_id": [bank_id] * sum(counts),
+            "topic_id": list(chain.from_iterable(map(
+                repeat, map(topic_ids.__getitem__, topics), counts))),
         })
         if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
             if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
@@ -622,8 +639,9 @@ class SqlRepository:
         s.execute(delete(ItemTag).where(ItemTag.item_pk == row.pk))
         tags = list(dict.fromkeys(item.tags))
         if tags:
+            topic_id = _topic_ids(s.connection(), {item.topic})[item.topic]
             s.execute(insert(ItemTag), [{"tag": t, "item_pk": row.pk, "bank_id": row.bank_id,
-                                         "topic": item.topic} for t in tags])
+                                         "topic_id": topic_id} for t in tags])
         s.flush()
 
     def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem:
@@ -839,15 +857,17 @@ class SqlRepository:
         # With a tag filter the query is driven by item_tags' (tag, item_pk) key: rows arrive
         # in item order, so a page stops after ~limit matches instead of scanning the table,
         # and the bank and topic filters read the copies there (a tag row that fails them
-        # costs no item lookup).
+        # costs no item lookup; the topic as an id among those the topics table matches).
         order: Any = ItemRow.pk
         bank_col: Any = ItemRow.bank_id
         topic_col: Any = ItemRow.topic
+        by_topic_id: Any = None
         stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
             else select(*_ITEM_COLS)
         if ntags:
             t0 = aliased(ItemTag, name="t0")
-            order, bank_col, topic_col = t0.item_pk, t0.bank_id, t0.topic
+            order, bank_col, topic_col = t0.item_pk, t0.bank_id, TopicRow.path
+            by_topic_id = t0.topic_id
             stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
                 t0.tag == bindparam("tag0", ""))
         stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT).where(
@@ -856,15 +876,17 @@ class SqlRepository:
             stmt = stmt.where(order > bindparam("after", 0))
         if bank:
             stmt = stmt.where(bank_col == bindparam("bank", 0))
-        if topic and conn.dialect.name == "sqlite":
-            # A range on SQLite's binary collation: about twice as fast as a bound LIKE
-            # pattern, and case-sensitive like the other backends (SQLite's LIKE is not).
-            stmt = stmt.where(or_(topic_col == bindparam("topic", ''),
-                                  and_(topic_col >= bindparam("topic_lo", ''),
-                                       topic_col < bindparam("topic_hi", ''))))
-        elif topic:  # PostgreSQL's text order follows the collation: LIKE stays exact
-            stmt = stmt.where(or_(topic_col == bindparam("topic", ''),
-                                  topic_col.like(bindparam("topic_like", ''), escape="\\")))
+        if topic:
+            if conn.dialect.name == "sqlite":
+                # A range on SQLite's binary collation: about twice as fast as a bound LIKE
+                # pattern, and case-sensitive like the other backends (SQLite's LIKE is not).
+                under: Any = and_(topic_col >= bindparam("topic_lo", ''),
+                                  topic_col < bindparam("topic_hi", ''))
+            else:  # PostgreSQL's text order follows the collation: LIKE stays exact
+                under = topic_col.like(bindparam("topic_like", ''), escape="\\")
+            matches = or_(topic_col == bindparam("topic", ''), under)
+            stmt = stmt.where(matches if by_topic_id is None
+                              else by_topic_id.in_(select(TopicRow.id).where(matches)))
         if typ:
             stmt = stmt.where(ItemRow.type == bindparam("type", ''))
         if diff:
