@@ -89,7 +89,8 @@ SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits)
 SQLITE_ROWS_PER_INSERT = 1024  # rows per multi-row INSERT in bulk loads
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 # Reads through a memory map of the file: pages come from the OS cache, shared by every
-# connection, without a read() each (searches whose pages miss a 2 MB page cache: 3.6x faster).
+# connection, without a read() each (the SQL of searches whose pages miss a 2 MB page cache:
+# 3.6x faster).
 SQLITE_MMAP_BYTES = 1 << 30
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 IDS_PER_QUERY = 500  # item ids per IN (...) lookup
@@ -183,7 +184,6 @@ def _topic_ids(conn: Connection, paths: set[str]) -> dict[str, int]:
                                       .where(TopicRow.path.in_(new))).all())
         found.update(known)
     return found
-
 
 
 def _bulk(conn: Connection, table: str, columns: dict[str, Column]) -> None:
@@ -860,14 +860,12 @@ class SqlRepository:
         # costs no item lookup; the topic as an id among those the topics table matches).
         order: Any = ItemRow.pk
         bank_col: Any = ItemRow.bank_id
-        topic_col: Any = ItemRow.topic
-        by_topic_id: Any = None
+        t0: Any = None
         stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
             else select(*_ITEM_COLS)
         if ntags:
             t0 = aliased(ItemTag, name="t0")
-            order, bank_col, topic_col = t0.item_pk, t0.bank_id, TopicRow.path
-            by_topic_id = t0.topic_id
+            order, bank_col = t0.item_pk, t0.bank_id
             stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
                 t0.tag == bindparam("tag0", ""))
         stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT).where(
@@ -877,6 +875,7 @@ class SqlRepository:
         if bank:
             stmt = stmt.where(bank_col == bindparam("bank", 0))
         if topic:
+            topic_col: Any = ItemRow.topic if t0 is None else TopicRow.path
             if conn.dialect.name == "sqlite":
                 # A range on SQLite's binary collation: about twice as fast as a bound LIKE
                 # pattern, and case-sensitive like the other backends (SQLite's LIKE is not).
@@ -885,8 +884,8 @@ class SqlRepository:
             else:  # PostgreSQL's text order follows the collation: LIKE stays exact
                 under = topic_col.like(bindparam("topic_like", ''), escape="\\")
             matches = or_(topic_col == bindparam("topic", ''), under)
-            stmt = stmt.where(matches if by_topic_id is None
-                              else by_topic_id.in_(select(TopicRow.id).where(matches)))
+            stmt = stmt.where(matches if t0 is None
+                              else t0.topic_id.in_(select(TopicRow.id).where(matches)))
         if typ:
             stmt = stmt.where(ItemRow.type == bindparam("type", ''))
         if diff:
