@@ -10,6 +10,7 @@ from alembic import context
 from sqlalchemy.engine import Connection
 
 from quizgen.bank.models import Base
+from quizgen.bank.searchindex import include_name
 from quizgen.bank.sql import make_engine
 
 config = context.config
@@ -21,6 +22,7 @@ def _run(connection: Connection) -> None:
         connection=connection,
         target_metadata=target_metadata,
         compare_type=True,
+        include_name=include_name,  # the full-text index is not in the models
         render_as_batch=connection.dialect.name == "sqlite",
     )
     with context.begin_transaction():

@@ -11,6 +11,7 @@ from alembic.runtime.migration import MigrationContext
 from sqlalchemy import inspect
 
 from quizgen.bank.models import Base
+from quizgen.bank.searchindex import include_name
 from quizgen.bank.sql import make_engine
 from quizgen.db import current, downgrade, upgrade
 from tests.integration.conftest import drop_pg_schema, new_pg_schema, require_pg
@@ -41,7 +42,8 @@ def _diff(url: str) -> list[object]:
     engine = make_engine(url)
     try:
         with engine.connect() as conn:
-            ctx = MigrationContext.configure(conn, opts={"compare_type": True})
+            ctx = MigrationContext.configure(conn, opts={"compare_type": True,
+                                                         "include_name": include_name})
             return list(compare_metadata(ctx, Base.metadata))
     finally:
         engine.dispose()
@@ -155,3 +157,128 @@ def test_item_tags_migrations_keep_every_tag(empty_url: str) -> None:
     if sqlite:
         assert "WITHOUT ROWID" in _sqlite_ddl(empty_url, "item_tags").upper()
     assert searches() == expected
+
+
+def _index_objects(url: str) -> dict[str, object]:
+    """The full-text index's objects as the database describes them (outside the models)."""
+    engine = make_engine(url)
+    try:
+        with engine.connect() as conn:
+            if engine.dialect.name == "sqlite":
+                rows = conn.exec_driver_sql(
+                    "SELECT name, sql FROM sqlite_master WHERE name LIKE 'items_fts%' "
+                    "OR name = 'search_pending' OR tbl_name = 'search_pending'")
+                return {name: " ".join(str(sql).split()) for name, sql in rows}
+            column = conn.exec_driver_sql(
+                "SELECT data_type, generation_expression FROM information_schema.columns "
+                "WHERE table_schema = current_schema() AND table_name = 'items' "
+                "AND column_name = 'search_vector'").all()
+            index = conn.exec_driver_sql(
+                "SELECT replace(indexdef, current_schema() || '.', '') FROM pg_indexes WHERE schemaname = current_schema() "
+                "AND indexname = 'ix_items_search_vector'").all()
+            return {"column": column, "index": index}
+    finally:
+        engine.dispose()
+
+
+def test_search_index_migration_with_data(empty_url: str, tmp_path: Path) -> None:
+    """0004 down to 0003 and up again with items in place: search_text comes back as 0003
+    wrote it, the word columns as the service writes them, the index (FTS5 checked against
+    its content, or the generated tsvector) answers the same searches, and the objects equal
+    those ``create_all`` makes."""
+    from sqlalchemy import text
+
+    from quizgen.bank import service as svc
+    from quizgen.bank.repository import ItemQuery, Reader
+    from quizgen.bank.searchindex import INDEX_LATER_AFTER
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.domain.items import parse_item
+
+    docs = [
+        {"id": "m1", "type": "single_choice", "stem": "A Pulley, of mass M",
+         "explanation": "Newton's second law", "topic": "mech/atwood", "tags": ["Pulley-x"],
+         "options": [{"text": "Rope tension", "correct": True, "feedback": "Énergie"},
+                     {"text": "g/2"}]},
+        {"id": "m2", "type": "matching", "stem": "Match the units",
+         "answer": {"pairs": [{"prompt": "force", "match": "newton"},
+                              {"prompt": "mass", "match": "kg"}]}},
+        {"id": "m3", "type": "true_false", "stem": "Newton was right", "answer": {"value": True},
+         "feedback_true": "Indeed pulley", "general_feedback": "mass"},
+    ]
+    docs += [{"id": f"bulk{k}", "type": "essay", "stem": f"Essay {k} on the pulley"}
+             for k in range(INDEX_LATER_AFTER)]
+    items = [parse_item(d) for d in docs]
+    queries = ["pulley", "newton mass", "energie", "kg", "rope tension", "pull*", "essay"]
+
+    def searches() -> dict[str, list[str]]:
+        repo = SqlRepository.from_url(empty_url)
+        try:
+            return {q: [s.item_id for s in repo.search(
+                ItemQuery(reader=Reader(admin=True), q=q, limit=200)).items] for q in queries}
+        finally:
+            repo.engine.dispose()
+
+    def columns(names: str) -> list[tuple[object, ...]]:
+        engine = make_engine(empty_url)
+        try:
+            with engine.connect() as conn:
+                return [tuple(r) for r in conn.execute(
+                    text(f"SELECT item_id, {names} FROM items ORDER BY pk"))]
+        finally:
+            engine.dispose()
+
+    upgrade(empty_url)
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        owner = svc.system_user(repo)
+        bank = repo.create_bank("m", "M", owner.id, visibility="public").id
+        repo.add_items(bank, [svc.new_item(i) for i in items], author_id=owner.id)
+        repo.put_item(bank, svc.new_item(parse_item({**docs[2], "stem": "Newton was wrong"})),
+                      author_id=owner.id)  # a second version: the current one is indexed
+        assert repo.wait_for_search_index(timeout=60)
+    finally:
+        repo.engine.dispose()
+    written = columns("search_main, search_more")
+    assert written[0][1:] == ("a pulley of mass m rope tension g 2",
+                              "newton s second law mech atwood pulley x energie")
+    found = searches()
+    assert found["pulley"][:4] == ["m1", "bulk0", "bulk1", "bulk2"] and found["kg"] == ["m2"]
+    assert found["newton mass"] == ["m2", "m1", "m3"] and found["energie"] == ["m1"]
+
+    downgrade(empty_url, "0003")
+    old = columns("search_text")
+    assert old[0][1] == "a pulley, of mass m newton's second law mech/atwood pulley-x " \
+        "rope tension g/2"
+    assert old[2][1].startswith("newton was wrong")
+    assert _index_objects(empty_url) in ({}, {"column": [], "index": []})
+
+    upgrade(empty_url)
+    assert columns("search_main, search_more") == written
+    assert searches() == found
+    assert _diff(empty_url) == []
+    engine = make_engine(empty_url)
+    try:
+        if engine.dialect.name == "sqlite":
+            with engine.begin() as conn:
+                conn.exec_driver_sql(
+                    "INSERT INTO items_fts (items_fts, rank) VALUES ('integrity-check', 1)")
+    finally:
+        engine.dispose()
+    migrated = _index_objects(empty_url)
+    assert migrated and all(migrated.values())
+    if empty_url.startswith("sqlite"):
+        fresh = f"sqlite:///{tmp_path / 'create_all.sqlite3'}"
+        repo = SqlRepository.from_url(fresh)
+        repo.create_all()
+        repo.engine.dispose()
+        assert _index_objects(fresh) == migrated
+    else:
+
+        schema, fresh = new_pg_schema()
+        try:
+            engine = make_engine(fresh)
+            Base.metadata.create_all(engine)
+            engine.dispose()
+            assert _index_objects(fresh) == migrated
+        finally:
+            drop_pg_schema(schema)

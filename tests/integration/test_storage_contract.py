@@ -153,7 +153,9 @@ def test_large_bulk_load(repo: Repository) -> None:
 
 def _check_sqlite_after_bulk_load(repo: SqlRepository) -> None:
     """Every pooled connection, the loader's among them, has its settings back, and the
-    background checkpoint copied the log into the database file itself."""
+    background checkpoint copied the log into the database file itself (after the background
+    indexing, which asks for one more)."""
+    assert repo.wait_for_search_index(timeout=30)
     assert repo.wait_for_checkpoint(timeout=30)
     idle = repo.engine.pool.checkedin()  # type: ignore[attr-defined]
     conns = [repo.engine.connect() for _ in range(max(idle, 1))]
@@ -226,9 +228,143 @@ def test_search_filters(repo: Repository) -> None:
     assert ids(bloom="analyze") == {"q0100"}
     assert ids(q="ATWOOD machine") == {"q0100"}
     assert ids(q="100%") == {"q0100"} and ids(q="rope_length") == {"q0100"}
-    assert ids(q="%") == {"q0100"} and ids(q="_") == {"q0100"}
+    assert ids(q="%") == set() and ids(q="_") == set()  # no word: nothing matches
     assert ids(q="'; DROP TABLE items; --") == set()
+    assert ids(q="atwood", topic="classical-mechanics/lagrange", bloom="analyze") == {"q0100"}
+    assert ids(q="atwood", tags=("t-mod1",)) == {"q0100"} and ids(q="atwood", type="essay") \
+        == set()
     assert repo.count_items(bank) == 32
+
+
+# Text search (quizgen.bank.fulltext): the same words, order and pages on every store.
+
+def text_item(n: int, stem: str, **fields: Any) -> Item:
+    data: dict[str, Any] = {"id": f"x{n:03d}", "type": "single_choice", "stem": stem,
+                            "options": [{"text": f"first {n}", "correct": True},
+                                        {"text": f"second {n}"}]}
+    data.update(fields)
+    return parse_item(data)
+
+
+def ranked(repo: Repository, q: str, limit: int = 50, **kw: Any) -> list[str]:
+    return all_pages(repo, ItemQuery(reader=Reader(admin=True), q=q, limit=limit, **kw))
+
+
+def test_text_search_words(repo: Repository) -> None:
+    """Words AND-ed, whole words unless a prefix is asked for with ``*``, case and
+    diacritics folded, no stemming; every other character of q is text, never syntax."""
+    owner, bank = setup_bank(repo)
+    items = [
+        text_item(1, "A pendulum of length L swings"),
+        text_item(2, "Énergie CINÉTIQUE d'un pendule"),
+        text_item(3, "The speed of a rope_length pulley: 100% NEAR the top"),
+        text_item(4, 'Quotes "inside", a star * and -minus: here'),
+    ]
+    repo.add_items(bank, [svc.new_item(i) for i in items], author_id=owner)
+    assert ranked(repo, "pendulum") == ["x001"] and ranked(repo, "PENDULUM swings") == ["x001"]
+    assert ranked(repo, "pendulum pulley") == []  # AND
+    assert ranked(repo, "pend") == [] and ranked(repo, "pend*") == ["x001", "x002"]
+    assert ranked(repo, "p*") == []  # a one-letter prefix is the word itself
+    assert ranked(repo, "energie cinetique") == ["x002"] == ranked(repo, "ÉNERGIE")
+    assert ranked(repo, "speeds") == [] and ranked(repo, "speed") == ["x003"]
+    assert ranked(repo, "rope_length") == ["x003"] == ranked(repo, "length rope")
+    assert ranked(repo, "near top") == ["x003"]
+    assert ranked(repo, '"inside"') == ["x004"] == ranked(repo, "-minus")
+    for hostile in ['"', '""', "*", "**", "'", "\\", "-", ":", "^", "(", ")", "{", "}", "+",
+                    "NEAR", "NEAR(pendulum swings)", "pendulum OR pulley", "pendulum NOT swings",
+                    "pendulum AND", "search_main : pendulum", "{search_main}: pendulum",
+                    "pendulum*)", '"pendulum" "', "x001", "rowid", "items_fts", "a\x00b",
+                    "pendulum -swings", "swings:*A | pendulum", "'pend':*", "%pend%", "pen_ulum"]:
+        got = ranked(repo, hostile)  # no error from the index's query language
+        assert set(got) <= {"x001", "x002", "x003", "x004"}, (hostile, got)
+    assert ranked(repo, "NEAR(pendulum swings)") == []  # the word "near" is required too
+    assert ranked(repo, "search_main : pendulum") == []  # no column filters
+    assert ranked(repo, "pendulum OR pulley") == []  # "or" is a word
+    assert ranked(repo, "swings:*A | pendulum") == ["x001"] and ranked(repo, "%pend%") == []
+    assert ranked(repo, "x" * 500) == [] and ranked(repo, " ".join(["a"] * 100)) \
+        == ["x001", "x003", "x004"]
+    assert repo.search(ItemQuery(reader=Reader(admin=True), q="   ")).items != []  # no filter
+
+
+def test_text_search_ranks_stem_before_explanation(repo: Repository) -> None:
+    """Tier 0 (every word in the stem or options), tier 1 (some), tier 2 (none: found in the
+    explanation, feedback, topic or tags); by item within a tier; each page size visits every
+    match once, in that order; deleted items never."""
+    owner, bank = setup_bank(repo)
+    other = repo.create_bank("b2", "B2", owner).id
+    plain = [{"text": "yes", "correct": True}, {"text": "no"}]
+    items = [
+        text_item(1, "Nothing here", explanation="The pulley turns"),  # 2
+        text_item(2, "A pulley and a rope"),  # 0, both words
+        text_item(3, "Which one?", options=[{"text": "the pulley", "correct": True},
+                                            {"text": "the rope"}]),  # 0: options
+        text_item(4, "Which one?", options=[{"text": "yes", "correct": True, "feedback": "pulley"},
+                                            {"text": "no"}]),  # 2: option feedback
+        text_item(5, "Tagged", options=plain, tags=["pulley"], topic="mech/pulley"),  # 2
+        parse_item({"id": "x006", "type": "matching", "stem": "Match",
+                    "answer": {"pairs": [{"prompt": "pulley", "match": "rope"},
+                                         {"prompt": "mass", "match": "kg"}]}}),  # 0
+        text_item(7, "Pulley alone", explanation="with a rope"),  # pulley rope: 1
+        text_item(8, "Rope alone", general_feedback="pulley"),  # pulley rope: 1
+        text_item(9, "Deleted pulley rope"),
+        text_item(10, "Both outside", explanation="pulley", tags=["rope"]),  # pulley rope: 2
+    ]
+    repo.add_items(bank, [svc.new_item(i) for i in items[:5]], author_id=owner)
+    repo.add_items(other, [svc.new_item(i) for i in items[5:]], author_id=owner)
+    assert repo.delete_item(other, "x009")
+    want = ["x002", "x003", "x006", "x007", "x001", "x004", "x005", "x008", "x010"]
+    assert ranked(repo, "pulley") == want
+    want_two = ["x002", "x003", "x006", "x007", "x008", "x010"]
+    for limit in (1, 2, 3, 4, 5, 7, 200):
+        assert ranked(repo, "pulley", limit=limit) == want, limit
+        assert ranked(repo, "rope pulley", limit=limit) == want_two, limit
+    assert ranked(repo, "pulley", bank_id=other) == ["x006", "x007", "x008", "x010"]
+    assert ranked(repo, "mass kg") == ["x006"]
+    first = repo.search(ItemQuery(reader=Reader(admin=True), q="pulley", limit=3))
+    with pytest.raises(ValidationError):  # a text cursor only continues a text search
+        repo.search(ItemQuery(reader=Reader(admin=True), cursor=first.next_cursor))
+    with pytest.raises(ValidationError):
+        repo.search(ItemQuery(reader=Reader(admin=True), q="pulley", cursor="azk"))
+
+
+def test_text_index_follows_every_write(repo: Repository) -> None:
+    """Insert, new version, soft delete, restore, bulk loads large and small: the next
+    search sees each, whatever index the store keeps."""
+    from quizgen.bank.searchindex import INDEX_LATER_AFTER
+
+    owner, bank = setup_bank(repo)
+    repo.put_item(bank, svc.new_item(text_item(1, "alpha words")), author_id=owner)
+    assert ranked(repo, "alpha") == ["x001"]
+    repo.update_item(bank, "x001", svc.new_item(text_item(1, "beta words", explanation="alpha")),
+                     author_id=owner)
+    assert ranked(repo, "beta") == ["x001"] and ranked(repo, "alpha words") == ["x001"]
+    repo.put_item(bank, svc.new_item(text_item(2, "alpha first")), author_id=owner)
+    assert ranked(repo, "alpha") == ["x002", "x001"]  # x001 has it in the explanation now
+    with pytest.raises(ConflictError):  # a refused edit changes nothing
+        repo.update_item(bank, "x001", svc.new_item(text_item(1, "gamma")), author_id=owner,
+                         expected_version=1)
+    assert ranked(repo, "gamma") == []
+    assert repo.delete_item(bank, "x001") and ranked(repo, "beta") == []
+    repo.put_item(bank, svc.new_item(text_item(1, "beta words", explanation="alpha")),
+                  author_id=owner)  # restored
+    assert ranked(repo, "beta") == ["x001"]
+    n = INDEX_LATER_AFTER + 3
+    big = [svc.new_item(text_item(100 + k, f"bulk item{k} delta")) for k in range(n)]
+    repo.add_items(bank, big, author_id=owner)
+    assert ranked(repo, f"item{n - 1} delta") == [f"x{100 + n - 1:03d}"]  # at once
+    repo.update_item(bank, "x100", svc.new_item(text_item(100, "edited epsilon")),
+                     author_id=owner)
+    assert ranked(repo, "item0") == [] and ranked(repo, "epsilon") == ["x100"]
+    repo.add_items(bank, [svc.new_item(text_item(9000, "small zeta"))], author_id=owner)
+    assert ranked(repo, "zeta") == ["x9000"]
+    assert len(ranked(repo, "delta", limit=200)) == n - 1
+    if isinstance(repo, SqlRepository):
+        assert repo.wait_for_search_index(timeout=30)
+        assert len(ranked(repo, "bulk", limit=200)) == n - 1
+        if repo.engine.dialect.name == "sqlite":  # FTS5 compares its index with items
+            with repo.engine.begin() as conn:
+                conn.exec_driver_sql(
+                    "INSERT INTO items_fts (items_fts, rank) VALUES ('integrity-check', 1)")
 
 
 def test_tag_with_topic_and_bank_filters(repo: Repository) -> None:

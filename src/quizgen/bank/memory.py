@@ -14,6 +14,7 @@ from dataclasses import replace
 from datetime import datetime
 from typing import Any
 
+from quizgen.bank.fulltext import parse_query, tier_of
 from quizgen.bank.itemdoc import stored_item_json
 from quizgen.bank.repository import (
     MAX_PAGE,
@@ -32,10 +33,15 @@ from quizgen.bank.repository import (
     UserRec,
     VersionRec,
     decode_cursor,
+    decode_ranked_cursor,
     encode_cursor,
     utcnow,
 )
 from quizgen.errors import ConflictError, NotFoundError
+
+
+def _words(new: NewItem) -> tuple[frozenset[str], frozenset[str]]:
+    return frozenset(new.search_main.split()), frozenset(new.search_more.split())
 
 
 class _Item:
@@ -44,6 +50,7 @@ class _Item:
         self.bank_id = bank_id
         self.item_id = new.item_id
         self.new = new
+        self.main, self.more = _words(new)
         self.version = 0
         self.version_id = 0
         self.created = utcnow()
@@ -209,6 +216,7 @@ class MemoryRepository:
     def _new_version(self, it: _Item, new: NewItem) -> None:
         it.version += 1
         it.new = new
+        it.main, it.more = _words(new)
         vid = self._next()
         it.version_id = vid
         it.updated = utcnow()
@@ -319,18 +327,28 @@ class MemoryRepository:
             return False
         if q.bloom and new.bloom != q.bloom:
             return False
-        if any(tag not in new.tags for tag in q.tags):
-            return False
-        return all(word in new.search_text for word in q.q.lower().split()[:8])
+        return all(tag in new.tags for tag in q.tags)
 
     def search(self, query: ItemQuery) -> ItemPage:
         limit = max(1, min(query.limit, MAX_PAGE))
-        after = decode_cursor(query.cursor)
-        rows = [self._stored(it) for pk, it in sorted(self._items.items())
-                if pk > after and self._matches(it, query)][: limit + 1]
-        more = len(rows) > limit
-        rows = rows[:limit]
-        return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+        text = parse_query(query.q)
+        if text is None:
+            after = decode_cursor(query.cursor)
+            rows = [self._stored(it) for pk, it in sorted(self._items.items())
+                    if pk > after and self._matches(it, query)][: limit + 1]
+            more = len(rows) > limit
+            rows = rows[:limit]
+            return ItemPage(items=rows,
+                            next_cursor=encode_cursor(rows[-1].pk) if more else None)
+        start = decode_ranked_cursor(query.cursor)
+        ranked = sorted((tier, pk) for pk, it in self._items.items()
+                        if self._matches(it, query)
+                        and (tier := tier_of(text, it.main, it.more)) is not None
+                        and (tier, pk) > start)[: limit + 1]
+        page = ranked[:limit]
+        return ItemPage(items=[self._stored(self._items[pk]) for _, pk in page],
+                        next_cursor=encode_cursor(page[-1][1], page[-1][0])
+                        if len(ranked) > limit else None)
 
     def search_json(self, query: ItemQuery) -> JsonPage:
         page = self.search(query)

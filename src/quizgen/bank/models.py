@@ -4,7 +4,8 @@
 Items are split in three: ``items`` (one row per item id in a bank: which version is current,
 denormalised search columns, soft-delete mark), ``item_versions`` (every version's JSON,
 never changed or deleted, so papers and exports can pin exact versions) and ``item_tags``
-(an indexed table, not a scanned JSON column).
+(an indexed table, not a scanned JSON column). The full-text index over ``items`` is not
+an ORM table: :mod:`quizgen.bank.searchindex` creates it beside ``items``.
 """
 
 from __future__ import annotations
@@ -103,7 +104,9 @@ class ItemRow(Base):
     topic: Mapped[str] = mapped_column(String(300), default="")
     difficulty: Mapped[int | None] = mapped_column(Integer, nullable=True)
     bloom: Mapped[str | None] = mapped_column(String(20), nullable=True)
-    search_text: Mapped[str] = mapped_column(Text, default="")
+    # The words text search indexes (quizgen.bank.fulltext; the index: quizgen.bank.searchindex)
+    search_main: Mapped[str] = mapped_column(Text, default="", server_default="")
+    search_more: Mapped[str] = mapped_column(Text, default="", server_default="")
     created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     updated: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
     deleted: Mapped[bool] = mapped_column(Boolean, default=False)
@@ -204,3 +207,12 @@ class StudentLink(Base):
     token_hash: Mapped[str] = mapped_column(String(64), primary_key=True)
     doc_id: Mapped[str] = mapped_column(ForeignKey("documents.id", ondelete="CASCADE"), index=True)
     expires: Mapped[datetime] = mapped_column(DateTime)
+
+
+def _install_search_index() -> None:
+    from quizgen.bank.searchindex import attach
+
+    attach(ItemRow.__table__)  # type: ignore[arg-type]
+
+
+_install_search_index()

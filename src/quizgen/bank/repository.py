@@ -12,13 +12,11 @@ sees what the caller may see.  Records are plain frozen dataclasses (or named tu
 from __future__ import annotations
 
 import base64
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any, Literal, NamedTuple, Protocol
 
-from quizgen.domain.items import Item
 from quizgen.errors import ValidationError
 
 Role = Literal["admin", "instructor"]
@@ -179,7 +177,8 @@ class NewItem:
     difficulty: int | None
     bloom: str | None
     tags: tuple[str, ...]
-    search_text: str
+    search_main: str  # the words of the stem and options (quizgen.bank.fulltext)
+    search_more: str  # the words of the explanation, feedback, topic and tags
 
     def __post_init__(self) -> None:
         if len(set(self.tags)) != len(self.tags):
@@ -188,39 +187,45 @@ class NewItem:
 
 # ---------------------------------------------------------------- helpers shared by stores
 
-_WS = re.compile(r"\s+")
+
+def encode_cursor(pk: int, tier: int | None = None) -> str:
+    """The next page's cursor: after item ``pk`` (and, in a text search, its tier)."""
+    raw = f"k{pk}" if tier is None else f"r{tier}.{pk}"
+    return base64.urlsafe_b64encode(raw.encode()).decode().rstrip("=")
 
 
-def normalise_text(text: str) -> str:
-    """Lower-cased, whitespace-collapsed text: the column full-text search scans."""
-    return " ".join(text.replace("\x00", " ").split()).lower()
+def _cursor_text(cursor: str) -> str:
+    try:
+        return base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4)).decode()
+    except (ValueError, UnicodeDecodeError):
+        raise ValidationError("invalid cursor") from None
 
 
-def search_text_of(item: Item) -> str:
-    parts: list[str] = [item.stem, item.explanation, item.topic, " ".join(item.tags)]
-    options = getattr(item, "options", None)
-    if options:
-        parts.extend(o.text for o in options)
-    return normalise_text(" ".join(parts))
-
-
-def encode_cursor(pk: int) -> str:
-    return base64.urlsafe_b64encode(f"k{pk}".encode()).decode().rstrip("=")
+def _cursor_int(text: str, top: int) -> int:
+    if not (text.isascii() and text.isdigit()) or int(text) > top:
+        raise ValidationError("invalid cursor")
+    return int(text)
 
 
 def decode_cursor(cursor: str | None) -> int:
+    """The item after which a page of a search without ``q`` starts (0: the first page)."""
     if not cursor:
         return 0
-    try:
-        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4)).decode()
-        if not raw.startswith("k"):
-            raise ValueError(raw)
-        value = int(raw[1:])
-        if value < 0 or value > 2**62:
-            raise ValueError(raw)
-        return value
-    except (ValueError, UnicodeDecodeError):
-        raise ValidationError("invalid cursor") from None
+    raw = _cursor_text(cursor)
+    if not raw.startswith("k"):
+        raise ValidationError("invalid cursor")
+    return _cursor_int(raw[1:], 2**62)
+
+
+def decode_ranked_cursor(cursor: str | None) -> tuple[int, int]:
+    """(tier, item) after which a page of a text search starts ((0, 0): the first page)."""
+    if not cursor:
+        return 0, 0
+    raw = _cursor_text(cursor)
+    tier, dot, pk = raw[1:].partition(".")
+    if not raw.startswith("r") or not dot:
+        raise ValidationError("invalid cursor")
+    return _cursor_int(tier, 2), _cursor_int(pk, 2**62)
 
 
 def like_escape(text: str) -> str:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from quizgen.bank.fulltext import search_fields
 from quizgen.bank.repository import (
     SYSTEM_USER,
     BankRec,
@@ -26,7 +27,6 @@ from quizgen.bank.repository import (
     Repository,
     StoredItem,
     UserRec,
-    search_text_of,
 )
 from quizgen.db import fastjson
 from quizgen.domain.identity import content_hash
@@ -211,6 +211,7 @@ def new_item(item: Item) -> NewItem:
     item = ensure_id(item)
     _check_columns(item)
     data = item_to_json_dict(item)
+    main, more = search_fields(item)
     for key in _VOLATILE:
         data.pop(key, None)
     return NewItem(
@@ -222,7 +223,8 @@ def new_item(item: Item) -> NewItem:
         difficulty=item.difficulty,
         bloom=item.bloom,
         tags=tuple(item.tags),
-        search_text=search_text_of(item),
+        search_main=main,
+        search_more=more,
     )
 
 

@@ -40,9 +40,11 @@ from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.engine import Connection, make_url
 from sqlalchemy.exc import DBAPIError, IntegrityError
 from sqlalchemy.orm import Session, aliased
-from sqlalchemy.sql import text
+from sqlalchemy.sql import column, text
+from sqlalchemy.sql import table as sql_table
 from sqlalchemy.sql.elements import ColumnElement
 
+from quizgen.bank.fulltext import fts5_match, parse_query, pg_tsquery
 from quizgen.bank.itemdoc import SQLITE_ITEM_JSON, stored_item_json
 from quizgen.bank.models import (
     ApiKey,
@@ -77,9 +79,19 @@ from quizgen.bank.repository import (
     UserRec,
     VersionRec,
     decode_cursor,
+    decode_ranked_cursor,
     encode_cursor,
     like_escape,
     utcnow,
+)
+from quizgen.bank.searchindex import (
+    FTS_TABLE,
+    INDEX_LATER_AFTER,
+    PG_COLUMN,
+    SearchIndexer,
+    has_pending,
+    index_pending,
+    mark_pending,
 )
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
@@ -310,6 +322,8 @@ class SqlRepository:
         self._bulk_engine = (engine.execution_options(**{_WRITE: True, _NO_FK: True})
                              if engine.dialect.name == "sqlite" else self._write_engine)
         self._checkpointer = WalCheckpointer(engine) if engine.dialect.name == "sqlite" else None
+        self._indexer = (SearchIndexer(self._write_engine, self._checkpointer.request)
+                         if self._checkpointer is not None else None)
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
         self._local = threading.local()
         # A PostgreSQL query is a round trip to another process: never on the event loop.
@@ -533,11 +547,17 @@ class SqlRepository:
                     conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
         if large and self._checkpointer is not None:
             self._checkpointer.request()
+        if self._indexer is not None and len(items) >= INDEX_LATER_AFTER:
+            self._indexer.request()
         return added
 
     def wait_for_checkpoint(self, timeout: float | None = None) -> bool:
         """Wait for a pending background WAL checkpoint (SQLite; tests and benchmarks)."""
         return self._checkpointer.wait(timeout) if self._checkpointer is not None else True
+
+    def wait_for_search_index(self, timeout: float | None = None) -> bool:
+        """Wait for a bulk load's background indexing (SQLite; tests and benchmarks)."""
+        return self._indexer.wait(timeout) if self._indexer is not None else True
 
     def _add_items(self, s: Session, conn: Connection, bank_id: int, items: Sequence[NewItem],
                    author_id: int | None, now: Any) -> int:
@@ -554,12 +574,15 @@ class SqlRepository:
         # the insert).
         n, column = len(items), _column
         hashes = column("content_hash", items)
+        if sqlite:  # the text index: built after the insert (see quizgen.bank.searchindex)
+            mark_pending(conn, pks)
         _bulk(conn, "items", {
             "pk": pks, "bank_id": [bank_id] * n, "item_id": column("item_id", items),
             "version": [1] * n, "version_id": vids, "content_hash": hashes,
             "type": column("type", items), "topic": column("topic", items),
             "difficulty": column("difficulty", items), "bloom": column("bloom", items),
-            "search_text": column("search_text", items), "created": [now] * n,
+            "search_main": column("search_main", items),
+            "search_more": column("search_more", items), "created": [now] * n,
             "updated": [now] * n, "deleted": [no] * n,
         })
         _bulk(conn, "item_versions", {
@@ -577,6 +600,8 @@ class SqlRepository:
             "topic_id": list(chain.from_iterable(map(
                 repeat, map(topic_ids.__getitem__, topics), counts))),
         })
+        if sqlite and len(items) < INDEX_LATER_AFTER:
+            index_pending(conn, only=pks[0])
         if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
             if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
                 conn.exec_driver_sql("PRAGMA analysis_limit=1000")
@@ -633,7 +658,8 @@ class SqlRepository:
         row.topic = item.topic
         row.difficulty = item.difficulty
         row.bloom = item.bloom
-        row.search_text = item.search_text
+        row.search_main = item.search_main  # the triggers or the generated column re-index
+        row.search_more = item.search_more
         row.updated = now
         row.deleted = False
         s.execute(delete(ItemTag).where(ItemTag.item_pk == row.pk))
@@ -752,43 +778,67 @@ class SqlRepository:
         """Filtered keyset page. The SQL of each filter *shape* is compiled once and run
         through the driver directly: building and compiling a Select costs more than the
         query itself on a hot path (see ``benchmarks/api.py``)."""
-        limit, shape, values = self._search_args(query, rendered=False)
-        raw = self._run_search(shape, values)
         sqlite = self.engine.dialect.name == "sqlite"
+        raw, tiers, cursor = self._page(query, rendered=False)
         rows = [_stored_raw(r) for r in raw] if sqlite else [_stored(r) for r in raw]
-        more = len(rows) > limit
-        rows = rows[:limit]
-        return ItemPage(items=rows, next_cursor=encode_cursor(rows[-1].pk) if more else None)
+        return ItemPage(items=rows, next_cursor=cursor)
 
     def search_json(self, query: ItemQuery) -> JsonPage:
         """:meth:`search` as public item documents; SQLite renders them in the query."""
         if self.engine.dialect.name != "sqlite":
             page = self.search(query)
             return JsonPage([stored_item_json(s) for s in page.items], page.next_cursor)
-        limit, shape, values = self._search_args(query, rendered=True)
-        raw = self._run_search(shape, values)
-        more = len(raw) > limit
-        return JsonPage([r[1] for r in raw[:limit]],
-                        encode_cursor(raw[limit - 1][0]) if more else None)
+        raw, _, cursor = self._page(query, rendered=True)
+        return JsonPage([r[1] for r in raw], cursor)
+
+    def _page(self, query: ItemQuery, *,
+              rendered: bool) -> tuple[Sequence[Any], list[int], str | None]:
+        """(rows, their tiers, next cursor) of one page. A text search runs one query per
+        tier (:mod:`quizgen.bank.fulltext`), each an index scan in item order, until the
+        page is full; the SQL of every tier is the same, only its MATCH text differs."""
+        limit = max(1, min(query.limit, MAX_PAGE))
+        text_query = parse_query(query.q)
+        shape, values = self._search_args(query, rendered=rendered,
+                                          text=text_query is not None)
+        if text_query is None:
+            after = decode_cursor(query.cursor)
+            values.update(lim=limit + 1, after=after)
+            raw = self._run_search((*shape, bool(after)), values)
+            more = len(raw) > limit
+            return raw[:limit], [], encode_cursor(raw[limit - 1][0]) if more else None
+        first_tier, after = decode_ranked_cursor(query.cursor)
+        sqlite = self.engine.dialect.name == "sqlite"
+        if sqlite and self._indexer is not None and has_pending(self._sqlite_reader()):
+            self._indexer.catch_up()  # a bulk load's rows, not yet indexed
+        to_text = fts5_match if sqlite else pg_tsquery
+        found: list[Any] = []
+        tiers: list[int] = []
+        for tier in text_query.tiers:
+            if tier < first_tier:
+                continue
+            values.update(lim=limit + 1 - len(found), fts=to_text(text_query, tier),
+                          after=after if tier == first_tier else 0)
+            rows = self._run_search((*shape, True), values)
+            found.extend(rows)
+            tiers.extend([tier] * len(rows))
+            if len(found) > limit:
+                break
+        more = len(found) > limit
+        return (found[:limit], tiers[:limit],
+                encode_cursor(found[limit - 1][0], tiers[limit - 1]) if more else None)
 
     @staticmethod
-    def _search_args(query: ItemQuery, *,
-                     rendered: bool) -> tuple[int, tuple[Any, ...], dict[str, Any]]:
-        """(page size, filter shape, bound values) of a search."""
-        limit = max(1, min(query.limit, MAX_PAGE))
-        values: dict[str, Any] = {"lim": limit + 1}
-        after = decode_cursor(query.cursor)
+    def _search_args(query: ItemQuery, *, rendered: bool,
+                     text: bool) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        """(filter shape, bound values) of a search; the caller adds the page bounds."""
+        values: dict[str, Any] = {}
         tags = list(dict.fromkeys(query.tags))
-        words = query.q.lower().split()[:8]
         reader = query.reader
         rkind = "admin" if reader.admin else "anon" if reader.user_id is None else "user"
-        shape = (rkind, bool(after), query.bank_id is not None, bool(query.topic),
-                 bool(query.type), query.difficulty is not None, bool(query.bloom), len(tags),
-                 len(words), rendered)
+        shape = (rkind, query.bank_id is not None, bool(query.topic), bool(query.type),
+                 query.difficulty is not None, bool(query.bloom), len(tags), text, rendered)
         if rkind == "user":
             values["uid"] = reader.user_id
-        if after:
-            values["after"] = after
         if query.bank_id is not None:
             values["bank"] = query.bank_id
         if query.topic:
@@ -806,9 +856,7 @@ class SqlRepository:
             values["bloom"] = query.bloom
         for i, tag in enumerate(tags):
             values[f"tag{i}"] = tag
-        for i, word in enumerate(words):
-            values[f"word{i}"] = f"%{like_escape(word)}%"
-        return limit, shape, values
+        return shape, values
 
     def _run_search(self, shape: tuple[Any, ...], values: dict[str, Any]) -> Sequence[Any]:
         cached = self._sql_cache.get(shape)
@@ -851,19 +899,31 @@ class SqlRepository:
         cached = self._sql_cache.get(shape)
         if cached is not None:
             return cached
-        rkind, after, bank, topic, typ, diff, bloom, ntags, nwords, rendered = shape
+        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after = shape
+        sqlite = conn.dialect.name == "sqlite"
         reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
                   else Reader(user_id=-1))
         # With a tag filter the query is driven by item_tags' (tag, item_pk) key: rows arrive
         # in item order, so a page stops after ~limit matches instead of scanning the table,
         # and the bank and topic filters read the copies there (a tag row that fails them
         # costs no item lookup; the topic as an id among those the topics table matches).
+        # A text search is driven by the full-text index instead (quizgen.bank.searchindex):
+        # on SQLite the FTS5 table delivers its matches in item order; on PostgreSQL the GIN
+        # index or the key, as the planner finds cheaper.
         order: Any = ItemRow.pk
         bank_col: Any = ItemRow.bank_id
         t0: Any = None
         stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
             else select(*_ITEM_COLS)
-        if ntags:
+        if text_search and sqlite:
+            fts = sql_table(FTS_TABLE, column("rowid"))
+            order = fts.c.rowid
+            stmt = stmt.select_from(fts).join(ItemRow, ItemRow.pk == fts.c.rowid).where(
+                literal_column(FTS_TABLE).op("MATCH")(bindparam("fts", "")))
+        elif text_search:
+            stmt = stmt.where(literal_column(f"items.{PG_COLUMN}").op("@@")(func.to_tsquery(
+                literal_column("'simple'::regconfig"), bindparam("fts", ""))))
+        if ntags and not text_search:
             t0 = aliased(ItemTag, name="t0")
             order, bank_col = t0.item_pk, t0.bank_id
             stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
@@ -876,7 +936,7 @@ class SqlRepository:
             stmt = stmt.where(bank_col == bindparam("bank", 0))
         if topic:
             topic_col: Any = ItemRow.topic if t0 is None else TopicRow.path
-            if conn.dialect.name == "sqlite":
+            if sqlite:
                 # A range on SQLite's binary collation: about twice as fast as a bound LIKE
                 # pattern, and case-sensitive like the other backends (SQLite's LIKE is not).
                 under: Any = and_(topic_col >= bindparam("topic_lo", ''),
@@ -892,11 +952,9 @@ class SqlRepository:
             stmt = stmt.where(ItemRow.difficulty == bindparam("difficulty", 0))
         if bloom:
             stmt = stmt.where(ItemRow.bloom == bindparam("bloom", ''))
-        for i in range(1, ntags):
+        for i in range(0 if t0 is None else 1, ntags):
             stmt = stmt.where(exists().where(ItemTag.item_pk == ItemRow.pk,
                                              ItemTag.tag == bindparam(f"tag{i}", "")))
-        for i in range(nwords):
-            stmt = stmt.where(ItemRow.search_text.like(bindparam(f"word{i}", ""), escape="\\"))
         stmt = stmt.order_by(order).limit(bindparam("lim", 0))
         compiled = stmt.compile(dialect=conn.dialect, compile_kwargs={"render_postcompile": True})
         consts = {k: v for k, v in compiled.params.items() if v is not None}

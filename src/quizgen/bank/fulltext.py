@@ -1,0 +1,160 @@
+"""Text search: one tokenizer and one query contract for every store.
+
+Every store answers ``q`` the same way (the contract tests check it on the in-memory fake,
+SQLite and PostgreSQL):
+
+* text is cut into **words**: runs of letters and digits (``rope_length`` is two words,
+  ``100%`` is ``100``), compared without case and without diacritics (``É`` = ``e``); no
+  stemming, no stop words;
+* the words of ``q`` are **AND-ed** (at most :data:`MAX_TERMS`); a word ending in ``*`` (at
+  least :data:`MIN_PREFIX` letters before it) matches every word it begins: ``pend*``;
+  any other character of ``q`` (quotes, ``-``, ``:``, ``NEAR``, parentheses) is plain text,
+  never query syntax: a ``q`` without a word matches nothing;
+* **rank** by where the words are: tier 0, every word is in the stem or the options (or a
+  matching pair); tier 1, some are; tier 2, none is (they are in the explanation, feedback,
+  topic or tags). Within a tier, by item (the order items were stored), so keyset pages on
+  (tier, item) are stable.
+
+Why tiers, not BM25: a relevance score must be computed for *every* match before the first
+page can be sorted (a common word matches tens of thousands of items), while each tier is one
+index scan in item order that stops after a page.
+
+The stores index two columns the service precomputes with :func:`search_fields`
+(``items.search_main``, ``items.search_more``: the words, space-separated, already folded), so
+SQLite's FTS5 and PostgreSQL's parser see only plain words and agree with the fake.
+"""
+
+from __future__ import annotations
+
+import re
+import unicodedata
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Any
+
+MAX_TERMS = 8
+MIN_PREFIX = 2
+TIERS = (0, 1, 2)
+MAIN, MORE = "search_main", "search_more"
+
+_WORD = re.compile(r"[^\W_]+")
+
+
+def words(text: str) -> list[str]:
+    """The searchable words of ``text``: letter/digit runs, diacritics and case folded."""
+    if not text.isascii():
+        text = "".join(c for c in unicodedata.normalize("NFKD", text)
+                       if not unicodedata.combining(c))
+    return _WORD.findall(text.lower())
+
+
+def field_text(parts: Iterable[str]) -> str:
+    """The indexed column: the words of ``parts``, space-separated."""
+    return " ".join(w for part in parts if part for w in words(part))
+
+
+def search_fields(item: Any) -> tuple[str, str]:
+    """(stem and options, the rest) of an item: the two ranked columns."""
+    main = [item.stem]
+    more = [item.explanation, item.general_feedback, item.topic, *item.tags]
+    for option in getattr(item, "options", None) or ():
+        main.append(option.text)
+        more.append(option.feedback)
+    pairs = getattr(getattr(item, "answer", None), "pairs", None)
+    for pair in pairs or ():
+        main.extend((pair.prompt, pair.match))
+    more.extend(getattr(item, name, "") for name in ("feedback_true", "feedback_false"))
+    return field_text(main), field_text(more)
+
+
+@dataclass(frozen=True)
+class Term:
+    word: str
+    prefix: bool = False
+
+    def matches(self, tokens: frozenset[str]) -> bool:
+        if not self.prefix:
+            return self.word in tokens
+        return any(t.startswith(self.word) for t in tokens)
+
+
+@dataclass(frozen=True)
+class TextQuery:
+    """The parsed ``q``: its terms (none: matches nothing)."""
+
+    terms: tuple[Term, ...]
+
+    @property
+    def tiers(self) -> tuple[int, ...]:
+        """The tiers that can hold matches (one term: all in the stem, or none)."""
+        if not self.terms:
+            return ()
+        return TIERS if len(self.terms) > 1 else (0, 2)
+
+
+def parse_query(q: str) -> TextQuery | None:
+    """``None`` when ``q`` is blank (no text filter)."""
+    if not q.strip():
+        return None
+    terms: dict[Term, None] = {}
+    for raw in q.split():
+        found = words(raw)
+        if not found:
+            continue
+        prefix = raw.endswith("*") and len(found[-1]) >= MIN_PREFIX
+        for i, word in enumerate(found):
+            terms.setdefault(Term(word, prefix and i == len(found) - 1), None)
+    return TextQuery(tuple(terms)[:MAX_TERMS])
+
+
+def tier_of(query: TextQuery, main: frozenset[str], more: frozenset[str]) -> int | None:
+    """The tier of an item with these words, or None when it does not match (the fake's
+    implementation of the contract)."""
+    in_main = [t.matches(main) for t in query.terms]
+    if not query.terms or not all(m or t.matches(more) for m, t in zip(in_main, query.terms,
+                                                                       strict=True)):
+        return None
+    return 0 if all(in_main) else 1 if any(in_main) else 2
+
+
+# ---------------------------------------------------------------- SQLite FTS5
+
+
+def _fts_term(term: Term) -> str:
+    # A string: FTS5 reads it as one phrase, whatever it holds ('"' doubled).
+    quoted = '"' + term.word.replace('"', '""') + '"'
+    return quoted + "*" if term.prefix else quoted
+
+
+def fts5_match(query: TextQuery, tier: int) -> str:
+    """The FTS5 ``MATCH`` expression of one tier; every word a quoted string."""
+    terms = [_fts_term(t) for t in query.terms]
+    every = "(" + " AND ".join(terms) + ")"
+    all_main = f"{MAIN} : {every}"
+    any_main = f"{MAIN} : (" + " OR ".join(terms) + ")"
+    if tier == 0:
+        return all_main
+    if tier == 1:
+        return f"({every} AND {any_main}) NOT {all_main}"
+    return f"{every} NOT {any_main}"
+
+
+# ---------------------------------------------------------------- PostgreSQL tsquery
+
+
+def _ts_term(term: Term, weight: str = "") -> str:
+    quoted = "'" + term.word.replace("\\", "\\\\").replace("'", "''") + "'"
+    suffix = ("*" if term.prefix else "") + weight
+    return f"{quoted}:{suffix}" if suffix else quoted
+
+
+def pg_tsquery(query: TextQuery, tier: int) -> str:
+    """The ``to_tsquery('simple', …)`` text of one tier (weight A: stem and options)."""
+    every = "(" + " & ".join(_ts_term(t) for t in query.terms) + ")"
+    all_main = "(" + " & ".join(_ts_term(t, "A") for t in query.terms) + ")"
+    any_main = "(" + " | ".join(_ts_term(t, "A") for t in query.terms) + ")"
+    if tier == 0:
+        return all_main
+    if tier == 1:
+        return f"{every} & {any_main} & !{all_main}"
+    return f"{every} & !{any_main}"

@@ -1,0 +1,193 @@
+"""The full-text index beside ``items``, in each database's own engine.
+
+Both index the two word columns of ``items`` (``search_main``: stem and options, weighted
+first; ``search_more``: the rest; see :mod:`quizgen.bank.fulltext`).
+
+**SQLite**: an FTS5 table with ``items`` as its external content (the words are stored once,
+in ``items``), kept in step by triggers inside the writing transaction: insert, new version,
+restore and any other change of the words. Bulk loads are the exception, because FTS5 adds
+more than the rest of the insert costs (100k items: about 1.4 s on top of 1.5 s): a bulk load
+records its new rows' key range in ``search_pending`` in its own transaction (the triggers
+skip those rows) and they are indexed by one ``INSERT … SELECT`` per chunk — in the same
+transaction for a small load, after the commit on a background thread for a large one
+(:class:`SearchIndexer`). A text search that finds a range still pending indexes it first,
+so no search ever misses a committed item; a crash leaves the range recorded, not lost.
+
+**PostgreSQL**: a stored generated ``tsvector`` column (weight A for ``search_main``, B for
+``search_more``, the ``simple`` configuration: no stemming, no stop words) with a GIN index:
+the server computes it on every insert and update, ``COPY`` included.
+
+Neither is an ORM table or column, so :func:`include_name` keeps them out of Alembic's
+comparison with the models; migration 0004 creates the same objects (a test compares them).
+A future migration that rebuilds ``items`` on SQLite must create the triggers again.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections.abc import Callable, Iterable
+from typing import Any
+
+from sqlalchemy import DDL, Engine, Table, event
+from sqlalchemy.engine import Connection
+
+log = logging.getLogger(__name__)
+
+FTS_TABLE = "items_fts"
+PENDING_TABLE = "search_pending"
+PG_COLUMN = "search_vector"
+PG_INDEX = "ix_items_search_vector"
+INDEX_LATER_AFTER = 2_000  # bulk loads at least this large are indexed after their commit
+INDEX_CHUNK = 20_000  # rows per indexing transaction (writers wait at most one chunk)
+
+_NOT_PENDING = ("WHEN NOT EXISTS (SELECT 1 FROM search_pending "
+                "WHERE search_pending.lo <= {row}.pk AND search_pending.hi >= {row}.pk)")
+_ADD = ("INSERT INTO items_fts (rowid, search_main, search_more) "
+        "VALUES (new.pk, new.search_main, new.search_more);")
+_REMOVE = ("INSERT INTO items_fts (items_fts, rowid, search_main, search_more) "
+           "VALUES ('delete', old.pk, old.search_main, old.search_more);")
+
+SQLITE_DDL = (
+    "CREATE TABLE search_pending (lo INTEGER NOT NULL PRIMARY KEY, hi INTEGER NOT NULL)",
+    "CREATE VIRTUAL TABLE items_fts USING fts5(search_main, search_more, content='items', "
+    "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
+    f"CREATE TRIGGER items_fts_insert AFTER INSERT ON items {_NOT_PENDING.format(row='new')} "
+    f"BEGIN {_ADD} END",
+    "CREATE TRIGGER items_fts_update AFTER UPDATE OF search_main, search_more ON items "
+    f"{_NOT_PENDING.format(row='old')} BEGIN {_REMOVE} {_ADD} END",
+    f"CREATE TRIGGER items_fts_delete AFTER DELETE ON items {_NOT_PENDING.format(row='old')} "
+    f"BEGIN {_REMOVE} END",
+)
+SQLITE_DROP = (
+    "DROP TRIGGER IF EXISTS items_fts_delete",
+    "DROP TRIGGER IF EXISTS items_fts_update",
+    "DROP TRIGGER IF EXISTS items_fts_insert",
+    "DROP TABLE IF EXISTS items_fts",
+    "DROP TABLE IF EXISTS search_pending",
+)
+PG_DDL = (
+    "ALTER TABLE items ADD COLUMN search_vector tsvector GENERATED ALWAYS AS ("
+    "setweight(to_tsvector('simple'::regconfig, search_main), 'A') || "
+    "setweight(to_tsvector('simple'::regconfig, search_more), 'B')) STORED",
+    "CREATE INDEX ix_items_search_vector ON items USING gin (search_vector)",
+)
+PG_DROP = (
+    "DROP INDEX IF EXISTS ix_items_search_vector",
+    "ALTER TABLE items DROP COLUMN IF EXISTS search_vector",
+)
+
+_INDEX_RANGE = ("INSERT INTO items_fts (rowid, search_main, search_more) "
+                "SELECT pk, search_main, search_more FROM items WHERE pk BETWEEN ? AND ?")
+
+
+def attach(items: Table) -> None:
+    """Create (and drop) the index with ``items`` in ``metadata.create_all`` (tests)."""
+    for dialect, create, drop in (("sqlite", SQLITE_DDL, SQLITE_DROP),
+                                  ("postgresql", PG_DDL, PG_DROP)):
+        for when, statements in (("after_create", create), ("before_drop", drop)):
+            for stmt in statements:
+                ddl = DDL(stmt)  # type: ignore[no-untyped-call]
+                event.listen(items, when, ddl.execute_if(dialect=dialect))
+
+
+def include_name(name: str | None, type_: str, parent_names: Any) -> bool:
+    """Alembic's ``include_name``: the index's tables, column and index are not models."""
+    if type_ == "table":
+        return not (name == PENDING_TABLE or (name or "").startswith(FTS_TABLE))
+    if type_ == "column":
+        return not (name == PG_COLUMN and parent_names.get("table_name") == "items")
+    if type_ == "index":
+        return name != PG_INDEX
+    return True
+
+
+# ---------------------------------------------------------------- SQLite bulk loads
+
+
+def mark_pending(conn: Connection, pks: list[int]) -> None:
+    """Register a bulk load's new keys (consecutive, ascending) before they are inserted."""
+    conn.exec_driver_sql("INSERT INTO search_pending (lo, hi) VALUES (?, ?)", (pks[0], pks[-1]))
+
+
+def index_pending(conn: Connection, limit: int | None = None, *, only: int | None = None) -> int:
+    """Index pending rows (about ``limit`` at most; only the range starting at ``only`` if
+    given) inside the caller's write transaction; returns how many keys were covered."""
+    done = 0
+    sql = "SELECT lo, hi FROM search_pending"
+    ranges: Iterable[Any] = conn.exec_driver_sql(
+        sql + " WHERE lo = ?" if only is not None else sql + " ORDER BY lo",
+        (only,) if only is not None else ()).all()
+    for lo, hi in ranges:
+        top = hi if limit is None else min(hi, lo + limit - done - 1)
+        conn.exec_driver_sql(_INDEX_RANGE, (lo, top))
+        done += top - lo + 1
+        if top == hi:
+            conn.exec_driver_sql("DELETE FROM search_pending WHERE lo = ?", (lo,))
+        else:
+            conn.exec_driver_sql("UPDATE search_pending SET lo = ? WHERE lo = ?", (top + 1, lo))
+        if limit is not None and done >= limit:
+            break
+    return done
+
+
+def has_pending(raw: Any) -> bool:
+    """Whether any range waits (a DBAPI connection: one indexed lookup)."""
+    cur = raw.cursor()
+    try:
+        cur.execute("SELECT 1 FROM search_pending LIMIT 1")
+        return cur.fetchone() is not None
+    finally:
+        cur.close()
+
+
+class SearchIndexer:
+    """Indexes pending ranges on one background thread, a chunk per write transaction
+    (so other writers wait for one chunk at most); ``catch_up`` does it on the caller's
+    thread (a text search that must see every committed item)."""
+
+    def __init__(self, write_engine: Engine, then: Callable[[], None] = lambda: None) -> None:
+        self._engine = write_engine
+        self._then = then  # after a background pass (the WAL checkpoint)
+        self._lock = threading.Lock()
+        self._wanted = False
+        self._thread: threading.Thread | None = None
+
+    def request(self) -> None:
+        with self._lock:
+            self._wanted = True
+            if self._thread is not None:
+                return
+            self._thread = threading.Thread(target=self._run, name="quizgen-search-index",
+                                            daemon=True)
+            self._thread.start()
+
+    def catch_up(self) -> None:
+        while self._chunk():
+            pass
+
+    def wait(self, timeout: float | None = None) -> bool:
+        with self._lock:
+            thread = self._thread
+        if thread is not None:
+            thread.join(timeout)
+            return not thread.is_alive()
+        return True
+
+    def _chunk(self) -> int:
+        with self._engine.begin() as conn:
+            return index_pending(conn, INDEX_CHUNK)
+
+    def _run(self) -> None:
+        while True:
+            with self._lock:
+                if not self._wanted:
+                    self._thread = None
+                    return
+                self._wanted = False
+            try:
+                self.catch_up()
+                self._then()
+            except Exception as exc:  # noqa: BLE001 - a background thread has no caller to tell
+                # The ranges stay recorded: the next text search indexes them.
+                log.warning("building the search index failed: %s", exc)
