@@ -15,7 +15,8 @@ QUERIES = [
     "", "limit=3", "limit=200", "topic=classical-mechanics/lagrange", "topic=classical-mechanics/",
     "tag=fp-a", "tag=fp-a&tag=fp-b", "tag=fp-a&limit=1", "bank=mine", "bank=mine&tag=fp-b",
     "bank=no-such-bank", "q=pendulum", "q=fp%20essay&bank=mine", "difficulty=3",
-    "cursor=not-a-cursor", "q=a%00b", "tag=a%00b", "topic=%FF%FE", "tag=%27%3B%20DROP%20TABLE%3B--",
+    "cursor=not-a-cursor", "q=a%00b", "q=fp&limit=2", "q=fp%20essay*&limit=3",
+    "q=%22NEAR%28fp%29%22%20-x%3A*&bank=mine", "q=%25", "tag=a%00b", "topic=%FF%FE", "tag=%27%3B%20DROP%20TABLE%3B--",
 ]
 
 
@@ -66,10 +67,50 @@ def test_unusual_queries_go_to_fastapi(api: Api, query: str) -> None:
 
 
 def test_bearer_parsing() -> None:
-    assert _bearer({"headers": []}) == (True, None)
-    assert _bearer({"headers": [(b"authorization", b"Bearer abc")]}) == (True, "abc")
-    assert _bearer({"headers": [(b"authorization", b"bearer abc")]}) == (True, "abc")
+    assert _bearer({"headers": []}) == (False, None)
+    assert _bearer({"headers": [(b"authorization", b"Bearer abc")]}) == (False, "abc")
+    assert _bearer({"headers": [(b"authorization", b"bearer abc"), (b"origin", b"x")]}) \
+        == (True, "abc")
     for odd in (b"Basic abc", b"Bearer", b"Bearer ", b"Bearer a b", b"Bearer  abc"):
         assert _bearer({"headers": [(b"authorization", odd)]}) is None, odd
     two = [(b"authorization", b"Bearer a"), (b"authorization", b"Bearer b")]
     assert _bearer({"headers": two}) is None
+
+
+def test_browser_requests_stay_on_the_fast_path(api: Api) -> None:
+    """With CORS configured, a search carrying an Origin header is answered by the fast path
+    (the full stack is never called) with the headers the CORS middleware gives its twin."""
+    from fastapi.testclient import TestClient
+
+    from quizgen.api.app import QuizgenAPI, create_app
+
+    settings = api.settings.model_copy(update={"cors_origins": ["https://quiz.example"]})
+    app = create_app(settings, api.repo)
+    assert isinstance(app, QuizgenAPI)
+    full_stack = app.fast_search.app
+    calls: list[str] = []
+
+    async def counted(scope, receive, send):  # type: ignore[no-untyped-def]
+        calls.append(scope["query_string"].decode())
+        await full_stack(scope, receive, send)
+
+    app.fast_search.app = counted
+    client = TestClient(app)
+    for origin in ("https://quiz.example", "https://elsewhere.example"):
+        for query in ("q=pendulum&limit=2", "tag=atwood-machine", ""):
+            headers = {**api.h("alice"), "Origin": origin}
+            fast = client.get(f"/v1/items?{query}", headers=headers)
+            slow = client.get(f"/v1/items?{query}&zz=1", headers=headers)
+            assert fast.status_code == slow.status_code == 200
+            assert fast.json() == slow.json()
+            for name in ("access-control-allow-origin", "vary", "content-type",
+                         "access-control-allow-credentials"):
+                assert fast.headers.get(name) == slow.headers.get(name), (origin, name)
+            allowed = fast.headers.get("access-control-allow-origin")
+            assert allowed == (origin if origin == "https://quiz.example" else None)
+    assert calls and all(c.endswith("zz=1") for c in calls)  # only the twins took the stack
+    preflight = client.options("/v1/items", headers={
+        "Origin": "https://quiz.example", "Access-Control-Request-Method": "GET",
+        "Access-Control-Request-Headers": "authorization"})
+    assert preflight.status_code == 200
+    assert preflight.headers["access-control-allow-origin"] == "https://quiz.example"

@@ -273,7 +273,6 @@ def test_search_index_migration_with_data(empty_url: str, tmp_path: Path) -> Non
         repo.engine.dispose()
         assert _index_objects(fresh) == migrated
     else:
-
         schema, fresh = new_pg_schema()
         try:
             engine = make_engine(fresh)

@@ -39,7 +39,7 @@ class QuizgenAPI(FastAPI):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        self._fast_search = FastSearchMiddleware(self._full_stack)
+        self.fast_search = FastSearchMiddleware(self._full_stack)
 
     async def _full_stack(self, scope: Scope, receive: Receive, send: Send) -> None:
         await super().__call__(scope, receive, send)
@@ -47,7 +47,7 @@ class QuizgenAPI(FastAPI):
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] == "http" and scope["path"] == PATH:
             scope["app"] = self
-            await self._fast_search(scope, receive, send)
+            await self.fast_search(scope, receive, send)
         else:
             await super().__call__(scope, receive, send)
 
@@ -70,8 +70,10 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
         module = importlib.import_module(f"quizgen.api.routes.{name}")
         app.include_router(module.router)
     if settings.cors_origins:
-        app.add_middleware(CORSMiddleware, allow_origins=settings.cors_origins,
-                           allow_methods=["*"], allow_headers=["Authorization", "Content-Type"])
+        cors: dict[str, Any] = {"allow_origins": settings.cors_origins, "allow_methods": ["*"],
+                                "allow_headers": ["Authorization", "Content-Type"]}
+        app.add_middleware(CORSMiddleware, **cors)
+        app.fast_search.use_cors(**cors)  # browsers' searches stay on the fast path
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     _warm_registries()
     if served:

@@ -20,6 +20,7 @@ from typing import Any
 from urllib.parse import parse_qsl
 
 from sqlalchemy.exc import DataError, OperationalError, SQLAlchemyError
+from starlette.middleware.cors import CORSMiddleware
 from starlette.responses import Response
 from starlette.types import ASGIApp, Receive, Scope, Send
 
@@ -31,6 +32,7 @@ from quizgen.bank.repository import MAX_PAGE, ItemQuery
 from quizgen.errors import QuizgenError
 
 PATH = "/v1/items"
+_ARGS = "quizgen.fast_search"  # the parsed request, in the ASGI scope
 log = logging.getLogger("quizgen.api")
 # The route's Query() limits: value length per parameter (tag: up to 20 values, each short).
 _MAX_LEN = {"q": 500, "bank": 200, "topic": 300, "tag": 20, "cursor": 100}
@@ -69,18 +71,22 @@ def _parse(query: bytes) -> dict[str, Any] | None:
     return args
 
 
-# Headers that need the full middleware stack: CORS (Origin) and body limits (a GET body).
-_STACK_HEADERS = frozenset((b"origin", b"content-length", b"transfer-encoding"))
+# Headers that need the full middleware stack: body limits (a GET body). An Origin header
+# (every browser request) stays here: the same CORS middleware wraps the fast answer.
+_STACK_HEADERS = frozenset((b"content-length", b"transfer-encoding"))
 
 
 def _bearer(scope: Scope) -> tuple[bool, str | None] | None:
-    """(ok, key) from the headers: no Authorization header → (True, None); a plain
-    ``Bearer <key>`` → (True, key); anything else, or a header in ``_STACK_HEADERS``
+    """(has an Origin header, key) from the headers: no Authorization header → key None; a
+    plain ``Bearer <key>`` → the key; anything else, or a header in ``_STACK_HEADERS``
     → None (FastAPI decides)."""
     key: str | None = None
+    origin = False
     for name, value in scope.get("headers", ()):
         if name in _STACK_HEADERS:
             return None
+        if name == b"origin":
+            origin = True
         if name == b"authorization":
             if key is not None:
                 return None
@@ -88,19 +94,25 @@ def _bearer(scope: Scope) -> tuple[bool, str | None] | None:
             if scheme.lower() != "bearer" or not _TOKEN.fullmatch(token):
                 return None
             key = token
-    return True, key
+    return origin, key
 
 
 class FastSearchMiddleware:
     """Serve plain ``GET /v1/items`` searches without FastAPI's routing and validation.
 
     It wraps the whole application (see :class:`quizgen.api.app.QuizgenAPI`), so the requests
-    it answers skip every middleware too; those that need one (CORS, body limits) carry a
-    header that sends them down the full stack.
+    it answers skip every middleware too: those that need the body limits carry a header that
+    sends them down the full stack, and a request with an ``Origin`` goes through the same
+    CORS middleware the stack has (:meth:`use_cors`), around the fast answer.
     """
 
     def __init__(self, app: ASGIApp) -> None:
         self.app = app
+        self._cors: ASGIApp | None = None
+
+    def use_cors(self, **options: Any) -> None:
+        """The options the application's ``CORSMiddleware`` was given."""
+        self._cors = CORSMiddleware(self._answer, **options)
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if (scope["type"] != "http" or scope["path"] != PATH or scope["method"] != "GET"
@@ -112,7 +124,15 @@ class FastSearchMiddleware:
         if args is None or auth is None:
             await self.app(scope, receive, send)
             return
-        response = await self._search(scope, args, auth[1])
+        scope[_ARGS] = (args, auth[1])
+        if auth[0] and self._cors is not None:
+            await self._cors(scope, receive, send)
+        else:
+            await self._answer(scope, receive, send)
+
+    async def _answer(self, scope: Scope, receive: Receive, send: Send) -> None:
+        args, key = scope[_ARGS]
+        response = await self._search(scope, args, key)
         await response(scope, receive, send)
 
     @staticmethod
