@@ -9,7 +9,11 @@ background WAL checkpoint), then ``quizgen``'s app under uvicorn with 1 worker o
 ``wrk`` (20 connections, ≤ 10 s each) on
 
 * item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
+* the same with an ``Origin`` header, as every browser sends (CORS configured);
 * varied item search: the same, cycling through 150 tag × topic combinations;
+* text search: ``q=pendulum`` (a word in 1 stem in 15), a page of 20 ranked by relevance;
+* varied text search: cycling through ``TEXT_QUERIES`` (common and rare words, two words, a
+  prefix, a word found only in explanations, no match, with a topic or tag);
 * variant generation: ``POST /v1/generators/{id}/variants`` with one variant;
 
 then, with the server stopped, the import path (``service.sync_items``) into a second bank.
@@ -65,7 +69,21 @@ VARIED_TOPICS = ["classical-mechanics/particle", "classical-mechanics/lagrange",
                  "classical-mechanics/system"]
 VARIED = [f"/v1/items?tag=t-{t:02d}&topic={topic}&limit=20"
           for t in range(50) for topic in VARIED_TOPICS]
+TEXT_SEARCH = "/v1/items?q=pendulum&limit=20"
+TEXT_QUERIES = ["pendulum", "momentum", "statement", "pulley%20rope", "osc*", "theorem",
+                "friction%20energy", "zebra", "spring&topic=classical-mechanics/lagrange",
+                "torque&tag=t-07", "rotating%20bead", "benchmark%20question", "work*",
+                "lagrangian%20pendulum", "constraint", "inclined%20plane%20friction"]
+TEXT_VARIED = [f"/v1/items?q={q}&limit=20" for q in TEXT_QUERIES]
+ORIGIN = "https://quiz.example"
 GENERATOR = "atwood.acceleration"
+# Words of the generated stems (each in about 1 stem in 15) and explanations (1 in 6).
+SUBJECTS = ["pendulum", "pulley", "rope", "spring", "oscillator", "bead", "cart", "wedge",
+            "rotating", "disc", "rod", "ladder", "satellite", "rocket", "collision",
+            "inclined", "plane", "block", "torque", "lagrangian", "hamiltonian", "constraint",
+            "momentum", "energy", "friction", "projectile", "orbit", "gyroscope", "flywheel",
+            "piston"]
+REASONS = ["work–energy", "impulse–momentum", "virial", "parallel-axis", "Noether's", "Kőnig's"]
 
 
 def make_items(n: int) -> list[Any]:
@@ -76,11 +94,13 @@ def make_items(n: int) -> list[Any]:
         out.append(parse_item({
             "id": f"bench-{k:06d}",
             "type": "single_choice",
-            "stem": f"Benchmark question {k}: which statement about system {k % 997} holds?",
+            "stem": f"Benchmark question {k}: which statement about the "
+                    f"{SUBJECTS[k % 30]} and the {SUBJECTS[(k * 7 + k // 30) % 30]} of system "
+                    f"{k % 997} holds?",
             "options": [{"text": f"statement {k} a", "correct": True},
                         {"text": f"statement {k} b"}, {"text": f"statement {k} c"},
                         {"text": f"statement {k} d"}],
-            "explanation": "Because of the work–energy theorem.",
+            "explanation": f"Because of the {REASONS[k % len(REASONS)]} theorem.",
             "topic": TOPICS[k % len(TOPICS)],
             "tags": [f"t-{k % 50:02d}", f"t-{(k * 7 + 3) % 50:02d}", f"t-{(k * 13 + 5) % 50:02d}"],
             "difficulty": 1 + k % 5,
@@ -95,9 +115,12 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def wrk(url: str, key: str, duration: int, connections: int, lua: str | None = None) -> dict[str, Any]:
+def wrk(url: str, key: str, duration: int, connections: int, lua: str | None = None,
+        headers: tuple[str, ...] = ()) -> dict[str, Any]:
     cmd = ["wrk", "-t2", f"-c{connections}", f"-d{duration}s", "--latency", "--timeout", "5s",
            "-H", f"Authorization: Bearer {key}"]
+    for header in headers:
+        cmd += ["-H", header]
     if lua:
         cmd += ["-s", lua]
     out = subprocess.run([*cmd, url], capture_output=True, text=True, timeout=duration + 30,
@@ -194,32 +217,44 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         t2 = time.perf_counter()
         repo.wait_for_checkpoint()  # SQLite: the log copied into the database file
         t3 = time.perf_counter()
+        repo.wait_for_search_index()  # SQLite: the text index, built after the load
+        repo.wait_for_checkpoint()
+        t4 = time.perf_counter()
         result["bulk_load"] = {
             "prepare_s": round(t1 - t0, 3), "insert_s": round(t2 - t1, 3),
             "insert_items_per_s": round(len(items) / (t2 - t1)),
             "checkpoint_wait_s": round(t3 - t2, 3),
             "insert_and_checkpoint_items_per_s": round(len(items) / (t3 - t1)),
             "end_to_end_items_per_s": round(len(items) / (t3 - t0)),
+            "text_index_after_load_s": round(t4 - t3, 3),
+            "insert_and_text_index_items_per_s": round(len(items) / (t4 - t1)),
         }
         repo.engine.dispose()
         env = {**os.environ, "QUIZGEN_DATABASE_URL": url, "QUIZGEN_DATA_DIR": str(tmp),
                "QUIZGEN_RATE_LIMIT_PER_MINUTE": "100000000",
-               "QUIZGEN_RATE_LIMIT_BURST": "10000000"}
+               "QUIZGEN_RATE_LIMIT_BURST": "10000000",
+               "QUIZGEN_CORS_ORIGINS": json.dumps([ORIGIN])}
         server, base = serve(["quizgen.api.app:create_app", "--factory"], env)
         req = urllib.request.Request(base + SEARCH, headers={"Authorization": f"Bearer {key}"})
         body = urllib.request.urlopen(req, timeout=5).read()
         page = json.loads(body)
         assert len(page["items"]) == 20, page
+        for path in (TEXT_SEARCH, *TEXT_VARIED):  # every text query answers
+            req = urllib.request.Request(base + path, headers={"Authorization": f"Bearer {key}"})
+            json.loads(urllib.request.urlopen(req, timeout=30).read())
+        req = urllib.request.Request(base + SEARCH, headers={
+            "Authorization": f"Bearer {key}", "Origin": ORIGIN})
+        with urllib.request.urlopen(req, timeout=5) as answer:
+            assert answer.headers["access-control-allow-origin"] == ORIGIN
         floor, floor_base = serve(["floor_app:app"], {**env, "FLOOR_BYTES": str(len(body))},
                                   cwd=Path(__file__).parent)
         lua = tmp / "variants.lua"
         lua.write_text('wrk.method = "POST"\nwrk.body = \'{"seed": 42, "count": 1}\'\n'
                        'wrk.headers["Content-Type"] = "application/json"\n')
         varied = tmp / "varied.lua"
-        varied.write_text("local paths = {" + ", ".join(f'"{v}"' for v in VARIED) + "}\n"
-                          "local i = 0\n"
-                          "request = function()\n  i = i % #paths + 1\n"
-                          "  return wrk.format(nil, paths[i])\nend\n")
+        varied.write_text(_cycle(VARIED))
+        text_varied = tmp / "text_varied.lua"
+        text_varied.write_text(_cycle(TEXT_VARIED))
         variants = base + f"/v1/generators/{GENERATOR}/variants"
         # Warm-up: the first variant request derives and compiles the generator's model
         # (its cold time is in benchmarks/generators.py); measured here is steady state.
@@ -231,6 +266,11 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         result["machine_floor"] = wrk(floor_base + "/", key, args.duration, args.connections)
         result["item_search_varied"] = wrk(base + SEARCH, key, args.duration, args.connections,
                                            str(varied))
+        result["item_search_with_origin"] = wrk(base + SEARCH, key, args.duration,
+                                                args.connections, headers=(f"Origin: {ORIGIN}",))
+        result["text_search"] = wrk(base + TEXT_SEARCH, key, args.duration, args.connections)
+        result["text_search_varied"] = wrk(base + TEXT_SEARCH, key, args.duration,
+                                           args.connections, str(text_varied))
         stop(floor)
         floor = None
         result["variant_generation"] = wrk(variants, key, args.duration, args.connections,
@@ -248,6 +288,14 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
             admin.dispose()
         shutil.rmtree(tmp, ignore_errors=True)
     return result
+
+
+def _cycle(paths: list[str]) -> str:
+    """A wrk script asking for ``paths`` in turn."""
+    return ("local paths = {" + ", ".join(f'"{v}"' for v in paths) + "}\n"
+            "local i = 0\n"
+            "request = function()\n  i = i % #paths + 1\n"
+            "  return wrk.format(nil, paths[i])\nend\n")
 
 
 def sync_load(url: str, items: list[Any]) -> dict[str, Any]:

@@ -3,7 +3,8 @@
 ``items.search_text`` (one lower-cased string, searched with ``LIKE '%word%'``: every row
 read) becomes ``search_main`` (the words of the stem and options) and ``search_more`` (the
 explanation, feedback, topic and tags), filled from each item's current version. SQLite gets
-an FTS5 table over them (external content: ``items``) with the triggers that keep it in step,
+two FTS5 tables (both columns; the first alone), external content ``items``, with the triggers
+that keep them in step,
 and the ``search_pending`` table of bulk-loaded key ranges not yet indexed; PostgreSQL a
 stored generated ``tsvector`` (weights A and B) with a GIN index. The SQL and the word rule
 are copied here as they were at this revision (``quizgen.bank.searchindex`` and
@@ -36,12 +37,17 @@ BATCH = 5_000
 _NOT_PENDING = ("WHEN NOT EXISTS (SELECT 1 FROM search_pending "
                 "WHERE search_pending.lo <= {row}.pk AND search_pending.hi >= {row}.pk)")
 _ADD = ("INSERT INTO items_fts (rowid, search_main, search_more) "
-        "VALUES (new.pk, new.search_main, new.search_more);")
+        "VALUES (new.pk, new.search_main, new.search_more); "
+        "INSERT INTO items_fts_main (rowid, search_main) VALUES (new.pk, new.search_main);")
 _REMOVE = ("INSERT INTO items_fts (items_fts, rowid, search_main, search_more) "
-           "VALUES ('delete', old.pk, old.search_main, old.search_more);")
+           "VALUES ('delete', old.pk, old.search_main, old.search_more); "
+           "INSERT INTO items_fts_main (items_fts_main, rowid, search_main) "
+           "VALUES ('delete', old.pk, old.search_main);")
 SQLITE_DDL = (
     "CREATE TABLE search_pending (lo INTEGER NOT NULL PRIMARY KEY, hi INTEGER NOT NULL)",
     "CREATE VIRTUAL TABLE items_fts USING fts5(search_main, search_more, content='items', "
+    "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
+    "CREATE VIRTUAL TABLE items_fts_main USING fts5(search_main, content='items', "
     "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
     f"CREATE TRIGGER items_fts_insert AFTER INSERT ON items {_NOT_PENDING.format(row='new')} "
     f"BEGIN {_ADD} END",
@@ -54,6 +60,7 @@ SQLITE_DROP = (
     "DROP TRIGGER IF EXISTS items_fts_delete",
     "DROP TRIGGER IF EXISTS items_fts_update",
     "DROP TRIGGER IF EXISTS items_fts_insert",
+    "DROP TABLE IF EXISTS items_fts_main",
     "DROP TABLE IF EXISTS items_fts",
     "DROP TABLE IF EXISTS search_pending",
 )
@@ -140,6 +147,7 @@ def upgrade() -> None:
         for stmt in SQLITE_DDL:
             op.execute(stmt)
         op.execute("INSERT INTO items_fts (items_fts) VALUES ('rebuild')")
+        op.execute("INSERT INTO items_fts_main (items_fts_main) VALUES ('rebuild')")
     else:
         for stmt in PG_DDL:
             op.execute(stmt)

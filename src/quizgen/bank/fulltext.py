@@ -127,13 +127,14 @@ def _fts_term(term: Term) -> str:
 
 
 def fts5_match(query: TextQuery, tier: int) -> str:
-    """The FTS5 ``MATCH`` expression of one tier; every word a quoted string."""
+    """The FTS5 ``MATCH`` expression of one tier, every word a quoted string: tier 0 for the
+    index of the stem and options alone, tiers 1 and 2 for the index of both columns."""
     terms = [_fts_term(t) for t in query.terms]
     every = "(" + " AND ".join(terms) + ")"
     all_main = f"{MAIN} : {every}"
     any_main = f"{MAIN} : (" + " OR ".join(terms) + ")"
     if tier == 0:
-        return all_main
+        return every
     if tier == 1:
         return f"({every} AND {any_main}) NOT {all_main}"
     return f"{every} NOT {any_main}"

@@ -3,8 +3,11 @@
 Both index the two word columns of ``items`` (``search_main``: stem and options, weighted
 first; ``search_more``: the rest; see :mod:`quizgen.bank.fulltext`).
 
-**SQLite**: an FTS5 table with ``items`` as its external content (the words are stored once,
-in ``items``), kept in step by triggers inside the writing transaction: insert, new version,
+**SQLite**: two FTS5 tables with ``items`` as their external content (the words are stored
+once, in ``items``): ``items_fts`` over both columns and ``items_fts_main`` over the stem and
+options alone — tier 0 of a search reads the second, so a word found only in explanations
+costs one lookup there instead of a scan of every posting for its column (FTS5 filters
+columns posting by posting). They are kept in step by triggers inside the writing transaction: insert, new version,
 restore and any other change of the words. Bulk loads are the exception, because FTS5 adds
 more than the rest of the insert costs (100k items: about 1.4 s on top of 1.5 s): a bulk load
 records its new rows' key range in ``search_pending`` in its own transaction (the triggers
@@ -35,6 +38,7 @@ from sqlalchemy.engine import Connection
 log = logging.getLogger(__name__)
 
 FTS_TABLE = "items_fts"
+FTS_MAIN_TABLE = "items_fts_main"
 PENDING_TABLE = "search_pending"
 PG_COLUMN = "search_vector"
 PG_INDEX = "ix_items_search_vector"
@@ -44,13 +48,18 @@ INDEX_CHUNK = 20_000  # rows per indexing transaction (writers wait at most one 
 _NOT_PENDING = ("WHEN NOT EXISTS (SELECT 1 FROM search_pending "
                 "WHERE search_pending.lo <= {row}.pk AND search_pending.hi >= {row}.pk)")
 _ADD = ("INSERT INTO items_fts (rowid, search_main, search_more) "
-        "VALUES (new.pk, new.search_main, new.search_more);")
+        "VALUES (new.pk, new.search_main, new.search_more); "
+        "INSERT INTO items_fts_main (rowid, search_main) VALUES (new.pk, new.search_main);")
 _REMOVE = ("INSERT INTO items_fts (items_fts, rowid, search_main, search_more) "
-           "VALUES ('delete', old.pk, old.search_main, old.search_more);")
+           "VALUES ('delete', old.pk, old.search_main, old.search_more); "
+           "INSERT INTO items_fts_main (items_fts_main, rowid, search_main) "
+           "VALUES ('delete', old.pk, old.search_main);")
 
 SQLITE_DDL = (
     "CREATE TABLE search_pending (lo INTEGER NOT NULL PRIMARY KEY, hi INTEGER NOT NULL)",
     "CREATE VIRTUAL TABLE items_fts USING fts5(search_main, search_more, content='items', "
+    "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
+    "CREATE VIRTUAL TABLE items_fts_main USING fts5(search_main, content='items', "
     "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
     f"CREATE TRIGGER items_fts_insert AFTER INSERT ON items {_NOT_PENDING.format(row='new')} "
     f"BEGIN {_ADD} END",
@@ -63,6 +72,7 @@ SQLITE_DROP = (
     "DROP TRIGGER IF EXISTS items_fts_delete",
     "DROP TRIGGER IF EXISTS items_fts_update",
     "DROP TRIGGER IF EXISTS items_fts_insert",
+    "DROP TABLE IF EXISTS items_fts_main",
     "DROP TABLE IF EXISTS items_fts",
     "DROP TABLE IF EXISTS search_pending",
 )
@@ -77,8 +87,12 @@ PG_DROP = (
     "ALTER TABLE items DROP COLUMN IF EXISTS search_vector",
 )
 
-_INDEX_RANGE = ("INSERT INTO items_fts (rowid, search_main, search_more) "
-                "SELECT pk, search_main, search_more FROM items WHERE pk BETWEEN ? AND ?")
+_INDEX_RANGE = (
+    "INSERT INTO items_fts (rowid, search_main, search_more) "
+    "SELECT pk, search_main, search_more FROM items WHERE pk BETWEEN ? AND ?",
+    "INSERT INTO items_fts_main (rowid, search_main) "
+    "SELECT pk, search_main FROM items WHERE pk BETWEEN ? AND ?",
+)
 
 
 def attach(items: Table) -> None:
@@ -120,7 +134,8 @@ def index_pending(conn: Connection, limit: int | None = None, *, only: int | Non
         (only,) if only is not None else ()).all()
     for lo, hi in ranges:
         top = hi if limit is None else min(hi, lo + limit - done - 1)
-        conn.exec_driver_sql(_INDEX_RANGE, (lo, top))
+        for stmt in _INDEX_RANGE:
+            conn.exec_driver_sql(stmt, (lo, top))
         done += top - lo + 1
         if top == hi:
             conn.exec_driver_sql("DELETE FROM search_pending WHERE lo = ?", (lo,))

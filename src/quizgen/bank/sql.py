@@ -85,6 +85,7 @@ from quizgen.bank.repository import (
     utcnow,
 )
 from quizgen.bank.searchindex import (
+    FTS_MAIN_TABLE,
     FTS_TABLE,
     INDEX_LATER_AFTER,
     PG_COLUMN,
@@ -803,7 +804,7 @@ class SqlRepository:
         if text_query is None:
             after = decode_cursor(query.cursor)
             values.update(lim=limit + 1, after=after)
-            raw = self._run_search((*shape, bool(after)), values)
+            raw = self._run_search((*shape, bool(after), False), values)
             more = len(raw) > limit
             return raw[:limit], [], encode_cursor(raw[limit - 1][0]) if more else None
         first_tier, after = decode_ranked_cursor(query.cursor)
@@ -818,7 +819,7 @@ class SqlRepository:
                 continue
             values.update(lim=limit + 1 - len(found), fts=to_text(text_query, tier),
                           after=after if tier == first_tier else 0)
-            rows = self._run_search((*shape, True), values)
+            rows = self._run_search((*shape, True, tier == 0), values)
             found.extend(rows)
             tiers.extend([tier] * len(rows))
             if len(found) > limit:
@@ -899,7 +900,7 @@ class SqlRepository:
         cached = self._sql_cache.get(shape)
         if cached is not None:
             return cached
-        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after = shape
+        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after, main = shape
         sqlite = conn.dialect.name == "sqlite"
         reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
                   else Reader(user_id=-1))
@@ -915,11 +916,12 @@ class SqlRepository:
         t0: Any = None
         stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
             else select(*_ITEM_COLS)
-        if text_search and sqlite:
-            fts = sql_table(FTS_TABLE, column("rowid"))
+        if text_search and sqlite:  # tier 0 reads the index of the stem and options alone
+            name = FTS_MAIN_TABLE if main else FTS_TABLE
+            fts = sql_table(name, column("rowid"))
             order = fts.c.rowid
             stmt = stmt.select_from(fts).join(ItemRow, ItemRow.pk == fts.c.rowid).where(
-                literal_column(FTS_TABLE).op("MATCH")(bindparam("fts", "")))
+                literal_column(name).op("MATCH")(bindparam("fts", "")))
         elif text_search:
             stmt = stmt.where(literal_column(f"items.{PG_COLUMN}").op("@@")(func.to_tsquery(
                 literal_column("'simple'::regconfig"), bindparam("fts", ""))))
