@@ -193,6 +193,14 @@ class SearchIndexer:
         with self._engine.begin() as conn:
             return index_pending(conn, INDEX_CHUNK)
 
+    def _optimize(self) -> None:
+        """Merge the index's segments into one b-tree per table: a bulk load leaves dozens,
+        and a query reads every one (100k items: searches about twice as fast after it,
+        1.6 s of work here, on this thread)."""
+        with self._engine.begin() as conn:
+            for name in (FTS_TABLE, FTS_MAIN_TABLE):
+                conn.exec_driver_sql(f"INSERT INTO {name} ({name}) VALUES ('optimize')")
+
     def _run(self) -> None:
         while True:
             with self._lock:
@@ -202,6 +210,7 @@ class SearchIndexer:
                 self._wanted = False
             try:
                 self.catch_up()
+                self._optimize()
                 self._then()
             except Exception as exc:  # noqa: BLE001 - a background thread has no caller to tell
                 # The ranges stay recorded: the next text search indexes them.
