@@ -163,11 +163,8 @@ def semantic(item: Any, fmt: str) -> dict[str, Any]:
         out["answer"] = item.answer.value
         out["fb"] = (h(item.feedback_true), h(item.feedback_false))
     elif item.type == "numeric":
-        a = item.answer
-        if v2 and a.tolerance_rel and not a.tolerance_abs:
-            tol: tuple[Any, Any] = (None, round(a.tolerance_rel, 9))
-        else:
-            tol = (round(a.tolerance(), 9) or None, None)
+        a = item.answer  # every QTI flavour scores by bounds: the tolerance comes back absolute
+        tol = (round(a.tolerance(), 9) or None, None)
         out["answer"] = (a.value, tol, a.unit)
     elif item.type == "short_answer":
         out["answer"] = (list(item.answer.accepted), item.answer.case_sensitive)

@@ -94,12 +94,14 @@ def test_letter_references_turn_shuffle_off(package: bytes) -> None:
 
 
 def test_numeric_tolerance_and_unit(package: bytes) -> None:
-    root = item_root(package, NUM_ABS.id)
-    eq = next(root.iter(Q + "equal"))
-    assert eq.get("toleranceMode") == "absolute" and float(eq.get("tolerance")) == 0.05
-    assert "m/s^2" in "".join(root.find(Q + "itemBody").itertext())
-    eq = next(item_root(package, NUM_REL.id).iter(Q + "equal"))
-    assert eq.get("toleranceMode") == "relative" and float(eq.get("tolerance")) == 2.0
+    def bounds(ident: str) -> list[str]:
+        both = next(item_root(package, ident).iter(Q + "and"))
+        return [(cmp.tag, cmp.find(Q + "baseValue").text) for cmp in both]
+
+    assert bounds(NUM_ABS.id) == [(Q + "gte", "4.85"), (Q + "lte", "4.95")]
+    assert "m/s^2" in "".join(item_root(package, NUM_ABS.id).find(Q + "itemBody").itertext())
+    assert bounds(NUM_REL.id) == [(Q + "gte", "-3.06"), (Q + "lte", "-2.94")]  # key -3, 2 %
+    assert not list(item_root(package, NUM_REL.id).iter(Q + "equal"))
 
 
 def test_figure_packaged_as_svg(package: bytes) -> None:

@@ -16,6 +16,7 @@ import hashlib
 import html as htmlmod
 from collections.abc import Iterable
 from dataclasses import dataclass
+from decimal import ROUND_DOWN, Decimal
 from typing import BinaryIO
 from urllib.parse import quote
 
@@ -45,6 +46,8 @@ from quizgen.exporters.qti_common import (
     html,
     item_key,
     ncname,
+    numeric_bounds,
+    plain_title,
     shuffle_plan,
     xml_bytes,
 )
@@ -58,6 +61,7 @@ CC_NS = "http://www.imsglobal.org/xsd/imsccv1p1/imscp_v1p1"
 CP_NS = "http://www.imsglobal.org/xsd/imscp_v1p1"
 CANVAS_NS = "http://canvas.instructure.com/xsd/cccv1p0"
 UNIT_CLASS = "quizgen-unit"
+SOLUTION_LABEL = "solution"  # material label of the worked solution inside general_fb
 CANVAS_TYPES = {
     "single_choice": "multiple_choice_question",
     "multiple_choice": "multiple_answers_question",
@@ -163,29 +167,38 @@ class _Writer:
         fb = self.el(item_el, "itemfeedback", ident=ident)
         self.mattext(self.el(fb, "flow_mat"), text)
 
-    def solution(self, item_el: etree._Element, text: str) -> None:
-        fb = self.el(item_el, "itemfeedback", ident="solution_fb")
-        sm = self.el(self.el(fb, "solution"), "solutionmaterial")
-        self.mattext(sm, text)
-
     # --- general feedback & solution -------------------------------------------------------
-    def general_texts(self, item: Item) -> tuple[str, str]:
-        """(general_fb text, solution text): Canvas has one general comment, so both merge."""
+    def general_parts(self, item: Item) -> list[tuple[str, str]]:
+        """The general feedback's materials as ``(text, label)``.
+
+        QTI 1.2 consumers show ``general_fb`` (displayed on every response) as the general
+        comment; a ``<solution>`` element is only an "example solution" to Canvas. So the worked
+        solution joins the general feedback as a second material labelled ``solution``, which
+        quizgen's importer reads back as the solution. Canvas keeps one merged comment.
+        """
         gen, sol = item.general_feedback.strip(), item.explanation.strip()
         if not self.s.canvas:
-            return gen, sol
+            return [(t, label) for t, label in ((gen, ""), (sol, SOLUTION_LABEL)) if t]
         if gen and sol:
             self.losses.warn(self.key, "feedback", "Canvas has one general comment: general "
                              "feedback and worked solution are merged into it")
-            return gen + "\n\n" + sol, ""
-        return gen or sol, ""
+            return [(gen + "\n\n" + sol, "")]
+        return [(gen or sol, "")] if gen or sol else []
+
+    def general_feedback(self, item_el: etree._Element, parts: list[tuple[str, str]]) -> None:
+        flow = self.el(self.el(item_el, "itemfeedback", ident="general_fb"), "flow_mat")
+        for text, label in parts:
+            self.mattext(flow, text)
+            if label:
+                flow[-1].set("label", label)
 
     # --- items ------------------------------------------------------------------------------
     def item(self, item: Item, key: str, media: str | None) -> etree._Element:
         self.key = key
         ident = ncname(key)
-        item_el = self.el(None, "item", ident=ident, title=_title(item))
-        gen, sol = self.general_texts(item)
+        item_el = self.el(None, "item", ident=ident, title=plain_title(item))
+        parts = self.general_parts(item)
+        gen = "\n\n".join(t for t, _ in parts)
         if isinstance(item, SingleChoiceItem | MultipleChoiceItem):
             self.choice(item_el, item, media, gen)
         elif isinstance(item, TrueFalseItem):
@@ -198,10 +211,8 @@ class _Writer:
             self.matching(item_el, item, media, gen)
         elif isinstance(item, EssayItem):
             self.essay(item_el, item, media, gen)
-        if gen:
-            self.feedback(item_el, "general_fb", gen)
-        if sol:
-            self.solution(item_el, sol)
+        if parts:
+            self.general_feedback(item_el, parts)
         return item_el
 
     def general_cond(self, rp: etree._Element, gen: str) -> None:
@@ -234,7 +245,10 @@ class _Writer:
         if self.s.canvas and negative:
             self.losses.warn(self.key, "negative_marks", "Canvas quizzes cannot deduct points "
                              "for a wrong choice; penalties are dropped")
-        rp = self.resprocessing(item_el, min_value=-100 if negative and not self.s.canvas else 0)
+        # a single choice may cost marks; a multiple-answer total stays within 0..100 (as in
+        # QTI 2.1's mapping bounds and Moodle)
+        penalised = negative and not multiple and not self.s.canvas
+        rp = self.resprocessing(item_el, min_value=-100 if penalised else 0)
         self.general_cond(rp, gen)
         for ident, opt in zip(ids, item.options, strict=True):
             if opt.feedback.strip():
@@ -312,13 +326,13 @@ class _Writer:
         rp = self.resprocessing(item_el)
         self.general_cond(rp, gen)
         rc, cv = self.condition(rp, cont=False)
-        value, tol = item.answer.value, item.answer.tolerance()
-        if tol:
+        value, bounds = item.answer.value, numeric_bounds(item.answer)
+        if bounds:
             alt = self.el(cv, "or")
             self.el(alt, "varequal", respident="response1").text = fmt_num(value)
             both = self.el(alt, "and")
-            self.el(both, "vargte", respident="response1").text = fmt_num(value - tol)
-            self.el(both, "varlte", respident="response1").text = fmt_num(value + tol)
+            self.el(both, "vargte", respident="response1").text = bounds[0]
+            self.el(both, "varlte", respident="response1").text = bounds[1]
         else:
             self.el(cv, "varequal", respident="response1").text = fmt_num(value)
         self.setvar(rc, 100)
@@ -337,8 +351,10 @@ class _Writer:
         self.general_cond(rp, gen)
         rc, cv = self.condition(rp, cont=False)
         case = "Yes" if item.answer.case_sensitive else "No"
+        # tests side by side in a conditionvar must all hold; any accepted answer is right
+        alt = self.el(cv, "or") if len(item.answer.accepted) > 1 else cv
         for acc in item.answer.accepted:
-            self.el(cv, "varequal", respident="response1", case=case).text = acc
+            self.el(alt, "varequal", respident="response1", case=case).text = acc
         self.setvar(rc, 100)
 
     def matching(self, item_el: etree._Element, item: MatchingItem, media: str | None,
@@ -361,10 +377,12 @@ class _Writer:
                                    "matching answers")
         rp = self.resprocessing(item_el)
         self.general_cond(rp, gen)
-        for k, p in enumerate(pairs):
-            rc, cv = self.condition(rp, cont=False)
+        shares = _shares(len(pairs))
+        for k, (p, share) in enumerate(zip(pairs, shares, strict=True)):
+            # every right pair adds its share, so processing must go on after each one
+            rc, cv = self.condition(rp, cont=True)
             self.el(cv, "varequal", respident=f"response_{k + 1}").text = mids[p.match]
-            self.setvar(rc, 100.0 / len(pairs), "Add")
+            self.el(rc, "setvar", action="Add", varname="SCORE").text = share
 
     def essay(self, item_el: etree._Element, item: EssayItem, media: str | None,
               gen: str) -> None:
@@ -382,9 +400,11 @@ class _Writer:
         self.el(cv, "other")
 
 
-def _title(item: Item) -> str:
-    plain = " ".join(to_plain(item.stem).split())
-    return plain[:77] + "…" if len(plain) > 80 else plain or item.id
+def _shares(n: int) -> list[str]:
+    """``n`` decimal shares of 100 that add up to exactly 100 (the last takes the rest)."""
+    share = (Decimal(100) / n).quantize(Decimal("0.000001"), rounding=ROUND_DOWN)
+    last = Decimal(100) - share * (n - 1)
+    return [format(share.normalize(), "f")] * (n - 1) + [format(last.normalize(), "f")]
 
 
 class Qti12Exporter:

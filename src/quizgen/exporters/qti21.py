@@ -45,12 +45,13 @@ from quizgen.exporters.qti_common import (
     html,
     item_key,
     ncname,
+    numeric_bounds,
+    plain_title,
     shuffle_plan,
     xml_bytes,
 )
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
-from quizgen.markup import to_plain
 from quizgen.render.mathml import convert_tex
 
 XML_LANG = "{http://www.w3.org/XML/1998/namespace}lang"
@@ -75,6 +76,7 @@ class V2Flavour:
     test_type: str
     schema_label: str
     v3: bool
+    manifest_schema_location: str
 
 
 QTI21 = V2Flavour(
@@ -87,6 +89,8 @@ QTI21 = V2Flavour(
     test_type="imsqti_test_xmlv2p1",
     schema_label="QTIv2.1 Package",
     v3=False,
+    manifest_schema_location="http://www.imsglobal.org/xsd/imscp_v1p1 "
+    "http://www.imsglobal.org/xsd/imscp_v1p1.xsd",
 )
 
 _KEBAB = re.compile(r"(?<!^)([A-Z])")
@@ -139,6 +143,8 @@ class _Builder:
     def outcomes(self, root: etree._Element, item: Item, feedback_card: str | None) -> None:
         score = self.el(root, "outcomeDeclaration", identifier="SCORE", cardinality="single",
                         baseType="float", normalMaximum=fmt_num(item.marks))
+        if self.f.v3 and isinstance(item, EssayItem):
+            self.put(score, "externalScored", "human")  # a marker scores it, not the engine
         self.value(self.el(score, "defaultValue"), "0")
         mx = self.el(root, "outcomeDeclaration", identifier="MAXSCORE", cardinality="single",
                      baseType="float")
@@ -184,7 +190,7 @@ class _Builder:
     def build(self, item: Item, key: str, media_href: str | None) -> etree._Element:
         self.key = key
         root = self.el(None, "assessmentItem", identifier=ncname(key),
-                       title=_title(item), adaptive="false", timeDependent="false")
+                       title=plain_title(item), adaptive="false", timeDependent="false")
         root.set(XML_LANG, item.language or "en")
         root.set(f"{{{XSI}}}schemaLocation", self.f.schema_location)
         body_parts: list[etree._Element] = []
@@ -297,18 +303,24 @@ class _Builder:
             unit.getprevious().tail = " "  # type: ignore[union-attr]
 
     def numeric_rp(self, rp: etree._Element, item: NumericItem) -> None:
-        ans = item.answer
+        """Full marks when ``lower <= RESPONSE <= upper`` (bounds from key and tolerance).
+
+        Explicit bounds, not ``equal`` with a tolerance mode: the spec builds that window
+        around the *first* operand, and a relative window around a negative key is empty.
+        """
+        bounds = numeric_bounds(item.answer)
         cond = self.el(rp, "responseCondition")
         rif = self.el(cond, "responseIf")
-        if ans.tolerance_rel and not ans.tolerance_abs:
-            eq = self.el(rif, "equal", toleranceMode="relative",
-                         tolerance=fmt_num(ans.tolerance_rel * 100))
-        elif ans.tolerance():
-            eq = self.el(rif, "equal", toleranceMode="absolute", tolerance=fmt_num(ans.tolerance()))
-        else:
+        if bounds is None:
             eq = self.el(rif, "equal", toleranceMode="exact")
-        self.el(eq, "variable", identifier="RESPONSE")
-        self.el(eq, "correct", identifier="RESPONSE")
+            self.el(eq, "variable", identifier="RESPONSE")
+            self.el(eq, "correct", identifier="RESPONSE")
+        else:
+            both = self.el(rif, "and")
+            for op, bound in zip(("gte", "lte"), bounds, strict=True):
+                cmp = self.el(both, op)
+                self.el(cmp, "variable", identifier="RESPONSE")
+                self.el(cmp, "baseValue", baseType="float").text = bound
         self.el(self.set_outcome(rif, "SCORE"), "baseValue", baseType="float").text = fmt_num(
             item.marks
         )
@@ -389,15 +401,6 @@ def _after_stem(body: etree._Element) -> int:
         if tag == "p" and any(_is_interaction(etree.QName(c).localname) for c in child):
             return k
     return len(body)
-
-
-def _title(item: Item) -> str:
-    """A short plain title: the stem's first line without markup (cheap: no full render)."""
-    first = item.stem.strip().split("\n", 1)[0]
-    if len(first) > 80:
-        first = first[:80]
-    plain = " ".join(to_plain(first).split())
-    return plain[:77] + "…" if len(plain) > 80 else plain or item.id
 
 
 _V3_CONTENT_WRAP = frozenset({"modalFeedback", "rubricBlock"})
@@ -509,8 +512,9 @@ class QtiV2Exporter:
                   options: ExportOptions) -> etree._Element:
         f = self.flavour
         m = f"{{{f.manifest_ns}}}"
-        root = etree.Element(m + "manifest", nsmap=_ns({None: f.manifest_ns}))
+        root = etree.Element(m + "manifest", nsmap=_ns({None: f.manifest_ns, "xsi": XSI}))
         root.set("identifier", "quizgen-manifest")
+        root.set(f"{{{XSI}}}schemaLocation", f.manifest_schema_location)
         meta = etree.SubElement(root, m + "metadata")
         etree.SubElement(meta, m + "schema").text = f.schema_label
         etree.SubElement(meta, m + "schemaversion").text = "3.0.0" if f.v3 else "2.1.0"

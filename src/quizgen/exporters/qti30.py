@@ -15,6 +15,8 @@ QTI30 = V2Flavour(
     test_type="imsqti_test_xmlv3p0",
     schema_label="QTI Package",
     v3=True,
+    manifest_schema_location="http://www.imsglobal.org/xsd/qti/qtiv3p0/imscp_v1p1 "
+    "https://purl.imsglobal.org/spec/qti/v3p0/schema/xsd/imsqtiv3p0_imscpv1p2_v1p0.xsd",
 )
 
 EXPORTER = register(

@@ -14,6 +14,7 @@ import threading
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from decimal import Decimal, localcontext
 from typing import Any, BinaryIO
 
 from lxml import etree
@@ -23,12 +24,13 @@ from quizgen.domain.items import (
     EssayItem,
     Item,
     MultipleChoiceItem,
+    NumericAnswer,
     NumericItem,
     SingleChoiceItem,
 )
 from quizgen.errors import ExportError, Problem
 from quizgen.exporters.base import ExportOptions, ExportReport, ExportWarning
-from quizgen.markup import to_html
+from quizgen.markup import to_html, to_plain
 
 _NCNAME_BAD = re.compile(r"[^A-Za-z0-9_.-]")
 # "Both (a) and (b)", "(a) and (c)", "a and b", "options A and B", "neither a nor b"
@@ -169,6 +171,76 @@ def fmt_num(x: float) -> str:
         if float(r) != x:
             r = repr(float(x))
     return r
+
+
+def _decimal(x: float) -> Decimal:
+    """The decimal an author wrote for ``x`` (its shortest round-tripping form)."""
+    return Decimal(repr(float(x)))
+
+
+def _decimal_text(d: Decimal) -> str:
+    text = format(d.normalize(), "f")
+    return "0" if text in ("-0", "0") else text
+
+
+def numeric_bounds(answer: NumericAnswer) -> tuple[str, str] | None:
+    """``(lower, upper)`` of the accepted interval as exact decimal strings, ``None`` for an
+    exact answer.
+
+    Scoring writes these bounds (``lower <= response <= upper``) instead of a tolerance mode,
+    so every engine accepts the same interval whatever the key's sign. The bounds are worked
+    out in decimal from the figures the author wrote, so a response typed exactly at a bound
+    is accepted (``4.9 - 0.05`` is ``4.85``, not binary ``4.8500000000000005``).
+    """
+    with localcontext() as ctx:
+        ctx.prec = 60
+        key = _decimal(answer.value)
+        tol = Decimal(0)
+        if answer.tolerance_abs:
+            tol = _decimal(answer.tolerance_abs)
+        if answer.tolerance_rel:
+            tol = max(tol, _decimal(answer.tolerance_rel) * abs(key))
+        if not tol:
+            return None
+        return _decimal_text(key - tol), _decimal_text(key + tol)
+
+
+TITLE_MAX = 80
+_FORMULA = "\x02"  # marks a formula in the plain text while a title is cut
+_FORMULA_SPACE = "\x03"
+
+
+def plain_title(item: Item, limit: int = TITLE_MAX) -> str:
+    """A readable item title: the stem as plain Unicode text (formulas as text, no markup),
+    cut at a word boundary with an ellipsis and never inside a formula."""
+    from quizgen.render.texplain import tex_to_unicode
+
+    def formula(tex: str, _display: bool) -> str:
+        inner = " ".join(tex_to_unicode(tex).split())
+        return _FORMULA + inner.replace(" ", _FORMULA_SPACE) + _FORMULA
+
+    words = to_plain(item.stem, formula).split()
+    if not words:
+        return item.id or "item"
+
+    def shown(word: str) -> str:
+        return word.replace(_FORMULA, "").replace(_FORMULA_SPACE, " ")
+
+    full = " ".join(shown(w) for w in words)
+    if len(full) <= limit:
+        return full
+    kept: list[str] = []
+    size = 0
+    for word in words:
+        text = shown(word)
+        extra = len(text) + (1 if kept else 0)
+        if size + extra > limit - 1:
+            break
+        kept.append(text)
+        size += extra
+    if not kept:  # one word or formula longer than the limit: keep it whole
+        return shown(words[0]) + ("…" if len(words) > 1 else "")
+    return " ".join(kept).rstrip(",;:.") + "…"
 
 
 MathFn = Callable[[str, bool], str]

@@ -66,6 +66,7 @@ from quizgen.importers.safezip import (
 
 MEMBER_MAX = DEFAULT_LIMITS.max_member_bytes  # package members: the zip caps apply
 UNIT_CLASS = "quizgen-unit"
+SOLUTION_LABEL = "solution"  # quizgen's label for the worked solution inside general_fb
 CANVAS_TYPES = {
     "multiple_choice_question": "single_choice",
     "multiple_answers_question": "multiple_choice",
@@ -287,8 +288,9 @@ class ItemReader:
     def feedbacks(self) -> tuple[dict[str, str], str]:
         """itemfeedback texts by ident, and the worked solution.
 
-        quizgen writes the solution as ``solution_fb``; other tools' ``<solution>`` feedback
-        that no answer links to is taken as the solution too.
+        quizgen writes the solution into ``general_fb`` as a material labelled ``solution``
+        (older exports: ``solution_fb``); other tools' ``<solution>`` feedback that no answer
+        links to is taken as the solution too.
         """
         out: dict[str, str] = {}
         solutions: dict[str, str] = {}
@@ -296,8 +298,13 @@ class ItemReader:
                   if f}
         for fb in _iter(self.item, "itemfeedback"):
             ident = fb.get("ident") or ""
-            mats = [self.material(m) for m in _iter(fb, "material")
-                    if not _inside(m, ("material",), fb)]
+            materials = [m for m in _iter(fb, "material") if not _inside(m, ("material",), fb)]
+            if ident == "general_fb":  # quizgen puts the solution there, labelled
+                worked = [m for m in materials if (m.get("label") or "") == SOLUTION_LABEL]
+                if worked:
+                    solutions[ident] = join_blocks([self.material(m) for m in worked])
+                    materials = [m for m in materials if m not in worked]
+            mats = [self.material(m) for m in materials]
             text = join_blocks(mats)
             if not text:
                 continue

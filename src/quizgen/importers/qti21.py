@@ -12,6 +12,7 @@ through :func:`localname`/:func:`attr`, so one reader serves both versions.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from decimal import Decimal, InvalidOperation, localcontext
 from pathlib import Path
 from typing import Any
 
@@ -396,7 +397,7 @@ class ItemReader:
             if value is None:
                 raise Skip(f"numeric answer {decl.correct[0]!r} is not a number",
                            line_of(inter))
-            abs_tol, rel_tol = self._tolerance()
+            abs_tol, rel_tol = self._tolerance(attr(inter, "responseIdentifier") or "", value)
             unit = ""
             parent = inter.getparent()
             if parent is not None:
@@ -417,10 +418,22 @@ class ItemReader:
         return ShortAnswerItem(answer=ShortAnswer(accepted=accepted, case_sensitive=case),
                                general_feedback=fb, **kw)
 
-    def _tolerance(self) -> tuple[float | None, float | None]:
+    def _tolerance(self, rid: str, key: float) -> tuple[float | None, float | None]:
+        """(absolute, relative) tolerance of the numeric response ``rid`` with key ``key``.
+
+        Reads explicit bounds (``gte``/``lte`` of the response against constants inside an
+        ``and``, as quizgen writes them) or an ``equal`` with a tolerance mode.
+        """
         rp = _find(self.root, "responseProcessing")
         if rp is None:
             return None, None
+        bounds = _bounds(rp, rid)
+        if bounds is not None:
+            with localcontext() as ctx:
+                ctx.prec = 60
+                centre = Decimal(repr(key))
+                width = max(centre - bounds[0], bounds[1] - centre)
+            return (float(width) or None), None
         for eq in _findall(rp, "equal"):
             mode = attr(eq, "toleranceMode") or "exact"
             tol = (attr(eq, "tolerance") or "").split()
@@ -466,6 +479,38 @@ class ItemReader:
         shuffle = (attr(inter, "shuffle") or "false") == "true"
         return MatchingItem(answer=MatchingAnswer(pairs=pairs, distractors=distractors),
                             shuffle=shuffle, general_feedback=self.general_feedback(set()), **kw)
+
+
+_LOWER = {"gte": True, "gt": True, "lte": False, "lt": False}
+
+
+def _bounds(rp: etree._Element, rid: str) -> tuple[Decimal, Decimal] | None:
+    """``(lower, upper)`` from an ``and`` of ``variable rid`` compared with two constants."""
+    for both in _findall(rp, "and"):
+        lower: Decimal | None = None
+        upper: Decimal | None = None
+        for cmp in _kids(both):
+            name = localname(cmp)
+            ops = _kids(cmp)
+            if name not in _LOWER or len(ops) != 2:
+                continue
+            var, const = ops
+            if localname(var) != "variable" or attr(var, "identifier") != rid or \
+                    localname(const) != "baseValue":
+                continue
+            try:
+                value = Decimal((const.text or "").strip())
+            except InvalidOperation:
+                continue
+            if not value.is_finite():
+                continue
+            if _LOWER[name]:
+                lower = value
+            else:
+                upper = value
+        if lower is not None and upper is not None and lower <= upper:
+            return lower, upper
+    return None
 
 
 def _read_item_root(root: etree._Element, *, where: str, member: str, archive: Archive | None,
