@@ -25,8 +25,8 @@ from quizgen.domain.items import (
     MatchPair,
     NumericAnswer,
     NumericItem,
-    SingleChoiceItem,
     Option,
+    SingleChoiceItem,
 )
 from quizgen.exporters.qti_common import ncname, plain_title
 
