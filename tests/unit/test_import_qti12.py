@@ -89,3 +89,14 @@ def test_zip_and_refusals() -> None:
     with pytest.raises(ImportError_, match="entities"):
         get_importer("qti12").read(b'<!DOCTYPE q [<!ENTITY e SYSTEM "file:///etc/passwd">]>'
                                    b"<questestinterop>&e;</questestinterop>", filename="x.xml")
+
+
+def test_solution_in_general_feedback_comes_back() -> None:
+    """The generic package puts the solution into ``general_fb``; it imports as the solution."""
+    from tests.fixtures.export_items import SC_BASIC, export_bytes
+
+    data, _ = export_bytes("qti12", [SC_BASIC])
+    (item,) = get_importer("qti12").read(data, filename="p.zip").items
+    assert item.explanation.startswith("Newton:")
+    assert item.general_feedback.startswith("See the oscillator notes")
+    assert "Newton" not in item.general_feedback

@@ -119,3 +119,23 @@ def test_billion_laughs_in_package_refused() -> None:
             b'<!ENTITY lol2 "&lol;&lol;">]><lolz>&lol2;</lolz>')
     with pytest.raises(ImportError_, match="entities"):
         get_importer("qti21").read(zip_of({"a.xml": bomb}), filename="pkg.zip")
+
+
+def test_numeric_bounds_read_as_key_and_tolerance() -> None:
+    """Explicit ``gte``/``lte`` bounds (what quizgen writes) give the key ± the half-width."""
+    from quizgen.domain.items import NumericAnswer, NumericItem
+
+    items = [NumericItem(id=f"b{k}", stem="Find it.", answer=a) for k, a in enumerate([
+        NumericAnswer(value=-3.0, tolerance_rel=0.02),
+        NumericAnswer(value=4.9, tolerance_abs=0.05),
+        NumericAnswer(value=-1.602e-19, tolerance_rel=0.01),
+        NumericAnswer(value=7.0),
+    ])]
+    for fmt in ("qti21", "qti30"):
+        data, _ = export_bytes(fmt, items)
+        back = {i.id: i.answer for i in get_importer(fmt).read(data, filename="p.zip").items}
+        assert back["b0"].value == -3.0 and back["b0"].tolerance_abs == pytest.approx(0.06)
+        assert back["b1"].value == 4.9 and back["b1"].tolerance_abs == pytest.approx(0.05)
+        assert back["b2"].tolerance_abs == pytest.approx(1.602e-21, rel=1e-9)
+        assert back["b3"].value == 7.0 and not back["b3"].tolerance_abs
+        assert not any(a.tolerance_rel for a in back.values())
