@@ -180,7 +180,8 @@ def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etre
     node = next(root.iter(etree.Entity), None)  # lxml filters the entity nodes in C
     if node is not None:
         raise ImportError_(
-            f"{filename}:{node.sourceline or 0}: entity reference &{node.name}; is not "
+            f"{filename}:{node.sourceline or 0}: entity reference "
+            f"&{getattr(node, 'name', '')}; is not "
             "allowed (entities are never expanded)"
         )
     return root
