@@ -75,7 +75,7 @@ def test_items_valid_deterministic_and_tagged(gen_id: str) -> None:
             assert v is not None
             assert (v.generator, v.version, v.seed, v.index, v.form) == (
                 gen.id, gen.version, seed, 0, form)
-            assert v.variant_id == variant_id(gen.id, gen.version, v.params, form)
+            assert v.variant_id == variant_id(gen.identity, gen.version, v.params, form)
             assert set(v.params) == {p.name for p in gen.params}
             for name, value in v.params.items():
                 assert _on_grid(gen, name, value), (name, value)

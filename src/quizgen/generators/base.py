@@ -153,6 +153,15 @@ class Generator(ABC):
     difficulty: int = 2
     bloom: str = "apply"
     tags: tuple[str, ...] = ()
+    #: Former ids, oldest first; the registry resolves them to this generator. The first one is
+    #: the id it was published under: variant ids, item ids and the option order derive from
+    #: :attr:`identity`, so a rename never changes an item stored, exported or in an LMS.
+    aliases: tuple[str, ...] = ()
+
+    @property
+    def identity(self) -> str:
+        """The id the generator was first published under (its first alias, else its id)."""
+        return self.aliases[0] if self.aliases else self.id
 
     # -- hooks -------------------------------------------------------------------------------
     def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
@@ -204,12 +213,12 @@ class Generator(ABC):
             index=index,
             form=form,
             params=dict(chosen),
-            variant_id=variant_id(self.id, self.version, chosen, form),
+            variant_id=variant_id(self.identity, self.version, chosen, form),
         )
         item = item.model_copy(update={"variant": variant, "topic": item.topic or self.topic})
         data = item.model_dump(mode="json", exclude_defaults=True)
         data["type"] = item.type
-        data["variant"] = variant.model_dump(mode="json")
+        data["variant"] = {**variant.model_dump(mode="json"), "generator": self.identity}
         return item.model_copy(update={"id": item.id or derive_id(data)})
 
     def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
@@ -240,6 +249,7 @@ class Generator(ABC):
     def info(self) -> dict[str, Any]:
         return {
             "id": self.id,
+            "aliases": list(self.aliases),
             "version": self.version,
             "title": self.title,
             "topic": self.topic,

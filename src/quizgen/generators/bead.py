@@ -26,7 +26,8 @@ def bead_model() -> Derivation:
 
 
 class RotatingWire(FormulaGenerator):
-    id = "bead.rotating-wire"
+    id = "rotating-bead.distance"
+    aliases = ("bead.rotating-wire",)
     title = "Bead on a horizontal wire rotating at constant ω: distance from the axis at time t"
     topic = TOPIC
     tags = ("bead", "rheonomous", "lagrange")

@@ -40,7 +40,8 @@ def cyclotron_omega() -> Any:
 
 
 class CyclotronRadius(FormulaGenerator):
-    id = "charged.cyclotron-radius"
+    id = "charged-particle.cyclotron-radius"
+    aliases = ("charged.cyclotron-radius",)
     title = "Charged particle in a uniform magnetic field (velocity-dependent potential): orbit radius"
     topic = TOPIC
     tags = ("charged-particle", "velocity-dependent-potential", "lagrange")

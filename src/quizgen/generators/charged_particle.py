@@ -112,7 +112,8 @@ def force_tex(rhs: sp.Expr) -> str:
 
 
 class ChargedLagrangian(SymbolicChoiceGenerator):
-    id = "charged_particle.lagrangian"
+    id = "charged-particle.lagrangian"
+    aliases = ("charged_particle.lagrangian",)
     title = "Lagrangian of a charged particle with a velocity-dependent potential (choose)"
     topic = TOPIC
     tags = ("velocity-dependent-potential", "lagrangian", "lorentz-force")
@@ -187,7 +188,8 @@ def _partials_tex(gauge: str, efield: str, comp: str) -> tuple[str, str]:
 
 
 class ChargedEquation(SymbolicChoiceGenerator):
-    id = "charged_particle.equation-of-motion"
+    id = "charged-particle.equation-of-motion"
+    aliases = ("charged_particle.equation-of-motion",)
     title = "Equation of motion of a charged particle from L = T − U (choose)"
     topic = TOPIC
     tags = ("velocity-dependent-potential", "equation-of-motion", "lorentz-force")
@@ -281,7 +283,8 @@ PARTICLES: dict[str, tuple[int, float, str]] = {
 
 
 class CyclotronFrequency(FormulaGenerator):
-    id = "charged_particle.cyclotron-frequency"
+    id = "charged-particle.cyclotron-frequency"
+    aliases = ("charged_particle.cyclotron-frequency",)
     title = "Cyclotron angular frequency ω = |q|B/m from the velocity-dependent potential"
     topic = TOPIC
     tags = ("velocity-dependent-potential", "cyclotron", "lorentz-force")

@@ -146,6 +146,9 @@ class FigureSpec(_Strict):
 class GeneratorSpec(_Strict):
     schema_: Literal["quizgen-generator/1"] = Field(alias="schema")
     id: str = Field(pattern=r"^[a-z0-9][a-z0-9._-]{0,79}$")
+    aliases: list[str] = Field(
+        default_factory=list, max_length=8,
+        description="former ids, oldest first; ids and option order derive from the first")
     version: str = "1"
     title: str
     topic: str
@@ -592,6 +595,7 @@ class DeclarativeGenerator(Generator):
         self.trusted = trusted
         self.limits = (timeout_s, memory_mb)  # for rendering untrusted templates
         self.id = spec.id
+        self.aliases = tuple(spec.aliases)
         self.version = spec.version
         self.title = spec.title
         self.topic = spec.topic

@@ -152,7 +152,8 @@ class _GeneralisedForce(FormulaGenerator):
 
 
 class GeneralisedForceAngular(_GeneralisedForce):
-    id = "generalised.generalised-force"
+    id = "generalised-force.angular"
+    aliases = ("generalised.generalised-force",)
     title = "Generalised force Q_θ = Σ F·∂r/∂θ (polar coordinates; pendulum with a horizontal force)"
     answer_unit = "N m"
     scenarios = ("polar-theta", "pendulum")
@@ -210,7 +211,8 @@ class GeneralisedForceAngular(_GeneralisedForce):
 
 
 class GeneralisedForceLinear(_GeneralisedForce):
-    id = "generalised.generalised-force-linear"
+    id = "generalised-force.linear"
+    aliases = ("generalised.generalised-force-linear",)
     title = "Generalised force for a length coordinate (polar Q_r; block on an incline)"
     answer_unit = "N"
     scenarios = ("polar-r", "incline")
@@ -305,7 +307,8 @@ def dalembert_model(scenario: str) -> sp.Expr:
 
 
 class DAlembert(FormulaGenerator):
-    id = "generalised.dalembert"
+    id = "dalembert.inclines"
+    aliases = ("generalised.dalembert",)
     title = "D'Alembert's principle: acceleration of blocks on smooth inclines joined by a string"
     topic = DALEMBERT
     tags = ("dalembert", "virtual-work", "incline")
@@ -572,7 +575,8 @@ _EOM_FEEDBACK = {
 
 
 class LagrangianEquation(SymbolicChoiceGenerator):
-    id = "generalised.lagrangian-eom"
+    id = "lagrange.eom-one-dof"
+    aliases = ("generalised.lagrangian-eom",)
     title = "Lagrange's equation of motion for a generated one-degree-of-freedom system (choose)"
     topic = EQUATIONS
     tags = ("lagrange", "equation-of-motion")

@@ -122,11 +122,12 @@ class PhysicsGenerator(Generator):
 
         Without it, generators that consume the same number of parameter draws would put the
         key in the same slot for the same seed (a paper built from one seed would read
-        "c, c, c…"). Still uniform and deterministic: one raw draw mixed with a hash of the id.
+        "c, c, c…"). Still uniform and deterministic: one raw draw mixed with a hash of the
+        generator's :attr:`identity` (its first published id, so a rename keeps the order).
         """
         salt = self.__dict__.get("_salt")
         if salt is None:
-            salt = int(hashlib.sha256(self.id.encode()).hexdigest()[:16], 16)
+            salt = int(hashlib.sha256(self.identity.encode()).hexdigest()[:16], 16)
             self.__dict__["_salt"] = salt
         raw = int(rng.bit_generator.random_raw())
         return np.random.Generator(np.random.PCG64(np.random.SeedSequence([raw, salt])))

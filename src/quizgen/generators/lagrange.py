@@ -23,7 +23,8 @@ G = 9.81
 
 
 class GeneralisedForce(FormulaGenerator):
-    id = "lagrange.generalised-force"
+    id = "generalised-force.pendulum"
+    aliases = ("lagrange.generalised-force",)
     title = "Generalised force Q_θ on a pendulum bob pushed by a horizontal force"
     topic = EQUATIONS
     tags = ("generalised-force", "lagrange")

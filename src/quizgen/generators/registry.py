@@ -3,7 +3,9 @@
 Public contract used by papers, exporters, API and CLI:
 
 * ``list_generators() -> list[Generator]`` (sorted by id)
-* ``get_generator(id) -> Generator`` (raises ``NotFoundError``)
+* ``get_generator(id) -> Generator`` (raises ``NotFoundError``); a former id (an alias, see
+  :attr:`~quizgen.generators.base.Generator.aliases`) resolves to the renamed generator
+* ``canonical_id(id) -> str`` — the current id of an id or alias
 * ``generate_variants(id, seed, count, form="mcq", params=None) -> list[Item]`` — variant k is
   ``generate(seed, k, form)``, so ``count=5`` is a prefix of ``count=50``.
 """
@@ -18,6 +20,7 @@ from quizgen.errors import GenerationError, NotFoundError
 from quizgen.generators.base import Form, Generator, ParamValue
 
 _REGISTRY: dict[str, Generator] = {}
+_ALIASES: dict[str, str] = {}  # former id -> current id
 _LOADED = False
 _LOADING = False
 _LOCK = threading.RLock()
@@ -28,7 +31,13 @@ MAX_VARIANTS_PER_CALL = 10_000
 def register(gen: Generator) -> Generator:
     if not gen.id:
         raise GenerationError("a generator needs an id")
+    for name in (gen.id, *gen.aliases):
+        owner = _REGISTRY.get(name) or _REGISTRY.get(_ALIASES.get(name, ""))
+        if owner is not None and owner.id != gen.id:
+            raise GenerationError(f"generator id {name!r} is taken by {owner.id!r}")
     _REGISTRY[gen.id] = gen
+    for alias in gen.aliases:
+        _ALIASES[alias] = gen.id
     return gen
 
 
@@ -55,10 +64,22 @@ def list_generators() -> list[Generator]:
     return [_REGISTRY[k] for k in sorted(_REGISTRY)]
 
 
+def canonical_id(gen_id: str) -> str:
+    """The current id of ``gen_id`` (itself unless it is a former id of a renamed generator)."""
+    _load_builtin()
+    return _ALIASES.get(gen_id, gen_id)
+
+
+def aliases() -> dict[str, str]:
+    """Every former id and the current id it resolves to."""
+    _load_builtin()
+    return dict(_ALIASES)
+
+
 def get_generator(gen_id: str) -> Generator:
     _load_builtin()
     try:
-        return _REGISTRY[gen_id]
+        return _REGISTRY[_ALIASES.get(gen_id, gen_id)]
     except KeyError:
         raise NotFoundError(f"no generator {gen_id!r}") from None
 

@@ -58,7 +58,8 @@ _EQ_FEEDBACK = {
 
 
 class RadialEquation(SymbolicChoiceGenerator):
-    id = "rotating_bead.radial-equation"
+    id = "rotating-bead.radial-equation"
+    aliases = ("rotating_bead.radial-equation",)
     title = "Bead on a rotating wire: the radial equation of motion (choose)"
     topic = EQUATIONS
     tags = ("rotating-wire", "rheonomous", "lagrange", "equation-of-motion")
@@ -149,7 +150,8 @@ class RadialEquation(SymbolicChoiceGenerator):
 
 
 class BeadPosition(FormulaGenerator):
-    id = "rotating_bead.position"
+    id = "rotating-bead.position"
+    aliases = ("rotating_bead.position",)
     title = "Bead released on a horizontal rotating wire: r(t) = r₀ cosh ωt"
     topic = EQUATIONS
     tags = ("rotating-wire", "rheonomous", "lagrange")
@@ -225,7 +227,8 @@ class BeadPosition(FormulaGenerator):
 
 
 class BeadEquilibrium(FormulaGenerator):
-    id = "rotating_bead.equilibrium"
+    id = "rotating-bead.equilibrium"
+    aliases = ("rotating_bead.equilibrium",)
     title = "Bead on a wire inclined to a rotating vertical axis: equilibrium distance"
     topic = EQUATIONS
     tags = ("rotating-wire", "rheonomous", "equilibrium")
@@ -288,7 +291,8 @@ _NR, _NS = "Non-holonomic and rheonomous", "Non-holonomic and scleronomous"
 
 
 class BeadConstraintClass(ConceptChoiceGenerator):
-    id = "rotating_bead.constraint-class"
+    id = "rotating-bead.constraint-class"
+    aliases = ("rotating_bead.constraint-class",)
     title = "Bead on a (rotating or fixed) wire: classify the constraint"
     topic = CLASSIFY
     tags = ("constraints", "rheonomous", "rotating-wire")

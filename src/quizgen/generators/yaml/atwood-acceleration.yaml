@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.atwood-acceleration
+id: atwood.acceleration-declarative
+aliases: [yaml.atwood-acceleration]
 version: "1"
 title: Atwood machine — acceleration
 topic: classical-mechanics/lagrange/atwood

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.atwood-find-mass
+id: atwood.heavier-mass
+aliases: [yaml.atwood-find-mass]
 version: "1"
 title: Atwood machine — find the heavier mass from the acceleration
 topic: classical-mechanics/lagrange/atwood

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.atwood-tension
+id: atwood.tension-declarative
+aliases: [yaml.atwood-tension]
 version: "1"
 title: Atwood machine — string tension
 topic: classical-mechanics/lagrange/atwood

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.collision-inelastic
+id: momentum.collision-inelastic-declarative
+aliases: [yaml.collision-inelastic]
 version: "1"
 title: Perfectly inelastic collision — common final velocity
 topic: classical-mechanics/particle/linear-momentum

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.com-two-particles
+id: com.two-particles
+aliases: [yaml.com-two-particles]
 version: "1"
 title: Centre of mass of two particles on a line
 topic: classical-mechanics/system/centre-of-mass

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.explosion-fragment-speed
+id: momentum.explosion-declarative
+aliases: [yaml.explosion-fragment-speed]
 version: "1"
 title: Explosion at rest — speed of the second fragment
 topic: classical-mechanics/system/conservation-laws

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.free-fall-speed
+id: energy.free-fall-speed
+aliases: [yaml.free-fall-speed]
 version: "1"
 title: Free fall — speed from energy conservation
 topic: classical-mechanics/particle/work-energy

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.pendulum-small-angle-period
+id: pendulum.small-angle-period-declarative
+aliases: [yaml.pendulum-small-angle-period]
 version: "1"
 title: Simple pendulum — small-angle period
 topic: classical-mechanics/lagrange/pendulum

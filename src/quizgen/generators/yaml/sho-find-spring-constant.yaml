@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.sho-find-spring-constant
+id: oscillator.spring-constant
+aliases: [yaml.sho-find-spring-constant]
 version: "1"
 title: Spring–mass oscillator — spring constant from the period
 topic: classical-mechanics/lagrange/oscillator

@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.sho-period
+id: oscillator.period-declarative
+aliases: [yaml.sho-period]
 version: "1"
 title: Spring–mass oscillator — period
 topic: classical-mechanics/lagrange/oscillator

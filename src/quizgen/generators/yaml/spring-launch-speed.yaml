@@ -1,5 +1,6 @@
 schema: quizgen-generator/1
-id: yaml.spring-launch-speed
+id: energy.spring-launch-speed
+aliases: [yaml.spring-launch-speed]
 version: "1"
 title: Spring launcher — speed from energy conservation
 topic: classical-mechanics/particle/energy-conservation
