@@ -62,7 +62,8 @@ def make_ctx(api: Api) -> Ctx:
     ctx = Ctx(api, "", "", "", "", "", "")
     ctx.bank = ctx.fresh_bank()
     r = c.post("/v1/generators", headers=h, json={
-        "source": YAML_GEN.read_text().replace("id: yaml.sho-period", "id: alice.sho-period"),
+        "source": YAML_GEN.read_text().replace("id: oscillator.period-declarative", "id: alice.sho-period")
+                                     .replace("aliases: [yaml.sho-period]\n", ""),
         "filename": "alice.yaml"})
     assert r.status_code == 201, r.text
     ctx.gen = r.json()["id"]
@@ -141,8 +142,9 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
     (("GET", "/v1/items/{ref}/versions"), req("GET", "/v1/items/{bank}:p1/versions"), READ),
     (("GET", "/v1/generators"), req("GET", "/v1/generators"), ANY_USER),
     (("POST", "/v1/generators"), req("POST", "/v1/generators", json=lambda c: {
-        "source": YAML_GEN.read_text().replace("id: yaml.sho-period",
-                                                f"id: up.g{next(_n)}")}), ANY_USER),
+        "source": YAML_GEN.read_text().replace("id: oscillator.period-declarative",
+                                                f"id: up.g{next(_n)}")
+                                       .replace("aliases: [yaml.sho-period]\n", "")}), ANY_USER),
     (("GET", "/v1/generators/{gen_id}"), req("GET", "/v1/generators/{gen}"), READ_KEY),
     (("POST", "/v1/generators/{gen_id}/variants"),
      req("POST", "/v1/generators/{gen}/variants", json=VARIANTS), READ_KEY),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterator
 from typing import Any
 
@@ -46,3 +47,13 @@ def check_mcq_key(gen_id: str, expected: Any, n: int = 25, sig: int = 3) -> None
             for v in (value * (1 - 1e-9), value, value * (1 + 1e-9))
         }
         assert correct_text(item) in shown, (params, correct_text(item), shown)
+
+
+_PRINTED = r"(-?\d+(?:\.\d+)?)(?:\s*\\times\s*10\^\{(-?\d+)\})?"
+
+
+def printed_value(stem: str, symbol: str) -> float:
+    """The number the stem prints as ``$symbol = …$`` (e.g. ``m = 6.645 \\times 10^{-27}``)."""
+    m = re.search(r"\$" + re.escape(symbol) + r"\s*=\s*" + _PRINTED, stem)
+    assert m, (symbol, stem)
+    return float(m.group(1)) * (10.0 ** int(m.group(2)) if m.group(2) else 1.0)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 from collections.abc import Callable, Mapping
@@ -34,25 +35,25 @@ def _sqrt(x: float) -> float:
 
 # Each shipped generator's key, written directly from the physics (numpy/math, not the model).
 INDEPENDENT: dict[str, Callable[[Params], float]] = {
-    "yaml.atwood-acceleration": lambda p: (p["m1"] - p["m2"]) * p["g"] / (p["m1"] + p["m2"]),
-    "yaml.atwood-tension": lambda p: 2 * p["m1"] * p["m2"] * p["g"] / (p["m1"] + p["m2"]),
+    "atwood.acceleration-declarative": lambda p: (p["m1"] - p["m2"]) * p["g"] / (p["m1"] + p["m2"]),
+    "atwood.tension-declarative": lambda p: 2 * p["m1"] * p["m2"] * p["g"] / (p["m1"] + p["m2"]),
     # inverse problem: the key is whatever mass makes the *forward* Newton solution give `a`
-    "yaml.atwood-find-mass": lambda p: float(
+    "atwood.heavier-mass": lambda p: float(
         __import__("scipy.optimize", fromlist=["brentq"]).brentq(
             lambda m1: (m1 - p["m2"]) * p["g"] / (m1 + p["m2"]) - p["a"], p["m2"], 1e6
         )
     ),
-    "yaml.sho-period": lambda p: 2 * math.pi * _sqrt(p["m"] / p["k"]),
-    "yaml.sho-find-spring-constant": lambda p: (2 * math.pi / p["T"]) ** 2 * (p["m"] / 1000),
-    "yaml.pendulum-small-angle-period": lambda p: 2 * math.pi * _sqrt(p["l"] / p["g"]),
-    "yaml.collision-inelastic": lambda p: (p["m1"] * p["v1"] + p["m2"] * p["v2"])
+    "oscillator.period-declarative": lambda p: 2 * math.pi * _sqrt(p["m"] / p["k"]),
+    "oscillator.spring-constant": lambda p: (2 * math.pi / p["T"]) ** 2 * (p["m"] / 1000),
+    "pendulum.small-angle-period-declarative": lambda p: 2 * math.pi * _sqrt(p["l"] / p["g"]),
+    "momentum.collision-inelastic-declarative": lambda p: (p["m1"] * p["v1"] + p["m2"] * p["v2"])
     / (p["m1"] + p["m2"]),
-    "yaml.explosion-fragment-speed": lambda p: p["m1"] * p["v1"] / (p["M"] - p["m1"]),
-    "yaml.com-two-particles": lambda p: float(
+    "momentum.explosion-declarative": lambda p: p["m1"] * p["v1"] / (p["M"] - p["m1"]),
+    "com.two-particles": lambda p: float(
         np.average([p["x1"], p["x2"]], weights=[p["m1"], p["m2"]])
     ),
-    "yaml.spring-launch-speed": lambda p: (p["x"] / 100) * _sqrt(p["k"] / p["m"]),
-    "yaml.free-fall-speed": lambda p: _sqrt(2 * p["g"] * p["h"]),
+    "energy.spring-launch-speed": lambda p: (p["x"] / 100) * _sqrt(p["k"] / p["m"]),
+    "energy.free-fall-speed": lambda p: _sqrt(2 * p["g"] * p["h"]),
 }
 
 
@@ -63,7 +64,8 @@ def gens() -> list[DeclarativeGenerator]:
 
 def test_at_least_six_shipped_covering_sections(gens: list[DeclarativeGenerator]) -> None:
     assert len(gens) >= 6
-    assert all(g.id.startswith("yaml.") for g in gens)
+    # named by topic like the Python families; the first published "yaml." id stays an alias
+    assert all(not g.id.startswith("yaml.") and g.identity.startswith("yaml.") for g in gens)
     topics = {g.topic for g in gens}
     assert len(topics) >= 5
     assert {g.id for g in gens} == set(INDEPENDENT), "every shipped generator needs a check here"
@@ -122,7 +124,7 @@ def test_pendulum_key_against_rk4_within_the_stated_approximation(
     gens: list[DeclarativeGenerator],
 ) -> None:
     """θ₀ ≤ 10°: the small-angle period is within 0.2 % of the true (integrated) period."""
-    gen = next(g for g in gens if g.id == "yaml.pendulum-small-angle-period")
+    gen = next(g for g in gens if g.id == "pendulum.small-angle-period-declarative")
     for seed in range(4):
         item = gen.generate(seed, 0, "numeric")
         assert isinstance(item, NumericItem)
@@ -168,7 +170,8 @@ def test_determinism_across_processes() -> None:
     )
     runs = [
         subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                       env={"PYTHONHASHSEED": str(seed), "PATH": "/usr/bin:/bin"}).stdout
+                       env={"PYTHONHASHSEED": str(seed), "PATH": "/usr/bin:/bin",
+                            **{k: v for k, v in os.environ.items() if k == "PYTHONPATH"}}).stdout
         for seed in (7,)
     ]
     assert runs[0].strip()
@@ -207,7 +210,7 @@ def test_positive_root_chosen_and_ambiguity_reported() -> None:
         p = item.variant.params  # type: ignore[union-attr]
         assert item.answer.value == pytest.approx(-math.sqrt(2 * float(p["g"]) * float(p["h"])))
     # the spring launcher's model has ±v roots; `positive: [v]` picks the + one
-    spring = next(g for g in load_yaml_generators() if g.id == "yaml.spring-launch-speed")
+    spring = next(g for g in load_yaml_generators() if g.id == "energy.spring-launch-speed")
     assert len(spring.compiled.roots) == 2  # v = ±x√(k/m)
     for seed in range(20):
         params = spring.sample(np.random.default_rng(seed))
@@ -263,7 +266,7 @@ def test_untrusted_generator_matches_trusted() -> None:
 
 
 def test_stem_and_worked_solution(gens: list[DeclarativeGenerator]) -> None:
-    gen = next(g for g in gens if g.id == "yaml.spring-launch-speed")
+    gen = next(g for g in gens if g.id == "energy.spring-launch-speed")
     item = gen.generate(0, 0, "mcq")
     p = item.variant.params  # type: ignore[union-attr]
     assert f"{float(p['x']):.1f}\\,\\mathrm{{cm}}" in item.stem
@@ -276,21 +279,21 @@ def test_stem_and_worked_solution(gens: list[DeclarativeGenerator]) -> None:
 
 
 def test_param_override_and_forms(gens: list[DeclarativeGenerator]) -> None:
-    gen = next(g for g in gens if g.id == "yaml.atwood-acceleration")
+    gen = next(g for g in gens if g.id == "atwood.acceleration-declarative")
     item = gen.generate(0, 0, "numeric", params={"m1": 5.0, "m2": 3.0})
     assert isinstance(item, NumericItem)
     assert item.answer.value == pytest.approx(2 * 9.81 / 8)
     with pytest.raises(GenerationError):
         gen.generate(0, 0, "numeric", params={"m1": 3.0, "m2": 3.0})  # breaks m1 >= m2 + 0.5
     data = json.loads(item.model_dump_json())
-    assert data["variant"]["generator"] == "yaml.atwood-acceleration"
+    assert data["variant"]["generator"] == "atwood.acceleration-declarative"
 
 
 def test_figures_from_parameters(gens: list[DeclarativeGenerator]) -> None:
     with_figure = {g.id for g in gens if g.compiled.spec.figure is not None}
-    assert {"yaml.atwood-acceleration", "yaml.pendulum-small-angle-period",
-            "yaml.sho-period"} <= with_figure
-    gen = next(g for g in gens if g.id == "yaml.atwood-acceleration")
+    assert {"atwood.acceleration-declarative", "pendulum.small-angle-period-declarative",
+            "oscillator.period-declarative"} <= with_figure
+    gen = next(g for g in gens if g.id == "atwood.acceleration-declarative")
     item = gen.generate(4, 0, "mcq")
     p = item.variant.params  # type: ignore[union-attr]
     assert item.figure is not None

@@ -13,7 +13,11 @@ from tests.unit._gen_helpers import (
     correct_text,
     mcq_variants,
     numeric_variants,
+    printed_value,
 )
+
+from quizgen.domain import NumericItem
+from quizgen.generators.registry import get_generator
 
 G = 9.81
 CODATA = {  # independent reference values: mass (kg), charge (C)
@@ -35,9 +39,9 @@ def _q_theta(p: dict) -> float:
 
 
 def test_generalised_force_finite_difference() -> None:
-    for p, key, _ in numeric_variants("lagrange.generalised-force"):
+    for p, key, _ in numeric_variants("generalised-force.pendulum"):
         assert_close(key, _q_theta(p), rel=1e-7)
-    check_mcq_key("lagrange.generalised-force", _q_theta)
+    check_mcq_key("generalised-force.pendulum", _q_theta)
 
 
 def _table(p: dict) -> float:
@@ -100,13 +104,12 @@ def _bead_rk4(p: dict, steps: int = 4000) -> float:
 
 
 def test_bead_rotating_wire_rk4() -> None:
-    for p, key, _ in numeric_variants("bead.rotating-wire", 15):
+    for p, key, _ in numeric_variants("rotating-bead.distance", 15):
         assert_close(key, _bead_rk4(p), rel=1e-6)
 
 
-def _orbit_radius(p: dict) -> float:
+def _orbit_radius(p: dict, m: float, q: float) -> float:
     """Integrate m dv/dt = q v × B with RK4, then take the circumradius of three orbit points."""
-    m, q = CODATA[p["particle"]]
     wc = q * p["B"] / m
     state = np.array([0.0, 0.0, p["v"], 0.0])
 
@@ -131,5 +134,13 @@ def _orbit_radius(p: dict) -> float:
 
 
 def test_cyclotron_radius_from_lorentz_motion() -> None:
-    for p, key, _ in numeric_variants("charged.cyclotron-radius", 15):
-        assert_close(key, _orbit_radius(p), rel=1e-6)
+    """From the mass and charge the stem prints: the printed data give the key exactly."""
+    gen = get_generator("charged-particle.cyclotron-radius")
+    for seed in range(15):
+        item = gen.generate(seed, 0, "numeric")
+        assert isinstance(item, NumericItem) and item.variant is not None
+        p = dict(item.variant.params)
+        m, q = printed_value(item.stem, "m"), printed_value(item.stem, "q")
+        ref_m, ref_q = CODATA[p["particle"]]
+        assert abs(m / ref_m - 1) < 1e-4 and abs(q / ref_q - 1) < 1e-4  # rounded CODATA
+        assert_close(item.answer.value, _orbit_radius(p, m, q), rel=1e-6)

@@ -36,7 +36,7 @@ def _classify(constraint_tex: str) -> str:
     """Read the displayed constraint: inequalities and differential relations are
     non-holonomic; an explicit ``t`` makes it rheonomous."""
     holonomic = r"\ge" not in constraint_tex and not re.search(r"\bd[xy]\b|d\\phi", constraint_tex)
-    rheonomous = re.search(r"\\,t\b", constraint_tex) is not None
+    rheonomous = re.search(r"(?<![A-Za-z\\])t(?![A-Za-z])", constraint_tex) is not None
     return (("Holonomic" if holonomic else "Non-holonomic") + " and "
             + ("rheonomous" if rheonomous else "scleronomous"))
 

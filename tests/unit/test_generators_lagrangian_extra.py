@@ -15,6 +15,7 @@ import sympy as sp
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 from scipy.stats import chisquare
+from tests.unit._gen_helpers import printed_value
 
 from quizgen.domain import NumericItem, SingleChoiceItem
 from quizgen.generators import builtin, charged_particle, generalised, registry, rotating_bead
@@ -162,7 +163,7 @@ def _position(scenario: str, p: Mapping[str, Any]) -> tuple[Callable[[float], np
     return (lambda q: np.array([q * math.cos(ang), q * math.sin(ang)])), 0.7, np.array([f1, -mass * G])
 
 
-@pytest.mark.parametrize("gen_id", ["generalised.generalised-force", "generalised.generalised-force-linear"])
+@pytest.mark.parametrize("gen_id", ["generalised-force.angular", "generalised-force.linear"])
 def test_generalised_force_by_finite_differences(gen_id: str) -> None:
     h = 1e-5
     seen = set()
@@ -184,7 +185,7 @@ def test_generalised_force_by_finite_differences(gen_id: str) -> None:
 
 def test_generalised_force_conservative_part_is_minus_grad_v() -> None:
     """For the pendulum, gravity's share of Q_θ equals −∂V/∂θ with V = −m g l cos θ."""
-    g = gen("generalised.generalised-force")
+    g = gen("generalised-force.angular")
     for seed in range(200):
         item = g.generate(seed, 0, "numeric")
         assert isinstance(item, NumericItem) and item.variant is not None
@@ -223,7 +224,7 @@ def _newton(p: Mapping[str, Any]) -> tuple[float, float]:
 
 def test_dalembert_matches_newton() -> None:
     scenarios = set()
-    for item in numeric_items("generalised.dalembert"):
+    for item in numeric_items("dalembert.inclines"):
         assert item.variant is not None
         p = item.variant.params
         scenarios.add(p["scenario"])
@@ -232,7 +233,7 @@ def test_dalembert_matches_newton() -> None:
         assert item.answer.value == pytest.approx(acc, rel=1e-9)
     assert scenarios == {"incline-hanging", "double-incline"}
     for seed in range(60):
-        value, mp = mcq_key_value("generalised.dalembert", seed)
+        value, mp = mcq_key_value("dalembert.inclines", seed)
         assert value == round_sig(_newton(mp)[0], 3)
 
 
@@ -298,8 +299,8 @@ def test_lagrangian_eom_key_by_finite_differences_and_distractors_differ() -> No
     rng = np.random.default_rng(1)
     structures = set()
     for seed in range(200):
-        _, key, wrong = shown("generalised.lagrangian-eom", seed)
-        p = gen("generalised.lagrangian-eom").generate(seed).variant.params  # type: ignore[union-attr]
+        _, key, wrong = shown("lagrange.eom-one-dof", seed)
+        p = gen("lagrange.eom-one-dof").generate(seed).variant.params  # type: ignore[union-attr]
         structures.add((p["kinetic"], p["potential"]))
         pts = rng.uniform([-1.2, -1.5, -2.0], [1.2, 1.5, 2.0], size=(5, 3))
         el = np.array([_euler_lagrange_fd(p, *pt) for pt in pts])
@@ -337,8 +338,8 @@ def test_lagrangian_eom_options_distinct_on_the_whole_parameter_grid() -> None:
 
 def test_lagrangian_eom_energy_conserved_along_key_trajectory() -> None:
     for seed in range(0, 40):
-        _, key, _ = shown("generalised.lagrangian-eom", seed)
-        p = gen("generalised.lagrangian-eom").generate(seed).variant.params  # type: ignore[union-attr]
+        _, key, _ = shown("lagrange.eom-one-dof", seed)
+        p = gen("lagrange.eom-one-dof").generate(seed).variant.params  # type: ignore[union-attr]
         f = _eom_fn(key.expr, p)
         mass, pot = _system(p)
 
@@ -368,7 +369,7 @@ def test_lagrangian_eom_displayed_options_match_expressions() -> None:
             (r"\\tfrac\{(\d+)\}\{(\d+)\}", r"(\1/\2)*"), (r"\\(sin|cos) ([a-z])", r"\1(\2)"),
             (r"(\d)([a-z(])", r"\1*\2"), (r"\*\s*\*", "*"), (r"\*\s*([+\-]|$)", r" \1")]
     for seed in range(40):
-        item, key, wrong = shown("generalised.lagrangian-eom", seed)
+        item, key, wrong = shown("lagrange.eom-one-dof", seed)
         p = item.variant.params  # type: ignore[union-attr]
         q = str(p["coord"])
         nums = {sp.Symbol(n, positive=True): int(float(p[n])) for n in ("A", "B", "k", "c")}
@@ -415,7 +416,7 @@ def _bead_el(scenario: str, vals: Mapping[str, float], r: float, v: float, a: fl
 def test_radial_equation_key_by_finite_differences() -> None:
     rng = np.random.default_rng(5)
     for scenario in rotating_bead.SCENARIOS:
-        key, cands = candidates("rotating_bead.radial-equation", {"scenario": scenario})
+        key, cands = candidates("rotating-bead.radial-equation", {"scenario": scenario})
         syms = {s.name: s for s in key.expr.free_symbols}
         for _ in range(4):
             vals = {"m": rng.uniform(0.5, 2), "omega": rng.uniform(0.5, 3), "g": G,
@@ -449,7 +450,7 @@ def _bead_tex_text(tex: str) -> str:
 def test_radial_equation_displayed_options_match_expressions() -> None:
     names = ["r", "rdot", "rddot", "omega", "alpha", "g", "t"]
     for scenario in rotating_bead.SCENARIOS:
-        key, cands = candidates("rotating_bead.radial-equation", {"scenario": scenario})
+        key, cands = candidates("rotating-bead.radial-equation", {"scenario": scenario})
         for cand in [key, *cands]:
             text = _bead_tex_text(cand.tex).replace(" *", "*")
             text = re.sub(r"(g)\s*\*", r"\1*", text)
@@ -461,7 +462,7 @@ def test_radial_equation_displayed_options_match_expressions() -> None:
 
 
 def test_bead_position_matches_integrated_equation_of_motion() -> None:
-    for item in numeric_items("rotating_bead.position", 120):
+    for item in numeric_items("rotating-bead.position", 120):
         assert item.variant is not None
         p = item.variant.params
         w, r0, t_end = float(p["omega"]), float(p["r0"]) / 100, float(p["t"])
@@ -471,7 +472,7 @@ def test_bead_position_matches_integrated_equation_of_motion() -> None:
 
 
 def test_bead_equilibrium_by_root_finding_and_is_unstable() -> None:
-    for item in numeric_items("rotating_bead.equilibrium"):
+    for item in numeric_items("rotating-bead.equilibrium"):
         assert item.variant is not None
         p = item.variant.params
         a, w = math.radians(float(p["alpha"])), float(p["omega"])
@@ -486,7 +487,7 @@ def test_bead_equilibrium_by_root_finding_and_is_unstable() -> None:
 
 
 def test_constraint_class_key_follows_time_dependence() -> None:
-    g = gen("rotating_bead.constraint-class")
+    g = gen("rotating-bead.constraint-class")
     for seed in range(100):
         item = g.generate(seed)
         assert isinstance(item, SingleChoiceItem)
@@ -505,13 +506,16 @@ def _lorentz(qv: float, mv: float, bv: float, ev: float, ef: str, v: np.ndarray)
 
 
 def test_cyclotron_period_from_integrated_lorentz_force() -> None:
-    g = gen("charged_particle.cyclotron-frequency")
+    g = gen("charged-particle.cyclotron-frequency")
     for seed in range(8):
         item = g.generate(seed, 0, "numeric")
         assert isinstance(item, NumericItem) and item.variant is not None
         p = item.variant.params
-        zq, mass, _ = charged_particle.PARTICLES[str(p["particle"])]
-        qv, bv = zq * 1.602176634e-19, float(p["B"]) / 1000
+        charge_number = {"electron": 1, "proton": 1, "deuteron": 1, "alpha": 2}[str(p["particle"])]
+        # the data as printed: e and m from the stem, B in millitesla
+        e_printed, mass = printed_value(item.stem, "e"), printed_value(item.stem, "m")
+        assert abs(e_printed / 1.602176634e-19 - 1) < 1e-3
+        qv, bv = charge_number * e_printed, float(p["B"]) / 1000
         omega_guess = item.answer.value
         scale = 1.0 / omega_guess  # integrate in units of the expected period scale
 
@@ -550,7 +554,7 @@ def test_charged_equation_key_is_lorentz_force_and_distractors_are_not() -> None
         for ef in charged_particle.E_FIELDS:
             for comp in ("x", "y"):
                 params = {"gauge": gauge, "efield": ef, "component": comp}
-                key, cands = candidates("charged_particle.equation-of-motion", params)
+                key, cands = candidates("charged-particle.equation-of-motion", params)
                 idx, accel = (0 if comp == "x" else 1), comp + "ddot"
                 states = []
                 for _ in range(4):
@@ -600,7 +604,7 @@ def test_charged_lagrangian_key_gives_lorentz_force_and_distractors_do_not() -> 
     order = [sp.Symbol(n, real=True) for n in ("x", "y", "z", "xdot", "ydot", "zdot")]
     for gauge in charged_particle.GAUGES:
         for ef in charged_particle.E_FIELDS:
-            key, cands = candidates("charged_particle.lagrangian", {"gauge": gauge, "efield": ef})
+            key, cands = candidates("charged-particle.lagrangian", {"gauge": gauge, "efield": ef})
             c = _charged_state_values(rng)
             consts = {sp.Symbol(n, positive=True): v for n, v in c.items()}
 
@@ -640,10 +644,10 @@ def test_charged_displayed_options_match_expressions() -> None:
     for gauge in charged_particle.GAUGES:
         for ef in charged_particle.E_FIELDS:
             checks: list[tuple[SymbolicCandidate, sp.Expr | None]] = []
-            key, cands = candidates("charged_particle.lagrangian", {"gauge": gauge, "efield": ef})
+            key, cands = candidates("charged-particle.lagrangian", {"gauge": gauge, "efield": ef})
             checks += [(cand, None) for cand in [key, *cands]]
             for comp in ("x", "y"):
-                key, cands = candidates("charged_particle.equation-of-motion",
+                key, cands = candidates("charged-particle.equation-of-motion",
                                         {"gauge": gauge, "efield": ef, "component": comp})
                 acc = sp.Symbol(comp + "ddot", real=True)
                 checks += [(cand, sp.Symbol("m", positive=True) * acc) for cand in [key, *cands]]
@@ -657,8 +661,8 @@ def test_charged_displayed_options_match_expressions() -> None:
 
 
 def test_charged_explanations_state_the_seed_point() -> None:
-    for gen_id in ("charged_particle.lagrangian", "charged_particle.equation-of-motion",
-                   "charged_particle.cyclotron-frequency"):
+    for gen_id in ("charged-particle.lagrangian", "charged-particle.equation-of-motion",
+                   "charged-particle.cyclotron-frequency"):
         item = gen(gen_id).generate(2)
         assert "velocity-dependent" in item.explanation
         assert "does no work" in item.explanation
@@ -679,7 +683,7 @@ def test_worked_numeric_solutions_end_with_units() -> None:
 
 def test_figures_for_the_pendulum_and_the_incline_only() -> None:
     seen = set()
-    for gen_id in ("generalised.generalised-force", "generalised.generalised-force-linear"):
+    for gen_id in ("generalised-force.angular", "generalised-force.linear"):
         for seed in range(40):
             item = gen(gen_id).generate(seed, 0, "numeric")
             assert item.variant is not None

@@ -73,8 +73,8 @@ class _AtwoodNumeric(FormulaGenerator):
             .eq(r"L = \tfrac12 (m_1 + m_2)\dot x^2 + m_1 g x + m_2 g (l - x)")
             .eq(r"\frac{d}{dt}\left[(m_1 + m_2)\dot x\right] - (m_1 - m_2) g = 0 \quad\Rightarrow\quad "
                 r"\ddot x = \frac{(m_1 - m_2) g}{m_1 + m_2}")
-            .sub(r"\ddot x", rf"\frac{{({num(float(p['m1']), 3)} - {num(float(p['m2']), 3)})({G})}}"
-                 rf"{{{num(float(p['m1']), 3)} + {num(float(p['m2']), 3)}}}", qty(v["a"], "m/s^2"))
+            .sub(r"\ddot x", rf"\frac{{({self.given(p, 'm1')} - {self.given(p, 'm2')})({G})}}"
+                 rf"{{{self.given(p, 'm1')} + {self.given(p, 'm2')}}}", qty(v["a"], "m/s^2"))
         )
 
 
@@ -161,7 +161,7 @@ class AtwoodSpeed(_AtwoodNumeric):
         return (
             self.derivation_steps(p, v)
             .eq(r"v^2 = 2\ddot x\,d \quad\Rightarrow\quad v = \sqrt{2\ddot x d}")
-            .sub("v", rf"\sqrt{{2({num(v['a'], 3)})({num(float(p['d']), 3)})}}", qty(v["answer"], "m/s"))
+            .sub("v", rf"\sqrt{{2({num(v['a'], 3)})({self.given(p, 'd')})}}", qty(v["answer"], "m/s"))
         )
 
 

@@ -11,7 +11,7 @@ import sympy as sp
 from quizgen.errors import GenerationError
 from quizgen.generators.base import Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator
-from quizgen.generators.solution import Worked, num, qty
+from quizgen.generators.solution import Worked, qty
 from quizgen.symbolic.mechanics import Derivation, LagrangianModel
 
 TOPIC = "classical-mechanics/lagrange/equations"
@@ -73,7 +73,7 @@ class RotatingWire(FormulaGenerator):
                   "With $r$ as the generalised coordinate:")
             .eq(r"L = T = \tfrac12 m\left(\dot r^2 + \omega^2 r^2\right) \quad\Rightarrow\quad \ddot r = \omega^2 r")
             .eq(r"r(0) = r_0,\ \dot r(0) = 0 \quad\Rightarrow\quad r(t) = r_0\cosh(\omega t)")
-            .sub("r", rf"{num(float(p['r0']), 3)}\cosh\left(({num(float(p['omega']), 3)})({num(float(p['t']), 3)})\right)",
+            .sub("r", rf"{self.given(p, 'r0')}\cosh\left(({self.given(p, 'omega')})({self.given(p, 't')})\right)",
                  qty(v["answer"], "m"))
         )
 

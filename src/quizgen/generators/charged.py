@@ -15,11 +15,13 @@ from quizgen.generators.kit import FormulaGenerator
 from quizgen.generators.solution import Worked, qty
 
 TOPIC = "classical-mechanics/lagrange/equations"
-E = 1.602176634e-19
-PARTICLES = {  # name: (mass kg, charge C, how the stem names it)
-    "proton": (1.67262192e-27, E, "A proton"),
-    "alpha": (6.6446573e-27, 2 * E, "An alpha particle"),
-    "deuteron": (3.3435837e-27, E, "A deuteron"),
+E = 1.6022e-19
+#: name: (mass kg, charge C, how the stem names it) — CODATA 2018 rounded to the five figures
+#: the stem prints; the answer is computed from these printed values.
+PARTICLES = {
+    "proton": (1.6726e-27, E, "A proton"),
+    "alpha": (6.6447e-27, 2 * E, "An alpha particle"),
+    "deuteron": (3.3436e-27, E, "A deuteron"),
 }
 m, q, B = sp.symbols("m q B", positive=True)
 x, y, xd, yd = sp.symbols("x y xdot ydot", real=True)

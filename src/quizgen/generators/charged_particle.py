@@ -272,13 +272,15 @@ class ChargedEquation(SymbolicChoiceGenerator):
         )
 
 
-#: (charge in units of e, mass in kg): CODATA 2018.
-E_CHARGE = 1.602176634e-19
+#: (charge in units of e, mass in kg) as the stem prints them: CODATA 2018 rounded to four
+#: figures. The answer is computed from these printed values, so a student who uses the data
+#: of the question gets the key to its last figure.
+E_CHARGE = 1.602e-19
 PARTICLES: dict[str, tuple[int, float, str]] = {
-    "electron": (-1, 9.1093837015e-31, "an electron"),
-    "proton": (1, 1.67262192369e-27, "a proton"),
-    "deuteron": (1, 3.3435837724e-27, "a deuteron"),
-    "alpha": (2, 6.6446573357e-27, "an alpha particle"),
+    "electron": (-1, 9.109e-31, "an electron"),
+    "proton": (1, 1.673e-27, "a proton"),
+    "deuteron": (1, 3.344e-27, "a deuteron"),
+    "alpha": (2, 6.645e-27, "an alpha particle"),
 }
 
 
@@ -334,7 +336,7 @@ class CyclotronFrequency(FormulaGenerator):
             f"$B = {self.show(p, 'B')}$. Its Lagrangian is $L = T - U$ with the velocity-dependent "
             r"potential $U = -q\,\mathbf v\cdot\mathbf A$, $\mathbf A = \tfrac12\mathbf B\times\mathbf r$. "
             r"Find the angular frequency $\omega$ of its circular motion "
-            rf"($e = 1.602\times 10^{{-19}}\ \mathrm{{C}}$, $m = {num(PARTICLES[str(p['particle'])][1], 4)}"
+            rf"($e = {num(E_CHARGE, 4)}\ \mathrm{{C}}$, $m = {num(PARTICLES[str(p['particle'])][1], 4)}"
             r"\ \mathrm{kg}$)."
         )
 

@@ -6,7 +6,7 @@ by :mod:`quizgen.symbolic.parse`), which variables are ``given`` and which one i
 worked solution, and distractor rules named after the misconception catalogue::
 
     schema: quizgen-generator/1
-    id: yaml.atwood-find-mass
+    id: atwood.heavier-mass
     model: atwood                 # a shipped model (yaml/models/atwood.yaml) or inline
     given: [a, m2, g]
     unknown: m1                   # "solve for any unknown" of the model

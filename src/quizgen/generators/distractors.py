@@ -147,7 +147,8 @@ _ENTRIES: tuple[Misconception, ...] = (
         "3N-plus-k",
         "Constraints added, not subtracted",
         "Counts degrees of freedom as 3N + k (or ignores the constraints).",
-        "Each independent holonomic constraint removes one degree of freedom: n = 3N − k.",
+        "Each independent holonomic constraint removes one degree of freedom: subtract the "
+        "constraints from the number of free coordinates, do not add them.",
     ),
     Misconception(
         "rigid-body-3-dof",
@@ -280,6 +281,12 @@ _ENTRIES: tuple[Misconception, ...] = (
         "Plane counted for space",
         "Counts 2 coordinates per particle (motion in a plane) although the particles move in space.",
         "In three dimensions each free particle has 3 coordinates.",
+    ),
+    Misconception(
+        "space-for-plane",
+        "Space counted for a plane",
+        "Counts 3 coordinates per particle although the particles are confined to a plane.",
+        "In a plane each free particle has 2 coordinates, not 3.",
     ),
     Misconception(
         "constraints-ignored",

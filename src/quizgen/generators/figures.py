@@ -28,17 +28,23 @@ def _fmt(x: float, unit: str) -> str:
 
 
 @lru_cache(maxsize=4096)
-def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None) -> Figure:
-    """A bob on a string at angle ``theta_deg`` from the vertical, with the angle marked."""
-    w, h = 6.0, 6.0
+def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None,
+             rod: bool = False) -> Figure:
+    """A bob on a string at angle ``theta_deg`` from the vertical, with the angle marked.
+
+    With ``rod`` the bob is on a light rigid rod about a pin (a string goes slack beyond
+    90°); the figure grows upwards so a bob above the pivot stays inside it."""
+    w, h = 6.0, (10.0 if theta_deg > 90 else 6.0)
     pivot = (3.0, 5.5)
     r = 4.0
     th = math.radians(theta_deg)
     bob = (pivot[0] + r * math.sin(th), pivot[1] - r * math.cos(th))
+    support: Primitive = (Circle(center=pivot, radius=0.15) if rod
+                          else Line(start=(1.5, 5.5), end=(4.5, 5.5), width=2.0))
     els: list[Primitive] = [
-        Line(start=(1.5, 5.5), end=(4.5, 5.5), width=2.0),
+        support,
         Line(start=pivot, end=(pivot[0], pivot[1] - r), dashed=True),
-        Line(start=pivot, end=bob),
+        Line(start=pivot, end=bob, width=2.5) if rod else Line(start=pivot, end=bob),
         Circle(center=bob, radius=0.25, fill="#555555"),
         Arc(center=pivot, radius=1.2, start_deg=-90.0, end_deg=-90.0 + theta_deg),
         Label(at=(pivot[0] + 0.5, pivot[1] - 1.6), text=f"$\\theta_0 = {theta_deg:g}^\\circ$",
@@ -51,8 +57,9 @@ def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None) ->
     if mass_kg is not None:
         els.append(Label(at=(bob[0], bob[1] + 0.45), text=f"$m = {_fmt(mass_kg, 'kg')}$",
                          anchor="above", size=0.8))
+    on = " on a rigid rod" if rod else ""
     return Figure(width=w, height=h, elements=els, caption="Simple pendulum",
-                  alt=f"Pendulum of length {length_m:g} m displaced by {theta_deg:g} degrees.")
+                  alt=f"Pendulum{on} of length {length_m:g} m displaced by {theta_deg:g} degrees.")
 
 
 @lru_cache(maxsize=4096)

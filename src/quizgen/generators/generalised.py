@@ -20,7 +20,7 @@ from quizgen.generators import figures
 from quizgen.generators.base import Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericCandidate, NumericRules, SymbolicCandidate
-from quizgen.generators.solution import Worked, num, qty
+from quizgen.generators.solution import Worked, qty
 from quizgen.symbolic.mechanics import LagrangianModel, generalised_force
 
 EQUATIONS = "classical-mechanics/lagrange/equations"
@@ -140,8 +140,8 @@ class _GeneralisedForce(FormulaGenerator):
     def _numbers(self, p: Mapping[str, ParamValue]) -> str:
         scenario = str(p["scenario"])
         a = f"{float(p['angle']):g}^\\circ"
-        f1, f2 = num(float(p["F1"]), 3), num(float(p["F2"]), 3)
-        length, mass = num(float(p["length"]), 3), num(float(p["m"]), 3)
+        f1, f2 = self.given(p, "F1"), self.given(p, "F2")
+        length, mass = self.given(p, "length"), self.given(p, "m")
         if scenario == "polar-theta":
             return rf"{length}\left[-({f1})\sin {a} + ({f2})\cos {a}\right]"
         if scenario == "polar-r":
@@ -197,8 +197,8 @@ class GeneralisedForceAngular(_GeneralisedForce):
                 "A particle moves in the $xy$-plane; its generalised coordinates are the polar "
                 r"coordinates $(r, \theta)$ with $x = r\cos\theta$, $y = r\sin\theta$. At the instant "
                 f"when $r = {self.show(p, 'length')}$ and ${a}$ it is acted on by the force "
-                rf"$\mathbf F = ({num(float(p['F1']), 3)}\,\hat{{\mathbf x}} + "
-                rf"{num(float(p['F2']), 3)}\,\hat{{\mathbf y}})\ \mathrm{{N}}$. Find the generalised "
+                rf"$\mathbf F = ({self.given(p, 'F1')}\,\hat{{\mathbf x}} + "
+                rf"{self.given(p, 'F2')}\,\hat{{\mathbf y}})\ \mathrm{{N}}$. Find the generalised "
                 r"force $Q_\theta = \mathbf F\cdot\partial\mathbf r/\partial\theta$."
             ).replace("+ -", "- ")
         return (
@@ -256,8 +256,8 @@ class GeneralisedForceLinear(_GeneralisedForce):
                 "A particle moves in the $xy$-plane; its generalised coordinates are the polar "
                 r"coordinates $(r, \theta)$ with $x = r\cos\theta$, $y = r\sin\theta$. At the instant "
                 rf"when $r = {self.show(p, 'length')}$ and $\theta = {angle}$ it is acted on by the "
-                rf"force $\mathbf F = ({num(float(p['F1']), 3)}\,\hat{{\mathbf x}} + "
-                rf"{num(float(p['F2']), 3)}\,\hat{{\mathbf y}})\ \mathrm{{N}}$. Find the generalised "
+                rf"force $\mathbf F = ({self.given(p, 'F1')}\,\hat{{\mathbf x}} + "
+                rf"{self.given(p, 'F2')}\,\hat{{\mathbf y}})\ \mathrm{{N}}$. Find the generalised "
                 r"force $Q_r = \mathbf F\cdot\partial\mathbf r/\partial r$."
             ).replace("+ -", "- ")
         return (
@@ -388,7 +388,7 @@ class DAlembert(FormulaGenerator):
         w.text("The tension and the normal reactions are forces of constraint and do no virtual "
                "work; only gravity and the reversed effective forces $-m_i\\ddot{\\mathbf r}_i$ "
                "remain. With one coordinate $x$ (the distance each block moves along the string):")
-        m1s, m2s = num(float(p["m1"]), 3), num(float(p["m2"]), 3)
+        m1s, m2s = self.given(p, "m1"), self.given(p, "m2")
         a_s, b_s = f"{float(p['alpha']):g}^\\circ", f"{float(p['beta']):g}^\\circ"
         if str(p["scenario"]) == "incline-hanging":
             w.eq(r"\left[m_2 g - m_2\ddot x\right]\delta x + \left[-m_1 g\sin\alpha - m_1\ddot x\right]"
@@ -619,8 +619,11 @@ class LagrangianEquation(SymbolicChoiceGenerator):
         nums = self.numbers(p)
         mtex = render(mass, coord, nums)
         qdt = rf"\dot{{{coord}}}"
-        t_tex = (rf"\tfrac12\,{mtex}\,{qdt}^{{2}}" if mass.is_number or str(p["kinetic"]) == "constant"
-                 else rf"\tfrac12\left({mtex}\right){qdt}^{{2}}")
+        if mass.is_number or str(p["kinetic"]) == "constant":  # ½A folded: q̇², 3/2 q̇², 2 q̇²
+            half_a = render(mass / 2, coord, nums)
+            t_tex = f"{qdt}^{{2}}" if half_a == "1" else f"{half_a}\\,{qdt}^{{2}}"
+        else:
+            t_tex = rf"\tfrac12\left({mtex}\right){qdt}^{{2}}"
         return t_tex, render(V, coord, nums)
 
     def stem(self, params: Mapping[str, ParamValue]) -> str:

@@ -89,6 +89,11 @@ def _show(value: float, unit: str, decimals: int) -> str:
     return f"{text}\\ {unit_tex(unit)}" if unit else text
 
 
+def integer_figures(x: float) -> int:
+    """Significant figures that show a count as an integer (9, not 9.00; 33, not 33.0)."""
+    return max(1, len(str(abs(round(x)))))
+
+
 def key_value(x: float) -> float:
     """The stored answer: 12 significant digits, so ulp-level libm differences never show."""
     return float(f"{x:.12g}")
@@ -152,6 +157,14 @@ class PhysicsGenerator(Generator):
             self.__dict__["_param_by_name"] = by_name
         unit, decimals = by_name[name]
         return _show(float(v), unit, decimals)
+
+    def given(self, params: Mapping[str, ParamValue], name: str) -> str:
+        """A parameter's number as the stem prints it, without its unit (for substitutions)."""
+        v = params[name]
+        if isinstance(v, str):
+            return v
+        decimals = next(q.display_decimals for q in self.params if q.name == name)
+        return _show(float(v), "", decimals)
 
     def _meta(self) -> dict[str, Any]:
         return {
@@ -288,19 +301,20 @@ class FormulaGenerator(PhysicsGenerator):
         stem = self.stem(params, values)
         worked = self.worked(params, values).render()
         fig = self.figure(params) if self.with_figure else None
+        rules = self.option_rules()
         if form == "numeric":
             answer = NumericAnswer(
                 value=key_value(key), tolerance_rel=self.tol_rel, unit=self.answer_unit,
-                sig_figs=self.sig,
+                sig_figs=integer_figures(key) if rules.integer else self.sig,
             )
             item: Item = NumericItem(stem=stem, answer=answer, explanation=worked, figure=fig,
                                      **self._meta())
             return item, None
-        rules = self.option_rules()
+        shown = (qty(key, self.answer_unit, integer_figures(key)) if rules.integer
+                 else qty(key, self.answer_unit, rules.sig))
         oset = numeric_options(
             key, self.candidates(params, values), self.answer_unit, self.option_rng(rng),
-            rules=rules,
-            key_feedback=f"Correct: ${self.answer_symbol} = {qty(key, self.answer_unit, rules.sig)}$.",
+            rules=rules, key_feedback=f"Correct: ${self.answer_symbol} = {shown}$.",
         )
         item = SingleChoiceItem(stem=stem, options=oset.options, explanation=worked, figure=fig,
                                 **self._meta())

@@ -14,7 +14,7 @@ from quizgen.errors import GenerationError
 from quizgen.generators.base import Param, ParamValue
 from quizgen.generators.kit import ConceptChoiceGenerator, FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericRules, SymbolicCandidate, TextCandidate
-from quizgen.generators.solution import Worked, num, qty
+from quizgen.generators.solution import Worked, qty
 from quizgen.symbolic.mechanics import Derivation, LagrangianModel, generalised_force
 
 EQUATIONS = "classical-mechanics/lagrange/equations"
@@ -131,8 +131,8 @@ class TablePulley(FormulaGenerator):
             .eq(r"\sum_i (\vec F_i - \dot{\vec p}_i)\cdot\delta\vec r_i = "
                 r"(0 - m_1 a)\,\delta x + (m_2 g - m_2 a)\,\delta x = 0")
             .eq(r"a = \frac{m_2 g}{m_1 + m_2}")
-            .sub("a", rf"\frac{{({num(float(p['m2']), 3)})({G})}}{{{num(float(p['m1']), 3)} + "
-                 rf"{num(float(p['m2']), 3)}}}", qty(v["answer"], "m/s^2"))
+            .sub("a", rf"\frac{{({self.given(p, 'm2')})({G})}}{{{self.given(p, 'm1')} + "
+                 rf"{self.given(p, 'm2')}}}", qty(v["answer"], "m/s^2"))
         )
 
 

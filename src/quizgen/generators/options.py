@@ -168,7 +168,9 @@ def _near_miss(key: float, rules: NumericRules) -> Iterator[NumericCandidate]:
     """The documented fallback ladder, produced lazily (usually never reached)."""
     if rules.integer:
         for step in (1, -1, 2, -2, 3, -3, 4, 5, 6):
-            yield NumericCandidate(float(round(key) + step), "near-miss")
+            yield NumericCandidate(float(round(key) + step), "near-miss",
+                                   f"This count is off by {abs(step)}: recount the coordinates "
+                                   "and the constraints one by one.")
         return
     for f in NEAR_MISS_FACTORS:
         yield NumericCandidate(key * f, "near-miss")

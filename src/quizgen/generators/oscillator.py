@@ -78,7 +78,7 @@ class _OscillatorTiming(FormulaGenerator):
             Worked()
             .eq(r"L = \tfrac12 m\dot x^2 - \tfrac12 k x^2 \quad\Rightarrow\quad m\ddot x + k x = 0, "
                 r"\qquad \omega = \sqrt{\frac{k}{m}}")
-            .sub(r"\omega", rf"\sqrt{{\frac{{{num(float(p['k']), 3)}}}{{{num(float(p['m']), 3)}}}}}",
+            .sub(r"\omega", rf"\sqrt{{\frac{{{self.given(p, 'k')}}}{{{self.given(p, 'm')}}}}}",
                  qty(v["omega"], "rad/s"))
         )
         if self.ask == "f":
@@ -162,7 +162,7 @@ class Energy(FormulaGenerator):
             .text("The energy $h = T + V$ is conserved (L has no explicit time); at a turning "
                   "point $\\dot x = 0$ and $x = A$. The mass is not needed.")
             .eq(r"E = \tfrac12 m\dot x^2 + \tfrac12 k x^2 = \tfrac12 k A^2")
-            .sub("E", rf"\tfrac12 ({num(float(p['k']), 3)})({num(float(p['A']) / 100, 3)})^2",
+            .sub("E", rf"\tfrac12 ({self.given(p, 'k')})({num(float(p['A']) / 100, 3)})^2",
                  qty(v["answer"], "J"))
         )
 

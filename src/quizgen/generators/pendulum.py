@@ -143,7 +143,20 @@ class _PendulumPeriod(FormulaGenerator):
     answer_symbol = "T"
 
     def figure(self, params: Mapping[str, ParamValue]) -> Figure | None:
-        return figures.pendulum(float(params["l"]), float(params["theta0"]))
+        theta0 = float(params["theta0"])
+        return figures.pendulum(float(params["l"]), theta0, rod=needs_rod(theta0))
+
+
+def needs_rod(theta0_deg: float) -> bool:
+    """A string goes slack beyond 90°: its tension at release, m g cos θ₀, would be negative."""
+    return theta0_deg > 90
+
+
+def suspension(theta0_deg: float) -> tuple[str, str]:
+    """(what the bob hangs on, a remark after the amplitude): a string up to 90°, a rod beyond."""
+    if needs_rod(theta0_deg):
+        return "A pendulum, a small bob on a light rigid rod", " (a string would go slack)"
+    return "A simple pendulum, a small bob on a light inextensible string", ""
 
 
 class SmallAnglePeriod(_PendulumPeriod):
@@ -185,7 +198,7 @@ class SmallAnglePeriod(_PendulumPeriod):
             Worked()
             .eq(r"\ddot\theta + \frac{g}{l}\sin\theta = 0 \;\xrightarrow{\ \sin\theta\approx\theta\ }\; "
                 r"\ddot\theta + \frac{g}{l}\theta = 0, \qquad \omega = \sqrt{\frac{g}{l}}")
-            .sub(r"\omega", rf"\sqrt{{\frac{{{G}}}{{{num(float(p['l']), 3)}}}}}", qty(v["omega"], "rad/s"))
+            .sub(r"\omega", rf"\sqrt{{\frac{{{G}}}{{{self.given(p, 'l')}}}}}", qty(v["omega"], "rad/s"))
             .sub("T", r"\frac{2\pi}{\omega} = 2\pi\sqrt{\frac{l}{g}}", qty(v["answer"], "s"))
         )
 
@@ -228,9 +241,11 @@ class LargeAmplitudePeriod(_PendulumPeriod):
         }, ("l", "g", "K", "Kk", "Kdeg")
 
     def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
+        theta0 = float(p["theta0"])
+        what, remark = suspension(theta0)
         return (
-            f"A simple pendulum of length $l = {self.show(p, 'l')}$ is released from rest at "
-            rf"$\theta_0 = {float(p['theta0']):g}^\circ$, far beyond the small-angle regime. The exact "
+            f"{what} of length $l = {self.show(p, 'l')}$, is released from rest at "
+            rf"$\theta_0 = {theta0:g}^\circ${remark}, far beyond the small-angle regime. The exact "
             r"period is $T = 4\sqrt{l/g}\,K(m)$ with $m = \sin^2(\theta_0/2)$ and "
             r"$K(m) = \int_0^{\pi/2} \frac{d\varphi}{\sqrt{1 - m\sin^2\varphi}}$. Find $T$ "
             rf"($g = {G}\ \mathrm{{m/s^{{2}}}}$)."
@@ -245,7 +260,7 @@ class LargeAmplitudePeriod(_PendulumPeriod):
             .eq(r"T = 4\sqrt{\frac{l}{g}}\,K\!\left(\sin^2\frac{\theta_0}{2}\right)")
             .sub("m", rf"\sin^2 {t0 / 2:g}^\circ", num(math.sin(math.radians(t0) / 2) ** 2, 4))
             .sub("K(m)", r"\int_0^{\pi/2} \frac{d\varphi}{\sqrt{1 - m\sin^2\varphi}}", num(v["K"], 5))
-            .sub("T", rf"4\sqrt{{\frac{{{num(float(p['l']), 3)}}}{{{G}}}}}\times {num(v['K'], 5)}",
+            .sub("T", rf"4\sqrt{{\frac{{{self.given(p, 'l')}}}{{{G}}}}}\times {num(v['K'], 5)}",
                  qty(v["answer"], "s", 4))
             .text(f"The small-angle formula would give ${qty(v['T0'], 's', 4)}$, which is too short.")
         )

@@ -309,13 +309,20 @@ class BeadConstraintClass(ConceptChoiceGenerator):
                 r"z\tan\alpha = \sqrt{x^{2} + y^{2}}")
 
     def choices(self, params: Mapping[str, ParamValue]) -> tuple[str, list[TextCandidate]]:
-        if params["motion"] == "rotating":
-            return _HR, [TextCandidate(_HS, "rheonomous-scleronomous-swap"),
-                         TextCandidate(_NR, "holonomy-misjudged"),
-                         TextCandidate(_NS, "holonomic-vs-scleronomous")]
-        return _HS, [TextCandidate(_HR, "rheonomous-scleronomous-swap"),
-                     TextCandidate(_NS, "holonomy-misjudged"),
-                     TextCandidate(_NR, "holonomic-vs-scleronomous")]
+        from quizgen.generators.constraints import classification_feedback
+
+        rotating = params["motion"] == "rotating"
+        time_fb, holo_fb = classification_feedback(True, rotating)
+        if rotating:
+            time_fb += " The wire's direction ωt changes with time."
+        both = f"Both halves are wrong. {holo_fb} {time_fb}"
+        if rotating:
+            return _HR, [TextCandidate(_HS, "rheonomous-scleronomous-swap", time_fb),
+                         TextCandidate(_NR, "holonomy-misjudged", holo_fb),
+                         TextCandidate(_NS, "holonomic-vs-scleronomous", both)]
+        return _HS, [TextCandidate(_HR, "rheonomous-scleronomous-swap", time_fb),
+                     TextCandidate(_NS, "holonomy-misjudged", holo_fb),
+                     TextCandidate(_NR, "holonomic-vs-scleronomous", both)]
 
     def stem(self, params: Mapping[str, ParamValue]) -> str:
         if params["motion"] == "rotating":

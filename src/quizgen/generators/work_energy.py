@@ -147,6 +147,12 @@ class PathWork(FormulaGenerator):
             f"$(X, Y) = ({self.show(p, 'X')},\\ {self.show(p, 'Y')})$ along the curve ${path}$."
         )
 
+    @staticmethod
+    def _sum(p: Mapping[str, ParamValue]) -> str:
+        """α + nβ with the numbers (N/m) put in; n = 1 shows no factor."""
+        n, a, b = int(p["n"]), f"{float(p['alpha']):g}", f"{float(p['beta']):g}"
+        return f"{a} + {b}" if n == 1 else rf"{a} + {n}\times {b}"
+
     def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
         n = int(p["n"])
         return (
@@ -154,7 +160,7 @@ class PathWork(FormulaGenerator):
             .text(r"Parametrise the path: $x = Xs$, $y = Y s^{n}$ for $0 \le s \le 1$.")
             .eq(r"W = \int_C \vec F\cdot d\vec r = \int_0^1 \left(\alpha y \frac{dx}{ds} + \beta x \frac{dy}{ds}\right) ds"
                 r" = \frac{XY(\alpha + n\beta)}{n+1}")
-            .sub("W", rf"\frac{{({self.show(p, 'X')})({self.show(p, 'Y')})(\alpha + {n}\beta)}}{{{n + 1}}}",
+            .sub("W", rf"\frac{{({self.show(p, 'X')})({self.show(p, 'Y')})({self._sum(p)})}}{{{n + 1}}}",
                  qty(v["answer"], "J"))
             .text(r"Since $\nabla\times\vec F = (\beta - \alpha)\,\hat k$, the result depends on the path "
                   r"unless $\alpha = \beta$.")
@@ -212,7 +218,7 @@ class InclineDrop(FormulaGenerator):
                   "$T_1 + V_1 = T_2 + V_2$:")
             .eq(r"\tfrac12 m v_0^2 + m g d\sin\alpha = \tfrac12 m v^2 \quad\Rightarrow\quad v = \sqrt{v_0^2 + 2 g d \sin\alpha}")
             .sub("h", rf"({self.show(p, 'd')})\sin {float(p['alpha']):g}^\circ", qty(v["h"], "m"))
-            .sub("v", rf"\sqrt{{({num(float(p['v0']), 3)})^2 + 2({G})({num(v['h'], 3)})}}",
+            .sub("v", rf"\sqrt{{({self.given(p, 'v0')})^2 + 2({G})({num(v['h'], 3)})}}",
                  qty(v["answer"], "m/s"))
         )
 

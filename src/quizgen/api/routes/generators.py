@@ -105,8 +105,9 @@ def upload_generator(body: GeneratorUpload, repo: Repo, user: User, cfg: Config)
     """Upload a declarative YAML generator (validated and sandboxed before it is stored)."""
     owner = svc.require_user(user)
     gen = time_boxed(cfg.request_timeout_seconds, _load_yaml, body.source, body.filename)
-    if _builtin(gen.id) is not None:
-        raise ConflictError(f"generator id {gen.id!r} is taken by a built-in generator")
+    for name in (gen.id, *gen.aliases):  # an alias would give the built-in's item ids
+        if _builtin(name) is not None:
+            raise ConflictError(f"generator id {name!r} is taken by a built-in generator")
     doc = repo.add_doc(KIND, owner, gen.id, {"source": body.source, "filename": body.filename},
                        visibility=body.visibility)
     return _public(gen, doc, user.name)
