@@ -249,11 +249,31 @@ def test_seed_fixed_position_options() -> None:
     assert n == 3
 
 
-def test_debatable_seed_keys_are_flagged() -> None:
+def test_reworded_seed_keys_are_the_only_right_option() -> None:
+    """cm-seed-20 had two right options (holonomic and scleronomous), cm-seed-14 a false key:
+    both are reworded (same key letter, same source line) and documented in NOTES.md."""
     by_id = _by_id()
+    notes = NOTES.read_text(encoding="utf-8")
+    reworded = notes.split("## Seed questions reworded", 1)[1].split("\n## ", 1)[0]
     atwood, velocity = by_id["cm-seed-20"], by_id["cm-seed-14"]
-    assert "debatable" in atwood.explanation and "scleronomous" in atwood.explanation
-    assert "debatable" in velocity.explanation and "magnetic" in velocity.explanation
+    for it in (atwood, velocity):
+        assert isinstance(it, SingleChoiceItem)
+        assert "reworded-seed" in it.tags and "debatable-key" not in it.tags
+        assert f"`{it.id}`" in reworded
+    assert isinstance(atwood, SingleChoiceItem) and isinstance(velocity, SingleChoiceItem)
+    # holonomic and scleronomous: no option other than the key may be true of the machine
+    wrong = [o.text.lower() for o in atwood.options if not o.correct]
+    assert "scleronomous" not in wrong and any("not holonomic" in w for w in wrong)
+    # the keyed statement must not claim that a velocity-dependent potential is non-conservative
+    assert "non-conservative" not in velocity.stem
+    assert "velocit" in velocity.stem or "generalised" in velocity.stem
+
+
+def test_debatable_seed_keys_are_listed() -> None:
+    notes = NOTES.read_text(encoding="utf-8")
+    debatable = notes.split("## Debatable keys", 1)[1].split("\n## ", 1)[0]
+    assert "`cm-seed-09`" in debatable
+    assert "debatable-key" in _by_id()["cm-seed-09"].tags
 
 
 # ----------------------------------------------------------------------------- coverage and types

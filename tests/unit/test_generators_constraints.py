@@ -66,3 +66,21 @@ def test_pulley_virtual_displacements() -> None:
         work = key * ds - p["m"] * G * ds / p["n"]
         assert abs(work) <= 1e-9 * key * ds
     check_mcq_key("virtual-work.pulley", lambda p: p["m"] * G / p["n"])
+
+
+def test_degrees_of_freedom_feedback_quotes_the_rule_of_the_system() -> None:
+    """2N − k in a plane, 6 per free rigid body: no option feedback quotes 3N − k there."""
+    rule = {"space": "3N − k", "plane": "2N − k", "rigid": "6R + 3N − k"}
+    seen = set()
+    for p, item in mcq_variants("constraints.degrees-of-freedom", 120):
+        seen.add(p["scenario"])
+        for o in item.options:
+            if o.correct or o.misconception == "near-miss":
+                continue
+            assert rule[p["scenario"]] in o.feedback, (p["scenario"], o.misconception, o.feedback)
+            if p["scenario"] != "space":
+                assert "n = 3N − k" not in o.feedback, (p["scenario"], o.feedback)
+            if p["scenario"] == "rigid" and o.misconception == "rigid-body-3-dof":
+                assert "6 degrees of freedom" in o.feedback
+        assert re.fullmatch(r"Correct: \$n = \d+\$\.", item.options[item.correct_index()].feedback)
+    assert seen == set(rule)

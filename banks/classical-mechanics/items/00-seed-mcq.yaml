@@ -201,7 +201,7 @@ items:
     topic: classical-mechanics/constraints/classification
     bloom: understand
     difficulty: 2
-    tags: [seed, constraints, definition]
+    tags: [seed, constraints, definition, debatable-key]
     source: {document: source/000_177a6ea2e813786c.txt, label: "(9)", position: 9, line: 1024}
 
   - id: cm-seed-10
@@ -296,7 +296,10 @@ items:
 
   - id: cm-seed-14
     type: single_choice
-    stem: For a non-conservative system, the potential depends on ____.
+    stem: >-
+      When a force is not derivable from an ordinary potential $V(q_j)$ (the chapter's
+      "Case II"), Lagrange's equations keep the form with $L=T-U$, where the generalised
+      potential $U$ depends on the coordinates $q_j$ and also on the generalised ____.
     options:
       - text: position
       - text: force
@@ -304,21 +307,20 @@ items:
       - text: velocity
         correct: true
     explanation: |-
-      The seed's key is (d), following the chapter's "Case II": if the potential is
-      velocity dependent, a *generalised potential* $U(q_j,\dot{q}_j)$ with
+      A **generalised potential** $U(q_j,\dot{q}_j)$ depends on the coordinates and on the
+      generalised velocities $\dot{q}_j$; the generalised forces follow from
       $$Q_j=-\frac{\partial U}{\partial q_j}+\frac{d}{dt}\left(\frac{\partial U}{\partial \dot{q}_j}\right),$$
-      Lagrange's equations still hold with $L=T-U$.
+      and Lagrange's equations hold with $L=T-U$. The standard example is a charge in a
+      magnetic field, $U=q\phi-q\vec{A}\cdot\vec{v}$. The position is already among the
+      coordinates; the generalised force $Q_j$ is what $U$ yields, not one of its arguments;
+      and the momentum is not a variable of $L(q_j,\dot{q}_j,t)$.
 
-      **The key is debatable.** A velocity-dependent potential does not by itself make a
-      system non-conservative. The standard example is a charge in a static magnetic field,
-      $U=q\phi-q\vec{A}\cdot\vec{v}$: the magnetic force $q\vec{v}\times\vec{B}$ is always
-      perpendicular to $\vec{v}$ and does no work, and the energy $T+q\phi$ is conserved.
-      Conversely, genuinely dissipative forces such as friction usually have no potential at
-      all. The answer is kept as (d) because it is the seed's key.
+      A velocity-dependent potential does not by itself make a system non-conservative: the
+      magnetic force $q\vec{v}\times\vec{B}$ is perpendicular to $\vec{v}$ and does no work.
     topic: classical-mechanics/lagrange/equations
     bloom: understand
     difficulty: 3
-    tags: [seed, generalised-potential, velocity-dependent-potential, debatable-key]
+    tags: [seed, generalised-potential, velocity-dependent-potential, reworded-seed]
     source: {document: source/000_177a6ea2e813786c.txt, label: "(13)", position: 14, line: 1060}
 
   - id: cm-seed-15
@@ -443,22 +445,19 @@ items:
       - text: Holonomic
         correct: true
       - text: Non-holonomic
-      - text: Scleronomous
+      - text: Scleronomous but not holonomic
       - text: Rheonomous
     explanation: |-
-      The seed's key is (a), as the chapter states: "Atwood's machine is a holonomic
-      conservative system". Its single constraint, that the string has constant length
-      (the masses are at depths $x$ and $l-x$ below the pulley), is an equation among the
-      coordinates, so it is **holonomic**, and gravity is conservative.
-
-      **The key is debatable:** the constraint equation does not contain the time
-      explicitly, so Atwood's machine is *also* **scleronomous**, and option (c) is equally
-      true. Only (b) and (d) are actually wrong. The answer is kept as (a) because it is the
-      seed's key; a better question would ask for both.
+      The single constraint of Atwood's machine, that the string has constant length (the
+      masses are at depths $x$ and $l-x$ below the pulley), is an equation among the
+      coordinates, so the machine is **holonomic**, and gravity is conservative. The
+      constraint does not contain the time, so the machine is also scleronomous, which
+      rules out "rheonomous"; "scleronomous but not holonomic" is false because the
+      constraint is holonomic.
     topic: classical-mechanics/lagrange/atwood
     bloom: understand
     difficulty: 2
-    tags: [seed, atwood-machine, holonomic, debatable-key]
+    tags: [seed, atwood-machine, holonomic, reworded-seed]
     source: {document: source/000_177a6ea2e813786c.txt, label: "(19)", position: 20, line: 1102}
 
   - id: cm-seed-21

@@ -145,6 +145,12 @@ def _omega_t(p: Mapping[str, ParamValue]) -> str:
     return "t" if w == 1 else f"{w:g}\\,t"
 
 
+def _coef(p: Mapping[str, ParamValue], name: str) -> str:
+    """A coefficient as printed: nothing for 1."""
+    v = float(p[name])
+    return "" if v == 1 else f"{v:g}"
+
+
 def _rate_t(p: Mapping[str, ParamValue], name: str) -> str:
     """u t as printed (``t`` alone for a coefficient 1)."""
     v = float(p[name])
@@ -167,8 +173,8 @@ _TEMPLATES: tuple[_Template, ...] = (
               "a pendulum bob whose string is paid out at a steady rate", True, True),
     _Template(lambda p: f"x^{{2}} + y^{{2}} + z^{{2}} - {_f(p, 'L')}^{{2}} \\ge 0",
               "a particle placed on top of a fixed sphere, free to slide off", False, False),
-    _Template(lambda p: f"dx - {_f(p, 'L')}\\sin\\theta\\,d\\phi = 0,\\quad "
-                        f"dy + {_f(p, 'L')}\\cos\\theta\\,d\\phi = 0",
+    _Template(lambda p: f"dx - {_coef(p, 'L')}\\sin\\theta\\,d\\phi = 0,\\quad "
+                        f"dy + {_coef(p, 'L')}\\cos\\theta\\,d\\phi = 0",
               "a vertical disc rolling without slipping on a horizontal plane", False, False),
     _Template(lambda p: f"x^{{2}} + y^{{2}} + z^{{2}} - ({_f(p, 'L')} + {_rate_t(p, 'u')})^{{2}} \\ge 0",
               "a particle outside a balloon that is being inflated", False, True),
