@@ -55,3 +55,38 @@ def test_qti12_scoring_of_shipped_content(fmt: str, content: list[Item]) -> None
     assert runs > 4 * len(content)
     assert not bad, f"{len(bad)} of {runs} responses mis-scored:\n" + "\n".join(
         map(str, bad[:20]))
+
+
+@pytest.fixture(scope="module")
+def paper_sets() -> list[tuple[str, list[Item]]]:
+    """Every set of every shipped paper, as assembled (options in the set's order)."""
+    from pathlib import Path
+
+    from quizgen.assemble import assemble
+    from quizgen.bank.files import shipped_banks
+    from quizgen.papers.build import resolve_candidates
+    from quizgen.papers.spec import load_spec
+
+    out: list[tuple[str, list[Item]]] = []
+    for folder in shipped_banks():
+        for path in sorted(Path(folder, "papers").glob("*.yaml")):
+            spec = load_spec(path)
+            candidates, _ = resolve_candidates(spec, ())
+            for s in assemble(spec, candidates).sets:
+                out.append((f"{path.stem}/{s.letter}", [q.item for q in s.questions]))
+    return out
+
+
+@pytest.mark.parametrize("fmt", ["qti21", "qti30", "qti12", "canvas-qti"])
+def test_scoring_of_every_shipped_paper_set(fmt: str,
+                                            paper_sets: list[tuple[str, list[Item]]]) -> None:
+    assert len(paper_sets) >= 6
+    bad_all: list[str] = []
+    for label, items in paper_sets:
+        data, _ = export_bytes(fmt, items)
+        if fmt in ("qti21", "qti30"):
+            _, bad = check_v2(items, data, lambda i: ncname(i.id))
+        else:
+            _, bad = check_qti12(items, data, canvas=fmt == "canvas-qti")
+        bad_all += [f"{label}: {b}" for b in bad]
+    assert not bad_all, "\n".join(bad_all[:20])
