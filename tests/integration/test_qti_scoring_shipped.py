@@ -1,7 +1,7 @@
 """Every shipped item and generator variant scores right in QTI 2.1, 3.0, 1.2 and Canvas.
 
-The shipped bank, three variants of every generator and form (seed 7), and the fixture items
-go through each exporter; the spec evaluators in tests/ then score each numeric item at its
+The shipped bank, three variants of every generator and form (seed 7), the fixture items and
+every set of both shipped papers go through each exporter; the spec evaluators in tests/ then score each numeric item at its
 key, both bounds and just inside and outside each bound, and every other item at its right and
 wrong responses (see tests/qti_scoring.py).
 """

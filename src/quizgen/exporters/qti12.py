@@ -6,7 +6,9 @@ settings: a Common Cartridge manifest, ``assessment_meta.xml`` quiz settings, Ca
 (``<img class="equation_image" data-equation-content="…">``), files under
 ``web_resources/`` referenced through ``$IMS-CC-FILEBASE$``, and warnings wherever Canvas
 cannot hold what the item says (negative marks, case-sensitive answers, per-item shuffling…).
-Scores use Canvas's convention: ``SCORE`` is a percentage of ``points_possible``.
+Scores use Canvas's convention: ``SCORE`` is a percentage of ``points_possible``; the
+``resprocessing`` follows the QTI 1.2 rules (conditions side by side must all hold, processing
+stops at the first true condition unless ``continue="Yes"``), which Canvas reads the same way.
 The assessment file is streamed into the zip item by item.
 """
 

@@ -7,7 +7,8 @@ Items are built in QTI 2.1 vocabulary; the 3.0 flavour renames elements to ``qti
 attributes to kebab-case (the two versions share one information model).
 
 Scoring: choice credit travels as a ``mapping`` (fractions × marks); a single-choice penalty
-(``negative_marks``) is the mapping's ``defaultValue``. Feedback is ``modalFeedback``: per
+(``negative_marks``) is the mapping's ``defaultValue``; a numeric answer is right between
+explicit decimal bounds (``gte``/``lte``), which every engine reads alike for any key sign. Feedback is ``modalFeedback``: per
 option on ``FEEDBACK``, general feedback and worked solution on ``FEEDBACK_GENERAL``.
 """
 
