@@ -139,3 +139,20 @@ def test_numeric_bounds_read_as_key_and_tolerance() -> None:
         assert back["b2"].tolerance_abs == pytest.approx(1.602e-21, rel=1e-9)
         assert back["b3"].value == 7.0 and not back["b3"].tolerance_abs
         assert not any(a.tolerance_rel for a in back.values())
+
+
+def test_numeric_range_without_correct_response() -> None:
+    """Another tool's item with only ``gte``/``lte`` bounds: the midpoint is the key."""
+    xml = f"""<assessmentItem xmlns="{NS21}" identifier="rng" title="r" adaptive="false"
+ timeDependent="false"><responseDeclaration identifier="RESPONSE" cardinality="single"
+ baseType="float"/><outcomeDeclaration identifier="SCORE" cardinality="single"
+ baseType="float"/><itemBody><p>g in m/s^2?</p><p><textEntryInteraction
+ responseIdentifier="RESPONSE"/></p></itemBody><responseProcessing><responseCondition>
+ <responseIf><and><gte><variable identifier="RESPONSE"/><baseValue baseType="float">-9.9
+ </baseValue></gte><lte><variable identifier="RESPONSE"/><baseValue baseType="float">-9.7
+ </baseValue></lte></and><setOutcomeValue identifier="SCORE"><baseValue
+ baseType="float">1</baseValue></setOutcomeValue></responseIf></responseCondition>
+ </responseProcessing></assessmentItem>""".encode()
+    (item,) = get_importer("qti21").read(xml, filename="r.xml").items
+    assert item.answer.value == pytest.approx(-9.8)
+    assert item.answer.tolerance_abs == pytest.approx(0.1)

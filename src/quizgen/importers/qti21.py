@@ -391,13 +391,18 @@ class ItemReader:
     def text_entry(self, inter: etree._Element, decl: Decl, kw: dict[str, Any]) -> Item:
         fb = self.general_feedback(set())
         if decl.base_type in ("float", "integer"):
+            rid = attr(inter, "responseIdentifier") or ""
+            rp = _find(self.root, "responseProcessing")
+            bounds = _bounds(rp, rid) if rp is not None else None
+            if not decl.correct and bounds is not None:  # only a range: its midpoint is the key
+                decl.correct = [str((bounds[0] + bounds[1]) / 2)]
             if not decl.correct:
                 raise Skip("numeric entry without a correct response", line_of(inter))
             value = parse_float(decl.correct[0])
             if value is None:
                 raise Skip(f"numeric answer {decl.correct[0]!r} is not a number",
                            line_of(inter))
-            abs_tol, rel_tol = self._tolerance(attr(inter, "responseIdentifier") or "", value)
+            abs_tol, rel_tol = self._tolerance(rid, value)
             unit = ""
             parent = inter.getparent()
             if parent is not None:
