@@ -11,6 +11,8 @@ Rules enforced here:
 * question order (within each section) and option order shuffled per set; options marked
   ``fixed_position`` stay put, items with ``shuffle: false`` keep their order;
 * letter references such as "Both (a) and (b)" are rewritten to the options' new letters;
+  symbolic references (``{{opt:3}}``, :mod:`quizgen.domain.option_refs`) in the stem, the
+  options, the feedback and the solution are printed as the set's letters;
 * the correct letters of single-choice questions are balanced: targets are assigned to the
   least-used letter each question can reach (most constrained questions first), so counts
   stay within ±1 of uniform wherever the item mix allows.
@@ -35,6 +37,7 @@ from quizgen.domain import (
     SingleChoiceItem,
     TrueFalseItem,
     canonical_json,
+    option_refs,
 )
 from quizgen.errors import AssemblyError, QuizgenError
 from quizgen.generators.base import Form, draw_index, make_rng
@@ -74,6 +77,13 @@ class Question:
     match_order: tuple[int, ...] = ()  # matching: printed match k is answer match match_order[k]
     key: str = ""  # letters ("c", "a,c"), "True"/"False", match pairs; "" for essays
     key_value: str = ""  # the answer in words: option text, number with unit, …
+    symbolic: Item | None = None  # as printed, but option references kept as {{opt:N}}
+
+    @property
+    def portable(self) -> Item:
+        """The printed item with option references still symbolic: what an export writes,
+        resolving them for its own format (an LMS may reorder the options again)."""
+        return self.symbolic if self.symbolic is not None else self.item
 
     @property
     def is_choice(self) -> bool:
@@ -311,8 +321,10 @@ def rewrite_references(text: str, new_position: Mapping[int, int], n: int) -> st
 
 
 def _apply_permutation(item: SingleChoiceItem | MultipleChoiceItem, perm: Sequence[int]) -> Item:
+    """The options in printed order; literal letters and symbolic references follow them."""
     n = len(item.options)
     new_pos = {src: pos for pos, src in enumerate(perm)}
+    item = option_refs.renumbered(item, new_pos)
     options = []
     for src in perm:
         opt = item.options[src]
@@ -395,11 +407,13 @@ def _build_set(
         perm: tuple[int, ...] = ()
         match_order: tuple[int, ...] = ()
         shown: Item = src
+        symbolic: Item = src
         if isinstance(src, SingleChoiceItem | MultipleChoiceItem):
             movable = spec.shuffle_options and src.shuffle
             target = (src.correct_index(), targets[i]) if isinstance(src, SingleChoiceItem) else None
             perm = tuple(_permutation(src.options, rng, movable, target))
-            shown = _apply_permutation(src, perm)
+            symbolic = _apply_permutation(src, perm)
+            shown = option_refs.with_letters(symbolic)
             key, value = answer_key(shown)
         elif isinstance(src, MatchingItem):
             n = len(src.answer.pairs) + len(src.answer.distractors)
@@ -407,7 +421,7 @@ def _build_set(
                 _shuffle(rng, range(n)) if spec.shuffle_options and src.shuffle else range(n)
             )
             key, value = _matching_key(src, match_order)
-        else:
+        else:  # no options, so no option references (the item model rejects them)
             key, value = answer_key(src)
         questions.append(
             Question(
@@ -415,6 +429,7 @@ def _build_set(
                 section=k,
                 item=shown,
                 source=src,
+                symbolic=symbolic if symbolic is not shown else None,
                 marks=float(marks),
                 negative_marks=float(_penalty(spec, src, marks)),
                 permutation=perm,

@@ -283,11 +283,18 @@ def load_bank(path: str | Path) -> Bank:
 
 
 def validate_bank(path: str | Path) -> tuple[Bank | None, list[Problem]]:
-    """Like :func:`load_bank` but returns the problems instead of raising."""
+    """Like :func:`load_bank` but returns the problems instead of raising; a bank that loads
+    is also checked for what loading allows but papers get wrong (:mod:`quizgen.bank.lint`)."""
+    from quizgen.bank.lint import lint_items_file
+
     try:
-        return load_bank(path), []
+        bank = load_bank(path)
     except BankError as exc:
         return None, exc.problems or [Problem(exc.message, Location(_display(Path(path))))]
+    problems: list[Problem] = []
+    for file in item_file_paths(_bank_dir(path)):
+        problems.extend(lint_items_file(file, _display(file)))
+    return bank, problems
 
 
 # ---------------------------------------------------------------- discovery

@@ -17,6 +17,7 @@ from typing import Annotated, Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
 
 from quizgen.domain.figure import Figure
+from quizgen.domain.option_refs import OPTION_ID, item_texts, unresolved
 
 Bloom = Literal["remember", "understand", "apply", "analyze", "evaluate", "create"]
 ItemType = Literal[
@@ -40,6 +41,11 @@ class Model(BaseModel):
 
 
 class Option(Model):
+    id: str = Field(
+        default="",
+        description="Optional name for references in item text ({{opt:ID}}); a letter first, "
+        "never all digits (a number refers to the option's position: {{opt:3}}).",
+    )
     text: str
     correct: bool = False
     fraction: float | None = Field(
@@ -57,6 +63,16 @@ class Option(Model):
         description="Keep this option where it is when options are shuffled "
         "(e.g. 'All of these', 'Both (a) and (b)').",
     )
+
+    @field_validator("id")
+    @classmethod
+    def _id_name(cls, v: str) -> str:
+        if v and not OPTION_ID.match(v):
+            raise ValueError(
+                "an option id starts with a letter and holds letters, digits, '-' or '_' "
+                "(at most 64 characters)"
+            )
+        return v
 
 
 class NumericAnswer(Model):
@@ -201,6 +217,20 @@ class ItemBase(Model):
         if any(not t.strip() for t in v):
             raise ValueError("tags must not be empty")
         return v
+
+    @model_validator(mode="after")
+    def _option_refs_resolve(self) -> ItemBase:
+        options = getattr(self, "options", None) or []
+        ids = [o.id for o in options]
+        named = [i for i in ids if i]
+        if len(set(named)) != len(named):
+            raise ValueError("option ids must be distinct")
+        for label, text in item_texts(self):
+            bad = unresolved(text, ids)
+            if bad:
+                what = f"{len(ids)} options" if ids else "no options"
+                raise ValueError(f"{label}: {bad[0]} names no option (the item has {what})")
+        return self
 
 
 def _check_distinct_options(options: list[Option]) -> None:

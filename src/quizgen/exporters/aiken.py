@@ -14,7 +14,12 @@ from typing import BinaryIO
 from quizgen import markup
 from quizgen.domain import Item, SingleChoiceItem
 from quizgen.exporters.base import Capabilities, ExportOptions, ExportReport
-from quizgen.exporters.common import LossLog, check_metadata, option_texts_for_shuffled
+from quizgen.exporters.common import (
+    LossLog,
+    check_metadata,
+    option_texts_for_shuffled,
+    with_option_texts,
+)
 from quizgen.exporters.registry import register
 
 _OPTION_LIKE = re.compile(r"^[A-Z][.)]\s")
@@ -73,7 +78,7 @@ class AikenExporter:
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         buf: list[str] = []
-        for item in items:
+        for item in with_option_texts(items):  # the LMS shuffles: no letters
             if not isinstance(item, SingleChoiceItem):
                 log.skipped(item, "type", f"Aiken holds single-choice questions only, not {item.type}")
                 continue

@@ -30,6 +30,7 @@ from quizgen.exporters.common import (
     fmt_number,
     option_texts_for_shuffled,
     to_html,
+    with_option_texts,
 )
 from quizgen.exporters.registry import register
 
@@ -132,7 +133,7 @@ class BlackboardExporter:
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         buf: list[str] = []
-        for item in items:
+        for item in with_option_texts(items):  # the LMS shuffles: no letters
             buf.append(question_line(item, log))
             log.written()
             if len(buf) >= 512:

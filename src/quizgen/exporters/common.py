@@ -2,7 +2,8 @@
 
 * :class:`LossLog` collects loss warnings per item and feature; ``finish`` raises in strict mode.
 * Moodle's grade list and :func:`snap_fraction` (Moodle rejects 33.33, accepts 33.33333).
-* Option cross-references ("Both (a) and (b)", fixed "None of these") and their rewrite.
+* Option cross-references ("Both (a) and (b)", fixed "None of these") and their rewrite;
+  symbolic references (``{{opt:3}}``) resolved per format by :func:`with_option_texts`.
 * :func:`html_to_markdown`: imported HTML back to our Markdown + ``$…$`` text, the inverse of
   :func:`quizgen.markup.to_html` for the constructs it writes (importers of every HTML-bearing
   format share it).
@@ -14,13 +15,14 @@ from __future__ import annotations
 import base64
 import hashlib
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, TypeVar
 
 from quizgen import markup
 from quizgen.domain import Item
+from quizgen.domain.option_refs import with_quoted_texts
 from quizgen.errors import ExportError, Problem
 from quizgen.exporters.base import Capabilities, ExportOptions, ExportReport, ExportWarning
 from quizgen.importers.registry import ImportResult
@@ -184,6 +186,17 @@ def option_texts_for_shuffled(item: Item, log: LossLog, fmt: str) -> list[str]:
     elif not getattr(item, "shuffle", True):
         log.warn(item, "shuffle", f"{fmt} cannot switch option shuffling off for one question")
     return texts
+
+
+def with_option_texts(items: Iterable[Item]) -> Iterator[Item]:
+    """Items whose symbolic option references name the option by its text in quotes.
+
+    For every format whose LMS shuffles the options itself or labels them with no letters
+    (GIFT, Aiken, Blackboard, QTI): a letter written into the file would name whichever
+    option the LMS happens to show there.
+    """
+    for item in items:
+        yield with_quoted_texts(item)
 
 
 # ------------------------------------------------------------------ categories

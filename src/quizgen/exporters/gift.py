@@ -34,6 +34,7 @@ from quizgen.exporters.common import (
     option_texts_for_shuffled,
     snap_fraction,
     to_html,
+    with_option_texts,
 )
 from quizgen.exporters.registry import register
 
@@ -211,7 +212,7 @@ class GiftExporter:
         out.write(f"// {options.title} — written by quizgen\n\n".encode())
         current: list[str] | None = None
         buf: list[str] = []
-        for item in items:
+        for item in with_option_texts(items):  # the LMS shuffles: no letters
             cat = category_path(item, options.category)
             if cat != current and (cat or current is not None):
                 buf.append(f"$CATEGORY: $course$/{'/'.join(cat or ['top'])}\n\n")

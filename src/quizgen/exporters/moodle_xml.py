@@ -26,6 +26,7 @@ from quizgen.domain import (
     SingleChoiceItem,
     TrueFalseItem,
 )
+from quizgen.domain.option_refs import with_letters, with_quoted_texts
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
 from quizgen.exporters.common import (
     LossLog,
@@ -310,6 +311,12 @@ def _essay(item: EssayItem, w: _Writer, opts: ExportOptions) -> str:
     return "".join(parts)
 
 
+def with_option_refs(item: Item) -> Item:
+    """Symbolic option references as letters where Moodle keeps the order and numbers the
+    options a, b, c (``answernumbering``); as the option's text in quotes where it shuffles."""
+    return with_letters(item) if keep_order(item) else with_quoted_texts(item)
+
+
 def question_xml(item: Item, log: LossLog, options: ExportOptions) -> str:
     """The ``<question>`` element for one item (no category)."""
     w = _Writer(item, log)
@@ -370,7 +377,7 @@ class MoodleXmlExporter:
             if cat != current and (cat or current is not None):
                 buf.append(category_xml(cat or ["top"]))
             current = cat
-            buf.append(question_xml(item, log, options))
+            buf.append(question_xml(with_option_refs(item), log, options))
             log.written()
             if len(buf) >= 256:
                 out.write("".join(buf).encode("utf-8"))

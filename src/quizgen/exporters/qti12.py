@@ -36,6 +36,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
+from quizgen.exporters.common import with_option_texts
 from quizgen.exporters.qti_common import (
     Losses,
     MathFn,
@@ -461,7 +462,7 @@ class Qti12Exporter:
                     etree.SubElement(f, f"{{{QTI12_NS}}}fieldentry").text = "1"
                     xf.write(qm)
                     with xf.element(f"{{{QTI12_NS}}}section", ident="root_section"):
-                        for index, item in enumerate(items):
+                        for index, item in enumerate(with_option_texts(items)):
                             key = item_key(item, index)
                             check_common(item, key, losses, metadata=False)
                             media = None

@@ -34,6 +34,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
+from quizgen.exporters.common import with_option_texts
 from quizgen.exporters.qti_common import (
     Losses,
     ZipWriter,
@@ -465,7 +466,7 @@ class QtiV2Exporter:
         zw = ZipWriter(out)
         refs: list[tuple[str, str, list[str]]] = []  # (identifier, href, extra files)
         used: set[str] = set()
-        for index, item in enumerate(items):
+        for index, item in enumerate(with_option_texts(items)):  # players show no letters
             key = item_key(item, index)
             ident = ncname(key)
             if ident in used:

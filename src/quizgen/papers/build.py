@@ -129,7 +129,7 @@ def _question_record(spec: PaperSpec, q: Question, bank_of: Mapping[str, str]) -
         rec["permutation"] = list(q.permutation)
     if q.match_order:
         rec["match_order"] = list(q.match_order)
-    rec["item"] = manifest_item(q.item)
+    rec["item"] = manifest_item(q.portable)  # exports resolve option references per format
     return rec
 
 
