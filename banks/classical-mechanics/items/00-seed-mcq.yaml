@@ -125,9 +125,8 @@ items:
     explanation: |-
       With $\vec{L}=\vec{r}\times\vec{p}$,
       $$\frac{d\vec{L}}{dt}=\dot{\vec{r}}\times m\dot{\vec{r}}+\vec{r}\times\frac{d\vec{p}}{dt}=\vec{r}\times\vec{F}=\vec{\tau},$$
-      because $\vec{v}\times m\vec{v}=0$. The torque is $\vec{\tau}=\vec{r}\times\vec{F}$
-      (the seed misprints it as $\vec{r}\times\vec{P}$). If $\vec{\tau}=0$ then $d\vec{L}/dt=0$
-      and the **angular momentum is conserved**. For a system the internal torques cancel
+      because $\vec{v}\times m\vec{v}=0$. The torque is $\vec{\tau}=\vec{r}\times\vec{F}$.
+      If $\vec{\tau}=0$ then $d\vec{L}/dt=0$ and the **angular momentum is conserved**. For a system the internal torques cancel
       when the internal forces act along the lines joining the particles, so only the
       external torque matters.
     topic: classical-mechanics/particle/angular-momentum
@@ -174,7 +173,7 @@ items:
       $$W_{12}=\int_1^2 \vec{F}\cdot d\vec{r}=-\int_1^2 \nabla V\cdot d\vec{r}=-\int_1^2 dV=V_1-V_2,$$
       since $\nabla V\cdot d\vec{r}=dV$ is the total differential of $V$. The work done by
       the force equals the *decrease* of potential energy. The gradient acts on a scalar, so
-      "$\nabla\vec{F}$" in options (c) and (d) is not even a scalar.
+      "$\nabla\vec{F}$" in options {{opt:3}} and {{opt:4}} is not even a scalar.
     topic: classical-mechanics/particle/conservative-forces
     bloom: remember
     difficulty: 1
@@ -216,8 +215,8 @@ items:
     explanation: |-
       **Non-holonomic** constraints cannot be written as equations $f(\vec{r}_1,\vec{r}_2,\ldots,t)=0$
       connecting the coordinates and time. Examples from the chapter: a particle placed on
-      the outside of a sphere obeys the *inequality* $r^2-a^2\geq 0$ (the seed calls it an
-      "equality"), with $r=a$ only while it stays on the sphere; and a vertical disc rolling
+      the outside of a sphere obeys the *inequality* $r^2-a^2\geq 0$, with $r=a$ only while
+      it stays on the sphere; and a vertical disc rolling
       without slipping obeys $dx-a\sin\theta\,d\phi=0$, $dy+a\cos\theta\,d\phi=0$, relations
       between differentials that cannot be integrated into equations among the coordinates.
     topic: classical-mechanics/constraints/classification
@@ -263,7 +262,7 @@ items:
       no virtual work (e.g. a smooth surface: $\vec{f}_i$ normal, $\delta\vec{r}_i$ tangent) gives
       the **principle of virtual work**
       $$\sum_i \vec{F}_i^{(a)}\cdot\delta\vec{r}_i=0.$$
-      Option (b) is D'Alembert's principle (the dynamic generalisation); (d) has the wrong
+      Option {{opt:2}} is D'Alembert's principle (the dynamic generalisation); {{opt:4}} has the wrong
       sign of the reversed effective force.
     topic: classical-mechanics/virtual-work
     bloom: remember
@@ -286,8 +285,7 @@ items:
       Applying the principle of virtual work to this "equilibrium" and dropping the forces of
       constraint (which do no virtual work) gives
       $$\sum_i \left(\vec{F}_i^{(a)}-\dot{\vec{p}}_i\right)\cdot\delta\vec{r}_i=0,$$
-      where $\vec{F}_i$ now means the *applied* force. (The seed writes the index of
-      $\dot{p}_i$ as $l$ and once drops the dot; both are OCR/typesetting errors.)
+      where $\vec{F}_i$ now means the *applied* force.
     topic: classical-mechanics/dalembert
     bloom: remember
     difficulty: 2
@@ -337,11 +335,10 @@ items:
       and the generalised force $Q_j=\sum_i \vec{F}_i\cdot\frac{\partial \vec{r}_i}{\partial q_j}$,
       the inertial term becomes
       $$\sum_i \dot{\vec{p}}_i\cdot\frac{\partial \vec{r}_i}{\partial q_j}=\frac{d}{dt}\left(\frac{\partial T}{\partial \dot{q}_j}\right)-\frac{\partial T}{\partial q_j},$$
-      where $d/dt$ acts on $\partial T/\partial\dot{q}_j$ only (the seed's braces wrongly put
-      $\partial T/\partial q_j$ inside the time derivative). For holonomic constraints the
+      where $d/dt$ acts on $\partial T/\partial\dot{q}_j$ only. For holonomic constraints the
       $\delta q_j$ are independent, so each coefficient vanishes:
       $$\frac{d}{dt}\left(\frac{\partial T}{\partial \dot{q}_j}\right)-\frac{\partial T}{\partial q_j}=Q_j.$$
-      Option (b) has the wrong sign, (a) and (d) differentiate with respect to $q_j$ instead
+      Option {{opt:2}} has the wrong sign, {{opt:1}} and {{opt:4}} differentiate with respect to $q_j$ instead
       of $\dot{q}_j$.
     topic: classical-mechanics/lagrange/equations
     bloom: remember
@@ -366,7 +363,7 @@ items:
       Lagrange's equation gives $ml^2\ddot{\theta}+mgl\sin\theta=0$, i.e.
       $$\ddot{\theta}+\frac{g}{l}\sin\theta=0.$$
       For small amplitude $\sin\theta\approx\theta$ and the motion is simple harmonic with
-      $\omega_0=\sqrt{g/l}$. Option (c) has the wrong dimensions.
+      $\omega_0=\sqrt{g/l}$. Option {{opt:3}} has the wrong dimensions.
     topic: classical-mechanics/lagrange/pendulum
     bloom: remember
     difficulty: 2
@@ -388,7 +385,7 @@ items:
       $T=\frac{1}{2}ml^2\dot{\theta}^2$. Measured from the lowest point, the bob is raised by
       $l-l\cos\theta$, so $V=mgl(1-\cos\theta)$. Hence
       $$L=T-V=\frac{1}{2}ml^2\dot{\theta}^2-mgl(1-\cos\theta).$$
-      Option (a) is $T+V$ (the energy), not the Lagrangian.
+      Option {{opt:1}} is $T+V$ (the energy), not the Lagrangian.
     topic: classical-mechanics/lagrange/pendulum
     bloom: remember
     difficulty: 2
@@ -408,8 +405,8 @@ items:
       From $L=\frac{1}{2}m\dot{x}^2-\frac{1}{2}kx^2$: $\partial L/\partial\dot{x}=m\dot{x}$ and
       $\partial L/\partial x=-kx$, so Lagrange's equation gives
       $$\frac{d}{dt}(m\dot{x})+kx=0\quad\Rightarrow\quad m\ddot{x}+kx=0,$$
-      simple harmonic motion with $\omega=\sqrt{k/m}$. Option (b) would describe exponential
-      run-away (a repulsive force), (a) is first order, (c) has the wrong dimensions.
+      simple harmonic motion with $\omega=\sqrt{k/m}$. Option {{opt:2}} would describe exponential
+      run-away (a repulsive force), {{opt:1}} is first order, {{opt:3}} has the wrong dimensions.
     topic: classical-mechanics/lagrange/oscillator
     bloom: remember
     difficulty: 1
@@ -428,10 +425,10 @@ items:
     explanation: |-
       $T=\frac{1}{2}m\dot{x}^2$. The restoring force $F=-kx$ gives
       $V=-\int F\,dx=\frac{1}{2}kx^2+C$, and choosing $V=0$ at the equilibrium position
-      $x=0$ makes $C=0$ (the seed writes "$v=0$" for this potential energy; a constant in $V$
+      $x=0$ makes $C=0$ (a constant in $V$
       would not change the equation of motion anyway). So
       $$L=T-V=\frac{1}{2}m\dot{x}^2-\frac{1}{2}kx^2.$$
-      Option (a) is the total energy $T+V$.
+      Option {{opt:1}} is the total energy $T+V$.
     topic: classical-mechanics/lagrange/oscillator
     bloom: remember
     difficulty: 1
@@ -476,7 +473,7 @@ items:
       $$L=\frac{1}{2}(m_1+m_2)\dot{x}^2+m_1gx+m_2g(l-x),$$
       $\partial L/\partial\dot{x}=(m_1+m_2)\dot{x}$, $\partial L/\partial x=(m_1-m_2)g$, and
       $$\ddot{x}=\frac{(m_1-m_2)g}{m_1+m_2}.$$
-      Option (a) simplifies to $g$ (free fall); (c) exceeds $g$ in magnitude; (d) is a
+      Option {{opt:1}} simplifies to $g$ (free fall); {{opt:3}} exceeds $g$ in magnitude; {{opt:4}} is a
       velocity, not an acceleration.
     topic: classical-mechanics/lagrange/atwood
     bloom: remember

@@ -107,8 +107,7 @@ items:
         misconception: cross-product-order
       - text: '$\tau=\vec{r}\cdot\vec{F}$'
     explanation: |-
-      Torque is the moment of force, $\vec{\tau}=\vec{r}\times\vec{F}$. (The seed chapter
-      misprints it as $\vec{r}\times\vec{P}$, which is the angular momentum.) Differentiating
+      Torque is the moment of force, $\vec{\tau}=\vec{r}\times\vec{F}$ ($\vec{r}\times\vec{p}$ is the angular momentum). Differentiating
       $\vec{L}=\vec{r}\times\vec{p}$ gives
       $\frac{d\vec{L}}{dt}=\vec{v}\times m\vec{v}+\vec{r}\times\dot{\vec{p}}=\vec{r}\times\vec{F}=\vec{\tau}$.
       Reversing the order, $\vec{F}\times\vec{r}=-\vec{\tau}$, flips the sign, and the dot
@@ -224,8 +223,8 @@ items:
       The derivation uses nothing but Newton's second law:
       $\vec{F}\cdot d\vec{r}=m\frac{d\vec{v}}{dt}\cdot\vec{v}\,dt=\frac{d}{dt}\left(\frac{1}{2}mv^2\right)dt$,
       so $W_{12}=\int_1^2\vec{F}\cdot d\vec{r}=T_2-T_1$ for **any** net force. Note that
-      $W_{12}$ is the work done **on** the particle (by the force); the seed says "work done by
-      the particle", which would have the opposite sign. Conservative forces are needed only
+      $W_{12}$ is the work done **on** the particle (by the force); the work done *by* the
+      particle would have the opposite sign. Conservative forces are needed only
       for the further step $W_{12}=V_1-V_2$, which leads to conservation of $T+V$.
     topic: classical-mechanics/particle/work-energy
     bloom: understand

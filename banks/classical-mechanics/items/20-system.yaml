@@ -84,8 +84,7 @@ items:
     explanation: |-
       The correct sum is
       $$\sum_i \vec{F}_i=\frac{d^2}{dt^2}\sum_i m_i\vec{r}_i=\sum_i\vec{F}_i^{(e)}+\sum_i\sum_{j\neq i}\vec{F}_{ij}.$$
-      (The seed writes the left side as $F_i$ and the double sum as $\sum_{i,j}$ without
-      $j\neq i$.) In the double sum every pair appears twice, as $\vec{F}_{ij}+\vec{F}_{ji}$,
+      In the double sum every pair appears twice, as $\vec{F}_{ij}+\vec{F}_{ji}$,
       and each such pair sum is zero by Newton's third law. The internal forces themselves are
       not zero; only their total is.
     topic: classical-mechanics/system/centre-of-mass
@@ -133,8 +132,7 @@ items:
       $d\vec{P}/dt=\sum_i\vec{F}_i^{(e)}$ because the internal forces cancel in pairs, and
       $$\frac{d\vec{L}}{dt}=\sum_i\vec{r}_i\times\vec{F}_i^{(e)}+\sum_i\sum_{j\neq i}\vec{r}_i\times\vec{F}_{ij},$$
       where the pair $(\vec{r}_i-\vec{r}_j)\times\vec{F}_{ij}$ vanishes when $\vec{F}_{ij}$ lies
-      along $\vec{r}_i-\vec{r}_j$. (The seed writes the angular momentum with $m\vec{v}_i$ for
-      $m_i\vec{v}_i$, and $\sum_{i,j}$ for $\sum_i\sum_{j\neq i}$.) Internal forces **can** do work
+      along $\vec{r}_i-\vec{r}_j$. Internal forces **can** do work
       and change the kinetic energy (an explosion, a compressed spring), and they obviously
       change individual velocities.
     topic: classical-mechanics/system/conservation-laws
@@ -154,7 +152,7 @@ items:
       The double sum $\sum_i\sum_{j\neq i}$ contains $3\times 2=6$ terms, each pair twice, so
       the factor $\frac{1}{2}$ leaves the 3 distinct pairs:
       $$V=3\times\left(-\frac{Gm^2}{a}\right)=-\frac{3\times 6.674\times 10^{-11}\times 2.0^2}{0.50}=-1.60\times 10^{-9}\ \mathrm{J}.$$
-      Without the $\frac{1}{2}$ (as in the seed's eq. 15) one would get twice this value.
+      Without the $\frac{1}{2}$ one would get twice this value.
     topic: classical-mechanics/system/conservation-laws
     bloom: apply
     difficulty: 3
@@ -185,8 +183,7 @@ items:
       case_sensitive: false
     explanation: |-
       $c=\frac{1}{2}$: in the double sum each pair $(i,j)$ appears twice, as $V_{ij}$ and
-      $V_{ji}=V_{ij}$. The seed states the factor in the definition of $V$ but drops it in
-      its eq. (15), which should read
+      $V_{ji}=V_{ij}$, so
       $W_{12}=-\left[\sum_i V_i+\frac{1}{2}\sum_i\sum_{j\neq i}V_{ij}\right]_1^2=V_1-V_2$.
     topic: classical-mechanics/system/conservation-laws
     bloom: remember
@@ -209,7 +206,6 @@ items:
       $\vec{r}_i-\vec{r}_j$ (the *strong* law of action and reaction, e.g. central forces such
       as $\vec{F}_{ij}=-(\vec{r}_i-\vec{r}_j)\frac{1}{r_{ij}}\frac{\partial V_{ij}}{\partial r_{ij}}$).
       Equal and opposite forces that are not collinear form a couple with non-zero torque.
-      The seed's phrase "vanishes if the interacting forces are Newtonian" means this strong form.
     topic: classical-mechanics/system/conservation-laws
     bloom: understand
     difficulty: 3
@@ -227,7 +223,6 @@ items:
       - text: '$\frac{x_j-x_i}{r_{ij}}$'
     explanation: |-
       $\frac{\partial r_{ij}}{\partial x_i}=\frac{1}{2}\left[\ldots\right]^{-1/2}\cdot 2(x_i-x_j)=\frac{x_i-x_j}{r_{ij}}$.
-      (The seed prints the denominators as $x_{ij}$, $y_{ij}$, $z_{ij}$; they are all $r_{ij}$.)
       With the chain rule this gives the central internal force
       $$\vec{F}_{ij}=-\nabla_i V_{ij}=-\frac{\vec{r}_i-\vec{r}_j}{r_{ij}}\frac{\partial V_{ij}}{\partial r_{ij}},\quad \vec{F}_{ji}=-\nabla_j V_{ij}=-\vec{F}_{ij}.$$
     topic: classical-mechanics/system/conservation-laws

@@ -24,7 +24,7 @@ items:
       * Spinning hoop: in fixed axes the wire's plane turns as $\phi=\omega t$, so the
         constraint equation contains $t$ explicitly: holonomic and rheonomous.
       * Particle on a sphere under gravity: the condition is the *inequality*
-        $r^2-a^2\geq 0$ (the seed calls it an "equality"); $r=a$ holds only while the particle
+        $r^2-a^2\geq 0$; $r=a$ holds only while the particle
         stays on the sphere, and $r>a$ after it leaves: non-holonomic.
       * Rolling disc: $dx-a\sin\theta\,d\phi=0$ and $dy+a\cos\theta\,d\phi=0$ cannot be
         integrated without solving the motion: non-holonomic.
@@ -86,9 +86,8 @@ items:
         fraction: -50
     explanation: |-
       The first three are equations among the coordinates, so they are holonomic (for the
-      incline, $x$ horizontal and $y$ vertical measured from the foot of the plane; the seed
-      writes the function name as $\emptyset$ and uses $\theta$ for the incline angle). The
-      sphere condition is an inequality (the seed miscalls it an equality) and the rolling
+      incline, $x$ horizontal and $y$ vertical measured from the foot of the plane). The
+      sphere condition is an inequality and the rolling
       condition is a non-integrable relation between differentials: both are non-holonomic.
     topic: classical-mechanics/constraints/classification
     bloom: analyze
@@ -196,8 +195,7 @@ items:
       distractors: ['4']
     explanation: |-
       Free particle: $(x, y, z)$, 3. On a sphere $x^2+y^2+z^2=a^2$ removes one: $(\theta,\phi)$,
-      2. A plane pendulum: two plane coordinates minus $x^2+y^2=l^2$: only $\theta$, 1 (the
-      seed's "either $x$ and $y$" should read: one coordinate, $\theta$, suffices). Two free
+      2. A plane pendulum: two plane coordinates minus $x^2+y^2=l^2$: only $\theta$, 1. Two free
       particles: $3\times 2=6$.
     topic: classical-mechanics/constraints/degrees-of-freedom
     bloom: apply

@@ -18,7 +18,7 @@ items:
       amounts consistent with the constraints as they are **at the given instant**, with time
       frozen. For $\vec{r}_i=\vec{r}_i(q_1,\ldots,q_n,t)$ this means
       $$\delta\vec{r}_i=\sum_j\frac{\partial\vec{r}_i}{\partial q_j}\delta q_j,$$
-      with the sum over the coordinates $j$ (the seed writes $\sum_i$) and no
+      with the sum over the coordinates $j$ and no
       $\frac{\partial\vec{r}_i}{\partial t}\delta t$ term. An actual displacement
       $d\vec{r}_i$ also contains $\frac{\partial\vec{r}_i}{\partial t}dt$ when the constraints
       move.
@@ -119,8 +119,7 @@ items:
     explanation: |-
       Newton's law $\vec{F}_i=\dot{\vec{p}}_i$ is rewritten as $\vec{F}_i+(-\dot{\vec{p}}_i)=0$: each
       particle is in "equilibrium" under the actual force and the reversed effective force
-      $-\dot{\vec{p}}_i$. (The seed writes this as $F_i+(-P_l)$, dropping the dot and the index
-      $i$.) The principle of virtual work then gives
+      $-\dot{\vec{p}}_i$. The principle of virtual work then gives
       $$\sum_i\left(\vec{F}_i^{(a)}-\dot{\vec{p}}_i\right)\cdot\delta\vec{r}_i=0.$$
     topic: classical-mechanics/dalembert
     bloom: understand

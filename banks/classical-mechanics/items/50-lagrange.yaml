@@ -41,8 +41,7 @@ items:
       $\partial\vec{r}/\partial\theta=(l\cos\theta, l\sin\theta)$ and $\vec{F}=(0,-mg)$, so
       $$Q_\theta=-mgl\sin\theta=-0.50\times 9.81\times 0.80\times\sin 30^\circ=-1.96\ \mathrm{N\,m}.$$
       Equivalently $Q_\theta=-\partial V/\partial\theta$ with $V=mgl(1-\cos\theta)$. The
-      generalised force is a sum over particles only, $Q_j=\sum_i$ (the seed writes
-      $\sum_{ij}$), and for an angle it has the dimension of a torque.
+      generalised force is a sum over particles only, $Q_j=\sum_i$, and for an angle it has the dimension of a torque.
     topic: classical-mechanics/lagrange/equations
     bloom: apply
     difficulty: 3
@@ -102,7 +101,7 @@ items:
     stem: A system whose forces come from a velocity-dependent (generalised) potential $U(q_j,\dot{q}_j)$ is necessarily non-conservative.
     answer: {value: false}
     explanation: |-
-      False (the seed's "Case II" says the opposite, and its question on it keeps that key).
+      False.
       A charge in a static magnetic field has $U=-q\vec{A}\cdot\vec{v}$, yet the magnetic force
       $q\vec{v}\times\vec{B}$ is perpendicular to $\vec{v}$ and does no work, so the kinetic
       energy (with $q\phi$ if an electrostatic field is present) is conserved. When $L$ has no
@@ -163,8 +162,7 @@ items:
       holonomic constraints the $\delta q_j$ are independent, so each bracket vanishes. If
       $\vec{F}_i=-\nabla_i V$ then $Q_j=-\partial V/\partial q_j$ and, since $V$ does not depend on
       $\dot{q}_j$, $\frac{d}{dt}\left(\frac{\partial L}{\partial\dot{q}_j}\right)-\frac{\partial L}{\partial q_j}=0$ with
-      $L=T-V$. (The seed's version of this derivation has several index and bracket errors;
-      see NOTES.md.)
+      $L=T-V$.
     marks: 8
     topic: classical-mechanics/lagrange/equations
     bloom: create
@@ -183,7 +181,7 @@ items:
     explanation: |-
       Differentiating $\vec{r}_i(q_1,\ldots,q_n,t)$ by the chain rule gives
       $\vec{v}_i=\sum_j\frac{\partial\vec{r}_i}{\partial q_j}\frac{dq_j}{dt}+\frac{\partial\vec{r}_i}{\partial t}$,
-      where $dq_j/dt=\dot{q}_j$ (the seed writes $\partial q_j/\partial t$). The coefficients
+      where $dq_j/dt=\dot{q}_j$. The coefficients
       $\partial\vec{r}_i/\partial q_j$ and $\partial\vec{r}_i/\partial t$ depend on $q$ and $t$ only, so
       differentiating with respect to $\dot{q}_j$ picks out $\partial\vec{r}_i/\partial q_j$.
     topic: classical-mechanics/lagrange/equations
@@ -208,7 +206,7 @@ items:
     explanation: |-
       Apply $\frac{d}{dt}\left(\frac{\partial L}{\partial\dot{q}}\right)=\frac{\partial L}{\partial q}$:
       * oscillator: $m\ddot{x}=-kx$;
-      * pendulum (the constant $-mgl$ of the seed's $V=mgl(1-\cos\theta)$ dropped; constants
+      * pendulum (the constant $-mgl$ of $V=mgl(1-\cos\theta)$ dropped; constants
         in $L$ do not matter): $ml^2\ddot{\theta}=-mgl\sin\theta$;
       * Atwood's machine (constant $m_2gl$ dropped): $(m_1+m_2)\ddot{x}=(m_1-m_2)g$;
       * vertical free fall with $z$ upward: $m\ddot{z}=-mg$.

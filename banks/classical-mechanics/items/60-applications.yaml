@@ -47,7 +47,7 @@ items:
       $\dot{\theta}$ and $\theta$ are independent variables of $L$, so the kinetic term gives
       nothing and $\frac{\partial}{\partial\theta}\left[-mgl(1-\cos\theta)\right]=-mgl\sin\theta$.
       ($ml^2\dot{\theta}$ is $\partial L/\partial\dot{\theta}$.) The kinetic term comes from
-      $v=l\omega=l\dot{\theta}$; the seed prints $\omega$ as "w".
+      $v=l\omega=l\dot{\theta}$.
     topic: classical-mechanics/lagrange/pendulum
     bloom: apply
     difficulty: 1
@@ -146,8 +146,7 @@ items:
     explanation: |-
       False. Only $\partial L/\partial x=-kx$ enters Lagrange's equation, and a constant has zero
       derivative, so $m\ddot{x}+kx=0$ for every $C$. The chapter takes $C=0$ by choosing the
-      potential energy $V=0$ at the equilibrium position $x=0$ (the seed writes "$v=0$", and
-      speaks of a "horizontal plane" where it means this reference configuration).
+      potential energy $V=0$ at the equilibrium position $x=0$.
     topic: classical-mechanics/lagrange/oscillator
     bloom: understand
     difficulty: 1
