@@ -177,3 +177,13 @@ def literal_letter_refs(text: str, n_options: int) -> list[tuple[int, str, int]]
         if k < n_options:
             out.append((m.start(), m.group(0), k))
     return out
+
+
+def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
+    """(field, the match, option index) of the literal letters in a choice item's explanation,
+    general feedback and option feedback (the texts that explain the options)."""
+    options = getattr(item, "options", None) or []
+    texts = [("explanation", item.explanation), ("general feedback", item.general_feedback)]
+    texts += [(f"feedback of option {k + 1}", o.feedback) for k, o in enumerate(options)]
+    return [(label, found, k) for label, text in texts
+            for _, found, k in literal_letter_refs(text, len(options))]

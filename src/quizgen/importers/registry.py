@@ -12,7 +12,7 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from quizgen.domain.items import Item
 from quizgen.errors import NotFoundError, Problem
@@ -106,6 +106,41 @@ class _GcPause:
 gc_paused = _GcPause()  # ``with gc_paused():`` or ``@gc_paused()``
 
 
+class _LetterCheck:
+    """An importer whose results also warn about options named by letter in explanations and
+    feedback: the text stays as imported, but a letter names another option once a paper or
+    an LMS shuffles (write ``{{opt:N}}``; see :mod:`quizgen.domain.option_refs`)."""
+
+    def __init__(self, inner: Importer) -> None:
+        self._inner = inner
+        self.name = inner.name
+        self.description = inner.description
+
+    def __getattr__(self, attr: str) -> Any:
+        value = getattr(self._inner, attr)
+        if attr == "read_path" and callable(value):  # folder import (QTI): checked the same way
+            return lambda path: warn_letters(value(path), str(path))
+        return value
+
+    def read(self, data: bytes, *, filename: str) -> ImportResult:
+        return warn_letters(self._inner.read(data, filename=filename), filename)
+
+
+def warn_letters(result: ImportResult, filename: str) -> ImportResult:
+    """Append a warning per option letter in an imported item's explanation or feedback."""
+    from quizgen.domain.option_refs import explained_by_letter
+    from quizgen.errors import Location
+
+    for item in result.items:
+        line = item.source.line if item.source is not None and item.source.line else 0
+        for label, found, k in explained_by_letter(item):
+            result.problems.append(Problem(
+                f"item {item.id or '?'}: {label} names an option by its letter {found!r}; kept "
+                f"as imported, but shuffled options move: write {{{{opt:{k + 1}}}}} instead",
+                Location(filename, line), "warning"))
+    return result
+
+
 def register(importer: Importer) -> Importer:
     """Add ``importer`` under its ``name`` (a later registration of the same name wins)."""
     _REGISTRY[importer.name] = importer
@@ -139,7 +174,8 @@ def get_importer(name: str) -> Importer:
     _load()
     for candidate in (name, name.replace("_", "-"), name.replace("-", "_")):
         if candidate in _REGISTRY:
-            return _REGISTRY[candidate]
+            found = _REGISTRY[candidate]
+            return found if isinstance(found, _LetterCheck) else _LetterCheck(found)
     known = ", ".join(sorted(_REGISTRY)) or "none"
     raise NotFoundError(f"unknown import format {name!r}; known formats: {known}")
 

@@ -43,6 +43,7 @@ from quizgen.domain import (
     SingleChoiceItem,
     TrueFalseItem,
 )
+from quizgen.domain.option_refs import with_quoted_texts
 from quizgen.errors import RenderError
 from quizgen.render.figure_pdf import FigureFlowable
 from quizgen.render.pdf_text import (
@@ -493,8 +494,10 @@ def key_pdf(paper: Paper, letter: str) -> bytes:
                   head=f"Answer key — {spec.title} — Set {pset.letter}")
 
 
-def _solution_flowables(q: Question, also: str = "") -> list[Flowable]:
-    item = q.item
+def _solution_flowables(q: Question, also: str = "", shared: bool = False) -> list[Flowable]:
+    # A solution shared by every set names options by their text: each set prints them
+    # under other letters.
+    item = with_quoted_texts(q.portable) if shared else q.item
     ctx = f"solution of question {q.number} (item {q.source.id})"
     out = markup_flowables(item.stem, TextStyle(size=9.5, leading=12.5, align="left"),
                            first_label=f"{q.number}.", label_width=NUM_W, context=ctx)
@@ -541,7 +544,7 @@ def solutions_pdf(paper: Paper) -> bytes:
                             refs.append(f"Set {other.letter}: Q{oq.number} ({oq.key})"
                                         if oq.key else f"Set {other.letter}: Q{oq.number}")
                 also = "; ".join(refs)
-            story.append(KeepTogether([*_solution_flowables(q, also), Spacer(1, 10)]))
+            story.append(KeepTogether([*_solution_flowables(q, also, shared), Spacer(1, 10)]))
     spec = paper.spec
     return _build(story, title=f"Solutions — {spec.title}",
                   footer=(spec.paper_code or spec.title) + " · SOLUTIONS (confidential)",
