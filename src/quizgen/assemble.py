@@ -13,6 +13,8 @@ Rules enforced here:
 * letter references such as "Both (a) and (b)" are rewritten to the options' new letters;
   symbolic references (``{{opt:3}}``, :mod:`quizgen.domain.option_refs`) in the stem, the
   options, the feedback and the solution are printed as the set's letters;
+* constants the instructions quote (``{{const:g}}``) are the ones the generated questions
+  use (:mod:`quizgen.papers.constants`);
 * the correct letters of single-choice questions are balanced: targets are assigned to the
   least-used letter each question can reach (most constrained questions first), so counts
   stay within ±1 of uniform wherever the item mix allows.
@@ -41,6 +43,7 @@ from quizgen.domain import (
 )
 from quizgen.errors import AssemblyError, QuizgenError
 from quizgen.generators.base import Form, draw_index, make_rng
+from quizgen.papers.constants import mentions_constants, resolve_constants
 from quizgen.papers.spec import PaperSpec, Section
 
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
@@ -473,4 +476,20 @@ def assemble(
                 else _select_generated(spec, k, sec, generators, s, seen_params)
             )
         sets.append(_build_set(spec, s, per_set))
+    if mentions_constants(spec):
+        spec = resolve_constants(spec, _constants_used(sets, generators))
     return Paper(spec=spec, sets=tuple(sets), sections=tuple(spec.sections))
+
+
+def _constants_used(sets: Sequence[PaperSet], generators: GeneratorSource) -> dict[str, set[float]]:
+    """Constant name → every value the paper's generated questions compute with."""
+    used: dict[str, set[float]] = {}
+    for pset in sets:
+        for q in pset.questions:
+            v = q.source.variant
+            if v is None:
+                continue
+            constants = getattr(generators.get_generator(v.generator), "constants", None)
+            for name, value in (constants(v.params) if callable(constants) else {}).items():
+                used.setdefault(name, set()).add(float(value))
+    return used

@@ -9,7 +9,7 @@ paper_code: "PHY-XV/ET"
 date: 2025-11-28
 duration_minutes: 90
 instructions:
-  - Answer **all** questions. Use $g = 9.8\ \mathrm{m\,s^{-2}}$ where needed.
+  - Answer **all** questions. Use $g = {{const:g}}\ \mathrm{m\,s^{-2}}$ where needed.
   - Sections A and B are multiple choice with one correct option each.
   - Non-programmable calculators are allowed.
 sets: 4

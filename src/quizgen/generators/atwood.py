@@ -11,14 +11,14 @@ import sympy as sp
 
 from quizgen.domain import Figure
 from quizgen.generators import figures
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericRules, SymbolicCandidate
 from quizgen.generators.solution import Worked, num, qty
 from quizgen.symbolic.mechanics import Derivation, LagrangianModel
 
 TOPIC = "classical-mechanics/lagrange/atwood"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 m1, m2, g, l_rope = sp.symbols("m1 m2 g l", positive=True)
 
 

@@ -140,6 +140,9 @@ class Audit:
     problems: tuple[str, ...] = ()
 
 
+STANDARD_GRAVITY = 9.81  # m/s²: the g of every built-in generator (a paper quotes it: {{const:g}})
+
+
 class Generator(ABC):
     """A question family. Subclasses declare ``id``, ``version``, ``title``, ``topic``, ``params``."""
 
@@ -164,6 +167,16 @@ class Generator(ABC):
         return self.aliases[0] if self.aliases else self.id
 
     # -- hooks -------------------------------------------------------------------------------
+    def constants(self, params: Mapping[str, ParamValue]) -> dict[str, float]:
+        """Physical constants a variant's answer uses, by symbol, so that a paper's
+        instructions can quote the same value (``{{const:g}}``). Default: ``g`` when it is a
+        parameter, or the standard ``g`` when the generator's formulas have the symbol."""
+        if "g" in params:
+            return {"g": float(params["g"])}
+        if "g" in getattr(self, "symbol_units", {}):
+            return {"g": STANDARD_GRAVITY}
+        return {}
+
     def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
         """Relations between parameters (e.g. m1 > m2). Default: none."""
         return True

@@ -17,7 +17,7 @@ import sympy as sp
 
 from quizgen.domain import Figure
 from quizgen.generators import figures
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericCandidate, NumericRules, SymbolicCandidate
 from quizgen.generators.solution import Worked, qty
@@ -25,7 +25,7 @@ from quizgen.symbolic.mechanics import LagrangianModel, generalised_force
 
 EQUATIONS = "classical-mechanics/lagrange/equations"
 DALEMBERT = "classical-mechanics/dalembert"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 
 Fx, Fy, F, P = sp.symbols("F_x F_y F P", real=True)
 r, ell, m, g, m1, m2 = sp.symbols("r l m g m1 m2", positive=True)

@@ -11,7 +11,7 @@ from typing import Any
 import sympy as sp
 
 from quizgen.errors import GenerationError
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import ConceptChoiceGenerator, FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericRules, SymbolicCandidate, TextCandidate
 from quizgen.generators.solution import Worked, qty
@@ -19,7 +19,7 @@ from quizgen.symbolic.mechanics import Derivation, LagrangianModel, generalised_
 
 EQUATIONS = "classical-mechanics/lagrange/equations"
 DALEMBERT = "classical-mechanics/dalembert"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 
 
 class GeneralisedForce(FormulaGenerator):

@@ -58,6 +58,12 @@ class InelasticCollision(FormulaGenerator):
         )
 
     def worked(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> Worked:
+        # the sign says which way the pair moves: only the sentence that applies is written
+        direction = (
+            "$V$ is negative: the pair moves in B's original direction."
+            if v["answer"] < 0
+            else "$V$ is positive: the pair moves on in A's original direction."
+        )
         return (
             Worked()
             .text("No external force acts, so the total linear momentum is conserved:")
@@ -70,7 +76,7 @@ class InelasticCollision(FormulaGenerator):
                 rf"{{{self.show(p, 'm1')} + {self.show(p, 'm2')}}}",
                 qty(v["answer"], "m/s"),
             )
-            .text("A negative value means the pair moves in B's original direction.")
+            .text(direction)
         )
 
 

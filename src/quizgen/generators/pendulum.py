@@ -13,14 +13,14 @@ from scipy.special import ellipk
 
 from quizgen.domain import Figure
 from quizgen.generators import figures
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import SymbolicCandidate
 from quizgen.generators.solution import Worked, num, qty
 from quizgen.symbolic.mechanics import Derivation, LagrangianModel
 
 TOPIC = "classical-mechanics/lagrange/pendulum"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 COORDS = {"theta": r"\theta", "phi": r"\phi", "psi": r"\psi"}
 m, g, l_ = sp.symbols("m g l", positive=True)
 

@@ -11,7 +11,7 @@ from typing import Any
 
 import sympy as sp
 
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import ConceptChoiceGenerator, FormulaGenerator, SymbolicChoiceGenerator
 from quizgen.generators.options import NumericCandidate, SymbolicCandidate, TextCandidate
 from quizgen.generators.solution import Worked, num, qty
@@ -19,7 +19,7 @@ from quizgen.symbolic.mechanics import Derivation, LagrangianModel
 
 EQUATIONS = "classical-mechanics/lagrange/equations"
 CLASSIFY = "classical-mechanics/constraints/classification"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 SCENARIOS = ("horizontal", "vertical", "inclined")
 
 m, omega, g, alpha, r0, tau = sp.symbols("m omega g alpha r0 tau", positive=True)

@@ -7,12 +7,12 @@ from typing import Any
 
 import sympy as sp
 
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator
 from quizgen.generators.solution import Worked, qty
 
 TOPIC = "classical-mechanics/virtual-work"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 
 
 class Lever(FormulaGenerator):

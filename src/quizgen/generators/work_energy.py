@@ -11,14 +11,14 @@ import sympy as sp
 
 from quizgen.domain import Figure
 from quizgen.generators import figures
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import FormulaGenerator
 from quizgen.generators.options import NumericRules
 from quizgen.generators.solution import Worked, num, qty
 
 WORK = "classical-mechanics/particle/work-energy"
 ENERGY = "classical-mechanics/particle/energy-conservation"
-G = 9.81
+G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.constants)
 
 
 def _poly_tex(a: float, b: float, c: float) -> str:

@@ -13,13 +13,14 @@ import inspect
 import json
 import sqlite3
 import threading
+from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 from quizgen.assemble import GeneratorSource, VariantMaker
 from quizgen.domain import Item, canonical_json, parse_item
-from quizgen.generators.base import Form
+from quizgen.generators.base import Form, ParamValue
 
 
 @lru_cache(maxsize=256)
@@ -128,6 +129,11 @@ class _CachedGenerator:
             else:
                 self._prefix = fingerprint(self._real())
         return self._prefix
+
+    def constants(self, params: Mapping[str, ParamValue]) -> dict[str, float]:
+        """The real generator's constants (loads it: asked only when instructions quote one)."""
+        found = getattr(self._real(), "constants", None)
+        return dict(found(params)) if callable(found) else {}
 
     def generate(self, seed: int, index: int = 0, form: Form = "mcq") -> Item:
         store, memory = self.source.store, self.source.memory

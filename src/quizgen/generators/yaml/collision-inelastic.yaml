@@ -20,9 +20,10 @@ unknown: v
 answer: {unit: m/s, sig_figs: 3, tolerance_rel: 0.01}
 stem: |
   A cart of mass $m_1 = {{ m1_tex }}$ moving with velocity $v_1 = {{ v1_tex }}$ collides
-  with a cart of mass $m_2 = {{ m2_tex }}$ whose velocity is $v_2 = {{ v2_tex }}$ (velocities
-  along the same axis; a negative value means the cart moves the other way). The carts stick
-  together. What is their common velocity just after the collision?
+  with a cart of mass $m_2 = {{ m2_tex }}$
+  {%- if v2 < 0 %} whose velocity is $v_2 = {{ v2_tex }}$ (velocities along the same axis;
+  the negative sign means this cart moves towards the first){% else %} that is at rest{% endif %}.
+  The carts stick together. What is their common velocity just after the collision?
 explanation: |
   No external horizontal force acts, so the total momentum is conserved:
   $(m_1 + m_2) v = m_1 v_1 + m_2 v_2$.
