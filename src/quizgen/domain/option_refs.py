@@ -148,6 +148,8 @@ def quoted(text: str) -> str:
 def with_quoted_texts(item: M) -> M:
     """References as the referred option's text in quotes — for an LMS that shuffles the
     options itself (a letter would name another option there)."""
+    if not item_has_refs(item):
+        return item
     options = getattr(item, "options", None) or []
     ids = _ids(item)
     # an option text may itself name options ("Both {{opt:1}} and {{opt:2}}"): one level deep
