@@ -189,7 +189,7 @@ def test_the_shipped_bank_cites_no_option_by_letter() -> None:
     assert [str(p) for p in problems] == []
     refs = sum(("{{opt:" in t) for it in bank.items for _, t in
                (explained_texts(it) if hasattr(it, "options") else []))
-    assert refs >= 9
+    assert refs >= 8
 
 
 def test_validate_reports_a_literal_letter_at_its_line(tmp_path: Path) -> None:

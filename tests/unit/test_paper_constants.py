@@ -35,11 +35,11 @@ FORMULAS: dict[str, Formula] = {
     "energy.incline-speed": lambda p, g: math.sqrt(p["v0"] ** 2 + 2 * g * p["d"] * _sin(p["alpha"])),
     "virtual-work.lever": lambda p, g: p["m"] * g * p["a"] / p["b"],
     "virtual-work.pulley": lambda p, g: p["m"] * g / p["n"],
-    "yaml.atwood-acceleration": lambda p, g: (p["m1"] - p["m2"]) * g / (p["m1"] + p["m2"]),
-    "yaml.atwood-tension": lambda p, g: 2 * p["m1"] * p["m2"] * g / (p["m1"] + p["m2"]),
-    "yaml.free-fall-speed": lambda p, g: math.sqrt(2 * g * p["h"]),
-    "yaml.pendulum-small-angle-period": lambda p, g: 2 * math.pi * math.sqrt(p["l"] / g),
-    "yaml.atwood-find-mass": lambda p, g: p["m2"] * (g + p["a"]) / (g - p["a"]),
+    "atwood.acceleration-declarative": lambda p, g: (p["m1"] - p["m2"]) * g / (p["m1"] + p["m2"]),
+    "atwood.tension-declarative": lambda p, g: 2 * p["m1"] * p["m2"] * g / (p["m1"] + p["m2"]),
+    "energy.free-fall-speed": lambda p, g: math.sqrt(2 * g * p["h"]),
+    "pendulum.small-angle-period-declarative": lambda p, g: 2 * math.pi * math.sqrt(p["l"] / g),
+    "atwood.heavier-mass": lambda p, g: p["m2"] * (g + p["a"]) / (g - p["a"]),
 }
 
 

@@ -87,7 +87,7 @@ def test_sign_sentences_appear_only_when_they_apply() -> None:
         assert ("is negative" in item.explanation) == negative, (p, item.explanation)
         assert ("is positive" in item.explanation) == (not negative)
     assert signs == {True, False}  # both cases were generated
-    yaml_gen = registry.get_generator("yaml.collision-inelastic")
+    yaml_gen = registry.get_generator("momentum.collision-inelastic-declarative")
     seen = set()
     for seed in range(80):
         item = yaml_gen.generate(seed, 0, "mcq")

@@ -9,7 +9,7 @@ from typing import Any
 
 import sympy as sp
 
-from quizgen.generators.base import Param, ParamValue
+from quizgen.generators.base import STANDARD_GRAVITY, Param, ParamValue
 from quizgen.generators.kit import ConceptChoiceGenerator, FormulaGenerator
 from quizgen.generators.options import NumericCandidate, NumericRules, TextCandidate
 from quizgen.generators.solution import Worked
@@ -160,7 +160,7 @@ def _rate_t(p: Mapping[str, ParamValue], name: str) -> str:
 #: The shaken table: the particle stays on it (so z = L cos ωt holds) only while the table's
 #: downward acceleration L ω² cos ωt never exceeds g, i.e. L ω² ≤ g.
 SHAKEN_TABLE = 7
-G = 9.81
+G = STANDARD_GRAVITY
 
 _TEMPLATES: tuple[_Template, ...] = (
     _Template(lambda p: f"x^{{2}} + y^{{2}} - {_f(p, 'L')}^{{2}} = 0",
