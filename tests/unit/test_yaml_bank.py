@@ -335,3 +335,43 @@ def test_item_schema_accepts_exported_items() -> None:
     for item in load_bank(TINY).items:
         data = json.loads(json.dumps(item_to_json_dict(item)))
         assert validator.is_valid(data), item.id
+
+
+# ---------------------------------------------------------------- libyaml
+
+
+def test_libyaml_parser_and_emitter_are_used_where_pyyaml_has_them() -> None:
+    import yaml
+
+    from quizgen.bank import yaml_safe
+
+    if not yaml.__with_libyaml__:
+        pytest.skip("PyYAML built without libyaml")
+    assert yaml_safe._Loader.__name__ == "_CLoader"
+    assert issubclass(yaml_safe._Dumper, yaml.CSafeDumper)
+
+
+def test_c_and_python_loaders_give_the_same_data_lines_and_limits() -> None:
+    import yaml
+
+    from quizgen.bank import yaml_safe
+    from quizgen.paths import shipped_banks_dir
+
+    if not yaml.__with_libyaml__:
+        pytest.skip("PyYAML built without libyaml")
+    texts = [p.read_text() for p in sorted(shipped_banks_dir().rglob("*.yaml"))]
+    texts += ["a: &x [1, 2]\nb: *x\n", "- !!python/object x\n", "k: No\nk2: 0x1f\n"]
+    saved = yaml_safe._Loader
+    try:
+        for text in texts:
+            outcomes = []
+            for loader in (yaml_safe._PyLoader, yaml_safe._CLoader):
+                yaml_safe._Loader = loader
+                try:
+                    doc = load_yaml(text, max_aliases=0 if "&x" in text else 100)
+                    outcomes.append(("ok", doc.data, doc.lines))
+                except (ParseError, LimitExceeded) as exc:
+                    outcomes.append((type(exc).__name__, getattr(exc, "line", None), None))
+            assert outcomes[0] == outcomes[1], text[:60]
+    finally:
+        yaml_safe._Loader = saved

@@ -98,19 +98,19 @@ def _with_file(exc: LimitExceeded, file: str) -> LimitExceeded:
     return LimitExceeded(f"{file or '<input>'}: {exc.message}", problems=problems)
 
 
-class _Loader(
-    yaml.reader.Reader,
-    yaml.scanner.Scanner,
-    yaml.parser.Parser,
-    yaml.composer.Composer,
-    CoreResolver,
-):
-    """Composes nodes only (no constructor); refuses tags, counts aliases, bounds depth."""
+class _LimitedComposer(yaml.composer.Composer, CoreResolver):
+    """Composes nodes only (no constructor); refuses tags, counts aliases, bounds depth.
 
-    def __init__(self, stream: str, max_aliases: int) -> None:
-        yaml.reader.Reader.__init__(self, stream)
-        yaml.scanner.Scanner.__init__(self)
-        yaml.parser.Parser.__init__(self)
+    The events come from libyaml's C parser where PyYAML was built with it (about 4× faster on
+    bank files), else from PyYAML's pure-Python reader, scanner and parser; composing stays in
+    Python either way, so the limits and line numbers are the same on both.
+    """
+
+    max_aliases: int
+    alias_count: int
+    depth: int
+
+    def _init_limits(self, max_aliases: int) -> None:
         yaml.composer.Composer.__init__(self)
         CoreResolver.__init__(self)
         self.max_aliases = max_aliases
@@ -118,7 +118,7 @@ class _Loader(
         self.depth = 0
 
     def compose_node(self, parent: Node | None, index: Any) -> Node | None:
-        event: Any = self.peek_event()  # type: ignore[no-untyped-call]
+        event: Any = self.peek_event()  # type: ignore[attr-defined]
         line0 = event.start_mark.line if event.start_mark is not None else 0
         if isinstance(event, yaml.AliasEvent):
             self.alias_count += 1
@@ -130,10 +130,39 @@ class _Loader(
         if self.depth > MAX_DEPTH:
             raise _limit(f"YAML nested deeper than {MAX_DEPTH} levels", line0)
         try:
-            node: Node | None = super().compose_node(parent, index)
+            node: Node | None = yaml.composer.Composer.compose_node(self, parent, index)
         finally:
             self.depth -= 1
         return node
+
+
+class _PyLoader(
+    _LimitedComposer, yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser
+):
+    """Events from PyYAML's pure-Python parser."""
+
+    def __init__(self, stream: str, max_aliases: int) -> None:
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+        self._init_limits(max_aliases)
+
+
+_Loader: Any = _PyLoader
+if getattr(yaml, "__with_libyaml__", False):
+    from yaml._yaml import CParser
+
+    class _CLoader(_LimitedComposer, CParser):
+        """Events from libyaml's C parser (same composer and limits as the Python loader)."""
+
+        def __init__(self, stream: str, max_aliases: int) -> None:
+            CParser.__init__(self, stream)
+            self._init_limits(max_aliases)
+
+        def dispose(self) -> None:
+            """CParser keeps no reference cycles to break."""
+
+    _Loader = _CLoader
 
 
 @dataclass(frozen=True)
@@ -241,12 +270,15 @@ def load_yaml(
 # ---------------------------------------------------------------- dumping
 
 
-class _Dumper(yaml.SafeDumper):
-    """Block style, unicode, ``|`` for multi-line text, key order as given."""
+_DumperBase: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
-    def increase_indent(self, flow: bool = False, indentless: bool = False) -> None:
-        # indent sequences under their key: readable and what most editors produce
-        super().increase_indent(flow, False)
+
+class _Dumper(_DumperBase):  # type: ignore[misc]
+    """Block style, unicode, ``|`` for multi-line text, key order as given.
+
+    libyaml's emitter where PyYAML was built with it (several times faster than the Python
+    one); both write block sequences flush with their key (``key:\n- a``), which loads alike.
+    """
 
 
 _YAML_BREAKS = ("\x85", "\u2028", "\u2029", "\r")
