@@ -19,6 +19,8 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
+from quizgen.errors import RenderError
+from quizgen.render.digit_slots import EmissionOrder, digit_metrics, emission_order, fill, plan
 from quizgen.render.mathtext import (
     FONTSET,
     LAYOUT_VERSION,
@@ -26,6 +28,8 @@ from quizgen.render.mathtext import (
     MathBox,
     layout_uncached,
 )
+
+_NO_ORDER = "null"  # stored for a structure whose digit glyphs cannot be mapped
 
 
 @dataclass
@@ -62,13 +66,23 @@ def _key(tex: str) -> str:
     return hashlib.sha256((_prefix() + tex).encode()).hexdigest()
 
 
+def _order_key(structure: str) -> str:
+    return hashlib.sha256((_prefix() + "order|" + structure).encode()).hexdigest()
+
+
 class FormulaCache:
-    """Memory + optional SQLite cache of :class:`MathBox` layouts."""
+    """Memory + optional SQLite cache of :class:`MathBox` layouts.
+
+    A formula with numbers is made from two shared entries (:mod:`quizgen.render.digit_slots`):
+    the layout of its stand-in (each number replaced by one with the same metrics) and the
+    order its structure emits digits in. Every variant of a generated formula reuses both.
+    """
 
     def __init__(self, path: Path | None) -> None:
         self.path = path
         self.stats = CacheStats()
         self._memory: dict[str, MathBox] = {}
+        self._orders: dict[str, EmissionOrder | None] = {}
         self._scaled: dict[tuple[str, float], MathBox] = {}
         self._pending: dict[str, str] = {}
         self._lock = threading.Lock()
@@ -106,6 +120,60 @@ class FormulaCache:
         return box
 
     def _reference(self, tex: str) -> MathBox:
+        slots = plan(tex)
+        metrics = digit_metrics() if slots is not None else None
+        if slots is not None and metrics is not None:
+            order = self._order(slots.structure)
+            if order is not None:
+                try:
+                    stand_in = self._whole(slots.stand_in)
+                except RenderError:
+                    stand_in = None  # the formula's own layout reports its error
+                if stand_in is not None:
+                    box = fill(stand_in, order, slots.digits, metrics.font_files)
+                    if box is not None:
+                        return box
+        return self._whole(tex)
+
+    def _order(self, structure: str) -> EmissionOrder | None:
+        """Where the digits of ``structure`` are emitted (learnt once; None if unmappable)."""
+        key = _order_key(structure)
+        with self._lock:
+            if key in self._orders:
+                return self._orders[key]
+            value = self._stored(key)
+            if value is not None:
+                found = None if value == _NO_ORDER else EmissionOrder.from_data(json.loads(value))
+                self._orders[key] = found
+                return found
+        try:
+            order = emission_order(structure)
+        except RenderError:
+            order = None
+        self._store_order(key, order)
+        return order
+
+    def _store_order(self, key: str, order: EmissionOrder | None) -> None:
+        with self._lock:
+            self._orders[key] = order
+            if self.path is not None:
+                self._pending[key] = (
+                    _NO_ORDER if order is None
+                    else json.dumps(order.to_data(), separators=(",", ":"))
+                )
+
+    def _stored(self, key: str) -> str | None:
+        """The disk entry under ``key`` (the caller holds the lock or owns the cache)."""
+        db = self._conn()
+        if db is None:
+            return None
+        try:
+            row = db.execute("SELECT v FROM formula WHERE k = ?", (key,)).fetchone()
+        except sqlite3.Error:
+            return None
+        return None if row is None else str(row[0])
+
+    def _whole(self, tex: str) -> MathBox:
         key = _key(tex)
         with self._lock:
             box = self._memory.get(key)
@@ -152,28 +220,45 @@ class FormulaCache:
     def clear_memory(self) -> None:
         with self._lock:
             self._memory.clear()
+            self._orders.clear()
             self._scaled.clear()
 
     def missing(self, texs: list[str]) -> list[str]:
-        """Formulas (distinct, in order) that are neither in memory nor on disk."""
+        """What a cold cache must lay out for ``texs`` (distinct, in order).
+
+        A formula with numbers stands for its stand-in and its structure (a structure is
+        written ``order|`` + formula); other formulas stand for themselves.
+        """
         out: list[str] = []
         seen: set[str] = set()
-        db = self._conn()
+
+        def need(work: str, key: str, memory: dict[str, object]) -> None:
+            if work in seen:
+                return
+            seen.add(work)
+            if key not in memory and self._stored(key) is None:
+                out.append(work)
+
+        orders: dict[str, object] = self._orders  # type: ignore[assignment]
+        memory: dict[str, object] = self._memory  # type: ignore[assignment]
         for tex in texs:
-            if tex in seen:
+            slots = plan(tex)
+            if slots is None:
+                need(tex, _key(tex), memory)
                 continue
-            seen.add(tex)
-            key = _key(tex)
-            if key in self._memory:
-                continue
-            if db is not None:
-                try:
-                    if db.execute("SELECT 1 FROM formula WHERE k = ?", (key,)).fetchone():
-                        continue
-                except sqlite3.Error:
-                    pass
-            out.append(tex)
+            need("order|" + slots.structure, _order_key(slots.structure), orders)
+            need(slots.stand_in, _key(slots.stand_in), memory)
         return out
+
+    def add_work(self, results: dict[str, dict[str, object] | None]) -> int:
+        """Store what :func:`do_work` computed (e.g. in worker processes); how many entries."""
+        for work, data in results.items():
+            if work.startswith("order|"):
+                order = None if data is None else EmissionOrder.from_data(data)  # type: ignore[arg-type]
+                self._store_order(_order_key(work[len("order|"):]), order)
+            elif data is not None:
+                self.add_layouts({work: MathBox.from_data(data)})
+        return len(results)
 
     def add_layouts(self, boxes: dict[str, MathBox]) -> None:
         """Store layouts computed elsewhere (e.g. in worker processes)."""
@@ -215,11 +300,19 @@ def set_default_cache(cache: FormulaCache | None) -> None:
     _DEFAULT = cache
 
 
-def _layout_many(texs: list[str]) -> dict[str, dict[str, object]]:
-    out: dict[str, dict[str, object]] = {}
-    for tex in texs:
+def do_work(work: str) -> dict[str, object] | None:
+    """One entry of :meth:`FormulaCache.missing`: a structure's digit order, or a layout."""
+    if work.startswith("order|"):
+        order = emission_order(work[len("order|"):])
+        return None if order is None else dict(order.to_data())
+    return layout_uncached(work, REFERENCE_SIZE).to_data()
+
+
+def _layout_many(works: list[str]) -> dict[str, dict[str, object] | None]:
+    out: dict[str, dict[str, object] | None] = {}
+    for work in works:
         try:
-            out[tex] = layout_uncached(tex, REFERENCE_SIZE).to_data()
+            out[work] = do_work(work)
         except Exception:  # reported when the renderer meets the formula itself
             continue
     return out
@@ -242,6 +335,7 @@ def prewarm(texs: list[str], *, workers: int | None = None, min_parallel: int = 
     # inherited locked); then spawn fresh interpreters, worth it only for larger batches.
     can_fork = os.name != "nt" and threading.active_count() == 1
     threshold = min_parallel if can_fork else max(min_parallel, 200)
+    results: dict[str, dict[str, object] | None]
     if n_workers <= 1 or len(todo) < threshold:
         results = _layout_many(todo)
     else:
@@ -254,8 +348,8 @@ def prewarm(texs: list[str], *, workers: int | None = None, min_parallel: int = 
         with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
             for part in pool.map(_layout_many, chunks):
                 results.update(part)
-    cache.add_layouts({tex: MathBox.from_data(data) for tex, data in results.items()})
+    stored = cache.add_work(results)
     with cache._lock:
-        cache.stats.misses += len(results)
+        cache.stats.misses += stored
     cache.flush()
     return len(results)

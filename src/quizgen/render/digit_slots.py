@@ -1,0 +1,195 @@
+"""Formulas that differ only in their numbers share layouts: the digits are slots.
+
+Generated questions repeat one formula with other numbers (``a = 2.45\\ \\mathrm{m\\,s^{-2}}`` in
+every set and variant), and a mathtext layout costs 10–30 ms. In the fonts quizgen sets digits in,
+every digit has the same advance and no kerning pairs, so a digit moves nothing but through its
+ink height and depth. mathtext reads those only as the maximum over a list of glyphs (the box a
+number sits in) and, for the glyph that carries a sub- or superscript, on its own. So a number can
+be replaced by a *stand-in* that keeps, in every such font, the number's maximal height and depth
+and its last digit's own metrics (:func:`plan`), and the stand-in's layout is the number's layout
+with other characters in the digit glyphs. The order the glyphs come out in depends only on the
+formula's structure (``x_1^2`` emits the superscript first), so it is learnt once per structure,
+with every digit a zero (:func:`emission_order`).
+
+Formulas with accents (which centre on a glyph's ink width) or whose digits land in another font
+are laid out as themselves. ``tests/unit/test_digit_slots.py`` compares both ways on every formula
+of the shipped papers.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+
+from quizgen.render.mathtext import REFERENCE_SIZE, MathBox, layout_uncached
+
+_DIGIT = re.compile(r"[0-9]")
+_NUMBER = re.compile(r"[0-9](?:[0-9.]*[0-9])?")
+_ACCENTS = re.compile(
+    r"\\(?:vec|hat|bar|dot|ddot|tilde|widehat|widetilde|overline|overrightarrow|overleftarrow"
+    r"|acute|grave|breve|check|mathring)(?![A-Za-z])"
+)
+# the fonts mathtext sets digits in for the formulas quizgen writes (\mathcal, \mathsf and
+# \mathtt digits have other metrics: formulas using them are laid out whole)
+_FONT_NAMES = ("rm", "it", "bf", "bfit")
+
+
+@dataclass(frozen=True)
+class DigitMetrics:
+    """Per digit, its (ink height, depth) in each font; None if digits are not interchangeable."""
+
+    shape: dict[str, tuple[tuple[float, float], ...]]
+    font_files: frozenset[str]
+
+    def stand_in(self, run: list[str]) -> str | None:
+        """A digit whose height and depth in every font are the maxima over ``run``."""
+        n_fonts = len(self.shape["0"])
+        target = tuple(
+            (max(self.shape[d][f][0] for d in run), max(self.shape[d][f][1] for d in run))
+            for f in range(n_fonts)
+        )
+        for d in "0123456789":
+            if self.shape[d] == target:
+                return d
+        return None
+
+    def twin(self, digit: str) -> str:
+        """The first digit with the same metrics as ``digit`` in every font."""
+        for d in "0123456789":
+            if self.shape[d] == self.shape[digit]:
+                return d
+        return digit  # pragma: no cover - a digit is its own twin
+
+
+@lru_cache(maxsize=1)
+def digit_metrics() -> DigitMetrics | None:
+    """Digit metrics of the layout fonts, or None where digits differ in advance or kerning."""
+    from matplotlib import ft2font
+
+    from quizgen.render.mathtext import _fontset
+
+    kerning_mode = getattr(ft2font, "Kerning", None)
+    mode = 0 if kerning_mode is None else kerning_mode.DEFAULT  # FT_KERNING_DEFAULT, as mathtext
+    fonts = _fontset(REFERENCE_SIZE)
+    shape: dict[str, list[tuple[float, float]]] = {d: [] for d in "0123456789"}
+    files: set[str] = set()
+    for name in _FONT_NAMES:
+        infos = {d: fonts._get_info(name, name, d, REFERENCE_SIZE, 72) for d in shape}
+        font = infos["0"].font
+        files.add(str(font.fname).rsplit("/", 1)[-1])
+        others = [g for g in (font.get_char_index(c) for c in range(0x21, 0x3D0)) if g]
+        advances = {float(i.metrics.advance) for i in infos.values()}
+        offsets = {float(i.offset) for i in infos.values()}
+        slants = {bool(i.metrics.slanted) for i in infos.values()}
+        if len(advances) != 1 or len(offsets) != 1 or len(slants) != 1:
+            return None
+        for d, info in infos.items():
+            g = info.glyph_index
+            if any(font.get_kerning(g, o, mode) or font.get_kerning(o, g, mode) for o in others):
+                return None
+            m = info.metrics
+            shape[d].append((float(m.iceberg), float(m.height - m.iceberg)))  # height, depth
+    return DigitMetrics({d: tuple(v) for d, v in shape.items()}, frozenset(files))
+
+
+@dataclass(frozen=True)
+class SlotPlan:
+    """How to get a formula's layout from shared ones."""
+
+    stand_in: str  # the formula with each number replaced by its stand-in
+    structure: str  # the formula with every digit a zero
+    digits: str  # the formula's digits in source order
+
+
+def plan(tex: str) -> SlotPlan | None:
+    """The shared layouts ``tex`` can be made from, or None to lay it out as itself."""
+    if not _DIGIT.search(tex) or _ACCENTS.search(tex):
+        return None
+    metrics = digit_metrics()
+    if metrics is None:
+        return None
+    failed = False
+
+    def replace(m: re.Match[str]) -> str:
+        nonlocal failed
+        run = m.group(0)
+        digits = [c for c in run if c.isdigit()]
+        last = len(run) - 1
+        body = metrics.stand_in(digits)
+        if body is None:
+            failed = True
+            return run
+        return "".join(
+            c if not c.isdigit() else (metrics.twin(c) if i == last else body)
+            for i, c in enumerate(run)
+        )
+
+    stand_in = _NUMBER.sub(replace, tex)
+    if failed:
+        return None
+    return SlotPlan(stand_in, _DIGIT.sub("0", tex), "".join(_DIGIT.findall(tex)))
+
+
+@dataclass(frozen=True)
+class EmissionOrder:
+    """Where the digits of a structure land: glyph positions and their source digit index."""
+
+    positions: tuple[int, ...]
+    source_index: tuple[int, ...]
+
+    def to_data(self) -> dict[str, list[int]]:
+        return {"pos": list(self.positions), "src": list(self.source_index)}
+
+    @classmethod
+    def from_data(cls, data: dict[str, list[int]]) -> EmissionOrder:
+        return cls(tuple(int(i) for i in data["pos"]), tuple(int(i) for i in data["src"]))
+
+
+def emission_order(structure: str) -> EmissionOrder | None:
+    """Learn, from layouts with coded digits, which source digit each digit glyph shows."""
+    n = len(_DIGIT.findall(structure))
+    rounds = max(1, math.ceil(math.log10(n))) if n > 1 else 1
+    positions: tuple[int, ...] | None = None
+    codes: list[list[int]] = []
+    for r in range(rounds):
+        probe = _coded(structure, r)
+        box = layout_uncached(probe, REFERENCE_SIZE)
+        here = tuple(i for i, g in enumerate(box.glyphs) if g[2] in "0123456789")
+        if positions is None:
+            positions = here
+        if here != positions or len(here) != n:
+            return None
+        codes.append([int(box.glyphs[i][2]) for i in here])
+    assert positions is not None
+    source = tuple(sum(codes[r][k] * 10**r for r in range(rounds)) for k in range(n))
+    if sorted(source) != list(range(n)):
+        return None
+    return EmissionOrder(positions, source)
+
+
+def _coded(structure: str, place: int) -> str:
+    """The structure with its k-th digit written as decimal place ``place`` of k."""
+    counter = iter(range(len(structure)))
+
+    def code(_: re.Match[str]) -> str:
+        return str((next(counter) // 10**place) % 10)
+
+    return _DIGIT.sub(code, structure)
+
+
+def fill(stand_in: MathBox, order: EmissionOrder, digits: str,
+         font_files: frozenset[str]) -> MathBox | None:
+    """The stand-in's layout with the formula's own digits; None if it does not fit."""
+    glyphs = list(stand_in.glyphs)
+    if len(digits) != len(order.source_index):
+        return None
+    for pos, src in zip(order.positions, order.source_index, strict=True):
+        if pos >= len(glyphs):
+            return None
+        f, s, c, x, y = glyphs[pos]
+        if c not in "0123456789" or f not in font_files:
+            return None
+        glyphs[pos] = (f, s, digits[src], x, y)
+    return MathBox(stand_in.width, stand_in.height, stand_in.depth, tuple(glyphs), stand_in.rules)
