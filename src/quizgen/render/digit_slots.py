@@ -55,12 +55,9 @@ class DigitMetrics:
                 return d
         return None
 
-    def twin(self, digit: str) -> str:
-        """The first digit with the same metrics as ``digit`` in every font."""
-        for d in "0123456789":
-            if self.shape[d] == self.shape[digit]:
-                return d
-        return digit  # pragma: no cover - a digit is its own twin
+    def twins(self, digit: str) -> str:
+        """The digits with the same metrics as ``digit`` in every font, ``digit``'s class."""
+        return "".join(d for d in "0123456789" if self.shape[d] == self.shape[digit])
 
 
 @lru_cache(maxsize=1)
@@ -96,40 +93,90 @@ def digit_metrics() -> DigitMetrics | None:
 
 @dataclass(frozen=True)
 class SlotPlan:
-    """How to get a formula's layout from shared ones."""
+    """How to get a formula's layout from shared ones.
+
+    In the stand-in, the k-th digit of each metric class is written as that class's
+    (k mod size)-th twin, so the stand-in's own layout tells which source digit each emitted
+    digit glyph is, unless a class holds more digits than twins (``spelled`` is False): then
+    the order is learnt from the structure.
+    """
 
     stand_in: str  # the formula with each number replaced by its stand-in
     structure: str  # the formula with every digit a zero
     digits: str  # the formula's digits in source order
+    spelled: bool
+
+
+def _accent_on_digit(tex: str) -> bool:
+    from quizgen.render.mathtext import _arg
+
+    for m in _ACCENTS.finditer(tex):
+        arg = _arg(tex, m.end())
+        if arg is None or _DIGIT.search(arg[0]):
+            return True
+    return False
 
 
 def plan(tex: str) -> SlotPlan | None:
     """The shared layouts ``tex`` can be made from, or None to lay it out as itself."""
-    if not _DIGIT.search(tex) or _ACCENTS.search(tex):
+    if not _DIGIT.search(tex) or _accent_on_digit(tex):
         return None
     metrics = digit_metrics()
     if metrics is None:
         return None
-    failed = False
+    classes: list[str] = []  # per source digit of the stand-in: its class
 
     def replace(m: re.Match[str]) -> str:
-        nonlocal failed
         run = m.group(0)
-        digits = [c for c in run if c.isdigit()]
-        last = len(run) - 1
-        body = metrics.stand_in(digits)
+        body = metrics.stand_in([c for c in run if c.isdigit()])
         if body is None:
-            failed = True
-            return run
-        return "".join(
-            c if not c.isdigit() else (metrics.twin(c) if i == last else body)
-            for i, c in enumerate(run)
-        )
+            raise _NoStandIn
+        last = len(run) - 1
+        out = []
+        for i, c in enumerate(run):
+            if c.isdigit():
+                classes.append(metrics.twins(c if i == last else body))
+                out.append("\x00")
+            else:
+                out.append(c)
+        return "".join(out)
 
-    stand_in = _NUMBER.sub(replace, tex)
-    if failed:
+    try:
+        marked = _NUMBER.sub(replace, tex)
+    except _NoStandIn:
         return None
-    return SlotPlan(stand_in, _DIGIT.sub("0", tex), "".join(_DIGIT.findall(tex)))
+    seen: dict[str, int] = {}
+    spelled = True
+    chars = []
+    for cls in classes:
+        rank = seen.get(cls, 0)
+        seen[cls] = rank + 1
+        if rank >= len(cls):
+            spelled = False
+        chars.append(cls[rank % len(cls)])
+    it = iter(chars)
+    stand_in = re.sub("\x00", lambda _m: next(it), marked)
+    return SlotPlan(stand_in, _DIGIT.sub("0", tex), "".join(_DIGIT.findall(tex)), spelled)
+
+
+class _NoStandIn(Exception):
+    """A number whose maximal height and depth no single digit has."""
+
+
+def spelled_order(stand_in: MathBox, slots: SlotPlan,
+                  metrics: DigitMetrics) -> EmissionOrder | None:
+    """The emission order read off a spelled stand-in's own digit glyphs."""
+    index: dict[str, int] = {}
+    for k, c in enumerate(_DIGIT.findall(slots.stand_in)):
+        index[c] = k  # spelled: every stand-in digit character is unique within its class...
+    # ...only if no class repeats a twin; ``spelled`` guarantees that
+    positions = tuple(i for i, g in enumerate(stand_in.glyphs) if g[2] in "0123456789")
+    if len(positions) != len(slots.digits) or len(index) != len(slots.digits):
+        return None
+    source = tuple(index[stand_in.glyphs[i][2]] for i in positions)
+    if sorted(source) != list(range(len(slots.digits))):
+        return None
+    return EmissionOrder(positions, source)
 
 
 @dataclass(frozen=True)

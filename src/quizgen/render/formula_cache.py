@@ -20,7 +20,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from quizgen.errors import RenderError
-from quizgen.render.digit_slots import EmissionOrder, digit_metrics, emission_order, fill, plan
+from quizgen.render.digit_slots import (
+    EmissionOrder,
+    digit_metrics,
+    emission_order,
+    fill,
+    plan,
+    spelled_order,
+)
 from quizgen.render.mathtext import (
     FONTSET,
     LAYOUT_VERSION,
@@ -123,13 +130,14 @@ class FormulaCache:
         slots = plan(tex)
         metrics = digit_metrics() if slots is not None else None
         if slots is not None and metrics is not None:
-            order = self._order(slots.structure)
-            if order is not None:
-                try:
-                    stand_in = self._whole(slots.stand_in)
-                except RenderError:
-                    stand_in = None  # the formula's own layout reports its error
-                if stand_in is not None:
+            try:
+                stand_in = self._whole(slots.stand_in)
+            except RenderError:
+                stand_in = None  # the formula's own layout reports its error
+            if stand_in is not None:
+                order = (spelled_order(stand_in, slots, metrics) if slots.spelled
+                         else self._order(slots.structure))
+                if order is not None:
                     box = fill(stand_in, order, slots.digits, metrics.font_files)
                     if box is not None:
                         return box
@@ -246,7 +254,8 @@ class FormulaCache:
             if slots is None:
                 need(tex, _key(tex), memory)
                 continue
-            need("order|" + slots.structure, _order_key(slots.structure), orders)
+            if not slots.spelled:
+                need("order|" + slots.structure, _order_key(slots.structure), orders)
             need(slots.stand_in, _key(slots.stand_in), memory)
         return out
 
