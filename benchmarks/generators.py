@@ -126,8 +126,15 @@ def main() -> None:
     print(f"\nslowest cold derivation: {worst * 1000:.0f} ms (target < 1000 ms)")
     numeric = sorted((r["numeric"], g) for g, _, r in rows if "numeric" in r)
     if numeric:
-        print(f"numeric items/s: best {numeric[-1][0]:,.0f} ({numeric[-1][1]}), "
-              f"median {numeric[len(numeric) // 2][0]:,.0f} (target >= 5,000 for simple generators)")
+        below = [g for rate, g in numeric if rate < 5_000]
+        print(f"numeric items/s: slowest {numeric[0][0]:,.0f} ({numeric[0][1]}), "
+              f"median {numeric[len(numeric) // 2][0]:,.0f}, best {numeric[-1][0]:,.0f}; "
+              f"target >= 5,000 judged on the slowest: {'met' if not below else 'NOT met'} "
+              f"({len(below)} of {len(numeric)} below" + (f": {', '.join(below)})" if below else ")"))
+    mcq = sorted((r["mcq"], g) for g, _, r in rows if "mcq" in r)
+    if mcq:
+        print(f"mcq items/s: slowest {mcq[0][0]:,.0f} ({mcq[0][1]}), "
+              f"median {mcq[len(mcq) // 2][0]:,.0f}, best {mcq[-1][0]:,.0f}")
     print(f"\n{'expression':<32} {'subs().evalf()/s':>17} {'compiled/s':>12} {'speed-up':>9} "
           f"{'numpy 100k batch/s':>20}")
     for label, naive, scalar, batched in bench_evaluation(

@@ -10,9 +10,15 @@ Measured (each in a fresh data dir, so the "cold" run really has an empty formul
 
 * cold      — new process, empty formula cache: assemble + every file (keys, solutions, HTML)
 * warm-disk — new process, formula cache on disk from the cold run
-* warm      — the same process building again (memory caches hot)
-* question-paper PDFs per minute per process (warm), and the formula-cache hit rate
+* new seed  — the user's path for a new class: the same warm process builds the paper with
+              another seed (new generator variants, new numbers), every file; reported as
+              complete sets (paper, key, HTML, with the shared solutions and OMR sheet) per
+              CPU-minute, and its formula-cache hit rate
+* same seed — the same process building the same paper again: caches only (not a user's path)
+* re-render — question-paper PDFs per minute re-rendering one assembled paper (cached figure)
 * batch     — N papers (different seeds) built with a ProcessPoolExecutor, 1 worker vs all cores
+
+``--sets 26`` builds the paper in 26 sets instead of the spec's four.
 """
 
 from __future__ import annotations
@@ -31,18 +37,29 @@ REPO = Path(__file__).resolve().parent.parent
 SPEC = REPO / "banks" / "classical-mechanics" / "papers" / "end-term-mixed.yaml"
 
 
-def _one_build(out: str, seed: int | None = None) -> dict[str, Any]:
-    """Build the example once in this process; return timings (seconds) and cache stats."""
-    from quizgen.papers.build import build_paper
+def _spec(seed: int | None = None) -> Any:
     from quizgen.papers.spec import load_spec
 
     spec = load_spec(SPEC)
+    update: dict[str, Any] = {}
     if seed is not None:
-        spec = spec.model_copy(update={"seed": seed})
+        update["seed"] = seed
+    if os.environ.get("QUIZGEN_BENCH_SETS"):
+        update["sets"] = int(os.environ["QUIZGEN_BENCH_SETS"])
+    return spec.model_copy(update=update) if update else spec
+
+
+def _one_build(out: str, seed: int | None = None) -> dict[str, Any]:
+    """Build the example once in this process; return timings (seconds) and cache stats."""
+    from quizgen.papers.build import build_paper
+
+    spec = _spec(seed)
     cpu0, kids0 = time.process_time(), _children_cpu()
     result = build_paper(spec, Path(out), answer_sheet=True)
     cpu = round(time.process_time() - cpu0 + _children_cpu() - kids0, 3)
-    return {**result.timings, "cpu_s": cpu, "files": len(result.files), "cache": result.cache}
+    sets = len(result.paper.sets)
+    return {**result.timings, "cpu_s": cpu, "files": len(result.files), "cache": result.cache,
+            "sets": sets, "sets_per_cpu_minute": round(60 * sets / max(cpu, 1e-9), 1)}
 
 
 def _children_cpu() -> float:
@@ -56,6 +73,7 @@ def _child(mode: str, out: str) -> None:
     first = _one_build(out)
     report: dict[str, Any] = {"first": first}
     if mode == "with-warm":
+        report["new_seed"] = _one_build(out + "-new", seed=_spec().seed + 1)
         report["warm"] = _one_build(out)
         report["pdf_per_minute"] = _pdf_rate(out)
     print(json.dumps(report))
@@ -65,10 +83,9 @@ def _pdf_rate(out: str, seconds: float = 3.0) -> dict[str, float]:
     """Question-paper PDFs per minute in this (warm) process, cycling through the sets."""
     from quizgen.assemble import assemble
     from quizgen.papers.build import resolve_candidates
-    from quizgen.papers.spec import load_spec
     from quizgen.render.pdf import question_paper_pdf
 
-    spec = load_spec(SPEC)
+    spec = _spec()
     candidates, folders = resolve_candidates(spec)
     paper = assemble(spec, candidates)
     letters = [s.letter for s in paper.sets]
@@ -99,9 +116,8 @@ def _run_child(mode: str, data_dir: str, out: str) -> tuple[dict[str, Any], floa
 def _batch(n: int, workers: int, root: str) -> dict[str, float]:
     """N papers with different seeds (new generator variants each) via ``build_many``."""
     from quizgen.papers.build import build_many
-    from quizgen.papers.spec import load_spec
 
-    spec = load_spec(SPEC)
+    spec = _spec()
     jobs = [(spec.model_copy(update={"seed": 1000 * workers + k}), Path(root) / f"w{workers}-{k}")
             for k in range(n)]
     t0 = time.perf_counter()
@@ -115,12 +131,15 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--json", action="store_true", help="print one JSON document")
     ap.add_argument("--batch", type=int, default=0, help="also build N papers on 1 and all cores")
+    ap.add_argument("--sets", type=int, default=0, help="build in N sets instead of the spec's")
     ap.add_argument("--child", choices=["first", "with-warm"], help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
         _child(args.child, args.out)
         return
+    if args.sets:
+        os.environ["QUIZGEN_BENCH_SETS"] = str(args.sets)
 
     with tempfile.TemporaryDirectory(prefix="quizgen-bench-") as tmp:
         data_dir = os.path.join(tmp, "data")
@@ -131,6 +150,7 @@ def main() -> None:
             "cpu_count": os.cpu_count(),
             "cold": {**cold["first"], "process_wall_s": round(cold_wall, 2)},
             "warm_disk": {**warm["first"], "process_wall_s": round(warm_wall, 2)},
+            "new_seed": warm["new_seed"],
             "warm": warm["warm"],
             "question_pdfs_per_minute_warm": warm["pdf_per_minute"],
         }
@@ -141,16 +161,20 @@ def main() -> None:
     if args.json:
         print(json.dumps(report, indent=2))
         return
-    c, wd, w = report["cold"], report["warm_disk"], report["warm"]
-    print(f"paper: {report['spec']} (30 questions x 4 sets, keys, solutions, HTML, OMR)")
-    for name, r in (("cold", c), ("warm (disk cache, new process)", wd), ("warm (same process)", w)):
-        print(f"  {name:32s} total {r['total_s']:6.2f} s, cpu {r['cpu_s']:.2f} s "
-              f"(banks {r['load_s']:.2f} s, "
-              f"assemble {r['assemble_s']:.2f} s, render+write {r['render_s']:.2f} s)  "
-              f"formula cache hit rate {r['cache']['hit_rate']:.0%}")
+    c, wd, n, w = report["cold"], report["warm_disk"], report["new_seed"], report["warm"]
+    print(f"paper: {report['spec']} (30 questions x {c['sets']} sets, keys, solutions, HTML, OMR)")
+    rows = (("cold (empty caches)", c), ("warm disk cache, new process", wd),
+            ("NEW SEED, warm process (a new class)", n), ("same seed again (caches only)", w))
+    for name, r in rows:
+        print(f"  {name:38s} total {r['total_s']:6.2f} s, cpu {r['cpu_s']:6.2f} s "
+              f"(banks {r['load_s']:.2f} s, assemble {r['assemble_s']:.2f} s, "
+              f"render+write {r['render_s']:.2f} s)  {r['sets_per_cpu_minute']:6.1f} complete "
+              f"sets/CPU-min  formula cache hit rate {r['cache']['hit_rate']:.0%}")
     rate = report["question_pdfs_per_minute_warm"]
-    print(f"  question-paper PDFs per minute per process (warm): {rate['per_minute']} "
-          f"({rate['per_cpu_minute']} per CPU-minute)")
+    print(f"  re-rendering one assembled paper (cached figure): {rate['per_minute']} question "
+          f"PDFs/min ({rate['per_cpu_minute']} per CPU-minute)")
+    slowest = max((c, wd, n), key=lambda r: r["cpu_s"])
+    print(f"  slowest user path: {slowest['cpu_s']:.2f} CPU s for {slowest['sets']} complete sets")
     for key in ("batch_1_core", "batch_all_cores"):
         if key in report:
             b = report[key]
