@@ -2,8 +2,10 @@
 
 Measures per format: export time, output size, peak traced memory while exporting
 (``tracemalloc``, in a separate run so tracing does not distort the timing), the same peak for
-a fifth of the items (streamed writing keeps it flat in the item count), and the import time
-of the file just written (target: at most 2× the export time).
+a fifth of the items (streamed writing keeps it flat in the item count), the time to read the
+file just written back into items, and the user's path: that import end to end, as
+``quizgen import FILE --into BANK`` does it (read, validate, store into a new SQLite bank).
+Target: the end-to-end import at most 2× the export time, judged on the slowest format.
 
     python benchmarks/exports.py                       # all formats, 10,000 items
     python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
@@ -99,6 +101,33 @@ def _import(fmt: str, path: Path) -> tuple[float | None, float | None, int]:
     return time.perf_counter() - t0, time.process_time() - c0, len(result.items)
 
 
+def _import_end_to_end(fmt: str, path: Path, db_dir: Path) -> tuple[float | None, int]:
+    """CPU seconds of ``quizgen import`` into a fresh SQLite bank: read, validate, store."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.errors import NotFoundError
+    from quizgen.importers.registry import get_importer
+
+    try:
+        importer = get_importer(fmt)
+    except NotFoundError:
+        return None, 0
+    url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
+    upgrade(url)
+    repo = SqlRepository.from_url(url)
+    try:
+        gc.collect()
+        c0 = time.process_time()
+        result = importer.read(path.read_bytes(), filename=path.name)
+        summary = svc.import_into(f"bench-{fmt}", result.items, repo=repo)
+        repo.wait_for_checkpoint()
+        cpu = time.process_time() - c0
+    finally:
+        repo.engine.dispose()
+    return cpu, summary.added
+
+
 def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
     t0 = time.perf_counter()
     items = build_items(count)
@@ -113,6 +142,7 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
             seconds, cpu, report = _export(fmt, items, path)
             size = path.stat().st_size
             imp_seconds, imp_cpu, imported = _import(fmt, path)
+            e2e_cpu, stored = _import_end_to_end(fmt, path, Path(tmp))
             peak_small = _peak(fmt, small)
             peak_full = _peak(fmt, items)
             row = {
@@ -129,12 +159,17 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
                 "import_s": None if imp_seconds is None else round(imp_seconds, 3),
                 "import_cpu_s": None if imp_cpu is None else round(imp_cpu, 3),
                 "imported": imported,
+                "import_end_to_end_cpu_s": None if e2e_cpu is None else round(e2e_cpu, 3),
+                "stored": stored,
+                "end_to_end_over_export": None if e2e_cpu is None else round(e2e_cpu / cpu, 2),
             }
             rows.append(row)
             print(f"{fmt:<11} export {seconds:6.2f} s (cpu {cpu:5.2f})  {size / 1e6:6.2f} MB  peak "
                   f"{peak_full / 1e6:6.1f} MB (1/5 of items: {peak_small / 1e6:5.1f} MB)  import "
                   + ("   n/a" if imp_seconds is None or imp_cpu is None
-                     else f"{imp_seconds:6.2f} s (cpu {imp_cpu:5.2f}, {imported} items)"),
+                     else f"{imp_seconds:6.2f} s (cpu {imp_cpu:5.2f}, {imported} items)")
+                  + ("" if e2e_cpu is None else
+                     f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export)"),
                   file=sys.stderr)
     return rows
 
@@ -152,6 +187,12 @@ def main() -> None:
     if args.json:
         json.dump(rows, sys.stdout, indent=2)
         sys.stdout.write("\n")
+    ratios = [(r["end_to_end_over_export"], r["format"]) for r in rows
+              if r["end_to_end_over_export"] is not None]
+    if ratios:
+        worst = max(ratios)
+        print(f"slowest import end to end: {worst[1]} at {worst[0]:.2f}× its export "
+              f"(target ≤ 2×: {'met' if worst[0] <= 2 else 'NOT met'})", file=sys.stderr)
     slow = [r for r in rows if r["target_s"] is not None and r["export_cpu_s"] > r["target_s"]]
     if slow and os.environ.get("QUIZGEN_BENCH_STRICT"):
         sys.exit(f"over target: {', '.join(r['format'] for r in slow)}")
