@@ -215,3 +215,17 @@ def test_any_string_survives_the_bank_yaml_dumper(value: str) -> None:
     """Found by the item property: PyYAML mangled NEL / U+2028 outside double quotes."""
     data = {"s": value, "l": [value, {"k": value}]}
     assert load_yaml(dump_yaml(data)).data == data
+
+
+@given(items)
+def test_json_dict_is_pydantics_json_mode_dump(item: Item) -> None:
+    """The fast serialisation gives what ``model_dump(mode="json")`` gives, key order too,
+    so content hashes of stored items do not change."""
+    expected = {"id": item.id, "type": item.type,
+                **item.model_dump(mode="json", exclude_defaults=True)}
+    if item.figure is not None:
+        expected["figure"] = item.figure.model_dump(mode="json")
+    if item.variant is not None:
+        expected["variant"] = item.variant.model_dump(mode="json")
+    got = item_to_json_dict(item)
+    assert got == expected and list(got) == list(expected)

@@ -14,6 +14,7 @@ import math
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
+import orjson
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
 
 from quizgen.domain.figure import Figure
@@ -358,8 +359,16 @@ def parse_item(data: Any) -> Item:
 
 
 def item_to_json_dict(item: Item) -> dict[str, Any]:
-    """The item as JSON-compatible data, default-valued fields omitted except ``id``/``type``."""
-    data: dict[str, Any] = item.model_dump(mode="json", exclude_defaults=True)
+    """The item as JSON-compatible data, default-valued fields omitted except ``id``/``type``.
+
+    Serialised to JSON by pydantic-core and read back by orjson: the same data as
+    ``model_dump(mode="json")``, in half the time (bulk loads prepare 100k rows this way).
+    """
+    data: dict[str, Any]
+    try:
+        data = orjson.loads(item.model_dump_json(exclude_defaults=True))
+    except ValueError:  # e.g. an integer past 64 bits, which orjson does not read
+        data = item.model_dump(mode="json", exclude_defaults=True)
     data = {"id": item.id, "type": item.type, **data}
     if item.figure is not None:  # discriminators (`kind`) are defaults but must stay
         data["figure"] = item.figure.model_dump(mode="json")
