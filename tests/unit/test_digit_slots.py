@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from tests.support import REPO
 
 from quizgen.render import digit_slots, formula_cache
 from quizgen.render.formula_cache import FormulaCache
 from quizgen.render.mathtext import REFERENCE_SIZE, MathBox, layout_uncached
-from tests.support import REPO
 
 TRICKY = [
     r"x_{1}^{2} = 0.5",  # the superscript is emitted before the subscript
