@@ -26,7 +26,8 @@ def test_generate_is_byte_for_byte_deterministic_and_prefix_stable() -> None:
     b = runner.invoke(app, args)
     assert a.exit_code == 0, a.output
     assert a.stdout == b.stdout
-    long = runner.invoke(app, ["generate", "atwood.tension", "--seed", "42", "--count", "50"])
+    long = runner.invoke(app, ["generate", "atwood.tension", "--seed", "42", "--count", "50",
+                               "--json"])
     short_items, long_items = json.loads(a.stdout), json.loads(long.stdout)
     assert long_items[:5] == short_items and len(long_items) == 50
     for d in short_items:
@@ -37,12 +38,28 @@ def test_generate_is_byte_for_byte_deterministic_and_prefix_stable() -> None:
 
 def test_generate_numeric_with_params() -> None:
     res = runner.invoke(app, ["generate", "oscillator.period", "--as", "numeric",
-                              "--param", "m=2.0", "--param", "k=50"])
+                              "--param", "m=2.0", "--param", "k=50", "--json"])
     assert res.exit_code == 0, res.output
     (item,) = json.loads(res.stdout)
     assert item["type"] == "numeric"
     assert item["variant"]["params"] == {"m": 2.0, "k": 50.0}
     assert abs(item["answer"]["value"] - 2 * 3.141592653589793 * (2 / 50) ** 0.5) < 1e-9
+
+
+def test_generate_default_output_is_for_reading() -> None:
+    """Without --json: one block per variant (seed, stem in Unicode, starred key), no JSON."""
+    res = runner.invoke(app, ["generate", "atwood.tension", "--seed", "42", "--count", "2"])
+    assert res.exit_code == 0, res.output
+    items = json.loads(runner.invoke(app, ["generate", "atwood.tension", "--seed", "42",
+                                           "--count", "2", "--json"]).stdout)
+    assert not res.stdout.lstrip().startswith(("[", "{"))
+    for n, d in enumerate(items, start=1):
+        assert f"{n}. {d['id']}  (seed 42, index {n - 1})" in res.stdout
+        key = next(k for k, o in enumerate(d["options"]) if o.get("correct"))
+        assert f"*({chr(ord('a') + key)}) " in res.stdout
+    assert "$" not in res.stdout and "\\frac" not in res.stdout
+    num = runner.invoke(app, ["generate", "oscillator.period", "--as", "numeric"])
+    assert "answer: " in num.stdout and " s" in num.stdout
 
 
 def test_generate_errors_are_messages() -> None:

@@ -17,6 +17,7 @@ from starlette.types import Receive, Scope, Send
 from quizgen import __version__
 from quizgen.api import errors
 from quizgen.api.deps import KeyCache
+from quizgen.api.docs import install_docs
 from quizgen.api.fastpath import PATH, FastSearchMiddleware
 from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
 from quizgen.bank.repository import Repository
@@ -60,12 +61,13 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
 
         repo = SqlRepository.from_url(settings.effective_database_url())
     app = QuizgenAPI(title="quizgen", version=__version__, description=DESCRIPTION,
-                  docs_url="/docs", redoc_url=None, openapi_url="/openapi.json")
+                  docs_url=None, redoc_url=None, openapi_url="/openapi.json")
     app.state.settings = settings
     app.state.repo = repo
     app.state.bucket = TokenBucket(settings.rate_limit_per_minute, settings.rate_limit_burst)
     app.state.key_cache = KeyCache()
     errors.install(app)
+    install_docs(app)
     for name in ROUTE_MODULES:
         module = importlib.import_module(f"quizgen.api.routes.{name}")
         app.include_router(module.router)

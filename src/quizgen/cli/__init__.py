@@ -10,6 +10,10 @@ import importlib
 
 import typer
 
+from quizgen.cli import _help
+
+_help.install()
+
 app = typer.Typer(
     name="quizgen",
     help="Question banks, parametric physics generators, exam papers and LMS exports.",

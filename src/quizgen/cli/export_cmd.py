@@ -133,6 +133,7 @@ def run_export(
     output.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".quizgen-export-", dir=output.parent)
     try:
+        os.fchmod(fd, _new_file_mode())  # mkstemp's 0600 would make the export private
         with os.fdopen(fd, "wb") as fh:
             report = exporter.export(items, fh, options)
         os.replace(tmp, output)
@@ -140,6 +141,24 @@ def run_export(
         Path(tmp).unlink(missing_ok=True)
         raise
     return report, output.stat().st_size
+
+
+def _new_file_mode() -> int:
+    """The mode ``open()`` gives a new file: 0666 less the process's umask (0644 usually)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _selection(bank: str | None, topics: list[str], generators: list[str],
+               paper: Path | None) -> str:
+    parts = []
+    if bank:
+        parts.append(f"bank {bank}" + (f" under topic {', '.join(topics)}" if topics else ""))
+    parts += [f"generator {g}" for g in generators]
+    if paper is not None:
+        parts.append(f"paper {paper}")
+    return " + ".join(parts)
 
 
 @cli_errors
@@ -180,6 +199,9 @@ def export(
         bank=bank, topics=list(topic or []), generators=list(generator or []), count=count,
         seed=seed, form=form, paper=paper, set_letter=set_letter,
     )
+    if not items:
+        fail(f"nothing to export: {_selection(bank, list(topic or []), list(generator or []), paper)}"
+             " matches no items; no file written")
     report, size = run_export(
         fmt, _progress(items, not as_json), output, strict=strict, category=category,
         title=title, asset_root=root,

@@ -107,7 +107,9 @@ def generate_cmd(
     count: Annotated[int, typer.Option("--count", min=0, max=10_000)] = 1,
     form: Annotated[str, typer.Option("--as", help="mcq (default) or numeric.")] = "mcq",
     param: Annotated[list[str] | None, typer.Option("--param", help="name=value (repeatable).")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="JSON array on stdout (the default).")] = True,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="The items as one JSON array (native model) on stdout.")
+    ] = False,
 ) -> None:
     """Generate COUNT variants; variant k is seeded from (SEED, k), so output is a prefix-stable array."""
     from quizgen.generators.registry import generate_variants
@@ -116,7 +118,39 @@ def generate_cmd(
         fail("--as must be 'mcq' or 'numeric'")
     params = dict(_parse_param(p) for p in (param or []))
     items = generate_variants(gen_id, seed, count, form, params or None)  # type: ignore[arg-type]
-    emit_json([_item_json(it) for it in items])
+    if as_json:
+        emit_json([_item_json(it) for it in items])
+    else:
+        for n, item in enumerate(items, start=1):
+            typer.echo(describe_variant(n, item))
+
+
+def describe_variant(n: int, item: Any) -> str:
+    """A variant for a reader: its seed and index, the stem, the options (key starred) or the
+    answer, and the parameters drawn, with TeX turned into Unicode."""
+    from quizgen.render.texplain import markup_to_unicode
+
+    def flat(text: str) -> str:
+        return " ".join(markup_to_unicode(text).split())
+
+    v = item.variant
+    head = f"{n}. {item.id}"
+    if v is not None:
+        head += f"  (seed {v.seed}, index {v.index})"
+    lines = [head, f"   {flat(item.stem)}"]
+    options = getattr(item, "options", None)
+    if options:
+        for k, opt in enumerate(options):
+            mark = "*" if opt.correct else " "
+            lines.append(f"   {mark}({chr(ord('a') + k)}) {flat(opt.text)}")
+    elif item.type == "numeric":
+        a = item.answer
+        tol = a.tolerance()
+        unit = f" {a.unit}" if a.unit else ""
+        lines.append(f"   answer: {a.value:.6g}{unit}" + (f" ± {tol:.3g}" if tol else ""))
+    if v is not None and v.params:
+        lines.append("   params: " + ", ".join(f"{k}={val}" for k, val in v.params.items()))
+    return "\n".join(lines)
 
 
 def register(app: typer.Typer) -> None:

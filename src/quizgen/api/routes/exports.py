@@ -54,6 +54,8 @@ def _pinned(repo: Repository, caller: svc.Principal, body: ExportCreate) -> tupl
             if v is not None:
                 items.append(svc.item_of(v.data, v.version))
                 pins.append(vid)
+    if not items:
+        raise ValidationError("nothing to export: the selection matches no items")
     if len(items) > MAX_EXPORT_ITEMS:
         raise LimitExceeded(f"at most {MAX_EXPORT_ITEMS} items per export")
     return items, pins

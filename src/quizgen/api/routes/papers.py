@@ -13,8 +13,9 @@ import secrets
 import tempfile
 from datetime import timedelta
 from pathlib import Path
+from typing import Annotated
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Body, Response
 
 from quizgen.api.deps import Config, Repo, User
 from quizgen.api.limits import time_boxed
@@ -93,9 +94,12 @@ def paper_file(paper_id: str, name: str, repo: Repo, user: User) -> Response:
 
 
 @router.post("/{paper_id}/share", response_model=StudentLinkPublic, status_code=201)
-def share_paper(paper_id: str, body: StudentLinkCreate, repo: Repo, user: User,
-                cfg: Config) -> StudentLinkPublic:
-    """An unguessable, expiring link serving the question paper only (no key, no answers)."""
+def share_paper(paper_id: str, repo: Repo, user: User, cfg: Config,
+                body: Annotated[StudentLinkCreate | None, Body()] = None) -> StudentLinkPublic:
+    """An unguessable, expiring link serving the question paper only (no key, no answers).
+
+    The body is optional: without one the link gets the default validity."""
+    body = body or StudentLinkCreate()
     doc = svc.doc_for_owner(repo, user, KIND, paper_id)
     token = secrets.token_urlsafe(32)
     hours = min(body.hours, cfg.student_link_max_hours)
