@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta
 from urllib.parse import urljoin
 
 from tests.integration.conftest import Api
@@ -34,12 +34,12 @@ def test_share_without_a_body_uses_the_default_validity(api: Api) -> None:
     r = c.post("/v1/papers", json=spec, headers=alice)
     assert r.status_code == 201, r.text
     paper = r.json()["id"]
-    before = datetime.now(timezone.utc)
+    before = datetime.now(UTC)
     r = c.post(f"/v1/papers/{paper}/share", headers=alice)
     assert r.status_code == 201, r.text
     expires = datetime.fromisoformat(r.json()["expires"].replace("Z", "+00:00"))
     if expires.tzinfo is None:
-        expires = expires.replace(tzinfo=timezone.utc)
+        expires = expires.replace(tzinfo=UTC)
     assert abs(expires - (before + timedelta(hours=168))) < timedelta(minutes=5)
     assert c.get(r.json()["url"]).status_code == 200
     r = c.post(f"/v1/papers/{paper}/share", json={"hours": 2}, headers=alice)
