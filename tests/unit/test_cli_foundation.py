@@ -61,7 +61,7 @@ def test_bank_list_json_includes_the_shipped_bank() -> None:
     assert isinstance(rows, list)
     cm = [r for r in rows if r["name"] == "classical-mechanics"]
     assert len(cm) == 1
-    assert set(cm[0]) == {"name", "title", "items"}
+    assert set(cm[0]) == {"name", "title", "items", "source", "location", "hides"}
     assert cm[0]["items"] == len(load_bank(REPO / "banks" / "classical-mechanics").items)
     assert cm[0]["items"] >= 21  # at least the seed questions
 
@@ -70,7 +70,9 @@ def test_bank_list_with_extra_path_and_a_broken_bank(tmp_path: Path) -> None:
     shutil.copytree(TINY, tmp_path / "tiny")
     code, out, err = run("bank", "list", "--json", "--path", str(tmp_path))
     assert code == 0, err
-    assert {"name": "tiny", "title": "Tiny test bank", "items": 3} in json.loads(out)
+    rows = {r["name"]: r for r in json.loads(out)}
+    assert (rows["tiny"]["title"], rows["tiny"]["items"], rows["tiny"]["source"]) == (
+        "Tiny test bank", 3, "path")
     shutil.copytree(BROKEN, tmp_path / "broken")
     code, out, err = run("bank", "list", "--json", "--path", str(tmp_path))
     assert code == 1

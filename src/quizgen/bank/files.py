@@ -297,6 +297,25 @@ def validate_bank(path: str | Path) -> tuple[Bank | None, list[Problem]]:
     return bank, problems
 
 
+def validate_items_file(path: str | Path) -> tuple[list[Item], list[Problem]]:
+    """A lone items file (``schema: quizgen-items/1``) checked as a bank would check it:
+    its items and every problem (syntax, each item's every error, duplicate ids)."""
+    file = Path(path)
+    problems: list[Problem] = []
+    shown = _display(file)
+    items: list[Item] = []
+    where: dict[str, int] = {}
+    for item, line in _load_items_file(file, problems):
+        if item.id in where:
+            problems.append(Problem(f"duplicate id {item.id!r} (also at {shown}:{where[item.id]})",
+                                    Location(shown, line)))
+            continue
+        where[item.id] = line
+        items.append(item)
+    problems.sort(key=lambda p: (p.location.file, p.location.line))
+    return items, problems
+
+
 # ---------------------------------------------------------------- discovery
 
 

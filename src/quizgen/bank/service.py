@@ -35,8 +35,10 @@ from quizgen.domain.ops import ensure_id
 from quizgen.errors import (
     AuthError,
     ConflictError,
+    Location,
     NotFoundError,
     PermissionDenied,
+    Problem,
     ValidationError,
 )
 
@@ -372,6 +374,27 @@ def import_into(bank: str, items: list[Item], *, repo: Repository | None = None)
     if rec is None:
         rec = repo.create_bank(bank, bank, owner.id)
     return sync_items(repo, rec, items, owner.id)
+
+
+def stored_item_problems(repo: Repository, name: str) -> tuple[int, list[Problem]]:
+    """(item count, problems) of database bank ``name``: each stored item validated again
+    against today's model (items are validated when stored; a newer model may be stricter)."""
+    import pydantic
+
+    rec = repo.get_bank(name)
+    if rec is None:
+        raise NotFoundError(f"no bank {name!r} in the database")
+    problems: list[Problem] = []
+    stored = repo.bank_items(rec.id)
+    for s in stored:
+        try:
+            item_of(s)
+        except pydantic.ValidationError as exc:
+            for err in exc.errors():
+                where = ".".join(str(p) for p in err.get("loc", ()))
+                problems.append(Problem(f"item {s.item_id}: {where}: {err.get('msg')}",
+                                        Location(f"database:{name}")))
+    return len(stored), problems
 
 
 def bank_to_files(repo: Repository, name: str, directory: Path, *, overwrite: bool = False) -> Path:

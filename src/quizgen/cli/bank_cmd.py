@@ -1,4 +1,5 @@
-"""``quizgen bank list|show|validate``: browse and check banks stored as YAML folders."""
+"""``quizgen bank list|show|validate``: browse and check banks (see :mod:`quizgen.bank.catalog`
+for where banks are found and which wins a name)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,13 @@ import typer
 from quizgen.cli._common import cli_errors, emit_json, info, report_problems
 
 if TYPE_CHECKING:
+    from quizgen.bank.catalog import BankCatalog, BankEntry
     from quizgen.domain.items import Item
+    from quizgen.errors import Problem
 
 bank_app = typer.Typer(
     name="bank",
-    help="Browse and check question banks (folders of YAML files).",
+    help="Browse and check question banks (database banks and folders of YAML files).",
     no_args_is_help=True,
 )
 
@@ -28,44 +31,55 @@ PathsOpt = Annotated[
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON document on stdout.")]
 
 
-def _candidates(paths: list[Path] | None) -> list[Path]:
-    from quizgen.bank.files import discover_banks, shipped_banks
+def _catalog(paths: list[Path] | None) -> BankCatalog:
+    from quizgen.bank.catalog import cli_catalog
 
-    found: list[Path] = []
-    for root in paths or []:
-        banks = discover_banks(root)
-        if not banks:
-            info(f"warning: no bank in {root}")
-        found.extend(banks)
-    found.extend(shipped_banks())
-    seen: set[Path] = set()
-    unique: list[Path] = []
-    for p in found:
-        key = p.resolve()
-        if key not in seen:
-            seen.add(key)
-            unique.append(p)
-    return unique
+    catalog = cli_catalog(paths)
+    for root in catalog.empty_roots:
+        info(f"warning: no bank in {root}")
+    return catalog
+
+
+def _where(entry: BankEntry) -> str:
+    return str(entry.folder) if entry.folder is not None else "database"
 
 
 @bank_app.command("list")
 @cli_errors
 def list_banks(paths: PathsOpt = None, json_out: JsonOpt = False) -> None:
-    """List the shipped banks (and those under --path) with their item counts."""
+    """List the banks: --path folders, the database, the shipped banks (first wins a name)."""
     from quizgen.bank.files import validate_bank
 
+    catalog = _catalog(paths)
+    entries, broken = catalog.entries()
     rows: list[dict[str, Any]] = []
-    failed = 0
-    for folder in _candidates(paths):
-        bank, problems = validate_bank(folder)
-        if bank is None:
-            failed += 1
-            info(
-                f"error: bank at {folder} does not load ({len(problems)} problems); "
-                f"run: quizgen bank validate {folder}"
-            )
-            continue
-        rows.append({"name": bank.name, "title": bank.meta.title, "items": len(bank.items)})
+    failed = len(broken)
+    for folder, exc in broken:
+        info(
+            f"error: bank at {folder} does not load ({len(exc.problems) or 1} problems); "
+            f"run: quizgen bank validate {folder}"
+        )
+    for entry in entries:
+        if entry.record is not None:
+            assert catalog.repo is not None
+            count = catalog.repo.count_items(entry.record.id)
+        else:
+            assert entry.folder is not None
+            bank, problems = validate_bank(entry.folder)
+            if bank is None:
+                failed += 1
+                info(
+                    f"error: bank at {entry.folder} does not load ({len(problems)} problems); "
+                    f"run: quizgen bank validate {entry.folder}"
+                )
+                continue
+            count = len(bank.items)
+        if entry.shadows:
+            info(f"note: bank {entry.name} from {entry.origin} hides the one in "
+                 f"{' and '.join(entry.shadows)}")
+        rows.append({"name": entry.name, "title": entry.title, "items": count,
+                     "source": entry.origin, "location": _where(entry),
+                     "hides": list(entry.shadows)})
     if json_out:
         emit_json(rows)
     elif not rows:
@@ -73,7 +87,8 @@ def list_banks(paths: PathsOpt = None, json_out: JsonOpt = False) -> None:
     else:
         width = max(len(r["name"]) for r in rows)
         for r in rows:
-            typer.echo(f"{r['name']:<{width}}  {r['items']:>5} items  {r['title']}")
+            typer.echo(f"{r['name']:<{width}}  {r['items']:>5} items  {r['source']:<8}  "
+                       f"{r['title']}")
     if failed:
         raise typer.Exit(1)
 
@@ -91,14 +106,13 @@ def show_bank(
     json_out: JsonOpt = False,
 ) -> None:
     """Show a bank's items (with --json: the items in the native model, as a JSON array)."""
-    from quizgen.bank.files import find_bank, load_bank
     from quizgen.domain.items import item_to_json_dict
 
-    loaded = load_bank(find_bank(bank, roots=paths or []))
+    loaded = _catalog(paths).open(bank)
     if json_out:
         emit_json([item_to_json_dict(i) for i in loaded.items])
         return
-    typer.echo(f"{loaded.name}: {loaded.meta.title} ({len(loaded.items)} items)")
+    typer.echo(f"{loaded.name}: {loaded.title} ({len(loaded.items)} items) from {loaded.origin}")
     for n, item in enumerate(loaded.items, start=1):
         topic = f"  [{item.topic}]" if item.topic else ""
         typer.echo(f"{n:>4}. {item.id}  {item.type}{topic}")
@@ -114,31 +128,37 @@ def show_bank(
 def validate(
     paths: Annotated[
         list[Path] | None,
-        typer.Argument(help="Bank folders, folders of banks, or bank names. Default: all shipped."),
+        typer.Argument(help="Bank folders, folders of banks, items files (YAML) or bank names. "
+                       "Default: all shipped."),
     ] = None,
     json_out: JsonOpt = False,
 ) -> None:
-    """Check banks; print every problem as FILE:LINE: message; exit 1 if there is any."""
-    from quizgen.bank.files import discover_banks, find_bank, shipped_banks, validate_bank
+    """Check banks or items files; print every problem as FILE:LINE: message; exit 1 if any."""
+    from quizgen.bank.files import discover_banks, shipped_banks
 
-    targets: list[Path] = []
+    targets: list[tuple[str, Path]] = []  # (kind, path): "bank" folder or "items" file
     for p in paths or []:
-        found = discover_banks(p) if p.exists() else [find_bank(str(p))]
-        if not found:
-            found = [p]  # reported below as "not a bank"
-        targets.extend(found)
+        if p.is_file() and p.name != "bank.yaml":
+            targets.append(("items", p))
+            continue
+        found = discover_banks(p) if p.exists() else []
+        if not found and not p.exists():
+            entry = _catalog(None).find(str(p))
+            if entry.folder is None:
+                targets.append(("database", Path(entry.name)))
+                continue
+            found = [entry.folder]
+        targets.extend(("bank", f) for f in (found or [p]))  # no bank: reported as such
     if not paths:
-        targets = shipped_banks()
+        targets = [("bank", f) for f in shipped_banks()]
         if not targets:
             info("no shipped banks found")
     report: list[dict[str, Any]] = []
     total = 0
-    for folder in targets:
-        bank, problems = validate_bank(folder)
+    for kind, folder in targets:
+        name, count, problems = _check(kind, folder)
         total += len(problems)
         report_problems(problems)
-        name = bank.name if bank is not None else folder.name
-        count = len(bank.items) if bank is not None else None
         report.append(
             {
                 "path": str(folder),
@@ -165,6 +185,26 @@ def validate(
         emit_json(report)
     if total:
         raise typer.Exit(1)
+
+
+def _check(kind: str, path: Path) -> tuple[str, int | None, list[Problem]]:
+    """(name, item count or None, problems) of a bank folder, items file or database bank."""
+    from quizgen.bank.files import validate_bank, validate_items_file
+
+    if kind == "items":
+        items, problems = validate_items_file(path)
+        return str(path), len(items), problems
+    if kind == "database":
+        from quizgen.bank.catalog import cli_repository
+        from quizgen.bank.service import stored_item_problems
+
+        repo = cli_repository()
+        assert repo is not None
+        return path.name, *stored_item_problems(repo, path.name)
+    bank, problems = validate_bank(path)
+    if bank is None:
+        return path.name, None, problems
+    return bank.name, len(bank.items), problems
 
 
 def register(app: typer.Typer) -> None:

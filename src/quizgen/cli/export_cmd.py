@@ -31,11 +31,12 @@ def _topic_match(topic: str, wanted: list[str]) -> bool:
     return any(topic == t.strip("/") or topic.startswith(t.strip("/") + "/") for t in wanted)
 
 
-def _bank_items(bank: str, topics: list[str]) -> tuple[list[Item], Path | None]:
-    from quizgen.bank.files import find_bank, load_bank
+def _bank_items(bank: str, topics: list[str],
+                paths: list[Path]) -> tuple[list[Item], Path | None]:
+    from quizgen.bank.catalog import cli_catalog
 
-    loaded = load_bank(find_bank(bank))
-    return [i for i in loaded.items if _topic_match(i.topic, topics)], loaded.path
+    loaded = cli_catalog(paths).open(bank)
+    return [i for i in loaded.items if _topic_match(i.topic, topics)], loaded.folder
 
 
 def _paper_items(manifest_path: Path, set_letter: str | None) -> list[Item]:
@@ -91,12 +92,13 @@ def collect_items(
     form: str,
     paper: Path | None,
     set_letter: str | None,
+    paths: list[Path] | None = None,
 ) -> tuple[list[Item], Path | None]:
     """Bank items (topic-filtered), then generator variants, then paper items, ids unique."""
     items: list[Item] = []
     root: Path | None = None
     if bank:
-        bank_items, root = _bank_items(bank, topics)
+        bank_items, root = _bank_items(bank, topics, paths or [])
         items.extend(bank_items)
     for gen_id in generators:
         from quizgen.generators.registry import generate_variants
@@ -166,6 +168,10 @@ def export(
     fmt: Annotated[str, typer.Argument(metavar="FORMAT", help="Format name (see `quizgen formats`).")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Output file ('-' = stdout).")],
     bank: Annotated[str | None, typer.Option("--bank", help="Bank name or folder.")] = None,
+    bank_paths: Annotated[
+        list[Path] | None,
+        typer.Option("--path", help="Also look for --bank in this folder (repeatable)."),
+    ] = None,
     topic: Annotated[
         list[str] | None, typer.Option("--topic", help="Only items under this topic path (repeatable).")
     ] = None,
@@ -197,7 +203,7 @@ def export(
         fail("--json prints the report on stdout; write the export to a file with -o FILE")
     items, root = collect_items(
         bank=bank, topics=list(topic or []), generators=list(generator or []), count=count,
-        seed=seed, form=form, paper=paper, set_letter=set_letter,
+        seed=seed, form=form, paper=paper, set_letter=set_letter, paths=list(bank_paths or []),
     )
     if not items:
         fail(f"nothing to export: {_selection(bank, list(topic or []), list(generator or []), paper)}"

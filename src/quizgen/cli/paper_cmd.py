@@ -22,8 +22,11 @@ def build(
         bool, typer.Option("--answer-sheet", help="Also write answer-sheet.pdf.")
     ] = False,
     no_html: Annotated[bool, typer.Option("--no-html", help="Skip the HTML previews.")] = False,
-    bank_root: Annotated[
-        list[Path] | None, typer.Option("--bank-root", help="Extra folders holding banks.")
+    bank_paths: Annotated[
+        list[Path] | None,
+        typer.Option("--path", "--bank-root",
+                     help="Also look for banks in this folder (a bank folder or a folder of "
+                          "banks; wins over the database and the shipped banks). Repeatable."),
     ] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
 ) -> None:
@@ -31,12 +34,16 @@ def build(
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
+    from quizgen.bank.catalog import cli_catalog
     from quizgen.papers.build import build_paper, planned_files
     from quizgen.papers.spec import load_spec
 
     spec = load_spec(spec_path)
-    # A spec kept in BANK/papers/ finds its own bank (and sibling banks) without flags.
-    roots = [*(bank_root or []), spec_path.resolve().parent.parent.parent]
+    # Banks come from named places only (--path, the database, the shipped banks), never
+    # from folders near the spec.
+    banks = cli_catalog(bank_paths).open_many(s.bank for s in spec.sections if s.bank)
+    candidates = {name: b.items for name, b in banks.items()}
+    asset_roots = {it.id: b.folder for b in banks.values() if b.folder for it in b.items}
     total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
     console = Console(stderr=True)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -47,7 +54,7 @@ def build(
             bar.update(task, advance=1, description=name)
 
         result = build_paper(spec, out, answer_sheet=answer_sheet, progress=step,
-                             bank_roots=roots, html=not no_html)
+                             candidates=candidates, asset_roots=asset_roots, html=not no_html)
     summary = {
         "out": str(out),
         "sets": [s.letter for s in result.paper.sets],

@@ -50,16 +50,21 @@ class PaperBuildResult:
 def resolve_candidates(
     spec: PaperSpec, roots: Iterable[str | Path] = ()
 ) -> tuple[dict[str, list[Item]], dict[str, Path]]:
-    """Load every bank the spec names: bank name → items, and item id → bank folder."""
-    from quizgen.bank.files import find_bank, load_bank
+    """Load every bank the spec names from bank folders: ``roots`` first, then the shipped
+    banks (the CLI adds the database: :mod:`quizgen.bank.catalog`): bank name → items, and
+    item id → bank folder."""
+    from quizgen.bank.catalog import BankCatalog
+    from quizgen.bank.files import load_bank
 
-    roots = list(roots)
+    catalog = BankCatalog(None, paths=roots, folder_names=True)
     candidates: dict[str, list[Item]] = {}
     folders: dict[str, Path] = {}
     for sec in spec.sections:
         if sec.bank is None or sec.bank in candidates:
             continue
-        bank = _load_bank_cached(find_bank(sec.bank, roots), load_bank)
+        folder = catalog.find(sec.bank).folder
+        assert folder is not None  # no database here: every bank is a folder
+        bank = _load_bank_cached(folder, load_bank)
         candidates[sec.bank] = list(bank.items)
         if bank.path is None:
             raise BankError(f"bank {sec.bank!r} has no folder")
@@ -241,15 +246,19 @@ def build_paper(
     bank_roots: Iterable[str | Path] = (),
     html: bool = True,
     generators: GeneratorSource | None = None,
+    asset_roots: Mapping[str, Path] | None = None,
 ) -> PaperBuildResult:
-    """Assemble ``spec`` and write all its files into ``out_dir`` (created if missing)."""
+    """Assemble ``spec`` and write all its files into ``out_dir`` (created if missing).
+
+    ``candidates`` (bank name → items) replaces the look-up of the spec's banks; then
+    ``asset_roots`` (item id → bank folder) says where the items' image files are."""
     from quizgen.papers.variant_cache import default_generators
     from quizgen.render import pdf
     from quizgen.render.formula_cache import default_cache, prewarm
 
     t_start = time.perf_counter()
 
-    folders: dict[str, Path] = {}
+    folders: dict[str, Path] = dict(asset_roots or {})
     if candidates is None:
         candidates, folders = resolve_candidates(spec, bank_roots)
     bank_of = {it.id: name for name, items in candidates.items() for it in items}

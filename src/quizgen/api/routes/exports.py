@@ -14,6 +14,7 @@ from quizgen.api.deps import Config, Repo, User
 from quizgen.api.limits import time_boxed
 from quizgen.api.schemas import ExportCreate, ExportPublic, FormatInfo, Formats
 from quizgen.bank import service as svc
+from quizgen.bank.catalog import BankCatalog
 from quizgen.bank.repository import DocRec, FileRec, Repository
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
@@ -37,10 +38,9 @@ def _pinned(repo: Repository, caller: svc.Principal, body: ExportCreate) -> tupl
     items: list[Item] = []
     pins: list[int] = []
     if body.bank is not None:
-        bank = svc.bank_for_read(repo, caller, body.bank)
-        for s in repo.bank_items(bank.id):
-            items.append(svc.item_of(s))
-            pins.append(s.version_id)
+        bank = BankCatalog(repo, shipped=False, principal=caller).open(body.bank)
+        items.extend(bank.items)
+        pins.extend(s.version_id for s in bank.stored)
     elif body.items is not None:
         for ref in body.items:
             _, s = svc.item_for_read(repo, caller, ref)

@@ -22,6 +22,7 @@ from quizgen.api.limits import time_boxed
 from quizgen.api.paperbuild import BuiltPaper, build
 from quizgen.api.schemas import PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
+from quizgen.bank.catalog import BankCatalog
 from quizgen.bank.repository import DocRec, FileRec, Repository, utcnow
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError
@@ -51,15 +52,11 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperP
     owner = svc.require_user(user)
     if spec.question_count > cfg.max_paper_questions:
         raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
-    candidates: dict[str, list[Item]] = {}
-    versions: dict[tuple[str, str], int] = {}
-    for sec in spec.sections:
-        if sec.bank is None or sec.bank in candidates:
-            continue
-        bank = svc.bank_for_read(repo, user, sec.bank)
-        stored = repo.bank_items(bank.id)
-        candidates[sec.bank] = [svc.item_of(s) for s in stored]
-        versions.update({(sec.bank, s.item_id): s.version_id for s in stored})
+    banks = BankCatalog(repo, shipped=False, principal=user).open_many(
+        sec.bank for sec in spec.sections if sec.bank)
+    candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
+    versions = {(name, item_id): vid for name, b in banks.items()
+                for item_id, vid in b.version_ids().items()}
     with tempfile.TemporaryDirectory(prefix="quizgen-paper-") as tmp:
         built: BuiltPaper = time_boxed(cfg.request_timeout_seconds, build, spec, candidates,
                                        Path(tmp))
