@@ -181,11 +181,12 @@ def test_broken_bank_reports_every_error_with_file_and_line() -> None:
     got = {(Path(p.location.file).name, p.location.line, p.message) for p in info.value.problems}
     assert info.value.message == f"bank broken has {len(got)} errors"
     expected_fragments = [
-        ("a.yaml", 3, "exactly one correct option; 2 are marked"),
+        ("a.yaml", 6, "exactly one correct option; 2 are marked"),
         ("a.yaml", 11, "duplicate id 'dup' (also at"),
         ("b.yaml", 3, "duplicate id 'dup' (also at"),
         ("a.yaml", 16, "stem must not be empty"),
         ("a.yaml", 17, "unknown field 'colour'"),
+        ("a.yaml", 18, "duplicate option text: 'x'"),  # beside the empty stem: every problem
         ("b.yaml", 1, "schema must be 'quizgen-items/1' (found 'quizgen-items/2')"),
         ("b.yaml", 7, "missing required field 'answer'"),
         ("c.yaml", 5, "YAML syntax error"),

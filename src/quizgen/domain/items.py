@@ -126,10 +126,12 @@ class MatchingAnswer(Model):
     @model_validator(mode="after")
     def _distinct(self) -> MatchingAnswer:
         prompts = [p.prompt.strip() for p in self.pairs]
+        problems = []
         if any(not p for p in prompts) or any(not p.match.strip() for p in self.pairs):
-            raise ValueError("matching prompts and matches must not be empty")
-        if len(set(prompts)) != len(prompts):
-            raise ValueError("matching prompts must be distinct")
+            problems.append("matching prompts and matches must not be empty")
+        if len(set(p for p in prompts if p)) != len([p for p in prompts if p]):
+            problems.append("matching prompts must be distinct")
+        _raise_all(problems)
         return self
 
 
@@ -234,15 +236,24 @@ class ItemBase(Model):
         return self
 
 
-def _check_distinct_options(options: list[Option]) -> None:
+def _option_text_problems(options: list[Option]) -> list[str]:
+    """Every problem of the option texts: empty ones, and each duplicated text once."""
     texts = [" ".join(o.text.split()) for o in options]
-    if any(not t for t in texts):
-        raise ValueError("option text must not be empty")
+    problems = ["option text must not be empty"] if any(not t for t in texts) else []
     seen: set[str] = set()
+    reported: set[str] = set()
     for t in texts:
-        if t in seen:
-            raise ValueError(f"duplicate option text: {t!r}")
+        if t and t in seen and t not in reported:
+            problems.append(f"duplicate option text: {t!r}")
+            reported.add(t)
         seen.add(t)
+    return problems
+
+
+def _raise_all(problems: list[str]) -> None:
+    """One error naming every problem found (pydantic keeps one message per validator)."""
+    if problems:
+        raise ValueError("; ".join(problems))
 
 
 class SingleChoiceItem(ItemBase):
@@ -250,20 +261,24 @@ class SingleChoiceItem(ItemBase):
     options: list[Option] = Field(min_length=2)
     shuffle: bool = True
 
-    @model_validator(mode="after")
-    def _one_correct(self) -> SingleChoiceItem:
-        _check_distinct_options(self.options)
-        n = sum(o.correct for o in self.options)
+    # A field validator, not a model validator: it runs even when another field (the stem)
+    # is invalid, so one validation reports every problem of the item.
+    @field_validator("options")
+    @classmethod
+    def _one_correct(cls, options: list[Option]) -> list[Option]:
+        problems = _option_text_problems(options)
+        n = sum(o.correct for o in options)
         if n == 0:
-            raise ValueError("single_choice needs exactly one correct option; none is marked")
+            problems.append("single_choice needs exactly one correct option; none is marked")
         if n > 1:
-            raise ValueError(f"single_choice needs exactly one correct option; {n} are marked")
-        for o in self.options:
-            if o.correct and o.fraction is not None and abs(o.fraction - 100) > _FRACTION_EPS:
-                raise ValueError("the correct option of a single_choice item is worth 100 %")
-            if not o.correct and o.fraction is not None and o.fraction > 0:
-                raise ValueError("a wrong option cannot carry positive credit in single_choice")
-        return self
+            problems.append(f"single_choice needs exactly one correct option; {n} are marked")
+        if any(o.correct and o.fraction is not None and abs(o.fraction - 100) > _FRACTION_EPS
+               for o in options):
+            problems.append("the correct option of a single_choice item is worth 100 %")
+        if any(not o.correct and o.fraction is not None and o.fraction > 0 for o in options):
+            problems.append("a wrong option cannot carry positive credit in single_choice")
+        _raise_all(problems)
+        return options
 
     def correct_index(self) -> int:
         return next(i for i, o in enumerate(self.options) if o.correct)
@@ -274,26 +289,27 @@ class MultipleChoiceItem(ItemBase):
     options: list[Option] = Field(min_length=2)
     shuffle: bool = True
 
-    @model_validator(mode="after")
-    def _fractions(self) -> MultipleChoiceItem:
-        _check_distinct_options(self.options)
-        correct = [o for o in self.options if o.correct]
+    @field_validator("options")
+    @classmethod
+    def _fractions(cls, options: list[Option]) -> list[Option]:
+        problems = _option_text_problems(options)
+        correct = [o for o in options if o.correct]
         if not correct:
-            raise ValueError("multiple_choice needs at least one correct option")
+            problems.append("multiple_choice needs at least one correct option")
         given = [o.fraction for o in correct if o.fraction is not None]
         if given:
             if len(given) != len(correct):
-                raise ValueError("give a fraction for every correct option or for none")
-            if abs(sum(given) - 100) > 0.01:
-                raise ValueError(
+                problems.append("give a fraction for every correct option or for none")
+            elif abs(sum(given) - 100) > 0.01:
+                problems.append(
                     f"fractions of the correct options sum to {sum(given):g} %, not 100 %"
                 )
             if any(f <= 0 for f in given):
-                raise ValueError("a correct option must carry positive credit")
-        for o in self.options:
-            if not o.correct and o.fraction is not None and o.fraction > 0:
-                raise ValueError("a wrong option cannot carry positive credit")
-        return self
+                problems.append("a correct option must carry positive credit")
+        if any(not o.correct and o.fraction is not None and o.fraction > 0 for o in options):
+            problems.append("a wrong option cannot carry positive credit")
+        _raise_all(problems)
+        return options
 
     def fractions(self) -> list[float]:
         """Credit per option in percent, with equal shares where not given explicitly."""

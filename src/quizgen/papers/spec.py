@@ -9,11 +9,14 @@ from __future__ import annotations
 import datetime as dt
 import json
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from quizgen.domain.items import Bloom, ItemType
+
+if TYPE_CHECKING:
+    from quizgen.bank.yaml_safe import YamlDoc
 
 MAX_SETS = 26
 _OBJECTIVE: tuple[ItemType, ...] = ("single_choice", "multiple_choice", "true_false")
@@ -140,8 +143,9 @@ def paper_json_schema() -> dict[str, Any]:
     return schema
 
 
-def parse_spec(data: Any, *, source: str = "<spec>") -> PaperSpec:
-    """Validate a mapping into a spec; pydantic errors become a ValidationError with problems."""
+def parse_spec(data: Any, *, source: str = "<spec>", doc: YamlDoc | None = None) -> PaperSpec:
+    """Validate a mapping into a spec; pydantic errors become a ValidationError whose problems
+    read ``FILE:LINE: field: message`` (the line known when ``doc`` is the parsed YAML)."""
     import pydantic
 
     from quizgen.errors import Location, Problem, ValidationError
@@ -152,7 +156,7 @@ def parse_spec(data: Any, *, source: str = "<spec>") -> PaperSpec:
         problems = [
             Problem(
                 f"{'.'.join(str(p) for p in err['loc']) or '(root)'}: {err['msg']}",
-                Location(source),
+                Location(source, doc.line_of(tuple(err["loc"])) if doc is not None else 0),
             )
             for err in exc.errors()
         ]
@@ -160,29 +164,39 @@ def parse_spec(data: Any, *, source: str = "<spec>") -> PaperSpec:
 
 
 def load_spec(path: str | Path) -> PaperSpec:
-    """Read a spec from a YAML or JSON file."""
-    from quizgen.errors import ParseError
+    """Read a spec from a YAML or JSON file; every error is reported as ``FILE:LINE: message``
+    (YAML through the same safe loader as bank files)."""
+    from quizgen.bank.yaml_safe import load_yaml
+    from quizgen.errors import LimitExceeded, Location, ParseError, Problem
 
     p = Path(path)
+    shown = str(p)
     try:
         text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ParseError(f"cannot read paper spec {p}: {exc.strerror}", file=str(p)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        why = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+        raise ParseError(f"cannot read paper spec {p}: {why}", file=shown) from None
+
+    def fail(message: str, line: int) -> ParseError:
+        return ParseError(f"invalid paper spec {shown}", line=line, file=shown,
+                          problems=[Problem(message, Location(shown, line))])
+
     if p.suffix.lower() == ".json":
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise ParseError(f"{p}: {exc.msg}", line=exc.lineno, file=str(p)) from None
-    else:
-        import yaml
-
-        try:
-            data = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            mark = getattr(exc, "problem_mark", None)
-            line = mark.line + 1 if mark is not None else 0
-            raise ParseError(f"{p}: invalid YAML: {exc}", line=line, file=str(p)) from None
-    return parse_spec(data, source=str(p))
+            raise fail(f"JSON syntax error: {exc.msg} (column {exc.colno})", exc.lineno) from None
+        return parse_spec(data, source=shown)
+    try:
+        doc = load_yaml(text, file=shown)
+    except ParseError as exc:
+        raise fail(exc.message, exc.line) from None
+    except LimitExceeded as exc:
+        if exc.problems:
+            raise ParseError(f"invalid paper spec {shown}", file=shown,
+                             problems=list(exc.problems)) from None
+        raise fail(exc.message, 0) from None
+    return parse_spec(doc.data, source=shown, doc=doc)
 
 
 def example_spec() -> PaperSpec:
