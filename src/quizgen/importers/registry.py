@@ -19,6 +19,7 @@ from quizgen.errors import NotFoundError, Problem
 
 _MODULES = (
     "text",
+    "text2qti",
     "moodle_xml",
     "gift",
     "aiken",

@@ -468,6 +468,14 @@ class TextImporter:
             raise ImportError_(
                 f"{filename}: a line longer than {MAX_LINE} characters: not a document"
             )
+        from quizgen.importers.text2qti import Text2qtiImporter, looks_like_text2qti
+
+        if looks_like_text2qti(text):
+            problems.append(Problem("read as a text2qti quiz ('*b)' / '[*]' choices, '=' "
+                                    "answers or a 'Quiz title:' line)", Location(filename, 1),
+                                    severity="info"))
+            return Text2qtiImporter(topic=self.topic, language=self.language,
+                                    licence=self.licence).read_text(lines, filename, problems)
         scan = _scan(lines)
         questions = [b for b in scan.blocks if b.is_question()]
         prose = sorted(
