@@ -119,9 +119,9 @@ def test_validate_shipped_banks_passes() -> None:
 def test_validate_reports_every_problem_as_file_line() -> None:
     code, out, err = run("bank", "validate", str(BROKEN), str(TINY))
     assert code == 1
-    assert "FAIL  broken: 8 problems" in out and "ok    tiny: 3 items" in out
+    assert "FAIL  broken: 9 problems" in out and "ok    tiny: 3 items" in out
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 8
+    assert len(lines) == 9
     for ln in lines:
         file, line, *_ = ln.split(":")
         assert file.endswith(".yaml") and line.isdigit(), ln
@@ -133,7 +133,7 @@ def test_validate_json() -> None:
     assert code == 1
     report = {r["name"]: r for r in json.loads(out)}
     assert report["tiny"]["ok"] and report["tiny"]["items"] == 3
-    assert not report["broken"]["ok"] and len(report["broken"]["problems"]) == 8
+    assert not report["broken"]["ok"] and len(report["broken"]["problems"]) == 9
     assert all(p["line"] >= 1 for p in report["broken"]["problems"])
 
 
