@@ -240,3 +240,17 @@ def test_the_same_questions_as_text2qti_writes_to_qti(tmp_path: Path) -> None:
             assert a.answer.accepted == b.answer.accepted  # type: ignore[union-attr]
         elif a.type == "true_false":
             assert a.answer.value == b.answer.value  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize(("text", "latex"), [
+    (r"\num{1.23e5}", r"$1.23\times 10^{5}$"),
+    (r"\si{N.m}", r"$\mathrm{N\cdot m}$"),
+    (r"\SI{9.81}{m/s^2} down", r"$9.81\,\mathrm{m/s^2}$ down"),
+    (r"$F = \SI{2}{\micro N}$", r"$F = 2\,\mu\mathrm{N}$"),
+    (r"\SI{1e-3}{\ohm}", r"$10^{-3}\,\Omega$"),
+    ("no units here", "no units here"),
+])
+def test_siunitx_notation_becomes_plain_latex(text: str, latex: str) -> None:
+    from quizgen.importers.siunitx import siunitx_to_latex
+
+    assert siunitx_to_latex(text) == latex

@@ -47,6 +47,7 @@ from quizgen.domain.items import (
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.importers.registry import ImportResult, register
+from quizgen.importers.siunitx import siunitx_to_latex
 
 # The line starts, in text2qti's own order (an earlier pattern wins).
 _STARTS: tuple[tuple[str, str], ...] = (
@@ -220,69 +221,12 @@ def _dict_pattern(kind: str) -> str:
     return dict(_STARTS)[kind]
 
 
-# ---------------------------------------------------------------- siunitx and markup
-
-_SI_UNITS = {r"\degree": r"^\circ", r"\celsius": r"^\circ\mathrm{C}",
-             r"\fahrenheit": r"^\circ\mathrm{F}", r"\ohm": r"\Omega", r"\micro": r"\mu"}
-_SIUNITX = re.compile(r"\\(?P<cmd>num|si|SI)\{(?P<a>[^{}]*)\}(?:\{(?P<b>[^{}]*)\})?")
-_NUMBER = re.compile(r"^([+-]?[\d.]+)(?:[eE]([+-]?\d+))?$")
-
-
-def _si_number(text: str) -> str:
-    m = _NUMBER.match(text.strip())
-    if m is None:
-        return text
-    mant, exp = m.group(1), m.group(2)
-    if exp is None:
-        return mant
-    exp = str(int(exp))
-    return rf"10^{{{exp}}}" if mant in ("1", "1.0") else rf"{mant}\times 10^{{{exp}}}"
-
-
-def _si_unit(text: str) -> str:
-    t = text
-    for macro, tex in _SI_UNITS.items():
-        t = t.replace(macro, f"\x00{tex}\x00")
-    pieces = t.split("\x00")
-    out = []
-    for k, piece in enumerate(pieces):
-        if k % 2:
-            out.append(piece)
-        elif piece:
-            out.append(r"\mathrm{" + piece.replace(".", r"\cdot ").replace("~", r"\,") + "}")
-    return "".join(out)
-
-
-def _siunitx(text: str) -> str:
-    """siunitx ``\\num{…}``, ``\\si{…}``, ``\\SI{…}{…}`` as plain LaTeX, in math mode."""
-    if "\\num{" not in text and "\\si{" not in text and "\\SI{" not in text:
-        return text
-    out: list[str] = []
-    last = 0
-    for m in _SIUNITX.finditer(text):
-        cmd, a, b = m.group("cmd"), m.group("a"), m.group("b")
-        if cmd == "SI" and b is None:
-            continue
-        if cmd == "num":
-            tex = _si_number(a)
-            rest = f"{{{b}}}" if b is not None else ""
-        elif cmd == "si":
-            tex = _si_unit(a)
-            rest = f"{{{b}}}" if b is not None else ""
-        else:
-            tex = rf"{_si_number(a)}\,{_si_unit(b or '')}"
-            rest = ""
-        inside = text[:m.start()].replace("\\$", "").count("$") % 2 == 1
-        out.append(text[last:m.start()])
-        out.append((tex if inside else f"${tex}$") + rest)
-        last = m.end()
-    out.append(text[last:])
-    return "".join(out)
+# ---------------------------------------------------------------- markup
 
 
 def _markup(text: str) -> str:
     """text2qti Markdown as quizgen Markdown: HTML comments out, siunitx converted."""
-    return _siunitx(_HTML_COMMENT.sub("", text)).strip()
+    return siunitx_to_latex(_HTML_COMMENT.sub("", text)).strip()
 
 
 # ---------------------------------------------------------------- questions
