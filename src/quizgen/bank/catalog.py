@@ -76,8 +76,9 @@ class BankCatalog:
         self.principal = principal
         self.folder_names = folder_names
         self.roots = [Path(p) for p in paths]
-        self.path_folders: list[Path] = [b for r in self.roots for b in discover_banks(r)]
-        self.empty_roots = [r for r in self.roots if not discover_banks(r)]
+        found = {r: discover_banks(r) for r in self.roots}
+        self.path_folders: list[Path] = [b for r in self.roots for b in found[r]]
+        self.empty_roots = [r for r in self.roots if not found[r]]
         self.shipped_folders: list[Path] = shipped_banks() if shipped else []
 
     # ------------------------------------------------------------ listing
