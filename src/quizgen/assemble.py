@@ -343,6 +343,14 @@ def _fmt_number(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _clause(text: str) -> str:
+    """An option's text as one clause of a list: its closing full stop dropped (not "…")."""
+    stripped = text.rstrip()
+    if stripped.endswith(".") and not stripped.endswith(".."):
+        return stripped[:-1]
+    return stripped
+
+
 def answer_key(item: Item) -> tuple[str, str]:
     """(key, key_value) of a printed item."""
     if isinstance(item, SingleChoiceItem):
@@ -350,7 +358,8 @@ def answer_key(item: Item) -> tuple[str, str]:
         return LETTERS[c], item.options[c].text
     if isinstance(item, MultipleChoiceItem):
         idx = [i for i, o in enumerate(item.options) if o.correct]
-        return ",".join(LETTERS[i] for i in idx), "; ".join(item.options[i].text for i in idx)
+        return ",".join(LETTERS[i] for i in idx), "; ".join(
+            _clause(item.options[i].text) for i in idx)
     if isinstance(item, TrueFalseItem):
         word = "True" if item.answer.value else "False"
         return word, word

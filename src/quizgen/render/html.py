@@ -30,6 +30,7 @@ from quizgen.domain import (
 from quizgen.render.mathtext import normalise
 from quizgen.render.svg import figure_to_svg
 from quizgen.render.texplain import tex_to_unicode
+from quizgen.render.wording import choice_hint
 
 _TAG = re.compile(r"<(/?)([a-zA-Z][a-zA-Z0-9]*)((?:\s+[a-zA-Z:-]+=\"[^\"<>]*\")*)\s*(/?)>")
 _MATHML_TAGS = frozenset(
@@ -91,8 +92,7 @@ def _question_view(q: Question) -> dict[str, Any]:
             {"label": LETTERS[k], "html": text_html(o.text, inline=True)}
             for k, o in enumerate(item.options)
         ]
-        if isinstance(item, MultipleChoiceItem):
-            view["hint"] = "Select all that apply."
+        view["hint"] = choice_hint(item)
         widest = max(len(markup.to_plain(o.text)) for o in item.options)
         view["columns"] = 4 if widest <= 14 else 2 if widest <= 34 else 1
     elif isinstance(item, TrueFalseItem):

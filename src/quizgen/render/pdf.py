@@ -17,6 +17,7 @@ from reportlab.lib.enums import TA_CENTER, TA_LEFT
 from reportlab.lib.pagesizes import A4
 from reportlab.lib.styles import ParagraphStyle
 from reportlab.lib.units import mm
+from reportlab.lib.utils import simpleSplit
 from reportlab.pdfgen.canvas import Canvas
 from reportlab.platypus import (
     BaseDocTemplate,
@@ -61,6 +62,7 @@ from quizgen.render.pdf_text import (
     markup_flowables,
     register_fonts,
 )
+from quizgen.render.wording import answer_sheet_notes, answer_sheet_tag, choice_hint
 
 PAGE_W, PAGE_H = A4
 MARGIN_X = 20 * mm
@@ -371,8 +373,9 @@ def question_flowables(q: Question, *, roots: AssetRoots | None = None,
     body_w = FRAME_W - NUM_W - MARKS_W
     out.append(Spacer(1, 3))
     if isinstance(item, SingleChoiceItem | MultipleChoiceItem):
-        if isinstance(item, MultipleChoiceItem):
-            out.append(_Indent(Paragraph("<i>(Select all that apply.)</i>",
+        hint = choice_hint(item)
+        if hint:
+            out.append(_Indent(Paragraph(f"<i>({esc(hint)})</i>",
                                          _ps("hint", fontSize=9.5, leading=12)), NUM_W))
         out.append(_Indent(_options_table([o.text for o in item.options], ctx, body_w), NUM_W))
     elif isinstance(item, TrueFalseItem):
@@ -609,10 +612,9 @@ class _AnswerSheet(Flowable):  # type: ignore[misc]
         # instructions beside the grid
         c.setFont(SERIF, 8.5)
         tx = gx + self.digits * box + 24
-        notes = ["Write your roll number in the boxes and fill the matching bubble",
-                 "in each column. Fill one bubble per question completely with a",
-                 "dark pen; do not tick or cross. Leave a question blank to skip it."]
-        for k, line in enumerate(notes):
+        lines = [line for note in answer_sheet_notes([q.item for q in self.pset.questions])
+                 for line in simpleSplit(note, SERIF, 8.5, self.width - tx)]
+        for k, line in enumerate(lines[:11]):
             c.drawString(tx, gy - 14 - k * 11, line)
         # questions
         qtop = gy - 28 - 10 * 12 - 10
@@ -642,6 +644,10 @@ class _AnswerSheet(Flowable):  # type: ignore[misc]
                     c.circle(cx, yq, 5.2, stroke=1, fill=0)
                     c.setFont(SANS, 6.5)
                     c.drawCentredString(cx, yq - 2.3, lab)
+                tag = answer_sheet_tag(item)
+                if tag:
+                    c.setFont(SERIF_ITALIC, 7)
+                    c.drawString(x + 30 + len(labels) * 15 - 2, yq - 2.3, f"({tag})")
             else:
                 c.rect(x + 25, yq - 6, min(colw - 35, 90), 12)
 
