@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import pytest
 from lxml import etree
 from tests.qti_support import check_bytes, need_validator
@@ -87,3 +89,66 @@ def _direct(tex: str, display: bool) -> str:
 def test_number_template_cache_gives_the_same_mathml(tex: str) -> None:
     for display in (False, True):
         assert convert_tex(tex, display).xml == _direct(tex, display)
+
+
+@functools.lru_cache(maxsize=1)
+def _formulas_of_shipped_content() -> list[str]:
+    """Every formula of the shipped bank and of two variants of every generator form."""
+    from quizgen import markup
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.generators.registry import list_generators
+
+    items = [it for folder in shipped_banks() for it in load_bank(folder).items]
+    for gen in list_generators():
+        items += [gen.generate(seed, 0, form) for form in gen.forms for seed in range(2)]
+    out: set[str] = set()
+    for it in items:
+        texts = [it.stem, it.explanation, *(o.text for o in getattr(it, "options", ()))]
+        for text in texts:
+            for node in markup.iter_inlines(markup.parse(text)):
+                if isinstance(node, markup.Math) and "mathrm" in node.tex:
+                    out.add(node.tex)
+    return sorted(out)
+
+
+def _mathrm_only_letters(tex: str) -> set[str]:
+    """Letters that occur in the formula only inside ``\\mathrm{…}`` (units, the d of dx)."""
+    import re
+
+    inside: set[str] = set()
+    rest = tex
+    for m in re.finditer(r"\\mathrm\s*\{([^{}]*)\}", tex):
+        inside |= set(re.sub(r"\\[A-Za-z]+", "", m.group(1)))
+    rest = re.sub(r"\\mathrm\s*\{[^{}]*\}", "", tex)
+    rest = re.sub(r"\\[A-Za-z]+", "", rest)
+    return {c for c in inside - set(rest) if c.isalpha()}
+
+
+UNIT_FORMULAS = [r"4.0\,\mathrm{N}", r"\mathrm{d}x", r"9.8\ \mathrm{m\,s^{-2}}",
+                 r"F = 3.2\,\mathrm{N}", r"\mathrm{s}^{-1}", r"2\,\mathrm{kg}"]
+
+
+@pytest.mark.parametrize("converter", ["qti", "html"])
+def test_mathrm_letters_are_upright_single_letters_included(converter: str) -> None:
+    from quizgen.render import html
+
+    convert = tex_to_mathml if converter == "qti" else html.tex_to_mathml
+    formulas = UNIT_FORMULAS + _formulas_of_shipped_content()
+    assert len(formulas) > 20
+    for tex in formulas:
+        letters = _mathrm_only_letters(tex)
+        if not letters:
+            continue
+        math = etree.fromstring(convert(tex).encode())
+        for mi in math.iter(f"{{{MATHML_NS}}}mi"):
+            if (mi.text or "").strip() in letters:
+                assert mi.get("mathvariant") == "normal", (tex, etree.tostring(mi))
+
+
+@pytest.mark.parametrize("template", [ITEM21, ITEM30], ids=["qti21", "qti30"])
+def test_upright_units_stay_schema_valid(template: str) -> None:
+    need_validator()
+    for tex in UNIT_FORMULAS:
+        doc = template.replace("{}", tex_to_mathml(tex)).encode()
+        status, errors = check_bytes("item.xml", doc)
+        assert status == "ok", (tex, errors)

@@ -27,6 +27,7 @@ from quizgen.domain import (
     SingleChoiceItem,
     TrueFalseItem,
 )
+from quizgen.render.mathml import upright_units
 from quizgen.render.mathtext import normalise
 from quizgen.render.svg import figure_to_svg
 from quizgen.render.texplain import tex_to_unicode
@@ -63,7 +64,7 @@ def tex_to_mathml(tex: str, display: bool = False) -> str:
     from latex2mathml.converter import convert
 
     try:
-        raw = convert(normalise(tex), display="block" if display else "inline")
+        raw = convert(upright_units(normalise(tex)), display="block" if display else "inline")
     except Exception:  # latex2mathml raises assorted errors on unsupported input
         text = html.escape(tex_to_unicode(tex), quote=False)
         return f'<span class="math-fallback">{text}</span>'

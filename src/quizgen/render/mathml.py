@@ -168,6 +168,20 @@ def _fallback(tex: str, display: bool) -> etree._Element:
     return math
 
 
+# ``\mathrm{N}``: one character in braces, which latex2mathml writes as an italic ``<mi>``
+_MATHRM_ONE = re.compile(r"\\mathrm\s*\{\s*([^{}\\\s])\s*\}")
+
+
+def upright_units(tex: str) -> str:
+    """TeX in which every ``\\mathrm`` argument comes out upright from latex2mathml.
+
+    latex2mathml marks ``\\mathrm{kg}`` ``mathvariant="normal"`` but drops it for a single
+    character (``\\mathrm{N}``, ``\\mathrm{d}``), which MathML then shows italic as a
+    one-letter ``<mi>``; written ``\\mathrm N`` it keeps the variant.
+    """
+    return _MATHRM_ONE.sub(lambda m: f"\\mathrm {m.group(1)}", tex) if "mathrm" in tex else tex
+
+
 def _latex2mathml(tex: str, display: bool) -> etree._Element:
     """latex2mathml's element tree, with its ``&#x…;`` strings made characters.
 
@@ -178,7 +192,7 @@ def _latex2mathml(tex: str, display: bool) -> etree._Element:
 
     from latex2mathml.converter import convert_to_element
 
-    root = convert_to_element(tex, display="block" if display else "inline")
+    root = convert_to_element(upright_units(tex), display="block" if display else "inline")
     for node in root.iter():
         if node.text and "&#" in node.text:
             node.text = _CHARREF.sub(_charref, node.text)
