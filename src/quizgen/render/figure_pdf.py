@@ -1,4 +1,8 @@
-"""Figure → a reportlab flowable drawn in vector strokes, labels typeset like item text."""
+"""Figure → a reportlab flowable drawn in vector strokes, cropped to what is drawn.
+
+Labels go where :mod:`quizgen.render.figure_labels` places them (the same spots as in the SVG
+of the HTML preview and the LMS exports), drawn as text runs in the embedded DejaVu fonts.
+"""
 
 from __future__ import annotations
 
@@ -7,16 +11,17 @@ from reportlab.pdfgen.canvas import Canvas
 from reportlab.platypus import Flowable
 
 from quizgen.domain.figure import Arc, Arrow, Circle, Figure, Label, Line, Polyline, Rect, Spring
-from quizgen.render.pdf_text import (
-    SERIF_ITALIC,
-    TextStyle,
-    draw_atoms,
-    label_atoms_width,
-    markup_flowables,
+from quizgen.render.figure_labels import (
+    SCRIPT_SCALE,
+    PlacedLabel,
+    content_box,
+    place_labels,
+    run_font,
+    run_width,
 )
+from quizgen.render.pdf_text import SERIF_ITALIC, TextStyle, markup_flowables
 from quizgen.render.svg import arrow_head, spring_points
 
-_LABEL = TextStyle(size=9.5, leading=11, align="left", space_after=0)
 _CAPTION = TextStyle(size=8.5, leading=10.5, font=SERIF_ITALIC, align="center", space_after=0)
 
 
@@ -38,9 +43,11 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
         super().__init__()
         self.fig = fig
         self.indent = indent
+        self.labels = place_labels(fig)
+        self.crop = content_box(fig, self.labels)
         self.scale = min(max_width / fig.width, max_height / fig.height)
-        self.fig_w = fig.width * self.scale
-        self.fig_h = fig.height * self.scale
+        self.fig_w = (self.crop[2] - self.crop[0]) * self.scale
+        self.fig_h = (self.crop[3] - self.crop[1]) * self.scale
         self.pad = 5.0
         self.caption = (
             markup_flowables(fig.caption, _CAPTION, context=context) if fig.caption.strip() else []
@@ -61,8 +68,10 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
         y0 = self.caption_h + self.pad
         s = self.scale
 
+        cx0, cy0 = self.crop[0], self.crop[1]
+
         def p(pt: tuple[float, float]) -> tuple[float, float]:
-            return x0 + pt[0] * s, y0 + pt[1] * s
+            return x0 + (pt[0] - cx0) * s, y0 + (pt[1] - cy0) * s
 
         c.saveState()
         for el in self.fig.elements:
@@ -108,9 +117,8 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
                        fill=1 if fill is not None else 0)
                 c.restoreState()
         c.setFillColor(HexColor("#000000"))
-        for el in self.fig.elements:
-            if isinstance(el, Label):
-                self._label(el, p)
+        for label in self.labels:
+            self._label(label, p)
         c.restoreState()
         y = self.caption_h
         for f in self.caption:
@@ -130,23 +138,17 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
             c.setFillColor(fill)
         c.drawPath(path, stroke=1 if stroke else 0, fill=1 if fill is not None else 0)
 
-    def _label(self, el: Label, p: object) -> None:
+    def _label(self, label: PlacedLabel, p: object) -> None:
         assert callable(p)
-        style = TextStyle(size=_LABEL.size * el.size, leading=_LABEL.leading, align="left")
-        atoms, w, asc, desc = label_atoms_width(el.text, style)
-        x, y = p(el.at)
-        gap = 2.5
-        if el.anchor == "center":
-            x, base = x - w / 2, y - (asc - desc) / 2
-        elif el.anchor == "left":  # the point is the label's left edge
-            x, base = x, y - (asc - desc) / 2
-        elif el.anchor == "right":  # the point is the label's right edge
-            x, base = x - w, y - (asc - desc) / 2
-        elif el.anchor == "above":
-            x, base = x - w / 2, y + gap + desc
-        else:
-            x, base = x - w / 2, y - gap - asc
-        draw_atoms(self.canv, atoms, x, base)
+        c: Canvas = self.canv
+        em = label.em * self.scale
+        x, base = p((label.box[0], label.baseline))
+        for run in label.runs:
+            size = em * (SCRIPT_SCALE if run.shift else 1.0)
+            rise = {1: 0.38 * em, -1: -0.18 * em}.get(run.shift, 0.0)
+            c.setFont(run_font(run), size)
+            c.drawString(x, base + rise, run.text)
+            x += run_width(run, em)
 
 
 __all__ = ["FigureFlowable"]

@@ -1,8 +1,10 @@
 """Figure → standalone SVG string (for HTML previews and LMS packages).
 
-The figure's y-up abstract box is scaled to ``width_px`` and flipped. Labels become ``<text>``
-with their LaTeX rendered as readable Unicode (``m_1`` → m₁), so the SVG needs no math engine
-and no external resources. Every string from a figure is XML-escaped.
+The figure's y-up abstract box is scaled to ``width_px`` and flipped. Labels go where
+:mod:`quizgen.render.figure_labels` places them (clear of every stroke and of each other, as in
+the PDF) and become ``<text>`` with their LaTeX rendered as readable Unicode (``m_1`` → m₁,
+``40^\\circ`` → 40°), so the SVG needs no math engine and no external resources. Every string
+from a figure is XML-escaped.
 """
 
 from __future__ import annotations
@@ -18,12 +20,12 @@ from quizgen.domain.figure import (
     Arrow,
     Circle,
     Figure,
-    Label,
     Line,
     Polyline,
     Rect,
     Spring,
 )
+from quizgen.render.figure_labels import SCRIPT_SCALE, PlacedLabel, content_box, place_labels
 from quizgen.render.texplain import markup_to_unicode
 
 _PAD = 8.0  # px of margin so strokes and labels at the box edge are not clipped
@@ -84,12 +86,19 @@ def arrow_head(start: tuple[float, float], end: tuple[float, float],
 
 
 def figure_to_svg(fig: Figure, *, width_px: int = 320) -> str:
-    """The figure as a self-contained ``<svg>`` element (UTF-8 text, no XML declaration)."""
+    """The figure as a self-contained ``<svg>`` element (UTF-8 text, no XML declaration).
+
+    ``width_px`` is the width of the figure's whole box; the picture is cropped to what is
+    drawn (strokes and the placed labels), so it carries no empty margins.
+    """
     scale = width_px / fig.width
-    height_px = fig.height * scale
+    labels = place_labels(fig)
+    cx0, cy0, cx1, cy1 = content_box(fig, labels)
+    width_px_drawn = (cx1 - cx0) * scale
+    height_px = (cy1 - cy0) * scale
 
     def pt(p: tuple[float, float]) -> tuple[str, str]:
-        return _f(p[0] * scale), _f(height_px - p[1] * scale)
+        return _f((p[0] - cx0) * scale), _f((cy1 - p[1]) * scale)
 
     def stroke_attrs(stroke: str, width: float, dashed: bool) -> str:
         attrs = f'stroke="{_colour(stroke, "#000000")}" stroke-width="{_f(max(width, 0.2) * 1.2)}"'
@@ -144,38 +153,34 @@ def figure_to_svg(fig: Figure, *, width_px: int = 320) -> str:
             parts.append(f'<rect x="{px}" y="{py}" width="{_f(w * scale)}" height="{_f(h * scale)}" '
                          f'fill="{_colour(el.fill)}" {stroke_attrs(el.stroke, el.width, el.dashed)}'
                          f'{rot}/>')
-        elif isinstance(el, Label):
-            parts.append(_label(el, pt))
+    parts.extend(_label(p, pt, scale) for p in labels)
     title = escape(fig.alt or markup_to_unicode(fig.caption) or "figure")
     body = "".join(parts)
     pad = _PAD
+    w, h = width_px_drawn + 2 * pad, height_px + 2 * pad
     return (
-        f'<svg xmlns="http://www.w3.org/2000/svg" role="img" width="{_f(width_px + 2 * pad)}" '
-        f'height="{_f(height_px + 2 * pad)}" '
-        f'viewBox="{_f(-pad)} {_f(-pad)} {_f(width_px + 2 * pad)} {_f(height_px + 2 * pad)}">'
+        f'<svg xmlns="http://www.w3.org/2000/svg" role="img" width="{_f(w)}" height="{_f(h)}" '
+        f'viewBox="{_f(-pad)} {_f(-pad)} {_f(w)} {_f(h)}">'
         f"<title>{title}</title>{body}</svg>"
     )
 
 
-_ANCHOR = {
-    "center": ("middle", 0.35),
-    "left": ("start", 0.35),  # the point is the label's left edge
-    "right": ("end", 0.35),  # the point is the label's right edge
-    "above": ("middle", -0.3),
-    "below": ("middle", 1.0),
-}
-
-
-def _label(el: Label, pt: Callable[[tuple[float, float]], tuple[str, str]]) -> str:
-    x, y = pt(el.at)
-    size = 13.0 * el.size
-    anchor, dy = _ANCHOR[el.anchor]
-    dx = 0.0
-    text = markup_to_unicode(el.text)
+def _label(p: PlacedLabel, pt: Callable[[tuple[float, float]], tuple[str, str]],
+           scale: float) -> str:
+    """A placed label as ``<text>``: centred on its box (another font stays inside it), with
+    variables italic, numbers and units upright and scripts raised or lowered."""
+    x, y = pt((p.centre_x, p.baseline))
+    spans = []
+    for run in p.runs:
+        attrs = ' font-style="italic"' if run.italic else ""
+        if run.shift:
+            shift = "super" if run.shift > 0 else "sub"
+            attrs += f' baseline-shift="{shift}" font-size="{_f(SCRIPT_SCALE * 100)}%"'
+        spans.append(f"<tspan{attrs}>{escape(run.text)}</tspan>" if attrs else escape(run.text))
     return (
-        f'<text x="{x}" y="{y}" dx="{_f(dx * size)}" dy="{_f(dy * size)}" text-anchor="{anchor}" '
-        f'font-family="DejaVu Serif, Times New Roman, serif" font-style="italic" '
-        f'font-size="{_f(size)}">{escape(text)}</text>'
+        f'<text x="{x}" y="{y}" text-anchor="middle" '
+        f'font-family="DejaVu Serif, Times New Roman, serif" '
+        f'font-size="{_f(p.em * scale)}">{"".join(spans)}</text>'
     )
 
 

@@ -7,6 +7,7 @@ accents dropped to their base. It never returns a backslash command verbatim.
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from functools import lru_cache
 
 SYMBOLS: dict[str, str] = {
@@ -38,6 +39,7 @@ _DROP_WRAPPERS = (
 )
 _FUNCS = frozenset({"sin", "cos", "tan", "ln", "log", "exp", "cot", "sec", "csc", "sinh", "cosh",
                     "tanh", "arcsin", "arccos", "arctan", "min", "max", "det", "lim"})
+_DEGREE_LIKE = {"∘": "°", "°": "°", "′": "′", "′′": "″"}
 _ACCENT = {"dot": "\u0307", "ddot": "\u0308", "hat": "\u0302", "bar": "\u0304", "vec": "\u20d7",
            "tilde": "\u0303"}
 
@@ -120,7 +122,10 @@ def tex_to_unicode(tex: str) -> str:
         elif ch in "_^":
             a, i = _group(s, i + 1)
             inner = tex_to_unicode(a)
-            out.append(_script(inner, SUB if ch == "_" else SUP, ch))
+            if ch == "^" and inner in _DEGREE_LIKE:  # 40^\circ is 40°, f^\prime is f′
+                out.append(_DEGREE_LIKE[inner])
+            else:
+                out.append(_script(inner, SUB if ch == "_" else SUP, ch))
         elif ch in "{}":
             i += 1
         elif ch == "~":
@@ -138,3 +143,91 @@ def markup_to_unicode(text: str) -> str:
     from quizgen.markup import to_plain
 
     return to_plain(text, lambda tex, _display: tex_to_unicode(tex))
+
+
+# --- styled runs, for figure labels ----------------------------------------------------------
+
+_UPRIGHT_WRAPPERS = frozenset({"mathrm", "text", "textrm", "operatorname", "mathup", "unit"})
+
+
+@dataclass(frozen=True)
+class Run:
+    """A piece of label text in one style: italic (a variable) or upright, raised or lowered
+    when a script has no Unicode sub/superscript form."""
+
+    text: str
+    italic: bool = False
+    shift: int = 0  # +1 superscript, -1 subscript, 0 on the baseline
+
+
+def _split_by_class(text: str, shift: int = 0) -> list[Run]:
+    """Letters italic (variables), digits, operators, function names and units upright."""
+    out: list[Run] = []
+    letters = "A-Za-zα-ωΑ-Ω\u0300-\u036f\u20d0-\u20ff"  # with combining accents (ẋ, F⃗)
+    for m in re.finditer(f"[{letters}]+|[^{letters}]+", text):
+        word = m.group(0)
+        italic = word[0].isalpha() and word not in _FUNCS
+        if out and out[-1].italic == italic:
+            out[-1] = Run(out[-1].text + word, italic, shift)
+        else:
+            out.append(Run(word, italic, shift))
+    return out
+
+
+def tex_runs(tex: str) -> list[Run]:
+    """A formula as styled Unicode runs, with no TeX left (``m_1 = 7.6\\,\\mathrm{kg}`` →
+    *m*, "₁ = 7.6 kg"; ``40^\\circ`` → "40°"; ``x^{ab}`` → *x*, raised *ab*)."""
+    runs: list[Run] = []
+    buf: list[str] = []
+
+    def flush() -> None:
+        if buf:
+            runs.extend(_split_by_class(tex_to_unicode("".join(buf))))
+            buf.clear()
+
+    i = 0
+    while i < len(tex):
+        ch = tex[i]
+        if ch == "\\":
+            m = re.match(r"\\([A-Za-z]+|.)", tex[i:])
+            assert m is not None
+            if m.group(1) in _UPRIGHT_WRAPPERS:
+                flush()
+                arg, i = _group(tex, i + len(m.group(0)))
+                runs.append(Run(tex_to_unicode(arg)))
+                continue
+            buf.append(m.group(0))
+            i += len(m.group(0))
+        elif ch == "{":
+            arg, i = _group(tex, i)
+            buf.append("{" + arg + "}")
+        elif ch in "_^":
+            arg, j = _group(tex, i + 1)
+            inner = tex_to_unicode(arg)
+            table = SUB if ch == "_" else SUP
+            if (ch == "^" and inner in _DEGREE_LIKE) or (
+                    inner and all(ord(c) in table for c in inner)):
+                buf.append(tex[i:j])  # tex_to_unicode gives its Unicode form
+                i = j
+                continue
+            flush()
+            runs.extend(_split_by_class(inner, 1 if ch == "^" else -1))
+            i = j
+        else:
+            buf.append(ch)
+            i += 1
+    flush()
+    return [r for r in runs if r.text]
+
+
+def markup_runs(text: str) -> list[Run]:
+    """Item text (Markdown + ``$…$``) as styled runs: prose upright, math as :func:`tex_runs`."""
+    from quizgen import markup
+
+    runs: list[Run] = []
+    for node in markup.iter_inlines(markup.parse(text)):
+        if isinstance(node, markup.Math):
+            runs.extend(tex_runs(node.tex))
+        elif isinstance(node, markup.Text):
+            runs.append(Run(node.text))
+    return runs
