@@ -113,6 +113,6 @@ def test_figure_svg_is_valid_escaped_xml() -> None:
     assert float(root.get("width")) >= 200
     assert not root.xpath("//*[local-name()='script']")
     assert "javascript" not in svg  # colours are allow-listed
-    texts = root.xpath("//*[local-name()='text']/text()")
+    texts = ["".join(t.itertext()) for t in root.xpath("//*[local-name()='text']")]
     assert texts and texts[0].startswith("m₁") and "<script>" in texts[0]
     assert root.xpath("//*[local-name()='title']/text()") == ["a <spring> & block"]
