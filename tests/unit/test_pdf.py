@@ -25,7 +25,7 @@ from quizgen.errors import RenderError
 from quizgen.papers.build import build_paper
 from quizgen.papers.spec import PaperSpec
 from quizgen.render import pdf
-from quizgen.render.mathtext import layout, split_lines
+from quizgen.render.mathtext import inline_style, layout, split_lines
 
 REG = FakeRegistry(FakeGenerator())
 
@@ -39,7 +39,8 @@ def squash(text: str) -> str:
 
 
 def math_glyphs(tex: str) -> str:
-    return "".join(layout(line, 10.5).text() for line in split_lines(tex))
+    """The glyphs of an inline formula as the PDF sets it (fractions slashed)."""
+    return "".join(layout(inline_style(line), 10.5).text() for line in split_lines(tex))
 
 
 def text_parts(text: str) -> list[str]:
@@ -345,3 +346,72 @@ def test_normalise_and_display_style() -> None:
     assert display_style("\\frac{\\frac{a}{b}}{c} + x^{\\frac{1}{2}} + \\sqrt{\\frac{k}{m}}") == (
         "\\dfrac{\\frac{a}{b}}{c} + x^{\\frac{1}{2}} + \\sqrt{\\dfrac{k}{m}}"
     )
+
+
+def _drawn_sizes(data: bytes) -> dict[str, list[float]]:
+    """Every character drawn in the PDF with the font sizes it is drawn at."""
+    out: dict[str, list[float]] = {}
+
+    def visit(text: str, cm: list[float], tm: list[float], font: object, size: float) -> None:
+        for ch in text.strip():
+            out.setdefault(ch, []).append(size * abs(tm[0] or 1.0))
+
+    for page in PdfReader(io.BytesIO(data)).pages:
+        page.extract_text(visitor_text=visit)
+    return out
+
+
+def _unfracted(tex: str) -> str:
+    """The formula with each ``\\frac{A}{B}`` written ``{A}{B}``: the same symbols, no fraction."""
+    from quizgen.render.mathtext import _arg
+
+    out, i = [], 0
+    while i < len(tex):
+        m = re.match(r"\\[dt]?frac(?![A-Za-z])", tex[i:])
+        a = _arg(tex, i + len(m.group(0))) if m else None
+        b = _arg(tex, a[1]) if a else None
+        if m and a and b:
+            out.append("{" + _unfracted(a[0]) + "}{" + _unfracted(b[0]) + "}")
+            i = b[1]
+        else:
+            out.append(tex[i])
+            i += 1
+    return "".join(out)
+
+
+INLINE_FRACTIONS = [r"\frac{a+b}{c}", r"\frac{1}{2}mv^2", r"\frac{g}{l}", r"\frac{3}{4}",
+                    r"\ddot x = \frac{(m_1-m_2)g}{m_1+m_2}"]
+
+
+def test_inline_fractions_in_options_print_at_body_size() -> None:
+    """Fraction parts print no smaller than ~75 % of the body (here: as large as the symbols
+    would be without the fraction), checked on the glyph sizes of the PDF."""
+    options = [{"text": f"${tex}$", "correct": k == 0} for k, tex in enumerate(INLINE_FRACTIONS)]
+    item = parse_item({"id": "fr", "type": "single_choice", "stem": "Pick one.",
+                       "options": options})
+    spec = PaperSpec.model_validate(small_spec_data(sections=[{"bank": BANK, "count": 1}]))
+    paper = assemble(spec, {BANK: [item]}, generators=REG)
+    sizes = _drawn_sizes(pdf.question_paper_pdf(paper, "A"))
+    body = pdf.OPTION.size
+    for ch in "abcgl+=34()":
+        assert min(sizes[ch]) >= 0.75 * body, (ch, sizes[ch])
+
+
+def test_inline_fractions_of_the_shipped_bank_are_not_shrunk() -> None:
+    """Every inline fraction of the shipped items is drawn at the size of its symbols."""
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.render.pdf_text import OPTION, _atoms
+
+    seen = 0
+    for folder in shipped_banks():
+        for it in load_bank(folder).items:
+            texts = [it.stem, *(o.text for o in getattr(it, "options", ()))]
+            for node in markup.iter_inlines([b for t in texts for b in markup.parse(t)]):
+                if not isinstance(node, markup.Math) or "frac" not in node.tex:
+                    continue
+                drawn = [a for a in _atoms([node], OPTION, it.id) if hasattr(a, "box")]
+                smallest = min(g[1] for a in drawn for g in a.box.glyphs)
+                plain = layout(_unfracted(split_lines(node.tex)[0]), OPTION.size)
+                assert smallest >= 0.99 * min(g[1] for g in plain.glyphs), (it.id, node.tex)
+                seen += 1
+    assert seen >= 20

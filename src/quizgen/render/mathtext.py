@@ -213,6 +213,136 @@ def display_style(tex: str) -> str:
     return "".join(out)
 
 
+# commands after which a fraction is not multiplied by what follows (operators, spacing …)
+_NOT_A_FACTOR = frozenset(
+    "cdot times pm mp div leq geq le ge ne neq approx equiv sim simeq propto to rightarrow "
+    "Rightarrow leftarrow quad qquad right rangle rvert rVert Vert mid , ; : ! text mathrm "
+    "end".split()
+)
+_SUM_OPERATOR = re.compile(r"[+\-]|\\pm(?![A-Za-z])|\\mp(?![A-Za-z])")
+
+
+def _top_level(tex: str) -> str:
+    """``tex`` with the insides of braces and brackets emptied: its outermost level."""
+    out: list[str] = []
+    depth = 0
+    for ch in tex:
+        if ch in "{([":
+            depth += 1
+            if depth == 1:
+                out.append(ch)
+        elif ch in "})]":
+            depth -= 1
+            if depth == 0:
+                out.append(ch)
+        elif depth == 0:
+            out.append(ch)
+    return "".join(out)
+
+
+def _wrapped(tex: str) -> bool:
+    """Is the whole of ``tex`` one parenthesised group, ``(…)``?"""
+    return tex.startswith("(") and tex.endswith(")") and _top_level(tex) == "()"
+
+
+def _atoms(tex: str) -> list[str]:
+    """The factors of a product at its outermost level (scripts stay with their base)."""
+    atoms: list[str] = []
+    i = 0
+    while i < len(tex):
+        ch = tex[i]
+        if ch.isspace():
+            i += 1
+            continue
+        if ch in "^_" and atoms:
+            got = _arg(tex, i + 1)
+            if got is None:
+                break
+            atoms[-1] += tex[i : got[1]]
+            i = got[1]
+            continue
+        m = re.match(r"\\[A-Za-z]+|\\.|\d+(?:\.\d+)?|\{", tex[i:])
+        if m is None:
+            atoms.append(ch)
+            i += 1
+            continue
+        token = m.group(0)
+        if token == "{":
+            got = _arg(tex, i)
+            token = tex[i : got[1]] if got else tex[i:]
+        elif token[1:] in _ONE_ARG:  # an accent or font command with its argument
+            got = _arg(tex, i + len(token))
+            if got is not None:
+                token = tex[i : got[1]]
+        if token.strip() in ("\\,", "\\;", "\\:", "\\!", "\\ "):
+            i += len(token)
+            continue
+        atoms.append(token)
+        i += len(token)
+    return atoms
+
+
+def _is_sum(tex: str) -> bool:
+    """A sum or difference at the outermost level (a leading sign does not count)."""
+    top = _top_level(tex).strip()
+    for m in _SUM_OPERATOR.finditer(top):
+        before = top[: m.start()].rstrip()
+        if before and before[-1] not in "=<>,^_":
+            return True
+    return False
+
+
+def _single_factor(tex: str) -> bool:
+    """One symbol, number or group (a derivative's ``dt``, ``\\partial q_j`` counts as one)."""
+    if _is_sum(tex) or re.search(r"\\(?:cdot|times)(?![A-Za-z])|/", _top_level(tex)):
+        return False
+    atoms = _atoms(tex)
+    if len(atoms) == 2 and atoms[0].split("^")[0] in ("d", "\\partial", "\\mathrm{d}", "\\delta"):
+        return True
+    return len(atoms) <= 1
+
+
+def _followed_by_factor(tex: str, j: int) -> bool:
+    rest = tex[j:].lstrip()
+    if not rest:
+        return False
+    if rest[0].isalnum() or rest[0] in "({[":
+        return True
+    m = re.match(r"\\([A-Za-z]+|.)", rest)
+    return m is not None and m.group(1) not in _NOT_A_FACTOR
+
+
+def inline_style(tex: str) -> str:
+    """Inline fractions at full size, slashed: ``\\frac{a+b}{c}`` → ``(a+b)/c``.
+
+    A text-style fraction shrinks its parts to 70 % of the body and their scripts to half of
+    it — too small to read in an option (a Unicode ½ is smaller still). Inline math therefore
+    writes every fraction with a solidus and the parentheses it needs: around a sum above it
+    or a product below it, and around the whole when a factor follows (``(g/l) sin θ``).
+    Display math keeps built-up fractions (:func:`display_style`).
+    """
+    if "frac" not in tex:
+        return tex
+    out: list[str] = []
+    i = 0
+    while i < len(tex):
+        m = re.match(r"\\[dt]?frac(?![A-Za-z])", tex[i:])
+        if m and not m.group(0).startswith("\\dfrac"):
+            a = _arg(tex, i + len(m.group(0)))
+            b = _arg(tex, a[1]) if a else None
+            if a and b:
+                num, den = inline_style(a[0]).strip(), inline_style(b[0]).strip()
+                num = f"({num})" if _is_sum(num) and not _wrapped(num) else f"{{{num}}}"
+                den = f"{{{den}}}" if _single_factor(den) or _wrapped(den) else f"({den})"
+                piece = f"{num}/{den}"
+                out.append(f"({piece})" if _followed_by_factor(tex, b[1]) else piece)
+                i = b[1]
+                continue
+        out.append(tex[i])
+        i += 1
+    return "".join(out)
+
+
 def split_lines(tex: str) -> list[str]:
     """Display math with ``\\\\`` line breaks (aligned environments) → one formula per line."""
     norm = normalise(tex)

@@ -25,7 +25,14 @@ from reportlab.platypus import Flowable, Preformatted, Spacer, Table, TableStyle
 
 from quizgen import markup
 from quizgen.errors import RenderError
-from quizgen.render.mathtext import MathBox, display_style, font_dir, layout, split_lines
+from quizgen.render.mathtext import (
+    MathBox,
+    display_style,
+    font_dir,
+    inline_style,
+    layout,
+    split_lines,
+)
 
 SERIF = "QZSerif"
 SERIF_BOLD = "QZSerif-Bold"
@@ -268,7 +275,7 @@ def _atoms_cached(inlines: tuple[markup.Inline, ...], style: TextStyle) -> list[
                 for k, line in enumerate(split_lines(n.tex)):
                     if k:
                         out.append(_Break())
-                    out.append(_Formula(layout(line, style.math_size)))
+                    out.append(_Formula(layout(inline_style(line), style.math_size)))
             elif isinstance(n, markup.Emph):
                 walk(n.children, bold, True)
             elif isinstance(n, markup.Strong):
