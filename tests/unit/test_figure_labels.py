@@ -178,10 +178,11 @@ def test_figures_of_every_generator_are_covered() -> None:
     assert any("com." in k for k in kinds) and any("pendulum" in k for k in kinds)
 
 
-def test_no_label_touches_another_label_a_stroke_or_a_point() -> None:
+@pytest.mark.parametrize("label_scale", [1.0, 2.0], ids=["printed", "figure-at-half-size"])
+def test_no_label_touches_another_label_a_stroke_or_a_point(label_scale: float) -> None:
     problems = []
     for name, fig in figures():
-        svg = figure_to_svg(fig)
+        svg = figure_to_svg(fig, label_scale=label_scale)
         assert "^" not in "".join(etree.fromstring(svg.encode()).itertext()), name
         problems += [f"{name}: {p}" for p in svg_clashes(svg)]
     assert not problems, f"{len(problems)} clashes, e.g.\n" + "\n".join(problems[:12])

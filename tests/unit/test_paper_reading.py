@@ -111,3 +111,37 @@ def test_shipped_instructions_claiming_one_correct_option_hold(name: str) -> Non
     for pset in paper.sets:
         for q in pset.questions:
             assert not isinstance(q.item, MultipleChoiceItem), (pset.letter, q.number)
+
+
+MIN_FILL = 0.75
+
+
+def page_fills(data: bytes) -> list[float]:
+    """Each page's used share of the text frame: from the frame's top to the lowest line of
+    text drawn in it (captions and options sit below every figure), read from the PDF."""
+    top = pdf.PAGE_H - pdf.MARGIN_TOP
+    bottom = pdf.MARGIN_BOTTOM
+    fills = []
+    for page in PdfReader(io.BytesIO(data)).pages:
+        ys: list[float] = []
+
+        def visit(text: str, cm: list[float], tm: list[float], font: object, size: float,
+                  ys: list[float] = ys) -> None:
+            y = tm[5] * cm[3] + cm[5]
+            if text.strip() and bottom + 1 < y < top - 1:
+                ys.append(y)
+
+        page.extract_text(visitor_text=visit)
+        fills.append((top - min(ys)) / (top - bottom) if ys else 0.0)
+    return fills
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_no_page_is_left_part_empty_before_the_last(name: str) -> None:
+    """Keeping a figure question together never leaves a page a third empty: the figure is
+    drawn smaller to stay, so every page but the last is at least 75 % filled."""
+    paper = shipped_paper(name)
+    for pset in paper.sets:
+        fills = page_fills(pdf.question_paper_pdf(paper, pset.letter))
+        short = [(n + 1, round(f * 100)) for n, f in enumerate(fills[:-1]) if f < MIN_FILL]
+        assert not short, f"set {pset.letter}: pages (number, % filled) {short} of {len(fills)}"

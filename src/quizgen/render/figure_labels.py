@@ -216,19 +216,20 @@ def _candidates(label: Label, w: float, h: float, em: float) -> Iterator[Box]:
             yield _candidate(label.at, side, step * em, w, h, gap if side == first else 0.2 * em)
 
 
-def label_em(fig: Figure, label: Label) -> float:
-    """The label's font size in figure units."""
-    return LABEL_PT * label.size / print_scale(fig)
+def label_em(fig: Figure, label: Label, label_scale: float = 1.0) -> float:
+    """The label's font size in figure units (× ``label_scale`` for a figure drawn smaller
+    than :func:`print_scale` whose labels keep their printed size)."""
+    return LABEL_PT * label.size * label_scale / print_scale(fig)
 
 
-def _place_uncached(fig: Figure) -> tuple[PlacedLabel, ...]:
+def _place_uncached(fig: Figure, label_scale: float) -> tuple[PlacedLabel, ...]:
     obs = obstacles(fig)
     limit = (-2.0, -2.0, fig.width + 2.0, fig.height + 2.0)
     placed: list[PlacedLabel] = []
     for el in fig.elements:
         if not isinstance(el, Label):
             continue
-        em = label_em(fig, el)
+        em = label_em(fig, el, label_scale)
         runs = tuple(markup_runs(el.text))
         w, up, down = runs_extent(runs, em)
         h = up + down
@@ -247,21 +248,24 @@ def _place_uncached(fig: Figure) -> tuple[PlacedLabel, ...]:
     return tuple(placed)
 
 
-_CACHE: dict[int, tuple[Figure, tuple[PlacedLabel, ...]]] = {}
+_CACHE: dict[tuple[int, float], tuple[Figure, tuple[PlacedLabel, ...]]] = {}
 
 
-def place_labels(fig: Figure) -> tuple[PlacedLabel, ...]:
+def place_labels(fig: Figure, label_scale: float = 1.0) -> tuple[PlacedLabel, ...]:
     """The labels of ``fig`` in element order, each at its first collision-free spot.
 
-    Figures are frozen and generators share them, so placements are memoised by identity.
+    ``label_scale`` > 1 places labels that are larger relative to the figure (a figure drawn
+    smaller whose labels keep their size). Figures are frozen and generators share them, so
+    placements are memoised by identity.
     """
-    hit = _CACHE.get(id(fig))
+    key = (id(fig), round(label_scale, 4))
+    hit = _CACHE.get(key)
     if hit is not None and hit[0] is fig:
         return hit[1]
-    out = _place_uncached(fig)
+    out = _place_uncached(fig, label_scale)
     if len(_CACHE) > 8192:
         _CACHE.clear()
-    _CACHE[id(fig)] = (fig, out)
+    _CACHE[key] = (fig, out)
     return out
 
 

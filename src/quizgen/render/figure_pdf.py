@@ -45,16 +45,25 @@ class FigureFlowable(Flowable):  # type: ignore[misc]
         self.indent = indent
         self.labels = place_labels(fig)
         self.crop = content_box(fig, self.labels)
-        self.scale = min(max_width / fig.width, max_height / fig.height)
-        self.fig_w = (self.crop[2] - self.crop[0]) * self.scale
-        self.fig_h = (self.crop[3] - self.crop[1]) * self.scale
-        self.pad = 5.0
+        self.full_scale = min(max_width / fig.width, max_height / fig.height)
+        self.scale = self.fig_w = self.fig_h = self.pad = 0.0
+        self.shrink(1.0)
         self.caption = (
             markup_flowables(fig.caption, _CAPTION, context=context) if fig.caption.strip() else []
         )
         self.caption_h = 0.0
         self.width = 0.0
         self.height = 0.0
+
+    def shrink(self, factor: float) -> None:
+        """Draw the picture at ``factor`` × its fitted size; labels keep their printed size
+        and are placed again for it, so they stay legible and clear of the strokes."""
+        self.labels = place_labels(self.fig, 1.0 / factor)
+        self.crop = content_box(self.fig, self.labels)
+        self.scale = self.full_scale * factor
+        self.pad = 5.0 * factor * factor  # less white around a figure drawn smaller
+        self.fig_w = (self.crop[2] - self.crop[0]) * self.scale
+        self.fig_h = (self.crop[3] - self.crop[1]) * self.scale
 
     def wrap(self, avail_width: float, avail_height: float) -> tuple[float, float]:
         self.width = avail_width

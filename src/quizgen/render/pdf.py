@@ -437,6 +437,38 @@ def _section_heading(paper: Paper, pset: PaperSet, group: int) -> list[Flowable]
     return out
 
 
+FIGURE_SHRINK = (0.9, 0.8, 0.7, 0.6, 0.5)  # sizes a figure may take to keep a page filled
+FILL_WORTH_SHRINKING = 0.15  # of the frame height: less room left is not worth a smaller figure
+
+
+class _QuestionBlock(KeepTogether):  # type: ignore[misc]
+    """A question kept on one page; when it does not fit in the room left on a page, its
+    figures are drawn smaller (down to half size, labels at their full size) if that lets it
+    stay, rather than leaving a third of the page empty and moving the whole question on.
+    The space after a question is not needed at the foot of a page."""
+
+    def split(self, avail_width: float, avail_height: float) -> list[Flowable]:
+        figures = [f for f in self._content if isinstance(f, FigureFlowable)]
+        frame_h = PAGE_H - MARGIN_TOP - MARGIN_BOTTOM
+        if figures and avail_height >= FILL_WORTH_SHRINKING * frame_h:
+            if getattr(self, "_wrapInfo", None) != (avail_width, avail_height):
+                self.wrap(avail_width, avail_height)
+            tail = self._content[-1]
+            spare = tail.height if isinstance(tail, Spacer) else 0.0
+            if self._H > avail_height:
+                for factor in FIGURE_SHRINK:
+                    for f in figures:
+                        f.shrink(factor)
+                    self.wrap(avail_width, avail_height)
+                    if self._H - spare <= avail_height:
+                        return list(self._content[:-1] if spare else self._content)
+                for f in figures:
+                    f.shrink(1.0)
+                self.wrap(avail_width, avail_height)
+        result: list[Flowable] = super().split(avail_width, avail_height)
+        return result
+
+
 def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = None) -> bytes:
     """The question paper of one set (student view)."""
     pset = paper.get_set(letter)
@@ -452,7 +484,7 @@ def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = 
             current = group
             # a section heading never stands alone at the foot of a page
             block = [*_section_heading(paper, pset, group), *block]
-        story.append(KeepTogether(block))
+        story.append(_QuestionBlock(block))
     story.append(Spacer(1, 10))
     story.append(Paragraph("— End of question paper —", st["h2"]))
     return _build(story, title=f"{spec.title} — Set {pset.letter}", footer=_set_code(paper, letter),

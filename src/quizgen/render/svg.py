@@ -85,14 +85,15 @@ def arrow_head(start: tuple[float, float], end: tuple[float, float],
     ]
 
 
-def figure_to_svg(fig: Figure, *, width_px: int = 320) -> str:
+def figure_to_svg(fig: Figure, *, width_px: int = 320, label_scale: float = 1.0) -> str:
     """The figure as a self-contained ``<svg>`` element (UTF-8 text, no XML declaration).
 
     ``width_px`` is the width of the figure's whole box; the picture is cropped to what is
-    drawn (strokes and the placed labels), so it carries no empty margins.
+    drawn (strokes and the placed labels), so it carries no empty margins. ``label_scale``
+    draws the labels larger relative to the picture, as a PDF does for a figure it shrinks.
     """
     scale = width_px / fig.width
-    labels = place_labels(fig)
+    labels = place_labels(fig, label_scale)
     cx0, cy0, cx1, cy1 = content_box(fig, labels)
     width_px_drawn = (cx1 - cx0) * scale
     height_px = (cy1 - cy0) * scale
