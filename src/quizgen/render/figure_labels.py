@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 from quizgen.domain.figure import Arc, Arrow, Circle, Figure, Label, Line, Polyline, Rect, Spring
 from quizgen.render.texplain import Run, markup_runs
@@ -55,6 +56,16 @@ class Obstacles:
     segments: tuple[Segment, ...]
     discs: tuple[tuple[float, float, float], ...]
 
+    @property
+    def extents(self) -> tuple[Box, ...]:
+        """Each segment's bounding box (a cheap test before the exact one)."""
+        cached: tuple[Box, ...] | None = self.__dict__.get("_extents")
+        if cached is None:
+            cached = tuple((min(x0, x1), min(y0, y1), max(x0, x1), max(y0, y1))
+                           for x0, y0, x1, y1 in self.segments)
+            object.__setattr__(self, "_extents", cached)
+        return cached
+
 
 def print_scale(fig: Figure) -> float:
     """Points per figure unit when the figure is printed into :data:`FIT_BOX`."""
@@ -69,13 +80,18 @@ def run_font(run: Run) -> str:
 
 def run_width(run: Run, em: float) -> float:
     """Width of one run at font size ``em`` (any unit), from the embedded font's metrics."""
+    size = em * (SCRIPT_SCALE if run.shift else 1.0)
+    return _width_per_em(run.text, run_font(run)) * size
+
+
+@lru_cache(maxsize=65536)
+def _width_per_em(text: str, font: str) -> float:
     from reportlab.pdfbase import pdfmetrics
 
-    from quizgen.render.pdf_text import register_fonts
+    from quizgen.render.pdf_text import register_text_font
 
-    register_fonts()
-    size = em * (SCRIPT_SCALE if run.shift else 1.0)
-    return float(pdfmetrics.stringWidth(run.text, run_font(run), 1000.0)) * size / 1000.0
+    register_text_font(font)  # only the two faces labels use: exports need no other font
+    return float(pdfmetrics.stringWidth(text, font, 1000.0)) / 1000.0
 
 
 def runs_extent(runs: Sequence[Run], em: float) -> tuple[float, float, float]:
@@ -104,6 +120,20 @@ def _path(points: Sequence[tuple[float, float]], closed: bool) -> Iterator[Segme
 
 def obstacles(fig: Figure) -> Obstacles:
     """Every stroke of the figure as segments; filled circles (masses, bobs) as discs."""
+    hit = _OBSTACLES.get(id(fig))
+    if hit is not None and hit[0] is fig:
+        return hit[1]
+    out = _obstacles(fig)
+    if len(_OBSTACLES) > 8192:
+        _OBSTACLES.clear()
+    _OBSTACLES[id(fig)] = (fig, out)
+    return out
+
+
+_OBSTACLES: dict[int, tuple[Figure, Obstacles]] = {}
+
+
+def _obstacles(fig: Figure) -> Obstacles:
     from quizgen.render.svg import arrow_head, spring_points
 
     segs: list[Segment] = []
@@ -172,9 +202,18 @@ def _grow(box: Box, by: float) -> Box:
     return (box[0] - by, box[1] - by, box[2] + by, box[3] + by)
 
 
-def collisions(box: Box, obs: Obstacles, placed: Sequence[Box]) -> int:
-    """How many strokes, markers and labels a label box would touch."""
-    n = sum(segment_hits_box(s, box) for s in obs.segments)
+def collisions(box: Box, obs: Obstacles, placed: Sequence[Box], cap: int = 1 << 30) -> int:
+    """How many strokes, markers and labels a label box would touch (counting stops at
+    ``cap``: the caller only needs to know whether it beats its best candidate)."""
+    n = 0
+    bx0, by0, bx1, by1 = box
+    for seg, (sx0, sy0, sx1, sy1) in zip(obs.segments, obs.extents, strict=True):
+        if sx1 < bx0 or sx0 > bx1 or sy1 < by0 or sy0 > by1:
+            continue
+        if segment_hits_box(seg, box):
+            n += 1
+            if n >= cap:
+                return n
     n += sum(disc_hits_box(d, box) for d in obs.discs)
     return n + sum(boxes_overlap(box, p) for p in placed)
 
@@ -238,7 +277,8 @@ def _place_uncached(fig: Figure, label_scale: float) -> tuple[PlacedLabel, ...]:
         for box in _candidates(el, w, h, em):
             if box[0] < limit[0] or box[1] < limit[1] or box[2] > limit[2] or box[3] > limit[3]:
                 continue
-            hits = collisions(_grow(box, CLEARANCE * em), obs, taken)
+            hits = collisions(_grow(box, CLEARANCE * em), obs, taken,
+                              best[0] if best is not None else 1 << 30)
             if best is None or hits < best[0]:
                 best = (hits, box)
             if hits == 0:

@@ -58,14 +58,19 @@ def esc(text: str) -> str:
     return escape(text, {'"': "&quot;"})
 
 
+def register_text_font(name: str) -> None:
+    """Register one of the DejaVu text fonts, once (parsing a TrueType file takes ~0.1 s)."""
+    if name not in pdfmetrics.getRegisteredFontNames():
+        pdfmetrics.registerFont(TTFont(name, str(font_dir() / _TEXT_FONTS[name])))
+
+
 @lru_cache(maxsize=1)
 def register_fonts() -> None:
     """Register the DejaVu text fonts (embedded, subset) and the serif family."""
     from reportlab.lib.fonts import addMapping
 
-    folder = font_dir()
-    for name, file in _TEXT_FONTS.items():
-        pdfmetrics.registerFont(TTFont(name, str(folder / file)))
+    for name in _TEXT_FONTS:
+        register_text_font(name)
     addMapping(SERIF, 0, 0, SERIF)
     addMapping(SERIF, 1, 0, SERIF_BOLD)
     addMapping(SERIF, 0, 1, SERIF_ITALIC)
