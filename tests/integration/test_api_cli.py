@@ -96,16 +96,17 @@ def test_serve_starts_with_the_seed_bank(tmp_path: Path) -> None:
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     base = f"http://127.0.0.1:{port}"
     try:
-        for _ in range(150):
+        deadline = time.monotonic() + 180  # a start on a loaded 2-core machine can take a minute
+        while True:
             try:
                 health = json.loads(urllib.request.urlopen(base + "/healthz", timeout=1).read())
                 break
             except OSError:
                 if proc.poll() is not None:
                     pytest.fail(proc.stderr.read().decode() if proc.stderr else "exited")
+                if time.monotonic() > deadline:
+                    pytest.fail("server did not start")
                 time.sleep(0.2)
-        else:
-            pytest.fail("server did not start")
         assert health["status"] == "ok"
         assert (tmp_path / "data" / "quizgen.sqlite3").is_file()
         banks = json.loads(urllib.request.urlopen(base + "/v1/banks", timeout=5).read())
