@@ -45,6 +45,7 @@ from quizgen.errors import AssemblyError, QuizgenError
 from quizgen.generators.base import Form, draw_index, make_rng
 from quizgen.papers.constants import mentions_constants, resolve_constants
 from quizgen.papers.spec import PaperSpec, Section
+from quizgen.symbolic.numeric import format_key
 
 LETTERS = "abcdefghijklmnopqrstuvwxyz"
 _REF = re.compile(r"\(([a-zA-Z])\)")
@@ -339,10 +340,6 @@ def _apply_permutation(item: SingleChoiceItem | MultipleChoiceItem, perm: Sequen
 # --- keys -----------------------------------------------------------------------------------
 
 
-def _fmt_number(x: float) -> str:
-    return f"{x:.6g}"
-
-
 def _clause(text: str) -> str:
     """An option's text as one clause of a list: its closing full stop dropped (not "…")."""
     stripped = text.rstrip()
@@ -365,9 +362,9 @@ def answer_key(item: Item) -> tuple[str, str]:
         return word, word
     if isinstance(item, NumericItem):
         a = item.answer
-        value = _fmt_number(a.value) + (f" {a.unit}" if a.unit else "")
         tol = a.tolerance()
-        return value, value + (f" (± {_fmt_number(tol)})" if tol else "")
+        return (format_key(a.value, a.unit, a.sig_figs, tol, with_tolerance=False),
+                format_key(a.value, a.unit, a.sig_figs, tol))
     if isinstance(item, ShortAnswerItem):
         return item.answer.accepted[0], " / ".join(item.answer.accepted)
     return "", ""
