@@ -27,12 +27,13 @@ from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, Expor
 from quizgen.exporters.common import (
     LossLog,
     check_metadata,
-    fmt_number,
     option_texts_for_shuffled,
+    scoring,
     to_html,
     with_option_texts,
 )
 from quizgen.exporters.registry import register
+from quizgen.symbolic.numeric import machine_text
 
 _MAX_FIB = 100
 
@@ -78,10 +79,10 @@ def question_line(item: Item, log: LossLog) -> str:
             log.warn(item, "option_feedback", "the upload format has no answer feedback")
     elif isinstance(item, NumericItem):
         a = item.answer
-        fields = ["NUM", stem, fmt_number(a.value)]
-        tol = a.tolerance()
-        if tol:
-            fields.append(fmt_number(tol))
+        win = scoring(item)
+        fields = ["NUM", stem, machine_text(win.value)]
+        if win.halfwidth:
+            fields.append(machine_text(win.halfwidth))
         if a.unit:
             log.warn(item, "units", f"no unit field in Blackboard NUM ({a.unit!r})")
         if a.sig_figs:

@@ -21,11 +21,12 @@ from functools import lru_cache
 from typing import Any, TypeVar
 
 from quizgen import markup
-from quizgen.domain import Item
+from quizgen.domain import Item, NumericItem
 from quizgen.domain.option_refs import with_quoted_texts
 from quizgen.errors import ExportError, Problem
 from quizgen.exporters.base import Capabilities, ExportOptions, ExportReport, ExportWarning
 from quizgen.importers.registry import ImportResult
+from quizgen.symbolic.numeric import ScoringWindow, scoring_window
 
 # ------------------------------------------------------------------ loss warnings
 
@@ -123,6 +124,13 @@ def fmt_number(x: float) -> str:
     if x == int(x) and abs(x) < 1e15:
         return str(int(x))
     return repr(float(x))
+
+
+def scoring(item: NumericItem) -> ScoringWindow:
+    """The key, tolerance and bounds an LMS scores ``item`` with (short machine numbers that
+    accept every response the item accepts); write them with :func:`machine_text`."""
+    a = item.answer
+    return scoring_window(a.value, a.tolerance(), a.sig_figs)
 
 
 # ------------------------------------------------------------------ option cross-references

@@ -32,11 +32,13 @@ from quizgen.exporters.common import (
     figure_svg,
     fmt_number,
     option_texts_for_shuffled,
+    scoring,
     snap_fraction,
     to_html,
     with_option_texts,
 )
 from quizgen.exporters.registry import register
+from quizgen.symbolic.numeric import machine_text
 
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
 
@@ -147,13 +149,16 @@ def question_gift(item: Item, log: LossLog) -> str:
     elif isinstance(item, NumericItem):
         a = item.answer
         tol = a.tolerance()
-        lines = [f"\t#{fmt_number(a.value)}" + (f":{fmt_number(tol)}" if tol else "") + "\n"]
+        win = scoring(item)  # positional numbers: the GIFT grammar has no exponent
+        lines = [f"\t#{machine_text(win.value)}"
+                 + (f":{machine_text(win.halfwidth)}" if win.halfwidth else "") + "\n"]
         if a.unit:
             log.warn(item, "units", f"GIFT numerical answers carry no unit ({a.unit!r})")
         if a.sig_figs:
             log.warn(item, "sig_figs", "GIFT does not grade significant figures")
         if a.tolerance_rel and not (a.tolerance_abs and a.tolerance_abs >= tol):
-            log.warn(item, "tolerance", f"relative tolerance written as absolute ±{tol:g}")
+            log.warn(item, "tolerance", "relative tolerance written as absolute "
+                     f"±{machine_text(win.halfwidth)}")
     elif isinstance(item, ShortAnswerItem):
         lines = [f"\t={_plain_answer(acc)}\n" for acc in item.answer.accepted]
         if item.answer.case_sensitive:

@@ -36,10 +36,12 @@ from quizgen.exporters.common import (
     fmt_number,
     keep_order,
     media_type_of,
+    scoring,
     snap_fraction,
     to_html,
 )
 from quizgen.exporters.registry import register
+from quizgen.symbolic.numeric import machine_text
 
 _INVALID_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 META_TAG_PREFIXES = ("quizgen-difficulty:", "quizgen-bloom:")
@@ -228,10 +230,11 @@ def _numerical(item: NumericItem, w: _Writer, opts: ExportOptions) -> str:
                    f"absolute tolerance {tol:g}")
     if a.sig_figs:
         w.log.warn(item, "sig_figs", "Moodle does not grade significant figures")
+    win = scoring(item)
     parts.append(
-        f'<answer fraction="100" format="moodle_auto_format"><text>{fmt_number(a.value)}</text>'
-        '<feedback format="html"><text></text></feedback>'
-        f"<tolerance>{fmt_number(tol)}</tolerance></answer>"
+        f'<answer fraction="100" format="moodle_auto_format"><text>{machine_text(win.value)}'
+        '</text><feedback format="html"><text></text></feedback>'
+        f"<tolerance>{machine_text(win.halfwidth)}</tolerance></answer>"
     )
     if a.unit:
         parts.append(

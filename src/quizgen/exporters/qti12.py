@@ -36,7 +36,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
-from quizgen.exporters.common import with_option_texts
+from quizgen.exporters.common import scoring, with_option_texts
 from quizgen.exporters.qti_common import (
     Losses,
     MathFn,
@@ -57,6 +57,7 @@ from quizgen.exporters.qti_common import (
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.markup import has_math, to_plain
+from quizgen.symbolic.numeric import machine_text
 
 QTI12_NS = "http://www.imsglobal.org/xsd/ims_qtiasiv1p2"
 XSI = "http://www.w3.org/2001/XMLSchema-instance"
@@ -329,15 +330,15 @@ class _Writer:
         rp = self.resprocessing(item_el)
         self.general_cond(rp, gen)
         rc, cv = self.condition(rp, cont=False)
-        value, bounds = item.answer.value, numeric_bounds(item.answer)
+        bounds, key = numeric_bounds(item.answer), machine_text(scoring(item).value)
         if bounds:
             alt = self.el(cv, "or")
-            self.el(alt, "varequal", respident="response1").text = fmt_num(value)
+            self.el(alt, "varequal", respident="response1").text = key
             both = self.el(alt, "and")
             self.el(both, "vargte", respident="response1").text = bounds[0]
             self.el(both, "varlte", respident="response1").text = bounds[1]
         else:
-            self.el(cv, "varequal", respident="response1").text = fmt_num(value)
+            self.el(cv, "varequal", respident="response1").text = key
         self.setvar(rc, 100)
 
     def short_answer(self, item_el: etree._Element, item: ShortAnswerItem, media: str | None,

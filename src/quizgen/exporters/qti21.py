@@ -34,7 +34,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
-from quizgen.exporters.common import with_option_texts
+from quizgen.exporters.common import scoring, with_option_texts
 from quizgen.exporters.qti_common import (
     Losses,
     ZipWriter,
@@ -55,6 +55,7 @@ from quizgen.exporters.qti_common import (
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.render.mathml import convert_tex
+from quizgen.symbolic.numeric import machine_text
 
 XML_LANG = "{http://www.w3.org/XML/1998/namespace}lang"
 XSI = "http://www.w3.org/2001/XMLSchema-instance"
@@ -292,12 +293,13 @@ class _Builder:
     def numeric(self, root: etree._Element, item: NumericItem) -> None:
         rd = self.el(root, "responseDeclaration", identifier="RESPONSE", cardinality="single",
                      baseType="float")
-        self.value(self.el(rd, "correctResponse"), fmt_num(item.answer.value))
+        key = machine_text(scoring(item).value)
+        self.value(self.el(rd, "correctResponse"), key)
         self.outcomes(root, item, None)
         body = self.body(root, item)
         p = self.el(body, "p")
         self.el(p, "textEntryInteraction", responseIdentifier="RESPONSE",
-                expectedLength=str(max(8, len(fmt_num(item.answer.value)) + 2)))
+                expectedLength=str(max(8, len(key) + 2)))
         if item.answer.unit:
             unit = self.el(p, "span")
             self.put(unit, "class", UNIT_CLASS)
