@@ -10,7 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from hypothesis import HealthCheck, given, settings
-from tests.fixtures.export_items import ALL_ITEMS, export_bytes, items_strategy
+from tests.fixtures.export_items import ALL_ITEMS, as_scored, export_bytes, items_strategy
 
 from quizgen import markup
 from quizgen.domain import Item
@@ -71,7 +71,8 @@ def roundtrip(items: list[Item]) -> list[Item]:
 
 def test_fixture_items_round_trip() -> None:
     back = roundtrip([i for i in ALL_ITEMS if i.figure is None])
-    assert [project(i) for i in back] == [project(i) for i in ALL_ITEMS if i.figure is None]
+    assert [project(i) for i in back] == [project(as_scored(i)) for i in ALL_ITEMS
+                                          if i.figure is None]
 
 
 @settings(max_examples=300, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
@@ -79,7 +80,7 @@ def test_fixture_items_round_trip() -> None:
 def test_generated_items_round_trip(items: list[Item]) -> None:
     COUNT["items"] += len(items)
     back = roundtrip(items)
-    assert [project(i) for i in back] == [project(i) for i in items]
+    assert [project(i) for i in back] == [project(as_scored(i)) for i in items]
 
 
 def test_enough_items_were_generated() -> None:

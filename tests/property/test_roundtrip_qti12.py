@@ -7,6 +7,7 @@ import itertools
 
 import pytest
 from hypothesis import HealthCheck, given, settings
+from tests.fixtures.export_items import as_scored
 from tests.property.qti_strategies import KINDS, item_batch
 from tests.qti_support import VALIDATE_PY, assert_zip_valid, semantic
 
@@ -31,4 +32,4 @@ def test_roundtrip(fmt: str, items: list) -> None:
     assert not result.errors, result.problems
     assert [i.id for i in result.items] == [i.id for i in items]
     for original, back in zip(items, result.items, strict=True):
-        assert semantic(back, fmt) == semantic(original, fmt)
+        assert semantic(back, fmt) == semantic(as_scored(original), fmt)

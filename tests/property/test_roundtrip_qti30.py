@@ -6,6 +6,7 @@ import io
 import itertools
 
 from hypothesis import HealthCheck, given, settings
+from tests.fixtures.export_items import as_scored
 from tests.property.qti_strategies import KINDS, item_batch
 from tests.qti_support import VALIDATE_PY, assert_zip_valid, semantic
 
@@ -30,4 +31,4 @@ def test_roundtrip(items: list) -> None:
     assert not result.errors, result.problems
     assert [i.id for i in result.items] == [i.id for i in items]
     for original, back in zip(items, result.items, strict=True):
-        assert semantic(back, FORMAT) == semantic(original, FORMAT)
+        assert semantic(back, FORMAT) == semantic(as_scored(original, relative=True), FORMAT)

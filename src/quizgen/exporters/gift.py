@@ -1,5 +1,10 @@
 """GIFT (Moodle's plain-text question format): Question bank → Import → GIFT format.
 
+Each question starts with Moodle's ``// [id:…] [tag:…]`` comment (the question's idnumber and
+tags, which Moodle's GIFT importer reads; difficulty and Bloom level travel as
+``quizgen-difficulty:N`` / ``quizgen-bloom:…`` tags, as in Moodle XML). Numbers are written in
+positional notation: the GIFT grammar has no exponent.
+
 Text is written as ``[html]`` with math as ``\\( … \\)``, and every GIFT control character
 (``~ = # { } :`` and ``\\``) is escaped everywhere, including inside LaTeX: an unescaped brace
 would silently start another question in Moodle. GIFT cannot stop option shuffling, so option
@@ -130,9 +135,45 @@ def _choice(item: SingleChoiceItem | MultipleChoiceItem, log: LossLog) -> list[s
     return lines
 
 
+# Moodle's qformat_gift reads ``[id:…]`` (no control characters) and ``[tag:…]`` (no control
+# characters, ``<``, ``>`` or backquote) from the comment lines of a question; ``]`` is ``\]``.
+_TAG_REFUSED = re.compile("[\x00-\x1f\x7f<>`]")
+
+
+def metadata_tags(item: Item) -> list[str]:
+    """The item's tags as Moodle keeps them, with difficulty and Bloom level as tags."""
+    tags = list(item.tags)
+    if item.difficulty is not None:
+        tags.append(f"quizgen-difficulty:{item.difficulty}")
+    if item.bloom is not None:
+        tags.append(f"quizgen-bloom:{item.bloom}")
+    return tags
+
+
+def _id_tags_comment(item: Item, log: LossLog) -> str:
+    bits: list[str] = []
+    if item.id and not _CONTROL.search(item.id) and "\n" not in item.id:
+        bits.append("[id:" + item.id.replace("]", "\\]") + "]")
+    for tag in metadata_tags(item):
+        if _TAG_REFUSED.search(tag):
+            log.warn(item, "tags", f"tag {tag!r} has a character Moodle refuses in a tag; left out")
+            continue
+        bits.append("[tag:" + tag.strip().replace("]", "\\]") + "]")
+    return "// " + " ".join(bits) + "\n" if bits else ""
+
+
+def _matching_text(item: MatchingItem, text: str, log: LossLog) -> str:
+    """A matching answer: plain text in Moodle, so markup and TeX show as source (warned)."""
+    if markup.has_math(text) or markup.parse(text) != markup.parse(markup.to_plain(text)):
+        log.warn(item, "math", "matching answers are plain text in Moodle: "
+                 f"{text!r} shown without formatting")
+    return _plain(text)
+
+
 def question_gift(item: Item, log: LossLog) -> str:
-    """One GIFT question (name, text, answer block), ending with a blank line."""
-    head = f"::{gift_escape(item.id)}::[html]{_stem(item, log)}{{\n"
+    """One GIFT question (id/tag comment, name, text, answer block), ending with a blank line."""
+    head = (_id_tags_comment(item, log)
+            + f"::{gift_escape(item.id)}::[html]{_stem(item, log)}{{\n")
     lines: list[str] = []
     if isinstance(item, SingleChoiceItem | MultipleChoiceItem):
         lines = _choice(item, log)
@@ -167,9 +208,10 @@ def question_gift(item: Item, log: LossLog) -> str:
         for pair in item.answer.pairs:
             if "->" in pair.prompt or "->" in pair.match:
                 log.warn(item, "text", "'->' inside a matching text is read as a separator")
-            lines.append(f"\t={_html(pair.prompt, inline=True)} -> {_plain(pair.match)}\n")
+            lines.append(f"\t={_html(pair.prompt, inline=True)} -> "
+                         f"{_matching_text(item, pair.match, log)}\n")
         for d in item.answer.distractors:
-            lines.append(f"\t= -> {_plain(d)}\n")
+            lines.append(f"\t= -> {_matching_text(item, d, log)}\n")
         if not item.shuffle:
             log.warn(item, "shuffle", "GIFT matching questions are always shuffled")
     else:
@@ -180,7 +222,7 @@ def question_gift(item: Item, log: LossLog) -> str:
                      "template or word limits")
     if item.marks != 1:
         log.warn(item, "marks", f"GIFT has no question grade; {item.marks:g} marks become 1")
-    check_metadata(item, log, CAPABILITIES, kept=("topic",))
+    check_metadata(item, log, CAPABILITIES, kept=("topic", "tags", "difficulty", "bloom"))
     return head + "".join(lines) + _general(item) + "}\n\n"
 
 

@@ -2,12 +2,16 @@
 matching, essay; missing-word questions keep a blank in the stem.
 
 Escapes (``\\~ \\= \\# \\{ \\} \\: \\\\`` and ``\\n``) are replaced by placeholders before the
-structure is parsed, as Moodle does. Descriptions (no answer block) and unparseable blocks are
+structure is parsed, as Moodle does. The comment lines of a question carry its idnumber and
+tags as Moodle writes them (``// [id:…] [tag:…]``); they are read as Moodle reads them.
+``data:`` images (how GIFT carries figures) become the item's assets. Descriptions (no answer block) and unparseable blocks are
 skipped and reported with their line; the rest imports.
 """
 
 from __future__ import annotations
 
+import base64
+import binascii
 import re
 import urllib.parse
 from typing import Any
@@ -92,15 +96,69 @@ class _Block:
         return out
 
     def image(self, src: str, alt: str) -> None:
+        if src.startswith("data:"):
+            self.data_image(src, alt)
+            return
         name = urllib.parse.unquote(src.removeprefix("@@PLUGINFILE@@/")).lstrip("/")
         data = self.media.get(name)
         if data is None:
             self.warn(f"file {src[:60]!r} is referenced but not in the import; not imported")
             return
+        self.add_asset(name, data, alt, media_type_of(name))
+
+    def add_asset(self, name: str, data: bytes, alt: str, media_type: str) -> None:
         path = media_name(name, data)
         self.result.assets[path] = data
         if all(a["path"] != path for a in self.assets):
-            self.assets.append({"path": path, "media_type": media_type_of(name), "alt": alt})
+            self.assets.append({"path": path, "media_type": media_type, "alt": alt})
+
+    def data_image(self, src: str, alt: str) -> None:
+        """A ``data:`` URI image (quizgen writes figures so): its bytes are the asset."""
+        head, sep, payload = src.partition(",")
+        media_type = head[5:].split(";")[0].strip().lower() or "application/octet-stream"
+        if not sep or ";base64" not in head.lower():
+            self.warn("a data: image that is not base64 is not imported")
+            return
+        try:
+            data = base64.b64decode("".join(payload.split()), validate=True)
+        except (binascii.Error, ValueError):
+            self.warn("a data: image is not valid base64; not imported")
+            return
+        ext = _DATA_EXT.get(media_type, media_type.rsplit("/", 1)[-1].split("+")[0] or "bin")
+        self.add_asset(f"image.{ext}", data, alt, media_type)
+
+
+_DATA_EXT = {"image/svg+xml": "svg", "image/jpeg": "jpg"}
+
+# Moodle's qformat_gift::extract_idnumber_and_tags_from_comment, on the question's comments
+_ID_COMMENT = re.compile(r"\[id:((?:\\\]|[^\]\x00-\x1f\x7f])+)\]")
+_TAG_COMMENT = re.compile(r"\[tag:((?:\\\]|[^\]<>`\x00-\x1f\x7f])+)\]")
+_BLOOM = ("remember", "understand", "apply", "analyze", "evaluate", "create")
+
+
+def id_and_tags(comments: str) -> tuple[str, list[str]]:
+    """The idnumber and tags Moodle reads from a question's comment lines."""
+    m = _ID_COMMENT.search(comments)
+    idnumber = m.group(1).strip().replace("\\]", "]") if m else ""
+    tags = [t.strip().replace("\\]", "]") for t in _TAG_COMMENT.findall(comments)]
+    return idnumber, [t for t in tags if t]
+
+
+def _apply_id_and_tags(data: dict[str, Any], comments: str) -> None:
+    idnumber, tags = id_and_tags(comments)
+    if idnumber and _ID_OK.match(idnumber):
+        data["id"] = idnumber
+    kept: list[str] = []
+    for tag in tags:
+        kind, _, value = tag.partition(":")
+        if kind == "quizgen-difficulty" and value.isdigit() and 1 <= int(value) <= 5:
+            data["difficulty"] = int(value)
+        elif kind == "quizgen-bloom" and value in _BLOOM:
+            data["bloom"] = value
+        elif tag not in kept:
+            kept.append(tag)
+    if kept:
+        data["tags"] = kept
 
 
 def _split_answers(body: str) -> list[tuple[str, str]]:
@@ -200,7 +258,7 @@ def _choice(b: _Block, body: str, data: dict[str, Any]) -> dict[str, Any]:
     return data
 
 
-def _read_block(b: _Block, category: str) -> dict[str, Any] | None:
+def _read_block(b: _Block, category: str, comments: str = "") -> dict[str, Any] | None:
     text = b.text
     data: dict[str, Any] = {}
     if category:
@@ -212,6 +270,7 @@ def _read_block(b: _Block, category: str) -> dict[str, Any] | None:
             text = text[end + 2 :]
             if _ID_OK.match(name):
                 data["id"] = name
+    _apply_id_and_tags(data, comments)
     m = _FORMAT.match(text)
     if m:
         b.fmt = m.group(1).lower()
@@ -291,25 +350,29 @@ def _read_block(b: _Block, category: str) -> dict[str, Any] | None:
     return data
 
 
-def _blocks(text: str) -> list[tuple[int, str]]:
-    """Question blocks (first line number, text) separated by blank lines, comments removed."""
-    out: list[tuple[int, str]] = []
+def _blocks(text: str) -> list[tuple[int, str, str]]:
+    """Question blocks (first line number, text, comment lines) separated by blank lines; as
+    in Moodle, the comments of a block are its question's (``// [id:…] [tag:…]``)."""
+    out: list[tuple[int, str, str]] = []
     cur: list[str] = []
+    comments: list[str] = []
     start = 0
     for n, line in enumerate(text.split("\n"), 1):
         stripped = line.strip()
         if stripped.startswith("//"):
+            comments.append(stripped)
             continue
         if not stripped:
             if cur:
-                out.append((start, "\n".join(cur)))
+                out.append((start, "\n".join(cur), "\n".join(comments)))
                 cur = []
+            comments = []
             continue
         if not cur:
             start = n
         cur.append(line)
     if cur:
-        out.append((start, "\n".join(cur)))
+        out.append((start, "\n".join(cur), "\n".join(comments)))
     return out
 
 
@@ -336,8 +399,8 @@ class GiftImporter:
         text = read_text(data, filename=filename).lstrip("\ufeff")
         category = ""
         seen = {i.id for i in result.items}
-        for line, raw in _blocks(_escape(text)):
-            block_text = raw.strip()
+        for line, raw, comments in _blocks(text):  # lines first, then escapes, as Moodle
+            block_text = _escape(raw).strip()
             if block_text.startswith("$CATEGORY:"):
                 first, _, rest = block_text.partition("\n")
                 category = "/".join(split_category(_unescape(first[len("$CATEGORY:") :]).strip()))
@@ -347,7 +410,7 @@ class GiftImporter:
             b = _Block(block_text, line, filename, result)
             b.media = media
             try:
-                item_data = _read_block(b, category)
+                item_data = _read_block(b, category, comments)
                 if item_data is None:
                     result.skipped += 1
                     continue
