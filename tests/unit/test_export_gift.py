@@ -5,33 +5,43 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 from pathlib import Path
 from typing import Any
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from tests.fixtures.export_items import (
     ALL_ITEMS,
+    FIGURE_ITEM,
     SC_BASIC,
     SC_LETTER_REFS,
     check_golden,
     export_bytes,
 )
+from tests.fixtures.shipped_items import bank_items, shipped_items
 from tests.support import REPO, require
 
 from quizgen import markup
 from quizgen.domain import (
     EssayItem,
     Item,
+    MatchingAnswer,
     MatchingItem,
+    MatchPair,
     MultipleChoiceItem,
+    NumericAnswer,
     NumericItem,
     ShortAnswerItem,
     SingleChoiceItem,
     TrueFalseItem,
 )
+from quizgen.exporters.common import figure_svg, scoring
 from quizgen.exporters.gift import gift_escape
+from quizgen.importers.registry import get_importer
 
 NODE_DIR = Path(os.environ.get("QUIZGEN_NODE_DIR", str(REPO / ".ci" / "node")))
 _SCRIPT = """
@@ -157,3 +167,125 @@ def test_golden() -> None:
     # figures are left out: their SVG comes from the renderer, which has goldens of its own
     data, _ = export_bytes("gift", ALL_ITEMS)
     check_golden("questions.gift", data)
+
+
+# -- numbers, Moodle's id/tag comments, figures, matching text ---------------------------------
+
+
+def test_the_grammar_refuses_scientific_notation(tmp_path: Path) -> None:
+    """Why numbers are written positionally: gift-pegjs refuses an exponent."""
+    refused = gift_parse("::n::Charge? {#-1.602e-09:1.602e-11}\n", tmp_path)
+    assert isinstance(refused, dict) and "error" in refused
+    ok = gift_parse("::n::Charge? {#-0.000000001602:0.0000000000161}\n", tmp_path)
+    assert ok[0]["choices"]["number"] == pytest.approx(-1.602e-9)
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(st.lists(st.tuples(
+    st.builds(lambda m, e: m * 10.0**e, st.floats(-9.99, 9.99).filter(lambda m: m != 0),
+              st.integers(-15, 15)),
+    st.sampled_from([0.0, 0.001, 0.01, 0.05]), st.one_of(st.none(), st.integers(1, 5))),
+    min_size=1, max_size=12))
+def test_gift_pegjs_parses_numbers_of_every_size(tmp_path_factory: Any,
+                                                  cases: list[tuple[float, float, int | None]]) -> None:
+    items = [NumericItem(id=f"n-{k}", stem="How much?",
+                         answer=NumericAnswer(value=v, tolerance_rel=r or None, sig_figs=s))
+             for k, (v, r, s) in enumerate(cases)]
+    data, _ = export_bytes("gift", items)
+    parsed = gift_parse(data.decode("utf-8"), tmp_path_factory.mktemp("gift"))
+    assert isinstance(parsed, list), parsed
+    questions = [q for q in parsed if q["type"] != "Category"]
+    assert len(questions) == len(items)
+    for item, q in zip(items, questions, strict=True):
+        win = scoring(item)
+        assert q["type"] == "Numerical"
+        assert q["choices"]["number"] == pytest.approx(win.value, rel=1e-12)
+        if win.halfwidth:
+            assert q["choices"]["range"] == pytest.approx(win.halfwidth, rel=1e-12)
+
+
+def test_gift_pegjs_parses_every_shipped_item(tmp_path: Path) -> None:
+    items = shipped_items()
+    data, _ = export_bytes("gift", items)
+    parsed = gift_parse(data.decode("utf-8"), tmp_path)
+    assert isinstance(parsed, list), parsed
+    questions = [q for q in parsed if q["type"] != "Category"]
+    assert [q["title"] for q in questions] == [i.id for i in items]
+    for item, q in zip(items, questions, strict=True):
+        if isinstance(item, NumericItem):
+            assert q["choices"]["number"] == pytest.approx(scoring(item).value, rel=1e-12)
+
+
+# Moodle's readquestions splits the file at blank lines; readquestion collects the lines that
+# start with // and extract_idnumber_and_tags_from_comment reads them with these patterns
+# (question/format/gift/format.php, PCRE [:cntrl:] = \x00-\x1f and \x7f).
+_MOODLE_ID = re.compile(r"\[id:((?:\\\]|[^\]\x00-\x1f\x7f])+)\]")
+_MOODLE_TAG = re.compile(r"\[tag:((?:\\\]|[^\]<>`\x00-\x1f\x7f])+)\]")
+
+
+def moodle_id_and_tags(gift: str) -> dict[str, tuple[str, list[str]]]:
+    """Question name → (idnumber, tags) as Moodle's GIFT importer reads them."""
+    out: dict[str, tuple[str, list[str]]] = {}
+    blocks: list[list[str]] = [[]]
+    for line in gift.split("\n"):
+        line = line.strip()
+        if line:
+            blocks[-1].append(line)
+        elif blocks[-1]:
+            blocks.append([])
+    for lines in blocks:
+        text = "\n".join(x for x in lines if not x.startswith("//"))
+        if not text.startswith("::"):
+            continue
+        comments = "".join(x + "\n" for x in lines if x.startswith("//"))
+        m = _MOODLE_ID.search(comments)
+        idnumber = m.group(1).strip().replace("\\]", "]") if m else ""
+        tags = [t.strip().replace("\\]", "]") for t in _MOODLE_TAG.findall(comments)]
+        out[text[2:text.index("::", 2)].replace("\\", "")] = (idnumber, tags)
+    return out
+
+
+def _expected_tags(item: Item) -> list[str]:
+    tags = list(item.tags)
+    if item.difficulty is not None:
+        tags.append(f"quizgen-difficulty:{item.difficulty}")
+    if item.bloom is not None:
+        tags.append(f"quizgen-bloom:{item.bloom}")
+    return tags
+
+
+def test_moodle_reads_idnumber_and_tags_and_so_does_quizgen() -> None:
+    odd = SC_BASIC.model_copy(update={"id": "odd]id", "tags": ["a]b", "ü tag", "x<y"]})
+    items = [*bank_items(), odd]
+    data, report = export_bytes("gift", items)
+    text = data.decode("utf-8")
+    moodle = moodle_id_and_tags(text)
+    for item in items:
+        idnumber, tags = moodle[item.id]
+        assert idnumber == item.id
+        want = [t for t in _expected_tags(item) if t != "x<y"]  # Moodle refuses < in a tag
+        assert tags == want, item.id
+    assert any(w.feature == "tags" and "x<y" in w.message for w in report.warnings)
+    assert sum(bool(i.tags) for i in bank_items()) > 10
+    back = get_importer("gift").read(data, filename="bank.gift").items
+    for item, got in zip(bank_items(), back, strict=False):
+        assert (got.id, got.tags, got.difficulty, got.bloom) == (
+            item.id, item.tags, item.difficulty, item.bloom)
+
+
+def test_importing_our_own_export_keeps_its_figures() -> None:
+    data, _ = export_bytes("gift", [FIGURE_ITEM])
+    result = get_importer("gift").read(data, filename="figure.gift")
+    assert not result.problems, [str(p) for p in result.problems]
+    (item,) = result.items
+    (asset,) = item.assets
+    assert asset.media_type == "image/svg+xml" and asset.path.endswith(".svg")
+    assert result.assets[asset.path] == figure_svg(FIGURE_ITEM).encode("utf-8")  # type: ignore[union-attr]
+
+
+def test_tex_in_a_matching_answer_is_warned() -> None:
+    item = MatchingItem(id="m-tex", stem="Match.", answer=MatchingAnswer(pairs=[
+        MatchPair(prompt="kinetic energy", match="$\\frac12 m v^2$"),
+        MatchPair(prompt="momentum", match="m v")]))
+    _, report = export_bytes("gift", [item])
+    assert [w.feature for w in report.warnings].count("math") == 1
