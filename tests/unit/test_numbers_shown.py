@@ -168,12 +168,13 @@ def machine_fields(fmt: str, data: bytes, items: list[NumericItem]) -> dict[str,
                         continue
                     values = [v.text or "" for v in decl[0].iter() if isinstance(v.tag, str)
                               and _local(v) in ("value", "qti-value")]
-                    tols = [t for t in el.iter() if isinstance(t.tag, str) and t.get("tolerance")]
-                    mode = tols[0].get("toleranceMode", tols[0].get("tolerance-mode")) if tols else ""
-                    out[el.get("identifier") or ""] = {
-                        "key": values[0] if values else "",
-                        # a relative tolerance is a percent of the response, not a half-width
-                        "tol": tols[0].get("tolerance") or "" if mode == "absolute" else ""}
+                    bound = {_local(c).removeprefix("qti-"): "".join(b.text or "" for b in c.iter()
+                                                                   if _local(b).endswith("ase-value"))
+                             for c in el.iter() if isinstance(c.tag, str)
+                             and _local(c) in ("gte", "lte", "qti-gte", "qti-lte")}
+                    out[el.get("identifier") or ""] = {"key": values[0] if values else "",
+                                                       "lower": bound.get("gte", ""),
+                                                       "upper": bound.get("lte", "")}
     return out
 
 
@@ -189,7 +190,11 @@ def test_answer_fields_are_short_positional_and_cover_the_window(fmt: str) -> No
     for item in items:
         a = item.answer
         sig = a.sig_figs or 3
-        v, h = Decimal(repr(a.value)), Decimal(repr(a.tolerance()))
+        v = Decimal(repr(a.value))
+        # the window as the author wrote it (decimal) and as floats compute it: cover both
+        exact = max(Decimal(repr(a.tolerance_abs or 0.0)),
+                    Decimal(repr(a.tolerance_rel or 0.0)) * abs(v))
+        h = max(exact, Decimal(repr(a.tolerance())))
         f = fields[item.id]
         for text in f.values():
             if text:
@@ -202,8 +207,11 @@ def test_answer_fields_are_short_positional_and_cover_the_window(fmt: str) -> No
             assert sig_digits(f["tol"]) <= 3, (fmt, item.id, f)
             assert key - tol <= v - h and v + h <= key + tol, (fmt, item.id, f)
         if f.get("lower"):
-            assert Decimal(f["lower"]) <= v - h and v + h <= Decimal(f["upper"]), (fmt, f)
-            assert sig_digits(f["lower"]) <= sig + 3 and sig_digits(f["upper"]) <= sig + 3
+            assert Decimal(f["lower"]) <= v - exact and v + exact <= Decimal(f["upper"]), (fmt, f)
+            assert sig_digits(f["lower"]) <= sig + 4 and sig_digits(f["upper"]) <= sig + 4
+            # and hardly more than the window: each bound within 1/1000 of the half-width
+            lo, hi = Decimal(f["lower"]), Decimal(f["upper"])
+            assert v - exact - lo < exact / 1000 and hi - v - exact < exact / 1000
 
 
 _DECIMAL = re.compile(r"(?<![\w.%/+-])-?\d+\.\d+(?![\w.])")

@@ -31,6 +31,7 @@ from quizgen.domain.items import (
 from quizgen.errors import ExportError, Problem
 from quizgen.exporters.base import ExportOptions, ExportReport, ExportWarning
 from quizgen.markup import to_html, to_plain
+from quizgen.symbolic.numeric import outward_bounds
 
 _NCNAME_BAD = re.compile(r"[^A-Za-z0-9_.-]")
 # "Both (a) and (b)", "(a) and (c)", "a and b", "options A and B", "neither a nor b"
@@ -184,8 +185,9 @@ def _decimal_text(d: Decimal) -> str:
 
 
 def numeric_bounds(answer: NumericAnswer) -> tuple[str, str] | None:
-    """``(lower, upper)`` of the accepted interval as exact decimal strings, ``None`` for an
-    exact answer.
+    """``(lower, upper)`` of the accepted interval as decimal strings, ``None`` for an exact
+    answer; rounded outward by less than 1/2000 of the half-width (``outward_bounds``), so
+    generated keys give short bounds.
 
     Scoring writes these bounds (``lower <= response <= upper``) instead of a tolerance mode,
     so every engine accepts the same interval whatever the key's sign. The bounds are worked
@@ -202,7 +204,8 @@ def numeric_bounds(answer: NumericAnswer) -> tuple[str, str] | None:
             tol = max(tol, _decimal(answer.tolerance_rel) * abs(key))
         if not tol:
             return None
-        return _decimal_text(key - tol), _decimal_text(key + tol)
+        lower, upper = outward_bounds(key - tol, key + tol)
+        return _decimal_text(lower), _decimal_text(upper)
 
 
 TITLE_MAX = 80

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Sequence
-from decimal import ROUND_CEILING, Decimal
+from decimal import ROUND_CEILING, ROUND_FLOOR, Decimal
 from functools import lru_cache
 from typing import NamedTuple
 
@@ -304,6 +304,22 @@ def scoring_window(value: float, halfwidth: float, sig_figs: int | None = None) 
     if tol < need:  # cleaning dropped a last digit: round up from the exact sum instead
         tol = _ceil_sig(need, TOL_SIG)
     return ScoringWindow(float(key), float(tol), float(key - tol), float(key + tol))
+
+
+BOUND_SHARE = 2000  # bounds move outward by less than 1/2000 of the window's half-width
+
+
+def outward_bounds(lower: Decimal, upper: Decimal) -> tuple[Decimal, Decimal]:
+    """``lower`` rounded down and ``upper`` up at the coarsest power of ten that moves each
+    by less than 1/2000 of the half-width: short bounds (``10.9946`` for ``10.994603773626``)
+    that accept every response inside the exact window and only a sliver more."""
+    half = (upper - lower) / 2
+    if half <= 0:
+        return lower, upper
+    quantum = Decimal(1).scaleb((half / BOUND_SHARE).adjusted())
+    down = lower.quantize(quantum, rounding=ROUND_FLOOR)
+    up = upper.quantize(quantum, rounding=ROUND_CEILING)
+    return down, up
 
 
 def _positional(d: Decimal) -> str:
