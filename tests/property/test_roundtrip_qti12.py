@@ -32,4 +32,4 @@ def test_roundtrip(fmt: str, items: list) -> None:
     assert not result.errors, result.problems
     assert [i.id for i in result.items] == [i.id for i in items]
     for original, back in zip(items, result.items, strict=True):
-        assert semantic(back, fmt) == semantic(as_scored(original), fmt)
+        assert semantic(back, fmt) == semantic(as_scored(original, bounds=True), fmt)

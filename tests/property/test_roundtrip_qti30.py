@@ -31,4 +31,4 @@ def test_roundtrip(items: list) -> None:
     assert not result.errors, result.problems
     assert [i.id for i in result.items] == [i.id for i in items]
     for original, back in zip(items, result.items, strict=True):
-        assert semantic(back, FORMAT) == semantic(as_scored(original, relative=True), FORMAT)
+        assert semantic(back, FORMAT) == semantic(as_scored(original, bounds=True), FORMAT)

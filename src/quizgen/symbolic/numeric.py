@@ -228,12 +228,14 @@ def tolerance_sig(halfwidth: float) -> int:
     return 2 if lead in (1, 2) else 1
 
 
-def format_tolerance(halfwidth: float, unit: str = "", *, scientific: bool = False) -> str:
+def format_tolerance(halfwidth: float, unit: str = "", *, scientific: bool | None = None) -> str:
     """``± 0.16 kg·m/s``: the half-width at 1–2 significant figures (trailing zeros dropped);
-    in scientific notation when it is tiny or huge, or when ``scientific`` (its key is)."""
+    in scientific notation as its key is (``scientific``), else when it is tiny or huge."""
     n = tolerance_sig(halfwidth)
     r = round_sig(halfwidth, n)
-    if r != 0 and (scientific or r < SCI_LOW or r >= SCI_HIGH):
+    if scientific is None:
+        scientific = r < SCI_LOW or r >= SCI_HIGH
+    if r != 0 and scientific:
         text = _scientific(r, n)
     else:
         text = _positional(Decimal(repr(r)))
