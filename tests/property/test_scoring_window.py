@@ -31,7 +31,7 @@ def _sig_digits(text: str) -> int:
 def test_machine_window_holds_the_items_window(value: float, rel_tol: float,
                                                sig: int | None) -> None:
     half = rel_tol * abs(value)
-    assume(half > 0 and math.isfinite(half) and half > abs(value) * 1e-13)
+    assume(abs(value) > 1e-300 and half > 1e-300)  # not subnormal floats (no digits to spare)
     win = scoring_window(value, half, sig)
     key_text, tol_text = machine_text(win.value), machine_text(win.halfwidth)
     assert "e" not in key_text.lower() and "e" not in tol_text.lower()
@@ -71,6 +71,9 @@ def test_no_tolerance_keeps_the_value() -> None:
 
 def test_examples_from_the_issue() -> None:
     assert format_key(38.1013, "N", 3, 0.381013) == "38.1 N (± 0.4 N)"
+    assert format_key(-0.0727, "m", 3, 0.000727) == "−0.0727 m (± 0.0007 m)"
+    assert format_key(-1.602e-9, "J", 4, 1.602e-11) == "−1.602 × 10⁻⁹ J (± 1.6 × 10⁻¹¹ J)"
+    assert format_key(16.4, "kg m/s", 2, 0.164) == "16.4 kg·m/s (± 0.16 kg·m/s)"  # 16 would fail
     win = scoring_window(38.1013, 0.381013, 3)
     assert (machine_text(win.value), machine_text(win.halfwidth)) == ("38.1", "0.383")
     win = scoring_window(-1.602e-9, 1.602e-11, 4)
