@@ -138,6 +138,7 @@ def _choice(item: SingleChoiceItem | MultipleChoiceItem, log: LossLog) -> list[s
 # Moodle's qformat_gift reads ``[id:…]`` (no control characters) and ``[tag:…]`` (no control
 # characters, ``<``, ``>`` or backquote) from the comment lines of a question; ``]`` is ``\]``.
 _TAG_REFUSED = re.compile("[\x00-\x1f\x7f<>`]")
+_ID_REFUSED = re.compile("[\x00-\x1f\x7f]")
 
 
 def metadata_tags(item: Item) -> list[str]:
@@ -152,7 +153,7 @@ def metadata_tags(item: Item) -> list[str]:
 
 def _id_tags_comment(item: Item, log: LossLog) -> str:
     bits: list[str] = []
-    if item.id and not _CONTROL.search(item.id) and "\n" not in item.id:
+    if item.id and not _ID_REFUSED.search(item.id):
         bits.append("[id:" + item.id.replace("]", "\\]") + "]")
     for tag in metadata_tags(item):
         if _TAG_REFUSED.search(tag):
