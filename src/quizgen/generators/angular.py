@@ -44,6 +44,15 @@ class _CrossComponent(FormulaGenerator):
 
 class AngularMomentum(_CrossComponent):
     id = "angular.angular-momentum"
+    feedback = {
+        'r-cross-p-order': (
+            'This is (p × r) = −(r × p): the cross product was taken in the wrong order; L = r × p.'),
+        'mass-omitted': 'This is the component of r × v: multiply by the mass, L = m (r × v).',
+        'dot-for-cross': (
+            'This is m (r · v), a scalar: angular momentum needs the cross product r × p.'),
+        'component-confusion': (
+            'This is another component of L = m (r × v); check which component the question asks for.'),
+    }
     title = "Angular momentum L = r × p of a particle: one component"
     topic = TOPIC
     tags = ("angular-momentum", "vectors")
@@ -105,6 +114,15 @@ class AngularMomentum(_CrossComponent):
 
 class Torque(_CrossComponent):
     id = "angular.torque"
+    feedback = {
+        'r-cross-p-order': (
+            'This is (F × r) = −(r × F): the cross product was taken in the wrong order; τ = r × F.'),
+        'torque-r-cross-p': (
+            'This is a component of r × p, the angular momentum: torque is τ = r × F, and the velocity is not needed.'),
+        'dot-for-cross': 'This is r · F, a scalar: torque needs the cross product r × F.',
+        'component-confusion': (
+            'This is another component of τ = r × F; check which component the question asks for.'),
+    }
     title = "Torque τ = r × F on a particle: one component"
     topic = TOPIC
     tags = ("torque", "vectors")

@@ -80,6 +80,16 @@ class _AtwoodNumeric(FormulaGenerator):
 
 class AtwoodAcceleration(_AtwoodNumeric):
     id = "atwood.acceleration"
+    feedback = {
+        'sum-for-difference': (
+            'With (m₁ + m₂) g as the driving force the masses cancel and a = g (free fall); the net force is (m₁ − m₂) g.'),
+        'one-mass-only': (
+            'The net force (m₁ − m₂) g accelerates both masses: divide by m₁ + m₂, not by m₁ alone.'),
+        'doubled': (
+            'This is twice the acceleration: a = (m₁ − m₂) g/(m₁ + m₂) has no factor 2.'),
+        'missing-half': (
+            'This is half the acceleration: a = (m₁ − m₂) g/(m₁ + m₂) has no factor ½ (½at² is a distance, not the acceleration).'),
+    }
     title = "Atwood machine: acceleration of the masses"
     tags = ("atwood", "acceleration")
     answer_unit = "m/s^2"
@@ -106,6 +116,16 @@ class AtwoodAcceleration(_AtwoodNumeric):
 
 class AtwoodTension(_AtwoodNumeric):
     id = "atwood.tension"
+    feedback = {
+        'tension-equals-weight': (
+            'This is m₁g, the weight of the heavier mass: m₁ accelerates downwards, so the tension is less than m₁g.'),
+        'missing-factor-2': (
+            'This is m₁m₂g/(m₁ + m₂): the factor 2 of T = 2m₁m₂g/(m₁ + m₂) is missing.'),
+        'wrong-sign': (
+            'This is m₁(g + a): m₁ accelerates downwards, so m₁g − T = m₁a gives T = m₁(g − a).'),
+        'one-mass-only': (
+            'This is m₂g, the weight of the lighter mass: m₂ accelerates upwards, so the tension exceeds m₂g.'),
+    }
     title = "Atwood machine: tension in the string"
     tags = ("atwood", "tension")
     answer_unit = "N"
@@ -135,6 +155,13 @@ class AtwoodTension(_AtwoodNumeric):
 
 class AtwoodSpeed(_AtwoodNumeric):
     id = "atwood.speed"
+    feedback = {
+        'wrong-power': 'This is v² = 2ad: take the square root to get the speed.',
+        'missing-half': 'This is √(ad): from v² = 2ad the factor 2 under the root is missing.',
+        'sum-for-difference': (
+            'This is √(2gd), the free-fall speed: the masses accelerate at a = (m₁ − m₂) g/(m₁ + m₂), not at g.'),
+        'doubled': 'This is twice the speed: v = √(2ad).',
+    }
     title = "Atwood machine: speed after moving a distance d"
     tags = ("atwood", "kinematics")
     answer_unit = "m/s"
@@ -167,6 +194,16 @@ class AtwoodSpeed(_AtwoodNumeric):
 
 class AtwoodEquation(SymbolicChoiceGenerator):
     id = "atwood.equation"
+    feedback = {
+        'sum-for-difference': (
+            '(m₁ + m₂)g/(m₁ + m₂) = g is free fall: the driving force is (m₁ − m₂) g, the difference of the weights.'),
+        'inverted-ratio': (
+            'The fraction is upside down: the net force (m₁ − m₂) g is divided by the total mass m₁ + m₂.'),
+        'dropped-dot': (
+            'The equation of motion gives the acceleration (two dots), not the velocity.'),
+        'wrong-sign': (
+            'The coordinate is the depth of m₁, which the heavier m₁ increases: the acceleration is (m₁ − m₂) g/(m₁ + m₂), not (m₂ − m₁) g/(m₁ + m₂).'),
+    }
     title = "Differential equation of motion of Atwood's machine (choose)"
     topic = TOPIC
     tags = ("atwood", "equation-of-motion")

@@ -28,6 +28,16 @@ def bead_model() -> Derivation:
 class RotatingWire(FormulaGenerator):
     id = "rotating-bead.distance"
     aliases = ("bead.rotating-wire",)
+    feedback = {
+        'wrong-sign': (
+            'r̈ = +ω²r grows like cosh ωt; r₀ cos ωt solves r̈ = −ω²r, an oscillation.'),
+        'centrifugal-term-dropped': (
+            'The bead does not stay at r₀: the rotating wire gives T the term ½mω²r², so r̈ = ω²r pushes it outwards.'),
+        'constant-force-assumed': (
+            'This is r₀ + ½ω²r₀t², as if the outward acceleration stayed ω²r₀: it grows with r, so r = r₀ cosh ωt.'),
+        'doubled': (
+            'This is r₀ e^{ωt}: cosh ωt = ½(e^{ωt} + e^{−ωt}), so the ½ and the decaying exponential are missing.'),
+    }
     title = "Bead on a horizontal wire rotating at constant ω: distance from the axis at time t"
     topic = TOPIC
     tags = ("bead", "rheonomous", "lagrange")

@@ -44,6 +44,14 @@ def cyclotron_omega() -> Any:
 class CyclotronRadius(FormulaGenerator):
     id = "charged-particle.cyclotron-radius"
     aliases = ("charged.cyclotron-radius",)
+    feedback = {
+        'missing-half': (
+            'This is mv/(2qB): with A = ½B × r the ½ cancels in the equation of motion, R = mv/(qB).'),
+        'wrong-power': 'This is v²/ω_c, with units m²/s: R = v/ω_c.',
+        'doubled': (
+            'This is 2mv/(qB), the diameter of the orbit: the radius is R = mv/(qB).'),
+        'forgot-2pi': 'This is 2πR, the circumference of the orbit: R = mv/(qB).',
+    }
     title = "Charged particle in a uniform magnetic field (velocity-dependent potential): orbit radius"
     topic = TOPIC
     tags = ("charged-particle", "velocity-dependent-potential", "lagrange")

@@ -114,6 +114,9 @@ def force_tex(rhs: sp.Expr) -> str:
 class ChargedLagrangian(SymbolicChoiceGenerator):
     id = "charged-particle.lagrangian"
     aliases = ("charged_particle.lagrangian",)
+    feedback = {
+        'missing-half': 'The kinetic energy is ½ m v²: the ½ is missing.',
+    }
     title = "Lagrangian of a charged particle with a velocity-dependent potential (choose)"
     topic = TOPIC
     tags = ("velocity-dependent-potential", "lagrangian", "lorentz-force")
@@ -326,8 +329,8 @@ class CyclotronFrequency(FormulaGenerator):
             "inverted-ratio": "m/(|q|B) is 1/ω (a time): the ratio is upside down.",
             "missing-half": "With A = ½B × r the ½ cancels in the equation of motion: ω = |q|B/m.",
         }
-        return [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
-                for name, v in values.items() if name.startswith("d:")]
+        return self._fill_feedback(params, [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
+                for name, v in values.items() if name.startswith("d:")])
 
     def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
         _, _, name = PARTICLES[str(p["particle"])]

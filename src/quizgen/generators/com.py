@@ -20,6 +20,15 @@ N = 3
 
 class ParticleCentreOfMass(FormulaGenerator):
     id = "com.particle-system"
+    feedback = {
+        'mass-not-weighted': (
+            'This is the plain average of the coordinates: weight each by its mass, R = Σmᵢxᵢ / Σmᵢ.'),
+        'unit-prefix-slip': (
+            'The positions are given in centimetres: this is the result in cm written as metres (1 cm = 0.01 m).'),
+        'component-confusion': (
+            'This is the other coordinate of the centre of mass; check which coordinate the question asks for.'),
+        'total-momentum-for-velocity': 'This is Σmᵢxᵢ (in kg m): divide by the total mass M = Σmᵢ.',
+    }
     title = "Centre of mass of three point masses in a plane"
     topic = TOPIC
     tags = ("centre-of-mass",)

@@ -169,6 +169,14 @@ class CurlTest(SymbolicChoiceGenerator):
 
 class ForceFromPotential(FormulaGenerator):
     id = "conservative.force-from-potential"
+    feedback = {
+        'potential-gradient-sign': (
+            'This is +∂V/∂x (or +∂V/∂y): the force is F = −∇V, so its component has the opposite sign.'),
+        'component-confusion': (
+            'This is the other component of −∇V: differentiate with respect to the coordinate of the component asked for.'),
+        'potential-for-force': (
+            'This is the value of V at the point: the force component is minus the partial derivative of V (differentiate first, then evaluate).'),
+    }
     title = "Force component from a potential, F = −∇V"
     topic = TOPIC
     tags = ("conservative", "gradient")

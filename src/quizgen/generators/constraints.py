@@ -98,8 +98,8 @@ class DegreesOfFreedom(FormulaGenerator):
         self, params: Mapping[str, ParamValue], values: Mapping[str, float]
     ) -> list[NumericCandidate]:
         fb = _DOF_FEEDBACK[str(params["scenario"])]
-        return [NumericCandidate(v, name[2:], fb[name[2:]])
-                for name, v in values.items() if name.startswith("d:")]
+        return self._fill_feedback(params, [NumericCandidate(v, name[2:], fb[name[2:]])
+                for name, v in values.items() if name.startswith("d:")])
 
     def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
         n, r, k = int(float(p["N"])), int(float(p["R"])), int(float(p["k"]))

@@ -33,7 +33,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "sum-for-difference",
         "Sum instead of difference",
         "Adds two quantities that must be subtracted, e.g. (m1 + m2) for (m1 − m2) in an Atwood machine.",
-        "The driving term is a difference (e.g. m₁ − m₂), not a sum.",
+        "Two quantities that must be subtracted were added.",
     ),
     Misconception(
         "forgot-2pi",
@@ -57,7 +57,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "dropped-dot",
         "Dropped a time derivative",
         "Writes θ for θ̈ or ẋ for ẍ (or θ for θ̇ in the kinetic energy).",
-        "A dot was lost: the equation of motion involves the acceleration (second derivative).",
+        "A time derivative was dropped: a coordinate stands where its velocity or acceleration belongs.",
     ),
     Misconception(
         "sin-cos-swap",
@@ -69,7 +69,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "degrees-for-radians",
         "Degrees used as radians",
         "Feeds an angle in degrees into a formula that needs radians (or the reverse).",
-        "Angles in θ, sin θ ≈ θ and energies need radians; convert degrees first.",
+        "An angle given in degrees was used as if it were in radians (or the reverse).",
     ),
     Misconception(
         "wrong-power",
@@ -87,7 +87,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "missing-half",
         "Missing factor ½",
         "Drops the ½ in ½mv² or ½kx².",
-        "Kinetic energy is ½mv² and spring energy ½kx²; the factor ½ is missing.",
+        "A factor ½ is missing.",
     ),
     Misconception(
         "doubled",
@@ -99,7 +99,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "forgot-gravity-component",
         "Wrong component of gravity",
         "On an incline uses g cos α instead of g sin α along the slope (or the full g).",
-        "Along the slope only the component g sin α of gravity acts.",
+        "Only the component of gravity along the motion counts, not the full weight.",
     ),
     Misconception(
         "wrong-sign",
@@ -123,7 +123,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "small-angle-used-at-large-amplitude",
         "Small-angle formula at large amplitude",
         "Uses T = 2π√(l/g) although the amplitude is too large for sin θ ≈ θ.",
-        "At this amplitude sin θ ≈ θ fails; the exact period is 4√(l/g) K(sin(θ₀/2)).",
+        "At this amplitude sin θ ≈ θ fails; the exact period is 4√(l/g) K(sin²(θ₀/2)).",
     ),
     Misconception(
         "period-for-frequency",
@@ -135,7 +135,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "mass-not-weighted",
         "Unweighted average",
         "Averages positions (or velocities) without weighting by mass.",
-        "The centre of mass weights each position by its mass: R = Σmᵢrᵢ / Σmᵢ.",
+        "Each value must be weighted by its mass (Σmᵢxᵢ / Σmᵢ), not simply averaged.",
     ),
     Misconception(
         "momentum-not-vector",
@@ -190,7 +190,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "tension-equals-weight",
         "Tension taken as a weight",
         "Sets the string tension equal to one of the weights, as if the masses were at rest.",
-        "The masses accelerate, so the tension lies between m₂g and m₁g.",
+        "A string's tension equals a weight only if the body hanging on it is in equilibrium.",
     ),
     Misconception(
         "lever-arm-inverted",
@@ -202,7 +202,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "one-mass-only",
         "Divided by one mass only",
         "Divides the total momentum by one body's mass instead of the combined mass.",
-        "After a perfectly inelastic collision both bodies move together: divide by m₁ + m₂.",
+        "Divide by the total mass of everything that moves together, not by one mass.",
     ),
     Misconception(
         "whole-mass-used",
@@ -214,13 +214,13 @@ _ENTRIES: tuple[Misconception, ...] = (
         "total-momentum-for-velocity",
         "Total momentum given for a velocity",
         "Stops at P = Σmᵢvᵢ (or Σmᵢrᵢ) without dividing by the total mass M.",
-        "V = P / M: divide the total momentum by the total mass.",
+        "The sum Σmᵢvᵢ (or Σmᵢxᵢ) still has to be divided by the total mass M.",
     ),
     Misconception(
         "mass-omitted",
         "Mass left out",
         "Computes r × v (or another product) without the mass factor.",
-        "Angular momentum is r × p with p = m v; the mass is missing.",
+        "The mass is missing: p = m v.",
     ),
     Misconception(
         "dot-for-cross",
@@ -232,19 +232,19 @@ _ENTRIES: tuple[Misconception, ...] = (
         "component-confusion",
         "Wrong component",
         "Reports a different Cartesian component (x for y, y for z, …) or differentiates with respect to the wrong variable.",
-        "Check which component (or which variable) the question asks for.",
+        "This is a different component (or variable) from the one the question asks for.",
     ),
     Misconception(
         "constant-force-assumed",
         "Variable force treated as constant",
         "Multiplies the force at one end by the displacement instead of integrating.",
-        "The force varies with position, so the work is the integral ∫F dx, not F·Δx.",
+        "The quantity varies, so it must be integrated, not treated as constant.",
     ),
     Misconception(
         "power-rule-slip",
         "Power rule slip",
         "Integrates xⁿ as xⁿ⁺¹ without dividing by n + 1 (or forgets a similar factor).",
-        "∫xⁿ dx = xⁿ⁺¹/(n + 1): the factor 1/(n + 1) is missing.",
+        "The power rule was misapplied: d/dx xⁿ = n xⁿ⁻¹ and ∫xⁿ dx = xⁿ⁺¹/(n + 1).",
     ),
     Misconception(
         "assumed-path-independent",
@@ -310,13 +310,13 @@ _ENTRIES: tuple[Misconception, ...] = (
         "mass-for-weight",
         "Mass used as a force",
         "Uses the mass m (kg) where the weight mg (N) is needed.",
-        "The load is the weight W = mg, in newtons.",
+        "A mass in kilograms was used where a force (the weight m g, in newtons) is needed.",
     ),
     Misconception(
         "modulus-for-parameter",
         "Modulus k passed for the parameter m = k²",
         "Calls K(m) with the modulus k = sin(θ₀/2) instead of the parameter m = k².",
-        "scipy.special.ellipk and most tables take the parameter m = k² = sin²(θ₀/2).",
+        "K(m) takes the parameter m = k² = sin²(θ₀/2), not the modulus k.",
     ),
     Misconception(
         "derivative-on-wrong-term",
@@ -334,7 +334,7 @@ _ENTRIES: tuple[Misconception, ...] = (
         "missing-factor-2",
         "Missing factor 2",
         "Drops a factor 2 (e.g. T = m₁m₂g/(m₁ + m₂) instead of 2m₁m₂g/(m₁ + m₂)).",
-        "A factor 2 is missing; redo the algebra from the two equations of motion.",
+        "A factor 2 is missing.",
     ),
     Misconception(
         "inertia-force-omitted",

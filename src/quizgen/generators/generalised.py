@@ -110,8 +110,8 @@ class _GeneralisedForce(FormulaGenerator):
         self, params: Mapping[str, ParamValue], values: Mapping[str, float]
     ) -> list[NumericCandidate]:
         feedback = {"wrong-power": _JACOBIAN_FEEDBACK, "wrong-sign": _SIGN_FEEDBACK}
-        return [NumericCandidate(v, name[2:], feedback.get(name[2:], ""))
-                for name, v in values.items() if name.startswith("d:")]
+        return self._fill_feedback(params, [NumericCandidate(v, name[2:], feedback.get(name[2:], ""))
+                for name, v in values.items() if name.startswith("d:")])
 
     with_figure = True
 
@@ -154,6 +154,14 @@ class _GeneralisedForce(FormulaGenerator):
 class GeneralisedForceAngular(_GeneralisedForce):
     id = "generalised-force.angular"
     aliases = ("generalised.generalised-force",)
+    feedback = {
+        'sin-cos-swap': 'In ∂r/∂θ (perpendicular to r) sin and cos were swapped.',
+        'component-confusion': (
+            'This is Q_r = F·∂r/∂r, the generalised force for r: the question asks for Q_θ.'),
+        'component-dropped': (
+            "This keeps only the horizontal force's term F l cos θ: gravity also does virtual work, −m g l sin θ."),
+        'mass-for-weight': 'The mass m was used where the weight m g belongs.',
+    }
     title = "Generalised force Q_θ = Σ F·∂r/∂θ (polar coordinates; pendulum with a horizontal force)"
     answer_unit = "N m"
     scenarios = ("polar-theta", "pendulum")
@@ -213,6 +221,17 @@ class GeneralisedForceAngular(_GeneralisedForce):
 class GeneralisedForceLinear(_GeneralisedForce):
     id = "generalised-force.linear"
     aliases = ("generalised.generalised-force-linear",)
+    feedback = {
+        'sin-cos-swap': (
+            "In ∂r/∂q (the unit vector along the coordinate's direction) sin and cos were swapped."),
+        'component-confusion': (
+            'This is F·θ̂, the component perpendicular to r: Q_r = F·∂r/∂r is the component along r.'),
+        'forgot-gravity-component': (
+            'This uses the full weight m g: only its component m g sin α acts along the slope.'),
+        'component-dropped': (
+            'This keeps only one term: every applied force (both components, or the push and gravity) contributes to Q.'),
+        'mass-for-weight': 'The mass m was used where the weight m g belongs.',
+    }
     title = "Generalised force for a length coordinate (polar Q_r; block on an incline)"
     answer_unit = "N"
     scenarios = ("polar-r", "incline")
@@ -309,6 +328,14 @@ def dalembert_model(scenario: str) -> sp.Expr:
 class DAlembert(FormulaGenerator):
     id = "dalembert.inclines"
     aliases = ("generalised.dalembert",)
+    feedback = {
+        'sin-cos-swap': (
+            "Along a slope at angle α the weight's component is m g sin α; m g cos α is balanced by the normal reaction."),
+        'sum-for-difference': (
+            'The two driving forces act against each other along the string: subtract them, do not add them.'),
+        'forgot-gravity-component': (
+            'A block on a slope is driven only by the component m g sin(angle) of its weight along the slope, not by the full m g.'),
+    }
     title = "D'Alembert's principle: acceleration of blocks on smooth inclines joined by a string"
     topic = DALEMBERT
     tags = ("dalembert", "virtual-work", "incline")
@@ -361,8 +388,8 @@ class DAlembert(FormulaGenerator):
     ) -> list[NumericCandidate]:
         fb = {"one-mass-only": "The reversed effective force −mᵢaᵢ acts on every mass: the "
               "inertia is (m₁ + m₂), not one mass."}
-        return [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
-                for name, v in values.items() if name.startswith("d:")]
+        return self._fill_feedback(params, [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
+                for name, v in values.items() if name.startswith("d:")])
 
     def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
         tail = (" Using D'Alembert's principle, find the magnitude of the acceleration $a$ of the "
@@ -577,6 +604,13 @@ _EOM_FEEDBACK = {
 class LagrangianEquation(SymbolicChoiceGenerator):
     id = "lagrange.eom-one-dof"
     aliases = ("generalised.lagrangian-eom",)
+    feedback = {
+        'dropped-dot': (
+            'd/dt(∂L/∂q̇) = d/dt(M(q) q̇) contains M(q) q̈: the acceleration was replaced by the velocity.'),
+        'sign-of-V-in-L': (
+            'The potential term has the wrong sign, as from L = T + V: with L = T − V it enters as +∂V/∂q.'),
+        'sin-cos-swap': 'd/dq(−k cos q) = +k sin q: the derivative of cos was taken as cos.',
+    }
     title = "Lagrange's equation of motion for a generated one-degree-of-freedom system (choose)"
     topic = EQUATIONS
     tags = ("lagrange", "equation-of-motion")

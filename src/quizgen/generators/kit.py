@@ -104,6 +104,20 @@ class PhysicsGenerator(Generator):
 
     answer_symbol: str = "x"
     with_figure: bool = False
+    #: Feedback per misconception, written for this generator's question (a candidate's own
+    #: feedback wins; the catalogue's generic text is the last resort).
+    feedback: Mapping[str, str] = {}
+
+    def option_feedback(self, params: Mapping[str, ParamValue]) -> Mapping[str, str]:
+        """Feedback per misconception for this variant (default: :attr:`feedback`)."""
+        return self.feedback
+
+    def _fill_feedback(self, params: Mapping[str, ParamValue], cands: list[Any]) -> list[Any]:
+        table = self.option_feedback(params)
+        if not table:
+            return cands
+        return [c if c.feedback or c.misconception not in table
+                else replace(c, feedback=table[c.misconception]) for c in cands]
 
     @abstractmethod
     def _build(
@@ -290,7 +304,7 @@ class FormulaGenerator(PhysicsGenerator):
         out = [
             NumericCandidate(v, name[2:]) for name, v in values.items() if name.startswith("d:")
         ]
-        return out + self.extra_distractors(params, values)
+        return self._fill_feedback(params, out + self.extra_distractors(params, values))
 
     def _build(
         self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
@@ -370,7 +384,7 @@ class SymbolicChoiceGenerator(PhysicsGenerator):
         key: SymbolicCandidate = solution.values["key"]
         rng = self.option_rng(rng)
         # shuffle first so every catalogue distractor appears across variants
-        cands = shuffled(rng, solution.values["candidates"])
+        cands = shuffled(rng, self._fill_feedback(params, solution.values["candidates"]))
         oset = symbolic_options(key, cands, rng,
                                 variables=self.equation_variables(params),
                                 key_feedback="Correct.")
@@ -408,7 +422,7 @@ class ConceptChoiceGenerator(PhysicsGenerator):
         rng: np.random.Generator,
     ) -> tuple[Item, OptionSet | None]:
         rng = self.option_rng(rng)
-        cands = shuffled(rng, solution.values["candidates"])
+        cands = shuffled(rng, self._fill_feedback(params, solution.values["candidates"]))
         oset = text_options(str(solution.answer), cands, rng,
                             key_feedback="Correct.")
         item = SingleChoiceItem(stem=self.stem(params), options=oset.options,

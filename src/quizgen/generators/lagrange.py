@@ -25,6 +25,14 @@ G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.con
 class GeneralisedForce(FormulaGenerator):
     id = "generalised-force.pendulum"
     aliases = ("lagrange.generalised-force",)
+    feedback = {
+        'wrong-sign': (
+            'This is −Q_θ: F pushes towards increasing θ (+F l cos θ) and gravity pulls back (−m g l sin θ).'),
+        'sin-cos-swap': (
+            '∂r/∂θ = (l cos θ, l sin θ): with sin and cos swapped the result is F l sin θ − m g l cos θ.'),
+        'component-dropped': "This is F l cos θ only: gravity's term −m g l sin θ was dropped.",
+        'degrees-for-radians': 'θ was fed to sin and cos in degrees as if it were radians.',
+    }
     title = "Generalised force Q_θ on a pendulum bob pushed by a horizontal force"
     topic = EQUATIONS
     tags = ("generalised-force", "lagrange")
@@ -87,6 +95,15 @@ class GeneralisedForce(FormulaGenerator):
 
 class TablePulley(FormulaGenerator):
     id = "dalembert.table-pulley"
+    feedback = {
+        'inertia-force-omitted': (
+            "This is g, as if the hanging mass fell freely: D'Alembert's principle includes the reversed effective forces −m₁a and −m₂a of both bodies."),
+        'inverted-ratio': (
+            'This is m₁g/(m₁ + m₂): the driving force is the weight of the hanging mass m₂, not of the block on the table.'),
+        'one-mass-only': (
+            'This is m₂g/m₁: both bodies are accelerated, so divide by m₁ + m₂, not by m₁ alone.'),
+        'missing-half': 'This is half the acceleration: a = m₂g/(m₁ + m₂) has no factor ½.',
+    }
     title = "D'Alembert's principle: block on a smooth table pulled by a hanging mass"
     topic = DALEMBERT
     tags = ("dalembert", "virtual-work")
@@ -151,6 +168,25 @@ class Principles(ConceptChoiceGenerator):
     topic = DALEMBERT
     tags = ("dalembert", "virtual-work", "principles")
     params = (Param("ask", choices=("dalembert", "virtual-work")),)
+
+    def option_feedback(self, params: Mapping[str, ParamValue]) -> Mapping[str, str]:
+        if params["ask"] == "dalembert":
+            return {
+                "inertia-force-omitted": "That is the principle of virtual work, for equilibrium: "
+                                         "D'Alembert adds the reversed effective force −ṗᵢ so that "
+                                         "it holds for moving systems.",
+                "wrong-sign": "The reversed effective force is −ṗᵢ: D'Alembert's principle reads "
+                              "Σ(Fᵢ − ṗᵢ)·δrᵢ = 0.",
+                "principle-confusion": "F = −∇V says that a conservative force derives from a "
+                                       "potential; it is not a statement about virtual "
+                                       "displacements.",
+            }
+        return {
+            "wrong-sign": "This adds +ṗᵢ, a reversed effective force with the wrong sign; in "
+                          "equilibrium there is no ṗᵢ term at all: Σ F⁽ᵃ⁾ᵢ·δrᵢ = 0.",
+            "principle-confusion": "F = −∇V says that a conservative force derives from a "
+                                   "potential; it is not a statement about virtual displacements.",
+        }
 
     def choices(self, params: Mapping[str, ParamValue]) -> tuple[str, list[TextCandidate]]:
         if params["ask"] == "dalembert":
@@ -243,6 +279,16 @@ def _eom_choices(
 
 class GeneratedEquationOfMotion(SymbolicChoiceGenerator):
     id = "lagrange.eom-generated"
+    feedback = {
+        'sign-of-V-in-L': (
+            'This is the equation from L = T + V: with L = T − V, ∂L/∂x = −V′(x), so m ẍ + V′(x) = 0.'),
+        'dropped-dot': (
+            'd/dt(∂L/∂ẋ) = d/dt(m ẋ) = m ẍ: the time derivative of the momentum was not taken.'),
+        'power-rule-slip': (
+            'Differentiating c xⁿ gives n c xⁿ⁻¹: the factor n of the power rule is missing from V′(x).'),
+        'potential-for-force': (
+            "This contains V(x) itself: Lagrange's equation needs its derivative, ∂L/∂x = −V′(x)."),
+    }
     title = "Equation of motion from a generated Lagrangian L = ½mẋ² − V(x)"
     topic = EQUATIONS
     tags = ("lagrange", "equation-of-motion")

@@ -18,6 +18,16 @@ SYS = "classical-mechanics/system/conservation-laws"
 
 class InelasticCollision(FormulaGenerator):
     id = "momentum.collision-inelastic"
+    feedback = {
+        'momentum-not-vector': (
+            'B moves towards A, so its velocity is negative: the momenta subtract, V = (m_A v_A − m_B v_B)/(m_A + m_B).'),
+        'wrong-sign': (
+            "The size is right, the sign is not: with A's direction positive, V has the sign of the total momentum m_A v_A − m_B v_B."),
+        'elastic-inelastic-confusion': (
+            "This is A's velocity after an elastic collision: here the trolleys stick together and share one velocity."),
+        'one-mass-only': (
+            'The trolleys move off together: divide the total momentum by m_A + m_B, not by m_A.'),
+    }
     title = "Perfectly inelastic head-on collision: common velocity"
     topic = LIN
     tags = ("momentum", "collision")
@@ -82,6 +92,14 @@ class InelasticCollision(FormulaGenerator):
 
 class Explosion(FormulaGenerator):
     id = "momentum.explosion"
+    feedback = {
+        'whole-mass-used': 'This divides by the whole mass M: the other fragment has mass M − m₁.',
+        'inverted-ratio': 'The masses are swapped: m₁v₁ = (M − m₁)v₂ gives v₂ = m₁v₁/(M − m₁).',
+        'doubled': (
+            'This is twice the speed: the momenta m₁v₁ and (M − m₁)v₂ are equal, with no factor 2.'),
+        'momentum-not-vector': (
+            'Equal and opposite momenta, not equal speeds: the fragments have different masses.'),
+    }
     title = "Explosion of a body at rest: speed of the second fragment"
     topic = LIN
     tags = ("momentum", "explosion")
@@ -131,6 +149,14 @@ class Explosion(FormulaGenerator):
 
 class CentreOfMassVelocity(FormulaGenerator):
     id = "momentum.com-velocity"
+    feedback = {
+        'mass-not-weighted': (
+            'This is the plain average of the velocities: weight each by its mass, V = Σmᵢvᵢ/Σmᵢ.'),
+        'momentum-not-vector': (
+            "This adds the particles' momenta as magnitudes: velocities are vectors, add their components."),
+        'total-momentum-for-velocity': (
+            'This is |P| = |Σmᵢvᵢ|: divide by the total mass M to get the speed of the centre of mass.'),
+    }
     title = "Velocity of the centre of mass of three particles (2D)"
     topic = SYS
     tags = ("momentum", "centre-of-mass")

@@ -93,6 +93,14 @@ class _OscillatorTiming(FormulaGenerator):
 
 class AngularFrequency(_OscillatorTiming):
     id = "oscillator.angular-frequency"
+    feedback = {
+        'period-for-frequency': (
+            'This is f = ω/2π in Hz: the question asks for the angular frequency ω = √(k/m).'),
+        'inverted-ratio': 'This is √(m/k) = 1/ω: the ratio under the root is upside down.',
+        'wrong-power': 'This is k/m = ω²: take the square root.',
+        'forgot-2pi': (
+            'This is 2πω: ω = √(k/m) already is the angular frequency, with no factor 2π.'),
+    }
     title = "Angular frequency of a spring–mass oscillator"
     tags = ("oscillator", "frequency")
     ask = "omega"
@@ -102,6 +110,12 @@ class AngularFrequency(_OscillatorTiming):
 
 class Frequency(_OscillatorTiming):
     id = "oscillator.frequency"
+    feedback = {
+        'forgot-2pi': 'This is ω = √(k/m) in rad/s: divide by 2π, f = ω/2π.',
+        'period-for-frequency': 'This is the period T = 2π/ω: the frequency is its reciprocal.',
+        'inverted-ratio': 'This uses √(m/k): the ratio under the root is upside down.',
+        'wrong-power': 'This uses k/m without the square root: ω = √(k/m).',
+    }
     title = "Frequency of a spring–mass oscillator"
     tags = ("oscillator", "frequency")
     ask = "f"
@@ -111,6 +125,12 @@ class Frequency(_OscillatorTiming):
 
 class Period(_OscillatorTiming):
     id = "oscillator.period"
+    feedback = {
+        'forgot-2pi': 'This is 1/ω: the period is T = 2π/ω.',
+        'inverted-ratio': 'This uses √(k/m): the period is T = 2π√(m/k).',
+        'period-for-frequency': 'This is the frequency f = ω/2π: the period is its reciprocal.',
+        'wrong-power': 'This uses m/k without the square root: T = 2π√(m/k).',
+    }
     title = "Period of a spring–mass oscillator"
     tags = ("oscillator", "period")
     ask = "T"
@@ -120,6 +140,13 @@ class Period(_OscillatorTiming):
 
 class Energy(FormulaGenerator):
     id = "oscillator.energy"
+    feedback = {
+        'missing-half': 'This is kA²: the spring energy at the turning point is ½kA².',
+        'unit-prefix-slip': (
+            'The amplitude is in centimetres: convert it to metres before squaring (1 cm = 0.01 m).'),
+        'wrong-power': 'This is ½kA: the energy depends on the square of the amplitude.',
+        'doubled': 'This is 2kA², four times the energy ½kA²; the mass does not enter.',
+    }
     title = "Total energy of a harmonic oscillator from its amplitude (amplitude in cm)"
     topic = TOPIC
     tags = ("oscillator", "energy")
@@ -172,6 +199,16 @@ class Energy(FormulaGenerator):
 
 class OscillatorEquation(SymbolicChoiceGenerator):
     id = "oscillator.equation"
+    feedback = {
+        'dropped-dot': (
+            'm times the velocity is a momentum: the equation of motion has the acceleration (two dots).'),
+        'wrong-sign': (
+            '−ky is a restoring force: m times the acceleration equals −ky, so the equation reads … + ky = 0.'),
+        'derivative-on-wrong-term': (
+            'The acceleration belongs to the inertial term with m; the restoring term is k times the displacement.'),
+        'inverted-ratio': (
+            'Dividing by m gives the ratio k/m in front of the displacement: here it is upside down.'),
+    }
     title = "Differential equation of motion of the harmonic oscillator (choose)"
     topic = TOPIC
     tags = ("oscillator", "equation-of-motion")
@@ -218,6 +255,15 @@ class OscillatorEquation(SymbolicChoiceGenerator):
 
 class OscillatorLagrangian(SymbolicChoiceGenerator):
     id = "oscillator.lagrangian"
+    feedback = {
+        'sign-of-V-in-L': 'T + V is the energy: the Lagrangian is L = T − V.',
+        'extra-dot': (
+            'The kinetic energy contains the velocity (one dot), not the acceleration.'),
+        'derivative-on-wrong-term': (
+            'The dot belongs to the kinetic term ½m(velocity)²; the potential ½k(displacement)² has none.'),
+        'missing-half': (
+            "The potential energy is ½k times the displacement squared: the ½ is missing."),
+    }
     title = "Lagrangian of the harmonic oscillator (choose)"
     topic = TOPIC
     tags = ("oscillator", "lagrangian")

@@ -40,6 +40,15 @@ def _syms(q: str) -> tuple[sp.Symbol, sp.Symbol, sp.Symbol]:
 
 class PendulumEquation(SymbolicChoiceGenerator):
     id = "pendulum.equation"
+    feedback = {
+        'dropped-dot': (
+            'The equation of motion has the angular acceleration (two dots), not the angle itself.'),
+        'inverted-ratio': 'g/l has the units 1/s² of an angular acceleration; l/g is upside down.',
+        'sin-cos-swap': (
+            'The restoring torque comes from V = m g l (1 − cos) and is proportional to sin of the angle, not cos.'),
+        'sign-of-V-in-L': (
+            'With this sign the pendulum would run away from the bottom, as from L = T + V: L = T − V gives + (g/l) sin.'),
+    }
     title = "Differential equation of motion of the simple pendulum (choose)"
     topic = TOPIC
     tags = ("pendulum", "lagrange", "equation-of-motion")
@@ -89,6 +98,17 @@ class PendulumEquation(SymbolicChoiceGenerator):
 
 class PendulumLagrangian(SymbolicChoiceGenerator):
     id = "pendulum.lagrangian"
+    feedback = {
+        'sign-of-V-in-L': (
+            'T + V is the energy: L = T − V, so the potential enters with a minus sign.'),
+        'dropped-dot': (
+            'The kinetic energy ½ m l² (angular velocity)² needs the dot: the angle itself does not give a speed.'),
+        'sin-cos-swap': "The bob's height above the lowest point is l(1 − cos), not l(1 − sin).",
+        'wrong-power': (
+            "The bob's speed is l times the angular velocity, so T = ½ m l² (…)²: l must be squared."),
+        'missing-half': (
+            'The kinetic energy is ½ m v² = ½ m l² (angular velocity)²: the ½ is missing.'),
+    }
     title = "Lagrangian of the simple pendulum (choose)"
     topic = TOPIC
     tags = ("pendulum", "lagrangian")
@@ -161,6 +181,12 @@ def suspension(theta0_deg: float) -> tuple[str, str]:
 
 class SmallAnglePeriod(_PendulumPeriod):
     id = "pendulum.small-angle-period"
+    feedback = {
+        'forgot-2pi': 'This is √(l/g) = 1/ω: the period is T = 2π√(l/g).',
+        'inverted-ratio': 'This uses √(g/l): the period is T = 2π√(l/g).',
+        'period-for-frequency': 'This is the frequency f = 1/T in Hz: the question asks for the period.',
+        'wrong-power': 'This is 2πl/g without the square root: T = 2π√(l/g).',
+    }
     title = "Period of a simple pendulum in the small-angle approximation"
     tags = ("pendulum", "period", "small-angle")
     params = (
@@ -212,6 +238,15 @@ def _k_values(theta0_deg: float) -> tuple[float, float, float]:
 
 class LargeAmplitudePeriod(_PendulumPeriod):
     id = "pendulum.large-amplitude-period"
+    feedback = {
+        'small-angle-used-at-large-amplitude': (
+            'This is the small-angle period 2π√(l/g): at this amplitude sin θ ≈ θ fails and the exact period 4√(l/g) K(sin²(θ₀/2)) is longer.'),
+        'modulus-for-parameter': (
+            'K was given the modulus k = sin(θ₀/2): the formula takes the parameter m = k² = sin²(θ₀/2).'),
+        'degrees-for-radians': 'sin(θ₀/2) was evaluated with θ₀ in degrees as if it were radians.',
+        'missing-factor-2': (
+            'A quarter swing takes √(l/g) K(m): the period is four quarter swings, 4√(l/g) K(m), not 2√(l/g) K(m).'),
+    }
     title = "Exact period of a pendulum at large amplitude (complete elliptic integral)"
     tags = ("pendulum", "period", "elliptic-integral")
     difficulty = 4

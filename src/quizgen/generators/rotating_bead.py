@@ -69,6 +69,25 @@ class RadialEquation(SymbolicChoiceGenerator):
     def equation_variables(self, params: Mapping[str, ParamValue]) -> tuple[str, ...] | None:
         return ("r", "rdot", "rddot", "t")
 
+    def option_feedback(self, params: Mapping[str, ParamValue]) -> Mapping[str, str]:
+        sc = str(params["scenario"])
+        out = {
+            "dropped-dot": "Lagrange's equation gives the acceleration r̈; ṙ is a velocity.",
+            "sign-of-V-in-L": "The gravity term has the wrong sign, as from L = T + V: with "
+                              "L = T − V, ∂L/∂r contains −∂V/∂r.",
+        }
+        if sc == "vertical":
+            out["sin-cos-swap"] = ("The wire makes the angle ωt with the horizontal, so the bead's "
+                                   "height is r sin ωt and gravity's term is g sin ωt, not g cos ωt.")
+        else:
+            out["sin-cos-swap"] = ("With α measured from the vertical axis, gravity's component "
+                                   "along the wire is g cos α and the distance from the axis "
+                                   "r sin α: sin and cos were swapped.")
+        out["wrong-power"] = ("The bead's distance from the axis is r sin α, so the centrifugal "
+                              "term is ω² r sin²α: sin α must be squared." if sc == "inclined"
+                              else "The centrifugal term is ω² r: ω must be squared.")
+        return out
+
     def choices(
         self, params: Mapping[str, ParamValue]
     ) -> tuple[SymbolicCandidate, list[SymbolicCandidate]]:
@@ -152,6 +171,10 @@ class RadialEquation(SymbolicChoiceGenerator):
 class BeadPosition(FormulaGenerator):
     id = "rotating-bead.position"
     aliases = ("rotating_bead.position",)
+    feedback = {
+        'unit-prefix-slip': (
+            'r₀ is given in centimetres: this is r in cm; convert r₀ to metres (1 cm = 0.01 m).'),
+    }
     title = "Bead released on a horizontal rotating wire: r(t) = r₀ cosh ωt"
     topic = EQUATIONS
     tags = ("rotating-wire", "rheonomous", "lagrange")
@@ -198,8 +221,8 @@ class BeadPosition(FormulaGenerator):
             "missing-half": "cosh ωt = ½(e^{ωt} + e^{−ωt}): the ½ and the decaying exponential are "
                             "missing.",
         }
-        return [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
-                for name, v in values.items() if name.startswith("d:")]
+        return self._fill_feedback(params, [NumericCandidate(v, name[2:], fb.get(name[2:], ""))
+                for name, v in values.items() if name.startswith("d:")])
 
     def stem(self, p: Mapping[str, ParamValue], v: Mapping[str, float]) -> str:
         return (
@@ -229,6 +252,16 @@ class BeadPosition(FormulaGenerator):
 class BeadEquilibrium(FormulaGenerator):
     id = "rotating-bead.equilibrium"
     aliases = ("rotating_bead.equilibrium",)
+    feedback = {
+        'sin-cos-swap': (
+            "With α measured from the vertical axis, gravity's component along the wire is g cos α and the distance from the axis r sin α: sin and cos were swapped."),
+        'wrong-power': (
+            'The distance from the axis is r sin α, so the centripetal term is ω² r sin²α: sin α must be squared.'),
+        'forgot-gravity-component': (
+            'Only the component g cos α of gravity acts along the wire, not the full g.'),
+        'inverted-ratio': (
+            'This is g cos α/ω²: the distance from the axis is r sin α, so the centripetal term is ω² r sin²α.'),
+    }
     title = "Bead on a wire inclined to a rotating vertical axis: equilibrium distance"
     topic = EQUATIONS
     tags = ("rotating-wire", "rheonomous", "equilibrium")

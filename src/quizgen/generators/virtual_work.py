@@ -17,6 +17,14 @@ G = STANDARD_GRAVITY  # the g the stems print and the answers use (Generator.con
 
 class Lever(FormulaGenerator):
     id = "virtual-work.lever"
+    feedback = {
+        'lever-arm-inverted': 'The lever arms are swapped: F b = m g a, so F = m g a/b.',
+        'mass-for-weight': (
+            'This uses the mass in kg as a force: the load is the weight m g, in newtons.'),
+        'tension-equals-weight': (
+            "This is the load's weight m g: the lever multiplies force, F b = m g a, so F = m g a/b."),
+        'doubled': 'This is twice the force: F b = m g a has no factor 2.',
+    }
     title = "Virtual work: effort that balances a load on a lever"
     topic = TOPIC
     tags = ("virtual-work", "lever", "equilibrium")
@@ -69,6 +77,14 @@ class Lever(FormulaGenerator):
 
 class BlockAndTackle(FormulaGenerator):
     id = "virtual-work.pulley"
+    feedback = {
+        'inverted-ratio': (
+            'This is n m g: with n strands the free end moves n times as far as the load, so F = m g/n.'),
+        'tension-equals-weight': 'This is the whole weight m g: the n strands share it, F = m g/n.',
+        'mass-for-weight': (
+            'This uses the mass in kg as a force: the load is the weight m g, in newtons.'),
+        'missing-half': 'This is m g/(2n): each strand carries m g/n; there is no factor ½.',
+    }
     title = "Virtual work: effort on a block and tackle with n supporting strands"
     topic = TOPIC
     tags = ("virtual-work", "pulley", "equilibrium")

@@ -36,6 +36,14 @@ def _poly_tex(a: float, b: float, c: float) -> str:
 
 class PolynomialWork(FormulaGenerator):
     id = "work.polynomial-force"
+    feedback = {
+        'work-integral-limits': 'This is the antiderivative at x₂ only: subtract its value at x₁.',
+        'constant-force-assumed': (
+            'This is F(x₂)(x₂ − x₁), as if the force were constant: integrate F(x) dx.'),
+        'power-rule-slip': 'This integrates xⁿ as xⁿ⁺¹ without dividing by n + 1.',
+        'wrong-sign': (
+            'The sign is reversed: the work done by the force is +∫ F dx from x₁ to x₂.'),
+    }
     title = "Work done by a position-dependent force F(x) = ax² + bx + c"
     topic = WORK
     tags = ("work", "integral")
@@ -96,6 +104,13 @@ class PolynomialWork(FormulaGenerator):
 
 class PathWork(FormulaGenerator):
     id = "work.line-integral"
+    feedback = {
+        'assumed-path-independent': (
+            'This is the work along another path: ∇ × F ≠ 0 here, so the work must be integrated along the given curve.'),
+        'component-dropped': 'This is only ∫ αy dx: the term ∫ βx dy also contributes.',
+        'power-rule-slip': 'This is XY(α + nβ) without dividing by n + 1: ∫₀¹ sⁿ ds = 1/(n + 1).',
+        'missing-half': 'This is half the work: W = XY(α + nβ)/(n + 1), with no extra ½.',
+    }
     title = "Work of F = (αy, βx) along the curve y = Y (x/X)ⁿ"
     topic = WORK
     tags = ("work", "line-integral", "path-dependence")
@@ -169,6 +184,16 @@ class PathWork(FormulaGenerator):
 
 class InclineDrop(FormulaGenerator):
     id = "energy.incline-speed"
+    feedback = {
+        'sin-cos-swap': (
+            'The height dropped is d sin α; d cos α is the horizontal run of the slope.'),
+        'forgot-gravity-component': (
+            'This takes the whole length d as the height: the block drops only h = d sin α.'),
+        'missing-half': (
+            'From ½mv² = ½mv₀² + mgh, v² = v₀² + 2gh: the factor 2 in front of gh is missing.'),
+        'speeds-added': 'Speeds do not add, energies do: v² = v₀² + 2gh, not v = v₀ + √(2gh).',
+        'degrees-for-radians': 'sin α was evaluated with α in radians although it is given in degrees.',
+    }
     title = "Energy conservation: speed at the bottom of a frictionless incline"
     topic = ENERGY
     tags = ("energy", "incline")

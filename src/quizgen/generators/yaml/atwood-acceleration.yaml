@@ -28,6 +28,7 @@ explanation: |
 distractors:
   - misconception: inverted-ratio
     expression: "(m1 + m2)*g/(m1 - m2)"
+    feedback: "This is (m₁ + m₂)g/(m₁ − m₂), larger than g: the fraction is upside down; the net force (m₁ − m₂)g is divided by the total mass m₁ + m₂."
   - misconception: sum-for-difference
     expression: "(m1 + m2)*g/(m1 + m2)"
     feedback: "This is free fall: with a sum where the difference belongs, the masses cancel and a = g."
@@ -36,3 +37,4 @@ distractors:
     feedback: "Both masses are accelerated: divide the net force by m₁ + m₂, not by m₁ alone."
   - misconception: doubled
     expression: "2*(m1 - m2)*g/(m1 + m2)"
+    feedback: "This is twice the acceleration: a = (m₁ − m₂)g/(m₁ + m₂) has no factor 2."

@@ -23,10 +23,13 @@ explanation: |
 distractors:
   - misconception: inverted-ratio
     expression: "m2*(g - a)/(g + a)"
+    feedback: "This is m₂(g − a)/(g + a), less than m₂: solving a = (m₁ − m₂)g/(m₁ + m₂) for m₁ gives m₁ = m₂(g + a)/(g − a)."
   - misconception: doubled
     expression: "2*m2*(g + a)/(g - a)"
+    feedback: "This is twice the heavier mass: m₁ = m₂(g + a)/(g − a) has no factor 2."
   - misconception: sum-for-difference
     expression: "m2*(g + a)/(g + a) + m2*a/g"
     feedback: "Keep the difference m₁ − m₂ when you rearrange a = (m₁ − m₂)g/(m₁ + m₂)."
   - misconception: wrong-sign
     expression: "m2*(g - a)/(a - g) + 2*m2"
+    feedback: "This equals m₂: with equal masses the machine would not accelerate at all; m₁ = m₂(g + a)/(g − a)."

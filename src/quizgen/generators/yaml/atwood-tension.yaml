@@ -28,9 +28,13 @@ explanation: |
 distractors:
   - misconception: missing-factor-2
     expression: "m1*m2*g/(m1 + m2)"
+    feedback: "This is m₁m₂g/(m₁ + m₂): the factor 2 of T = 2m₁m₂g/(m₁ + m₂) is missing."
   - misconception: tension-equals-weight
     expression: "m1*g"
+    feedback: "This is m₁g, the weight of the heavier mass: m₁ accelerates downwards, so the tension is less than m₁g."
   - misconception: tension-equals-weight
     expression: "m2*g"
+    feedback: "This is m₂g, the weight of the lighter mass: m₂ accelerates upwards, so the tension exceeds m₂g."
   - misconception: sum-for-difference
     expression: "2*m1*m2*g/(m1 - m2)"
+    feedback: "This divides by m₁ − m₂: eliminating a from the two equations of motion gives T = 2m₁m₂g/(m₁ + m₂), with the sum."

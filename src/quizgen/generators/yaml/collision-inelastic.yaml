@@ -30,9 +30,13 @@ explanation: |
 distractors:
   - misconception: one-mass-only
     expression: "(m1*v1 + m2*v2)/m1"
+    feedback: "The carts move off together: divide the total momentum by m₁ + m₂, not by m₁ alone."
   - misconception: momentum-not-vector
     expression: "(m1*v1 - m2*v2)/(m1 + m2)"
+    feedback: "The velocity v₂ already carries its sign: the total momentum is m₁v₁ + m₂v₂, not m₁v₁ − m₂v₂."
   - misconception: mass-not-weighted
     expression: "(v1 + v2)/2"
+    feedback: "This is the plain average of the velocities: weight each by its mass, v = (m₁v₁ + m₂v₂)/(m₁ + m₂)."
   - misconception: total-momentum-for-velocity
     expression: "m1*v1 + m2*v2"
+    feedback: "This is the total momentum m₁v₁ + m₂v₂ (in kg m/s): divide by m₁ + m₂ to get the common velocity."

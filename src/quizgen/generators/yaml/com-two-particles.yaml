@@ -26,6 +26,7 @@ explanation: |
 distractors:
   - misconception: mass-not-weighted
     expression: "(x1 + x2)/2"
+    feedback: "This is the midpoint (x₁ + x₂)/2: weight each position by its mass, X = (m₁x₁ + m₂x₂)/(m₁ + m₂)."
   - misconception: lever-arm-inverted
     expression: "(m2*x1 + m1*x2)/(m1 + m2)"
     feedback: "Each position is weighted by its own mass: the masses were swapped."
@@ -34,3 +35,4 @@ distractors:
     feedback: "Σmᵢxᵢ must still be divided by the total mass M = m₁ + m₂."
   - misconception: one-mass-only
     expression: "(m1*x1 + m2*x2)/m1"
+    feedback: "This divides by m₁ only: divide Σmᵢxᵢ by the total mass m₁ + m₂."

@@ -27,10 +27,13 @@ explanation: |
 distractors:
   - misconception: whole-mass-used
     expression: "m1*v1/M"
+    feedback: "This divides by the whole mass M: the other piece has mass M − m₁."
   - misconception: inverted-ratio
     expression: "(M - m1)*v1/m1"
+    feedback: "The masses are swapped: m₁v₁ = (M − m₁)v₂ gives v₂ = m₁v₁/(M − m₁)."
   - misconception: momentum-not-vector
     expression: "v1"
     feedback: "Equal and opposite momenta, not equal speeds: the lighter piece is faster."
   - misconception: total-momentum-for-velocity
     expression: "m1*v1"
+    feedback: "This is the momentum m₁v₁ (in kg m/s): divide it by the other piece's mass M − m₁."

@@ -25,6 +25,7 @@ explanation: |
 distractors:
   - misconception: missing-half
     expression: "sqrt(g*h)"
+    feedback: "This is √(gh): mgh = ½mv² gives v² = 2gh; the factor 2 under the root is missing."
   - misconception: wrong-power
     expression: "2*g*h"
     feedback: "That is v², not v: take the square root."
@@ -33,3 +34,4 @@ distractors:
     feedback: "The mass cancels: mgh = ½mv² gives v = √(2gh) for any mass."
   - misconception: doubled
     expression: "2*sqrt(2*g*h)"
+    feedback: "This is twice the speed: v = √(2gh)."

@@ -26,9 +26,13 @@ explanation: |
 distractors:
   - misconception: forgot-2pi
     expression: "sqrt(l/g)"
+    feedback: "This is √(l/g) = 1/ω: the period is T = 2π√(l/g)."
   - misconception: inverted-ratio
     expression: "2*pi*sqrt(g/l)"
+    feedback: "This uses √(g/l): the period is T = 2π√(l/g)."
   - misconception: wrong-power
     expression: "2*pi*l/g"
+    feedback: "This is 2πl/g without the square root: T = 2π√(l/g)."
   - misconception: period-for-frequency
     expression: "sqrt(g/l)/(2*pi)"
+    feedback: "This is the frequency f = 1/T in Hz: the question asks for the period."

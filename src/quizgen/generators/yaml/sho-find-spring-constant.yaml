@@ -22,9 +22,13 @@ explanation: |
 distractors:
   - misconception: forgot-2pi
     expression: "m/T^2"
+    feedback: "This is m/T²: from T = 2π√(m/k), k = 4π²m/T²; the factor 4π² is missing."
   - misconception: wrong-power
     expression: "4*pi^2*m/T"
+    feedback: "This divides by T, not T²: squaring T = 2π√(m/k) gives k = 4π²m/T²."
   - misconception: unit-prefix-slip
     expression: "4*pi^2*(1000*m)/T^2"
+    feedback: "The mass is given in grams: convert it to kilograms before substituting (1 g = 0.001 kg)."
   - misconception: missing-factor-2
     expression: "2*pi^2*m/T^2"
+    feedback: "This is 2π²m/T²: squaring 2π gives 4π², so k = 4π²m/T²."

@@ -24,9 +24,13 @@ explanation: |
 distractors:
   - misconception: forgot-2pi
     expression: "sqrt(m/k)"
+    feedback: "This is √(m/k) = 1/ω: the period is T = 2π√(m/k)."
   - misconception: inverted-ratio
     expression: "2*pi*sqrt(k/m)"
+    feedback: "This uses √(k/m): the period is T = 2π√(m/k)."
   - misconception: period-for-frequency
     expression: "sqrt(k/m)/(2*pi)"
+    feedback: "This is the frequency f = 1/T in Hz: the question asks for the period."
   - misconception: wrong-power
     expression: "2*pi*m/k"
+    feedback: "This is 2πm/k without the square root: T = 2π√(m/k)."

@@ -32,5 +32,7 @@ distractors:
     feedback: "The factor ½ appears on both sides (½kx² = ½mv²) and cancels."
   - misconception: unit-prefix-slip
     expression: "sqrt(k/m)*(100*x)"
+    feedback: "The compression is given in centimetres: convert it to metres (1 cm = 0.01 m)."
   - misconception: inverted-ratio
     expression: "sqrt(m/k)*x"
+    feedback: "This uses √(m/k): ½kx² = ½mv² gives v = x√(k/m)."
