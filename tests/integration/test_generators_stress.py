@@ -170,3 +170,20 @@ def test_no_unsimplified_rendering(gen_id: str) -> None:
                 for name, pattern in _BAD_RENDERING.items():
                     hit = pattern.search(text)
                     assert not hit, (seed, form, name, text[max(0, hit.start() - 30):hit.end() + 30])
+
+
+@pytest.mark.parametrize("gen_id", [g.id for g in list_generators()
+                                    if type(g).__name__ == "DeclarativeGenerator"])
+def test_declarative_stems_print_every_given_value_as_used(gen_id: str) -> None:
+    """A YAML generator's answer is solved from its given parameters: each must be printed
+    in the stem exactly as drawn (constants such as g are parameters too)."""
+    gen = get_generator(gen_id)
+    given = set(getattr(gen, "compiled").spec.given or [p.name for p in gen.params])
+    for seed in range(100):
+        item = gen.generate(seed, 0, gen.forms[0])
+        assert item.variant is not None
+        printed = _printed_numbers(item.stem)
+        for name, value in item.variant.params.items():
+            if name in given and isinstance(value, int | float):
+                assert any(math.isclose(float(value), x, rel_tol=1e-12) for x in printed) or \
+                    _is_printed(float(value), printed), (seed, name, value, item.stem)
