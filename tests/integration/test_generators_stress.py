@@ -178,7 +178,7 @@ def test_declarative_stems_print_every_given_value_as_used(gen_id: str) -> None:
     """A YAML generator's answer is solved from its given parameters: each must be printed
     in the stem exactly as drawn (constants such as g are parameters too)."""
     gen = get_generator(gen_id)
-    given = set(getattr(gen, "compiled").spec.given or [p.name for p in gen.params])
+    given = set(gen.compiled.spec.given or [p.name for p in gen.params])  # type: ignore[attr-defined]
     for seed in range(100):
         item = gen.generate(seed, 0, gen.forms[0])
         assert item.variant is not None
