@@ -129,6 +129,12 @@ def test_pendulum_on_a_string_never_beyond_90_degrees() -> None:
             assert math.cos(math.radians(theta0)) >= -1e-12, (theta0, item.stem)
         else:
             rods += 1
+        fig = item.figure
+        assert fig is not None
+        for el in fig.elements:  # the bob stays inside the figure, above the pivot too
+            center = getattr(el, "center", None)
+            if center is not None:
+                assert 0 <= center[0] <= fig.width and 0 <= center[1] <= fig.height, (theta0, el)
     assert rods and strings
 
 
