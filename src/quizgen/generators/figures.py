@@ -34,11 +34,12 @@ def pendulum(length_m: float, theta_deg: float, mass_kg: float | None = None,
 
     With ``rod`` the bob is on a light rigid rod about a pin (a string goes slack beyond
     90°); the figure grows upwards so a bob above the pivot stays inside it."""
-    w, h = 6.0, (10.0 if theta_deg > 90 else 6.0)
     pivot = (3.0, 5.5)
     r = 4.0
     th = math.radians(theta_deg)
     bob = (pivot[0] + r * math.sin(th), pivot[1] - r * math.cos(th))
+    # wide enough for the bob and its "mg" label beyond 48°, tall enough above the pivot
+    w, h = max(6.0, bob[0] + 1.5), (10.0 if theta_deg > 90 else 6.0)
     support: Primitive = (Circle(center=pivot, radius=0.15) if rod
                           else Line(start=(1.5, 5.5), end=(4.5, 5.5), width=2.0))
     els: list[Primitive] = [
