@@ -160,7 +160,7 @@ _BAD_RENDERING = {
         r"(\\tfrac\s*12|\\tfrac\{1\}\{2\}|\\frac\{1\}\{2\}|\\frac12|½)\s*(\\[,;!]|\\ |\s)*\d"),
     "coefficient 1 before a symbol": re.compile(
         r"(?<![\d.,_^{])1\s*(\\,|\\;|\\ )?\s*(t\b|[a-z]\b|\\dot|\\ddot|\\theta|\\omega|\\alpha"
-        r"|\\beta|\\phi|\\cos|\\sin)"),
+        r"|\\beta|\\phi|\\cos|\\sin)(?!\s*=)"),  # "1 g = 0.001 kg" states a unit
     "a count with decimals": re.compile(r"\bn = \d+\.\d+"),
 }
 
