@@ -18,7 +18,7 @@ import orjson
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
 
 from quizgen.domain.figure import Figure
-from quizgen.domain.option_refs import OPTION_ID, item_texts, unresolved
+from quizgen.domain.option_refs import OPTION_ID, any_refs, item_texts, unresolved
 
 Bloom = Literal["remember", "understand", "apply", "analyze", "evaluate", "create"]
 ItemType = Literal[
@@ -228,6 +228,8 @@ class ItemBase(Model):
         named = [i for i in ids if i]
         if len(set(named)) != len(named):
             raise ValueError("option ids must be distinct")
+        if not any_refs(self):  # the usual case, checked without building the text list
+            return self
         for label, text in item_texts(self):
             bad = unresolved(text, ids)
             if bad:

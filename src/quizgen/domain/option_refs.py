@@ -74,6 +74,20 @@ def _ids(item: Any) -> list[str]:
     return [o.id for o in getattr(item, "options", None) or []]
 
 
+def any_refs(item: Any) -> bool:
+    """Whether any text of ``item`` holds ``{{`` (cheap: no list, no regex)."""
+    fields = item.__dict__  # pydantic keeps fields here; getattr of an absent one is slow
+    for f in ITEM_TEXT_FIELDS:
+        value = fields.get(f)
+        if value and "{{" in value:
+            return True
+    for o in fields.get("options") or ():
+        if "{{" in o.text or "{{" in o.feedback:
+            return True
+    answer = fields.get("answer")
+    return answer is not None and "{{" in answer.__dict__.get("grader_info", "")
+
+
 def item_texts(item: Any) -> list[tuple[str, str]]:
     """(field label, text) of every text of ``item`` that may hold references."""
     out = [(f, getattr(item, f)) for f in ITEM_TEXT_FIELDS if getattr(item, f, "")]
@@ -87,7 +101,7 @@ def item_texts(item: Any) -> list[tuple[str, str]]:
 
 
 def item_has_refs(item: Any) -> bool:
-    return any(has_refs(t) for _, t in item_texts(item))
+    return any_refs(item) and any(has_refs(t) for _, t in item_texts(item))
 
 
 def map_item(item: M, render: Callable[[int], str]) -> M:
@@ -167,10 +181,19 @@ _LITERAL = re.compile(
 )
 
 
+_PAREN_LETTER = re.compile(r"\(\s*[a-hA-H]\s*\)")
+
+
+def _maybe_literal(text: str) -> bool:
+    """A cheap pre-check: substring tests and a regex anchored on "(" only."""
+    return ("ption" in text or "hoice" in text or "lternative" in text
+            or _PAREN_LETTER.search(text) is not None)
+
+
 def literal_letter_refs(text: str, n_options: int) -> list[tuple[int, str, int]]:
     """(offset, the match, option index) of every option named by a literal letter — "(c)",
     "option b" — outside formulas and code, for letters within the item's ``n_options``."""
-    if not text or n_options <= 0:
+    if not text or n_options <= 0 or not _maybe_literal(text):  # the usual case: fast
         return []
     masked = _MATH_OR_CODE.sub(lambda m: " " * len(m.group(0)), text)
     out: list[tuple[int, str, int]] = []
@@ -184,7 +207,9 @@ def literal_letter_refs(text: str, n_options: int) -> list[tuple[int, str, int]]
 def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
     """(field, the match, option index) of the literal letters in a choice item's explanation,
     general feedback and option feedback (the texts that explain the options)."""
-    options = getattr(item, "options", None) or []
+    options = item.__dict__.get("options") or []
+    if not options:
+        return []
     texts = [("explanation", item.explanation), ("general feedback", item.general_feedback)]
     texts += [(f"feedback of option {k + 1}", o.feedback) for k, o in enumerate(options)]
     return [(label, found, k) for label, text in texts
