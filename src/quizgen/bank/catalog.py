@@ -28,6 +28,7 @@ from quizgen.domain.items import Item
 from quizgen.errors import BankError, NotFoundError
 
 Origin = Literal["path", "database", "shipped"]
+_ITEMS_FILE_SUFFIXES = (".yaml", ".yml", ".json")
 ORIGINS: tuple[Origin, ...] = ("path", "database", "shipped")
 
 # The CLI is run by whoever holds the database: it sees every bank, like an admin.
@@ -124,6 +125,8 @@ class BankCatalog:
             folder = p.parent if p.is_file() else p
             meta = _meta(folder)
             return BankEntry(meta.name, meta.title, "path", folder=folder)
+        if self.folder_names and p.is_file() and p.suffix.lower() in _ITEMS_FILE_SUFFIXES:
+            return BankEntry(p.stem, p.stem, "path", folder=p)  # a lone items file
         for folder in self.path_folders:
             if _folder_is(folder, name):
                 return BankEntry(name, _meta(folder).title, "path", folder=folder)
@@ -151,6 +154,12 @@ class BankCatalog:
             return OpenedBank(entry.name, entry.title, "database",
                               [item_of(s) for s in stored], stored=stored)
         assert entry.folder is not None
+        if entry.folder.is_file():  # a lone items file, e.g. written by `quizgen import -o`
+            from quizgen.bank.files import load_items_text
+
+            items = load_items_text(entry.folder.read_bytes(), file=str(entry.folder))
+            return OpenedBank(entry.name, entry.title, entry.origin, items,
+                              folder=entry.folder.parent)
         bank = load_bank(entry.folder)
         return OpenedBank(bank.name, bank.meta.title, entry.origin, list(bank.items),
                           folder=bank.path or entry.folder)

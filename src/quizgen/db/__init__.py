@@ -7,15 +7,20 @@ once, in the parent process, before any worker starts). The migration scripts ar
 
 from __future__ import annotations
 
-from typing import Any
-
-from alembic import command
-from alembic.config import Config
+from typing import TYPE_CHECKING, Any
 
 from quizgen.paths import alembic_ini, migrations_dir
 
+if TYPE_CHECKING:
+    from alembic.config import Config
+
+# Alembic (and SQLAlchemy under it) is imported when a schema is touched, not with the package:
+# ``quizgen.db.fastjson`` is read by commands that never open a database (an export of a file).
+
 
 def alembic_config(url: str, **attributes: Any) -> Config:
+    from alembic.config import Config
+
     ini = alembic_ini()
     cfg = Config(str(ini) if ini.is_file() else None)
     cfg.set_main_option("script_location", str(migrations_dir()))
@@ -26,10 +31,14 @@ def alembic_config(url: str, **attributes: Any) -> Config:
 
 
 def upgrade(url: str, revision: str = "head", **attributes: Any) -> None:
+    from alembic import command
+
     command.upgrade(alembic_config(url, **attributes), revision)
 
 
 def downgrade(url: str, revision: str = "base", **attributes: Any) -> None:
+    from alembic import command
+
     command.downgrade(alembic_config(url, **attributes), revision)
 
 
