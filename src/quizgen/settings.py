@@ -28,6 +28,9 @@ class Settings(BaseSettings):
     max_upload_bytes: int = 10 * 1024 * 1024
     max_json_depth: int = 64
     request_timeout_seconds: float = 60.0  # time box of an expensive call (generate, build, …)
+    header_timeout_seconds: float = 10.0  # a request's headers must arrive within this
+    body_idle_timeout_seconds: float = 10.0  # longest pause while a body arrives
+    body_timeout_seconds: float = 60.0  # a whole request body must arrive within this
     student_link_max_hours: float = 90 * 24
     max_page_size: int = 200
 

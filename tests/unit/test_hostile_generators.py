@@ -140,23 +140,75 @@ def test_run_limited_returns_results_and_reraises_quizgen_errors() -> None:
         run_limited(int, timeout_s=0)
 
 
-def test_untrusted_templates_render_in_the_worker(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_untrusted_generators_evaluate_only_in_the_worker(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Loading and generating an uploaded generator compiles and evaluates none of its
+    expressions in this process: each call is one limited worker, and the spies below (which
+    a forked worker inherits, but whose records stay in the worker) see nothing here."""
+    import quizgen.generators.declarative as declarative
     import quizgen.symbolic.sandbox as sandbox
 
     calls: list[str] = []
+    here: list[str] = []
     real = sandbox.run_limited
+    real_compile = declarative.compile_expr
+    real_call = declarative._call
 
     def spy(fn, *args, **kwargs):  # type: ignore[no-untyped-def]
         calls.append(getattr(fn, "__name__", "?"))
         return real(fn, *args, **kwargs)
 
+    def compile_spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        here.append("compile")
+        return real_compile(*args, **kwargs)
+
+    def call_spy(*args, **kwargs):  # type: ignore[no-untyped-def]
+        here.append("evaluate")
+        return real_call(*args, **kwargs)
+
     monkeypatch.setattr(sandbox, "run_limited", spy)
+    monkeypatch.setattr(declarative, "compile_expr", compile_spy)
+    monkeypatch.setattr(declarative, "_call", call_spy)
     gen = load_yaml_generator(
         (FIXTURES / "good-inline.yaml").read_text(), filename="u.yaml", timeout_s=20
     )
+    assert calls == ["_compile_and_try"]
     calls.clear()
-    gen.generate(3)
-    assert calls == ["_render_all"]
+    items = gen.generate_many(3, range(5))
+    assert calls == ["_generate_in_worker"] and len(items) == 5
+    assert gen.generate(3, 4).model_dump_json() == items[4].model_dump_json()
+    assert here == []
+
+
+def test_hostile_distractor_never_runs_in_the_server() -> None:
+    """``sin(exp(exp(exp(3))))`` once hung the server in sympy's arbitrary-precision evalf."""
+    text = (FIXTURES / "good-inline.yaml").read_text().replace(
+        'expression: "2*m2*(g + a)/(g - a)"', 'expression: "sin(exp(exp(exp(3))))"')
+    with pytest.raises(ParseError, match=r"^u\.yaml:24: distractor: the constant sin"):
+        load_yaml_generator(text, filename="u.yaml", timeout_s=20)
+    for text in ("exp(exp(exp(exp(1000)))) > m2", "m2 > exp(exp(exp(exp(1000))))"):
+        with pytest.raises(ParseError, match="not a finite number"):
+            load_yaml_generator(
+                (FIXTURES / "good-inline.yaml").read_text().replace(
+                    "distractors:", f"constraints: [{text!r}]\ndistractors:"),
+                filename="u.yaml", timeout_s=20)
+
+
+def test_constant_expressions_compile_without_arbitrary_precision() -> None:
+    """A constant too large for a float compiles to nan (evalf of it would never end)."""
+    from quizgen.symbolic.mechanics import compile_expr
+
+    def compiled_values() -> list[float]:
+        e = sp.exp
+        out = []
+        for expr in (sp.sin(e(e(e(3)))), e(e(e(e(1000)))), sp.sqrt(2) * sp.pi):
+            out.append(complex(compile_expr(expr, ["x"], backend="math")(1.0)).real)
+        return out
+
+    import math
+
+    bad1, bad2, good = run_limited(compiled_values, timeout_s=10)
+    assert math.isnan(bad1) and math.isnan(bad2)
+    assert good == float(sp.N(sp.sqrt(2) * sp.pi, 17))
 
 
 def test_user_authored_lagrangian_is_parsed_and_derived_in_the_worker() -> None:

@@ -19,6 +19,7 @@ from quizgen.api import errors
 from quizgen.api.deps import KeyCache
 from quizgen.api.docs import install_docs
 from quizgen.api.fastpath import PATH, FastSearchMiddleware
+from quizgen.api.guard import RequestGuardMiddleware
 from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
 from quizgen.bank.repository import Repository
 from quizgen.settings import Settings, get_settings
@@ -76,6 +77,8 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
                                 "allow_headers": ["Authorization", "Content-Type"]}
         app.add_middleware(CORSMiddleware, **cors)
         app.fast_search.use_cors(**cors)  # browsers' searches stay on the fast path
+    app.add_middleware(RequestGuardMiddleware, idle=settings.body_idle_timeout_seconds,
+                       total=settings.body_timeout_seconds)
     app.add_middleware(BodyLimitMiddleware, max_bytes=settings.max_body_bytes)
     _warm_registries()
     if served:

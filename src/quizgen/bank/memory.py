@@ -378,6 +378,18 @@ class MemoryRepository:
     def doc_by_name(self, kind: str, name: str) -> DocRec | None:
         return next((d for d in self._docs.values() if d.kind == kind and d.name == name), None)
 
+    def delete_doc(self, kind: str, doc_id: str) -> bool:
+        with self._lock:
+            rec = self._docs.get(doc_id)
+            if rec is None or rec.kind != kind:
+                return False
+            del self._docs[doc_id]
+            for key in [k for k in self._doc_shares if k[0] == doc_id]:
+                del self._doc_shares[key]
+            for token in [t for t, link in self._links.items() if link.doc_id == doc_id]:
+                del self._links[token]
+            return True
+
     def list_docs(self, kind: str, reader: Reader) -> list[DocRec]:
         def ok(d: DocRec) -> bool:
             if reader.admin or d.visibility == "public":

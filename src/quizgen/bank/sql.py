@@ -1003,6 +1003,16 @@ class SqlRepository:
             row = s.scalar(select(Document).where(Document.kind == kind, Document.name == name))
             return _doc(row) if row else None
 
+    def delete_doc(self, kind: str, doc_id: str) -> bool:
+        with self._write() as s:
+            row = s.get(Document, doc_id)
+            if row is None or row.kind != kind:
+                return False
+            for table in (DocumentShare, DocumentPin, DocumentFile, StudentLink):
+                s.execute(delete(table).where(table.doc_id == doc_id))
+            s.delete(row)
+            return True
+
     def list_docs(self, kind: str, reader: Reader) -> list[DocRec]:
         stmt = select(Document).where(Document.kind == kind)
         if not reader.admin:

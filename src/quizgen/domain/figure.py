@@ -8,13 +8,19 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-Point = tuple[float, float]
+from quizgen.domain.limits import MAX_COORDINATE, MAX_LIST_ENTRIES, check_texts
+
+# NaN and ±Infinity are refused (JSON has no such numbers: they would be stored as null)
+Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Point = tuple[Coordinate, Coordinate]
+_CONFIG = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 
 class _Prim(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _CONFIG
+    _texts_storable = model_validator(mode="before")(check_texts)
     stroke: str = "#000000"
     width: float = 1.0
     dashed: bool = False
@@ -43,14 +49,14 @@ class Arrow(_Prim):
 class Circle(_Prim):
     kind: Literal["circle"] = "circle"
     center: Point
-    radius: float = Field(gt=0)
+    radius: float = Field(gt=0, le=MAX_COORDINATE)
     fill: str | None = None
 
 
 class Arc(_Prim):
     kind: Literal["arc"] = "arc"
     center: Point
-    radius: float = Field(gt=0)
+    radius: float = Field(gt=0, le=MAX_COORDINATE)
     start_deg: float
     end_deg: float
 
@@ -58,7 +64,7 @@ class Arc(_Prim):
 class Rect(_Prim):
     kind: Literal["rect"] = "rect"
     corner: Point
-    size: tuple[float, float]
+    size: tuple[Coordinate, Coordinate]
     fill: str | None = None
     angle_deg: float = 0.0
 
@@ -72,7 +78,8 @@ class Spring(_Prim):
 
 
 class Label(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = _CONFIG
+    _texts_storable = model_validator(mode="before")(check_texts)
     kind: Literal["label"] = "label"
     at: Point
     text: str = Field(description="Markdown/LaTeX, usually a short `$m_1$`-style label.")
@@ -86,9 +93,10 @@ Primitive = Annotated[
 
 
 class Figure(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
-    width: float = Field(gt=0)
-    height: float = Field(gt=0)
-    elements: list[Primitive] = Field(default_factory=list)
+    model_config = _CONFIG
+    _texts_storable = model_validator(mode="before")(check_texts)
+    width: float = Field(gt=0, le=MAX_COORDINATE)
+    height: float = Field(gt=0, le=MAX_COORDINATE)
+    elements: list[Primitive] = Field(default_factory=list, max_length=20 * MAX_LIST_ENTRIES)
     caption: str = ""
     alt: str = Field(default="", description="Text alternative for screen readers and LMS alt text.")

@@ -18,6 +18,15 @@ import orjson
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
 
 from quizgen.domain.figure import Figure
+from quizgen.domain.limits import (
+    MAX_INT,
+    MAX_LIST_ENTRIES,
+    MAX_MARKS,
+    MAX_MATCH_PAIRS,
+    MAX_NUMBER,
+    MAX_OPTIONS,
+    check_texts,
+)
 from quizgen.domain.option_refs import OPTION_ID, any_refs, item_texts, unresolved
 
 Bloom = Literal["remember", "understand", "apply", "analyze", "evaluate", "create"]
@@ -36,9 +45,11 @@ _FRACTION_EPS = 1e-6
 
 
 class Model(BaseModel):
-    """Frozen, strict about unknown fields."""
+    """Frozen, strict about unknown fields; every text storable (:mod:`quizgen.domain.limits`)."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
+
+    _texts_storable = model_validator(mode="before")(check_texts)
 
 
 class Option(Model):
@@ -77,10 +88,10 @@ class Option(Model):
 
 
 class NumericAnswer(Model):
-    value: float
-    tolerance_abs: float | None = Field(default=None, ge=0, allow_inf_nan=False)
+    value: float = Field(ge=-MAX_NUMBER, le=MAX_NUMBER)
+    tolerance_abs: float | None = Field(default=None, ge=0, le=MAX_NUMBER, allow_inf_nan=False)
     tolerance_rel: float | None = Field(
-        default=None, ge=0, allow_inf_nan=False, description="Fraction, e.g. 0.01 = 1 %."
+        default=None, ge=0, le=1e6, allow_inf_nan=False, description="Fraction, e.g. 0.01 = 1 %."
     )
     unit: str = Field(default="", description="Unit as text, e.g. 'm/s^2', 'kg', 'N m'.")
     sig_figs: int | None = Field(default=None, ge=1, le=15)
@@ -103,7 +114,7 @@ class NumericAnswer(Model):
 
 
 class ShortAnswer(Model):
-    accepted: list[str] = Field(min_length=1)
+    accepted: list[str] = Field(min_length=1, max_length=MAX_LIST_ENTRIES)
     case_sensitive: bool = False
 
     @field_validator("accepted")
@@ -120,8 +131,9 @@ class MatchPair(Model):
 
 
 class MatchingAnswer(Model):
-    pairs: list[MatchPair] = Field(min_length=2)
-    distractors: list[str] = Field(default_factory=list, description="Extra wrong matches.")
+    pairs: list[MatchPair] = Field(min_length=2, max_length=MAX_MATCH_PAIRS)
+    distractors: list[str] = Field(default_factory=list, max_length=MAX_LIST_ENTRIES,
+                                   description="Extra wrong matches.")
 
     @model_validator(mode="after")
     def _distinct(self) -> MatchingAnswer:
@@ -138,8 +150,8 @@ class MatchingAnswer(Model):
 class EssayAnswer(Model):
     grader_info: str = Field(default="", description="Notes for the marker (never shown to students).")
     response_template: str = ""
-    min_words: int | None = Field(default=None, ge=0)
-    max_words: int | None = Field(default=None, ge=0)
+    min_words: int | None = Field(default=None, ge=0, le=1_000_000)
+    max_words: int | None = Field(default=None, ge=0, le=1_000_000)
 
 
 class TrueFalseAnswer(Model):
@@ -149,8 +161,9 @@ class TrueFalseAnswer(Model):
 class Source(Model):
     document: str = ""
     label: str = Field(default="", description="The label as printed, e.g. '13' or '(9)'.")
-    position: int | None = Field(default=None, ge=1, description="1-based order in the document.")
-    line: int | None = Field(default=None, ge=1)
+    position: int | None = Field(default=None, ge=1, le=MAX_INT,
+                                 description="1-based order in the document.")
+    line: int | None = Field(default=None, ge=1, le=MAX_INT)
 
 
 class Asset(Model):
@@ -170,8 +183,8 @@ class Asset(Model):
 class Variant(Model):
     generator: str
     version: str
-    seed: int
-    index: int = 0
+    seed: int = Field(ge=-MAX_INT, le=MAX_INT)
+    index: int = Field(default=0, ge=0, le=MAX_INT)
     params: dict[str, ParamValue] = Field(default_factory=dict)
     variant_id: str = ""
     form: Literal["mcq", "numeric"] = "mcq"
@@ -182,20 +195,20 @@ class ItemBase(Model):
     stem: str
     explanation: str = Field(default="", description="Worked solution (Markdown + LaTeX).")
     general_feedback: str = ""
-    marks: float = Field(default=1.0, ge=0, allow_inf_nan=False)
-    negative_marks: float = Field(default=0.0, ge=0, allow_inf_nan=False)
+    marks: float = Field(default=1.0, ge=0, le=MAX_MARKS, allow_inf_nan=False)
+    negative_marks: float = Field(default=0.0, ge=0, le=MAX_MARKS, allow_inf_nan=False)
     topic: str = Field(default="", description="Slash path, e.g. classical-mechanics/lagrange/atwood.")
     tags: list[str] = Field(default_factory=list)
     difficulty: int | None = Field(default=None, ge=1, le=5)
     bloom: Bloom | None = None
-    outcomes: list[str] = Field(default_factory=list)
+    outcomes: list[str] = Field(default_factory=list, max_length=MAX_LIST_ENTRIES)
     language: str = "en"
     licence: str = ""
     source: Source | None = None
-    assets: list[Asset] = Field(default_factory=list)
+    assets: list[Asset] = Field(default_factory=list, max_length=MAX_LIST_ENTRIES)
     figure: Figure | None = None
     variant: Variant | None = None
-    version: int = Field(default=1, ge=1)
+    version: int = Field(default=1, ge=1, le=MAX_INT)
     created: datetime | None = None
     updated: datetime | None = None
 
@@ -260,7 +273,7 @@ def _raise_all(problems: list[str]) -> None:
 
 class SingleChoiceItem(ItemBase):
     type: Literal["single_choice"] = "single_choice"
-    options: list[Option] = Field(min_length=2)
+    options: list[Option] = Field(min_length=2, max_length=MAX_OPTIONS)
     shuffle: bool = True
 
     # A field validator, not a model validator: it runs even when another field (the stem)
@@ -288,7 +301,7 @@ class SingleChoiceItem(ItemBase):
 
 class MultipleChoiceItem(ItemBase):
     type: Literal["multiple_choice"] = "multiple_choice"
-    options: list[Option] = Field(min_length=2)
+    options: list[Option] = Field(min_length=2, max_length=MAX_OPTIONS)
     shuffle: bool = True
 
     @field_validator("options")

@@ -234,6 +234,12 @@ class Generator(ABC):
         data["variant"] = {**variant.model_dump(mode="json"), "generator": self.identity}
         return item.model_copy(update={"id": item.id or derive_id(data)})
 
+    def generate_many(self, seed: int, indices: Sequence[int], form: Form = "mcq",
+                      params: Mapping[str, ParamValue] | None = None) -> list[Item]:
+        """Variants ``indices`` of ``seed`` (one call: an uploaded generator runs them all in
+        one limited worker)."""
+        return [self.generate(seed, k, form, params) for k in indices]
+
     def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
         """Generate a variant for QA; subclasses may expose option sets and answers too."""
         return Audit(item=self.generate(seed, index, form))

@@ -43,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from quizgen.bank.yaml_safe import YamlDoc, load_yaml
 from quizgen.domain import Figure, Item, NumericAnswer, NumericItem, SingleChoiceItem
+from quizgen.domain.limits import text_problem
 from quizgen.errors import GenerationError, LimitExceeded, ParseError, QuizgenError
 from quizgen.generators.base import (
     MAX_CONSTRAINT_RETRIES,
@@ -86,7 +87,7 @@ Path_ = tuple[str | int, ...]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class ParamSpec(_Strict):
@@ -211,6 +212,25 @@ class _Ctx:
         return _located(type(exc), self.file, self.line(path), prefix + exc.message + extra)
 
 
+def _check_texts(ctx: _Ctx, data: Any) -> None:
+    """Every string (and key) of the document can be stored and shown: no lone surrogates
+    (YAML's ``"\\ud800"``) or control characters, each within the item text limit."""
+    stack: list[tuple[Any, Path_]] = [(data, ())]
+    while stack:
+        node, path = stack.pop()
+        if isinstance(node, str):
+            why = text_problem(node)
+            if why:
+                raise ctx.fail(path, f"{'.'.join(map(str, path)) or 'text'}: the text {why}")
+        elif isinstance(node, dict):
+            for k, v in node.items():
+                if isinstance(k, str) and text_problem(k):
+                    raise ctx.fail(path, "a key holds a character that cannot be stored")
+                stack.append((v, (*path, k)))
+        elif isinstance(node, list):
+            stack.extend((v, (*path, i)) for i, v in enumerate(node))
+
+
 def _pydantic_error(exc: pydantic.ValidationError, ctx: _Ctx) -> QuizgenError:
     err = exc.errors()[0]
     loc = tuple(x for x in err["loc"] if isinstance(x, str | int))
@@ -299,6 +319,7 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
         raise ctx.fail((), "a generator file must be a mapping")
     if data.get("schema") != SCHEMA:
         raise ctx.fail(("schema",), f"schema must be {SCHEMA!r}")
+    _check_texts(ctx, data)
     try:
         spec = GeneratorSpec.model_validate(data)
     except pydantic.ValidationError as exc:
@@ -338,6 +359,7 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
         path = (*mpath, "equations", i)
         try:
             eq = parse_equation(text, table)
+            _finite_constants(eq.lhs, eq.rhs)
         except QuizgenError as exc:
             raise mctx.wrap(path, exc, "equation") from None
         try:
@@ -397,13 +419,14 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
     constraints = []
     for i, text in enumerate(spec.constraints):
         try:
-            constraints.append(parse_relation(text, {n: all_table[n] for n in param_names}))
+            constraints.append(_finite_constants(*parse_relation(
+                text, {n: all_table[n] for n in param_names})))
         except QuizgenError as exc:
             raise ctx.wrap(("constraints", i), exc, "constraint") from None
     valid_if = []
     for i, text in enumerate(spec.valid_if):
         try:
-            valid_if.append(parse_relation(text, all_table))
+            valid_if.append(_finite_constants(*parse_relation(text, all_table)))
         except QuizgenError as exc:
             raise ctx.wrap(("valid_if", i), exc, "valid_if") from None
     distractors = []
@@ -418,6 +441,7 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
                            f"distractors.CATALOGUE)")
         try:
             expr = parse_expression(d.expression, all_table)
+            _finite_constants(expr)
         except QuizgenError as exc:
             raise ctx.wrap(("distractors", i, "expression"), exc, "distractor") from None
         distractors.append((d.misconception, expr, d.feedback))
@@ -535,6 +559,39 @@ def compile_document(doc: YamlDoc, file: str) -> CompiledSpec:
     )
 
 
+def _finite_constants(*parts: Any) -> Any:
+    """``parts`` unchanged, if every constant subexpression fits a float; else ParseError.
+
+    ``exp(exp(exp(exp(1000))))`` would otherwise reach sympy's ordering and ``evalf``, which
+    work in arbitrary precision and never finish (or overflow deep inside mpmath).
+    """
+    for part in parts:
+        if isinstance(part, sympy.Basic):
+            bad = _overflowing_constant(part)
+            if bad is not None:
+                raise ParseError(f"the constant {str(bad)[:80]} is not a finite number "
+                                 "in floating point")
+    return parts if len(parts) != 1 else parts[0]
+
+
+def _overflowing_constant(expr: sympy.Basic) -> sympy.Basic | None:
+    stack = [expr]
+    while stack:
+        e = stack.pop()
+        if not e.args:
+            continue
+        if not e.free_symbols:
+            try:
+                v = complex(sympy.lambdify([], e, modules="cmath")())
+            except (OverflowError, ValueError, ZeroDivisionError, TypeError):
+                return e
+            if not (math.isfinite(v.real) and math.isfinite(v.imag)):
+                return e
+            continue
+        stack.extend(e.args)
+    return None
+
+
 def _template_names(spec: GeneratorSpec) -> list[str]:
     out: list[str] = []
     for p in spec.params:
@@ -579,6 +636,24 @@ def _call(fn: Fn, args: Sequence[float]) -> float:
         return math.nan
 
 
+def _params_of(compiled: CompiledSpec) -> tuple[Param, ...]:
+    return tuple(
+        Param(
+            name=p.name,
+            unit=p.unit,
+            low=p.low,
+            high=p.high,
+            step=p.step,
+            choices=tuple(p.choices),
+            symbol=p.symbol or compiled.var_tex.get(p.name, p.name),
+            description=p.description,
+            decimals=p.decimals if p.decimals is not None or not p.choices
+            else _choice_decimals(p.choices),
+        )
+        for p in compiled.spec.params
+    )
+
+
 class DeclarativeGenerator(Generator):
     """A :class:`Generator` driven by a compiled YAML document."""
 
@@ -604,21 +679,7 @@ class DeclarativeGenerator(Generator):
         self.tags = tuple(spec.tags)
         self.forms = tuple(dict.fromkeys(spec.forms))
         self.answer_unit = spec.answer.unit
-        self.params = tuple(
-            Param(
-                name=p.name,
-                unit=p.unit,
-                low=p.low,
-                high=p.high,
-                step=p.step,
-                choices=tuple(p.choices),
-                symbol=p.symbol or compiled.var_tex.get(p.name, p.name),
-                description=p.description,
-                decimals=p.decimals if p.decimals is not None or not p.choices
-                else _choice_decimals(p.choices),
-            )
-            for p in spec.params
-        )
+        self.params = _params_of(compiled)
         self._param_by_name = {p.name: p for p in self.params}
         self._shown_cache: dict[tuple[str, float], tuple[str, str]] = {}
         self._last = threading.local()  # the solution sample() just found, reused by solve()
@@ -983,32 +1044,142 @@ def load_yaml_generator(
     trusted: bool = False,
     timeout_s: float = UNTRUSTED_TIMEOUT_S,
     memory_mb: int = UNTRUSTED_MEMORY_MB,
-) -> DeclarativeGenerator:
+) -> DeclarativeGenerator | SandboxedGenerator:
     """One generator from a ``Path`` or from YAML text.
 
     ``trusted=False`` (the default, for anything a user uploaded) parses, solves and checks
-    the document in a forked worker under time and memory limits, and renders its templates
-    there too; the shipped generators load with ``trusted=True``.
+    the document in a forked worker under time and memory limits and returns a
+    :class:`SandboxedGenerator`, whose every evaluation runs in such a worker too; the
+    shipped generators load with ``trusted=True``.
     """
     source, name = _read(path_or_text, filename)
     if trusted:
+        gen = DeclarativeGenerator(_load_and_compile(source, name))
+        _smoke_test(gen)
+        return gen
+    from quizgen.symbolic.sandbox import run_limited
+
+    warm_up()
+    try:
+        compiled = run_limited(_compile_and_try, source, name,
+                               timeout_s=timeout_s, memory_mb=memory_mb)
+    except LimitExceeded as exc:
+        if exc.message.startswith(f"{name or '<input>'}:"):
+            raise
+        raise _located(LimitExceeded, name, 0, f"loading the generator: {exc.message}") from None
+    return SandboxedGenerator(compiled, timeout_s=timeout_s, memory_mb=memory_mb)
+
+
+def _compile_and_try(source: str | bytes, name: str) -> CompiledSpec:
+    """In the limited worker: compile the document and generate one variant of each form."""
+    try:
         compiled = _load_and_compile(source, name)
-    else:
+        _smoke_test(DeclarativeGenerator(compiled))
+    except (QuizgenError, MemoryError, RecursionError):
+        raise
+    except Exception as exc:  # sympy or numeric failure on user input: the file's fault
+        raise _located(GenerationError, name, 0, "the generator cannot be compiled: "
+                       f"{type(exc).__name__}: {str(exc)[:200]}") from None
+    return compiled
+
+
+def _generate_in_worker(compiled: CompiledSpec, seed: int, indices: tuple[int, ...], form: Form,
+                        params: Mapping[str, ParamValue] | None) -> list[Item]:
+    try:
+        gen = DeclarativeGenerator(compiled)
+        return [gen.generate(seed, k, form, params) for k in indices]
+    except (QuizgenError, MemoryError, RecursionError):
+        raise
+    except Exception as exc:  # numeric failure on user input: the generator's fault
+        raise GenerationError(f"{compiled.spec.id}: {type(exc).__name__}: {str(exc)[:200]}") \
+            from None
+
+
+def _audit_in_worker(compiled: CompiledSpec, seed: int, index: int, form: Form) -> Audit:
+    return DeclarativeGenerator(compiled).audit(seed, index, form)
+
+
+class SandboxedGenerator(Generator):
+    """An uploaded (untrusted) generator.
+
+    Its description (id, title, parameters…) lives in this process; everything that
+    evaluates its expressions — compiling them, drawing and solving, distractors, option
+    checks, templates — runs in the limited worker (:func:`run_limited`: a forked child with
+    CPU and memory limits, killed at its deadline), one worker per call of
+    :meth:`generate_many`. A distractor such as ``sin(exp(exp(exp(3))))`` therefore costs
+    one worker its time limit, never the server.
+    """
+
+    PER_VARIANT_S = 0.02  # added to the worker's time limit for each variant requested
+
+    def __init__(self, compiled: CompiledSpec, *, timeout_s: float = UNTRUSTED_TIMEOUT_S,
+                 memory_mb: int = UNTRUSTED_MEMORY_MB) -> None:
+        spec = compiled.spec
+        self.compiled = compiled
+        self.trusted = False
+        self.limits = (timeout_s, memory_mb)
+        self.id = spec.id
+        self.version = spec.version
+        self.title = spec.title
+        self.topic = spec.topic
+        self.difficulty = spec.difficulty
+        self.bloom = spec.bloom
+        self.tags = tuple(spec.tags)
+        self.forms = tuple(dict.fromkeys(spec.forms))
+        self.answer_unit = spec.answer.unit
+        self.params = _params_of(compiled)
+
+    def _limited(self, fn: Callable[..., Any], *args: Any, n: int = 1) -> Any:
         from quizgen.symbolic.sandbox import run_limited
 
-        warm_up()
+        timeout_s, memory_mb = self.limits
+        return run_limited(fn, *args, timeout_s=timeout_s + self.PER_VARIANT_S * n,
+                           memory_mb=memory_mb)
 
-        try:
-            compiled = run_limited(_load_and_compile, source, name,
-                                   timeout_s=timeout_s, memory_mb=memory_mb)
-        except LimitExceeded as exc:
-            if exc.message.startswith(f"{name or '<input>'}:"):
-                raise
-            raise _located(LimitExceeded, name, 0, f"loading the generator: {exc.message}") from None
-    gen = DeclarativeGenerator(compiled, trusted=trusted, timeout_s=timeout_s,
-                               memory_mb=memory_mb)
-    _smoke_test(gen)
-    return gen
+    def generate_many(self, seed: int, indices: Sequence[int], form: Form = "mcq",
+                      params: Mapping[str, ParamValue] | None = None) -> list[Item]:
+        if form not in self.forms:
+            raise GenerationError(f"{self.id} cannot produce form {form!r}; it offers {self.forms}")
+        items: list[Item] = self._limited(_generate_in_worker, self.compiled, seed,
+                                          tuple(indices), form, dict(params or {}) or None,
+                                          n=len(indices))
+        return items
+
+    def generate(self, seed: int, index: int = 0, form: Form = "mcq",
+                 params: Mapping[str, ParamValue] | None = None) -> Item:
+        return self.generate_many(seed, [index], form, params)[0]
+
+    def audit(self, seed: int, index: int = 0, form: Form = "mcq") -> Audit:
+        audit: Audit = self._limited(_audit_in_worker, self.compiled, seed, index, form)
+        return audit
+
+    def constraints_ok(self, params: Mapping[str, ParamValue]) -> bool:
+        ok: bool = self._limited(_constraints_in_worker, self.compiled, dict(params))
+        return ok
+
+    def solve(self, params: Mapping[str, ParamValue]) -> Solution:
+        solution: Solution = self._limited(_solve_in_worker, self.compiled, dict(params))
+        return solution
+
+    def build(self, params: Mapping[str, ParamValue], solution: Solution, form: Form,
+              rng: np.random.Generator) -> Item:
+        raise GenerationError(f"{self.id}: an uploaded generator builds items only through "
+                              "generate()")
+
+    def info(self) -> dict[str, Any]:
+        d = super().info()
+        d["source"] = "yaml"
+        d["model"] = self.compiled.model.name
+        d["unknown"] = self.compiled.unknown
+        return d
+
+
+def _constraints_in_worker(compiled: CompiledSpec, params: Mapping[str, ParamValue]) -> bool:
+    return DeclarativeGenerator(compiled).constraints_ok(params)
+
+
+def _solve_in_worker(compiled: CompiledSpec, params: Mapping[str, ParamValue]) -> Solution:
+    return DeclarativeGenerator(compiled).solve(params)
 
 
 _WARM = threading.Lock()
@@ -1072,6 +1243,7 @@ def _display_name(p: Path) -> str:
 __all__ = [
     "CompiledSpec",
     "DeclarativeGenerator",
+    "SandboxedGenerator",
     "GeneratorSpec",
     "compile_document",
     "json_schema",

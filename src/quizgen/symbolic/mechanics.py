@@ -371,8 +371,7 @@ def compile_expr(
     if expr.free_symbols:
         fn = sympy.lambdify(syms, expr, modules=backend, cse=True)
     else:
-        value = complex(expr.evalf())
-        constant: complex | float = value.real if value.imag == 0 else value
+        constant = _constant_value(expr)
 
         def fn(*values: Any) -> Any:
             shapes = [np.shape(v) for v in values if np.ndim(v)]
@@ -385,6 +384,23 @@ def compile_expr(
             _COMPILE_CACHE.clear()
         _COMPILE_CACHE[key] = fn
     return fn
+
+
+def _constant_value(expr: sympy.Expr) -> complex | float:
+    """A constant expression's value (``nan`` when it does not fit a float).
+
+    Tried first as compiled complex float code: ``evalf`` works in arbitrary precision and
+    takes hours on ``sin(exp(exp(exp(3))))`` (the sine's argument has 10^8 digits). When every
+    step fits a float, ``evalf`` is quick and gives the machine-independent value.
+    """
+    try:
+        probe = complex(sympy.lambdify([], expr, modules="cmath")())
+    except (OverflowError, ValueError, ZeroDivisionError, TypeError):
+        return math.nan
+    if not (math.isfinite(probe.real) and math.isfinite(probe.imag)):
+        return math.nan
+    value = complex(expr.evalf())
+    return value.real if value.imag == 0 else value
 
 
 def evaluate(expr: sympy.Expr, values: Mapping[str, float]) -> float:

@@ -11,7 +11,7 @@ import functools
 import importlib
 from typing import Any
 
-from fastapi import APIRouter
+from fastapi import APIRouter, Response
 from starlette.concurrency import run_in_threadpool
 
 from quizgen.api.deps import Config, Repo, User
@@ -61,14 +61,20 @@ def _builtin(gen_id: str) -> Generator | None:
         return None
 
 
-def _public(gen: Generator, doc: DocRec | None = None, owner: str | None = None) -> GeneratorPublic:
+def _described(gen: Generator) -> dict[str, Any]:
+    """What listings show of a generator (kept with an upload, so listing compiles nothing)."""
     info: dict[str, Any] = gen.info()
-    return GeneratorPublic(
-        id=gen.id, version=str(gen.version), title=gen.title, topic=gen.topic,
-        forms=list(gen.forms), params=list(info.get("params", [])),
-        source="uploaded" if doc else "builtin", owner=owner,
-        visibility=doc.visibility if doc else "public",
-    )
+    return {"id": gen.id, "version": str(gen.version), "title": gen.title, "topic": gen.topic,
+            "forms": list(gen.forms), "params": list(info.get("params", []))}
+
+
+def _public(gen: Generator | dict[str, Any], doc: DocRec | None = None,
+            owner: str | None = None) -> GeneratorPublic:
+    described = gen if isinstance(gen, dict) else _described(gen)
+    out = GeneratorPublic(**described, source="uploaded" if doc else "builtin", owner=owner,
+                          visibility=doc.visibility if doc else "public")
+    out.model_dump_json()  # anything that cannot be sent fails here, before it is stored
+    return out
 
 
 def _from_doc(doc: DocRec) -> Generator:
@@ -93,10 +99,14 @@ def list_generators(repo: Repo, caller: User) -> GeneratorList:
     out = [_public(g) for g in builtins()]
     for doc in repo.list_docs(KIND, caller.reader):
         owner = repo.get_user(doc.owner_id)
+        described = doc.body.get("described")
         try:
-            out.append(_public(_from_doc(doc), doc, owner.name if owner else None))
-        except QuizgenError:
-            continue  # a generator that no longer loads is not listed
+            out.append(_public(described if isinstance(described, dict) else _from_doc(doc),
+                               doc, owner.name if owner else None))
+        except (QuizgenError, ValueError, TypeError):
+            # a generator that no longer loads (or stored before its text was checked) is
+            # not listed; its owner can still DELETE it
+            continue
     return GeneratorList(generators=out)
 
 
@@ -108,9 +118,12 @@ def upload_generator(body: GeneratorUpload, repo: Repo, user: User, cfg: Config)
     for name in (gen.id, *gen.aliases):  # an alias would give the built-in's item ids
         if _builtin(name) is not None:
             raise ConflictError(f"generator id {name!r} is taken by a built-in generator")
-    doc = repo.add_doc(KIND, owner, gen.id, {"source": body.source, "filename": body.filename},
+    described = _described(gen)
+    _public(described)  # validated whole before anything is stored
+    doc = repo.add_doc(KIND, owner, gen.id, {"source": body.source, "filename": body.filename,
+                                             "described": described},
                        visibility=body.visibility)
-    return _public(gen, doc, user.name)
+    return _public(described, doc, user.name)
 
 
 @router.get("/{gen_id}", response_model=GeneratorPublic)
@@ -120,10 +133,23 @@ def get_generator(gen_id: str, repo: Repo, caller: User) -> GeneratorPublic:
     return _public(gen, doc, owner.name if owner else None)
 
 
+@router.delete("/{gen_id}", status_code=204)
+def delete_generator(gen_id: str, repo: Repo, caller: User) -> Response:
+    """Remove an uploaded generator (its owner or an admin; anyone else gets 404). Variants
+    already stored in banks stay."""
+    doc = repo.doc_by_name(KIND, gen_id) if _builtin(gen_id) is None else None
+    if doc is None or not (caller.admin or doc.owner_id == caller.user_id):
+        raise NotFoundError(f"no uploaded generator {gen_id!r} of yours")
+    repo.delete_doc(KIND, doc.id)
+    _compiled.cache_clear()
+    return Response(status_code=204)
+
+
 def _generate(repo: Repository, caller: svc.Principal, gen_id: str,
               body: VariantRequest) -> tuple[Generator, list[Item]]:
     gen, _ = _resolve(repo, caller, gen_id)  # an uploaded generator is compiled here
-    return gen, [gen.generate(body.seed, k, body.as_, body.params) for k in range(body.count)]
+    # an uploaded generator evaluates all of them in one limited worker
+    return gen, gen.generate_many(body.seed, range(body.count), body.as_, body.params)
 
 
 def _store(repo: Repository, caller: svc.Principal, bank_name: str,
