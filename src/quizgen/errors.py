@@ -121,8 +121,10 @@ class AssemblyError(QuizgenError):
 
 
 class RenderError(QuizgenError):
+    """Content that cannot be typeset (named by item and formula): the input's fault."""
+
     code = "render-error"
-    http_status = 500
+    http_status = 422
 
 
 class ExportError(QuizgenError):

@@ -26,6 +26,8 @@ class Settings(BaseSettings):
     rate_limit_per_minute: int = 6000  # per API key (or per client address when anonymous)
     rate_limit_burst: int = 200
     max_upload_bytes: int = 10 * 1024 * 1024
+    max_import_items: int = 20_000  # questions per import (a 10 MB file is read in < 15 s)
+    worker_memory_mb: int = 2048  # address space a stoppable worker may add (imports, builds)
     max_json_depth: int = 64
     request_timeout_seconds: float = 60.0  # time box of an expensive call (generate, build, …)
     header_timeout_seconds: float = 10.0  # a request's headers must arrive within this

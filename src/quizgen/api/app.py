@@ -58,7 +58,10 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
     settings = settings or get_settings()
     served = repo is None  # uvicorn's factory call; tests pass their own repository
     if repo is None:
+        from quizgen.api.limits import contain_temp_files
         from quizgen.bank.sql import SqlRepository
+
+        contain_temp_files(settings)
 
         repo = SqlRepository.from_url(settings.effective_database_url())
     app = QuizgenAPI(title="quizgen", version=__version__, description=DESCRIPTION,

@@ -143,7 +143,7 @@ def _is_json(scope: Scope) -> bool:
     for name, value in scope.get("headers", ()):
         if name == b"content-type":
             v = value.split(b";", 1)[0].strip().lower()
-            return v == b"application/json" or v.endswith(b"+json")
+            return bool(v == b"application/json" or v.endswith(b"+json"))
     return False
 
 

@@ -5,15 +5,19 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import functools
+import os
+import tempfile
 import threading
 import time
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, TypeVar
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from quizgen.db import fastjson
 from quizgen.errors import LimitExceeded, QuizgenError
+from quizgen.settings import Settings
 
 T = TypeVar("T")
 
@@ -130,6 +134,61 @@ def time_boxed(seconds: float, fn: Callable[..., T], *args: Any, **kwargs: Any) 
     except concurrent.futures.TimeoutError:
         future.cancel()
         raise Timeout(f"the operation took longer than {seconds:g} s") from None
+
+
+def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: int = 2048,
+                  max_result_bytes: int = 512 * 1024 * 1024) -> T:
+    """``fn(*args)`` in a forked worker with CPU and memory limits, killed at ``seconds``
+    (503, like :func:`time_boxed`, but the work stops instead of running on in a thread).
+
+    For work on user input that needs no database: reading an import, writing an export,
+    laying out a paper. A failure that is not a :class:`QuizgenError` is the input's fault
+    and reported as 422.
+    """
+    from quizgen.symbolic.sandbox import WorkerTimeout, run_limited
+
+    try:
+        result: T = run_limited(_reported, fn, *args, timeout_s=seconds, memory_mb=memory_mb,
+                                max_result_bytes=max_result_bytes)
+        return result
+    except WorkerTimeout:
+        raise Timeout(f"the operation took longer than {seconds:g} s and was stopped") from None
+
+
+def work_dir(settings: Settings) -> Path:
+    """Where requests keep temporary files: inside the data dir, never the system's /tmp."""
+    path = settings.data_dir / "tmp"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def contain_temp_files(settings: Settings) -> Path:
+    """Point every temporary file of this process (and of its children) into the data dir:
+    uploads spooled to disk, SQLite's temporary files, matplotlib's font cache, paper builds.
+    A server must not fill the machine's /tmp or write outside the dir it was given."""
+    tmp = work_dir(settings)
+    os.environ["TMPDIR"] = str(tmp)
+    os.environ["SQLITE_TMPDIR"] = str(tmp)
+    mpl = settings.cache_dir() / "matplotlib"
+    mpl.mkdir(parents=True, exist_ok=True)
+    os.environ["MPLCONFIGDIR"] = str(mpl)
+    tempfile.tempdir = str(tmp)
+    return tmp
+
+
+class WorkFailed(QuizgenError):
+    code = "unprocessable"
+    http_status = 422
+
+
+def _reported(fn: Callable[..., T], *args: Any) -> T:
+    try:
+        return fn(*args)
+    except (QuizgenError, MemoryError, RecursionError):
+        raise
+    except Exception as exc:  # in the worker: any other failure comes from the input
+        raise WorkFailed(f"the input could not be processed: {type(exc).__name__}: "
+                         f"{str(exc)[:200]}") from None
 
 
 class TokenBucket:

@@ -145,6 +145,21 @@ class MemoryRepository:
             self._banks[rec.id] = rec
             return rec
 
+    def create_bank_with_items(
+        self, name: str, title: str, owner_id: int, items: Sequence[NewItem], *,
+        author_id: int | None, visibility: str = "private", description: str = "",
+    ) -> BankRec:
+        with self._lock:
+            ids = [it.item_id for it in items]
+            if len(set(ids)) != len(ids):
+                raise ConflictError("conflicting write (already exists?)")
+            if author_id is not None and author_id not in self._users:
+                raise NotFoundError(f"no user with id {author_id}")
+            rec = self.create_bank(name, title, owner_id, visibility=visibility,
+                                   description=description)
+            self.add_items(rec.id, items, author_id=author_id)
+            return rec
+
     def get_bank(self, name: str) -> BankRec | None:
         return next((b for b in self._banks.values()
                      if b.name == name and b.id not in self._deleted_banks), None)

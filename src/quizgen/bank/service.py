@@ -304,9 +304,7 @@ class LoadSummary:
         return f"{self.added} added, {self.changed} changed, {self.unchanged} unchanged"
 
 
-def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
-               author_id: int | None) -> LoadSummary:
-    """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
+def _prepared(items: Iterable[Item]) -> list[NewItem]:
     prepared: list[NewItem] = []
     seen: set[str] = set()
     for item in items:
@@ -315,6 +313,13 @@ def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
             raise ConflictError(f"duplicate item id {ni.item_id!r}")
         seen.add(ni.item_id)
         prepared.append(ni)
+    return prepared
+
+
+def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
+               author_id: int | None) -> LoadSummary:
+    """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
+    prepared = _prepared(items)
     stored = repo.item_hashes(bank.id, [ni.item_id for ni in prepared])
     fresh: list[NewItem] = []
     changed = unchanged = 0
@@ -371,8 +376,10 @@ def import_into(bank: str, items: list[Item], *, repo: Repository | None = None)
     repo = repo or default_repository()
     rec = repo.get_bank(bank)
     owner = system_user(repo)
-    if rec is None:
-        rec = repo.create_bank(bank, bank, owner.id)
+    if rec is None:  # bank and items in one transaction: an interrupted import leaves none
+        prepared = _prepared(items)
+        repo.create_bank_with_items(bank, bank, owner.id, prepared, author_id=owner.id)
+        return LoadSummary(bank, len(prepared), 0, 0)
     return sync_items(repo, rec, items, owner.id)
 
 

@@ -435,6 +435,27 @@ class SqlRepository:
             s.flush()
             return _bank(row)
 
+    def create_bank_with_items(
+        self, name: str, title: str, owner_id: int, items: Sequence[NewItem], *,
+        author_id: int | None, visibility: str = "private", description: str = "",
+    ) -> BankRec:
+        """A new bank and its items in one transaction: a load that fails or is killed
+        midway leaves no bank behind."""
+        with self._write(self._bulk_engine) as s:
+            if s.scalar(select(BankRow.id).where(BankRow.name == name)) is not None:
+                raise ConflictError(f"bank {name!r} already exists")
+            now = utcnow()
+            row = BankRow(name=name, title=title, owner_id=owner_id, visibility=visibility,
+                          description=description, created=now, updated=now, deleted=False)
+            s.add(row)
+            s.flush()
+            conn = s.connection()
+            stamp: Any = now.strftime("%Y-%m-%d %H:%M:%S.%f") if conn.dialect.name == "sqlite" \
+                else now
+            if items:
+                self._add_items(s, conn, row.id, items, author_id, stamp)
+            return _bank(row)
+
     def get_bank(self, name: str) -> BankRec | None:
         with self._read() as s:
             row = s.scalar(select(BankRow).where(BankRow.name == name, BankRow.deleted.is_(False)))
@@ -718,7 +739,10 @@ class SqlRepository:
         expected_version: int | None = None,
     ) -> StoredItem:
         with self._write() as s:
-            row = self._item_row(s, bank_id, item_id)
+            # the row stays locked until COMMIT: concurrent edits of one item queue here (as
+            # SQLite's BEGIN IMMEDIATE makes them) instead of racing for the next version
+            row = s.scalar(select(ItemRow).where(ItemRow.bank_id == bank_id,
+                                                 ItemRow.item_id == item_id).with_for_update())
             if row is None or row.deleted:
                 raise NotFoundError(f"no item {item_id!r}")
             if expected_version is not None and expected_version != row.version:

@@ -34,15 +34,20 @@ def serve(
     log_level: Annotated[str, typer.Option(help="uvicorn log level.")] = "info",
 ) -> None:
     """Serve the REST API; the OpenAPI UI is at /docs."""
-    import uvicorn
-
+    from quizgen.api.limits import contain_temp_files
     from quizgen.settings import get_settings
 
-    prepare()
     settings = get_settings()
+    contain_temp_files(settings)  # first: before SQLite or matplotlib read their settings
+    import uvicorn
+
+    from quizgen.api.protocol import HTTP_PROTOCOL
+
+    prepare()
     info(f"data dir {settings.data_dir}; API docs at http://{host}:{port}/docs")
     uvicorn.run("quizgen.api.app:create_app", factory=True, host=host, port=port,
-                workers=workers, log_level=log_level, access_log=False, proxy_headers=False)
+                workers=workers, log_level=log_level, access_log=False, proxy_headers=False,
+                http=HTTP_PROTOCOL)
 
 
 def register(app: typer.Typer) -> None:

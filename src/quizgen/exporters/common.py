@@ -313,17 +313,52 @@ def source_line(el: Any) -> int:
     return line if isinstance(line, int) else 0
 
 
+class UsedIds(set[str]):
+    """The ids given out so far, with the next free ``-k`` suffix of each repeated id."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.next_suffix: dict[str, int] = {}
+
+
+def fresh_id(ident: str, used: set[str]) -> str:
+    """``ident``, or ``ident-2``, ``ident-3``… if taken; recorded in ``used``.
+
+    With :class:`UsedIds` each call costs O(1) amortised: 16,000 copies of one question take
+    16,000 steps, not 128 million (the counter of each repeated id is remembered). With a plain
+    set, the first free suffix is found by galloping and bisection, O(log n) per call.
+    """
+    if ident not in used:
+        used.add(ident)
+        return ident
+    counters = getattr(used, "next_suffix", None)
+    if counters is not None:
+        k = counters.get(ident, 2)
+        while f"{ident}-{k}" in used:
+            k += 1
+    else:
+        hi = 2
+        while f"{ident}-{hi}" in used:
+            hi *= 2
+        lo = hi // 2 if hi > 2 else 1  # ident-lo taken (or lo = 1: ident itself)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if f"{ident}-{mid}" in used:
+                lo = mid
+            else:
+                hi = mid
+        k = hi
+    new = f"{ident}-{k}"
+    used.add(new)
+    if counters is not None:
+        counters[ident] = k + 1
+    return new
+
+
 def unique_id(item: Item, seen: set[str]) -> Item:
     """``item`` with ``-2``, ``-3``… appended to its id if the id was already used; records it."""
-    if item.id not in seen:
-        seen.add(item.id)
-        return item
-    k = 2
-    while f"{item.id}-{k}" in seen:
-        k += 1
-    new_id = f"{item.id}-{k}"
-    seen.add(new_id)
-    return item.model_copy(update={"id": new_id})
+    new_id = fresh_id(item.id, seen)
+    return item if new_id == item.id else item.model_copy(update={"id": new_id})
 
 
 # ------------------------------------------------------------------ HTML → Markdown

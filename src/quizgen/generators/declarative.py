@@ -1224,12 +1224,19 @@ def shipped_files() -> list[Path]:
 
 def load_yaml_generators() -> list[DeclarativeGenerator]:
     """Every shipped YAML generator (``src/quizgen/generators/yaml/*.yaml``), sorted by id."""
-    gens = [load_yaml_generator(p, filename=_display_name(p), trusted=True) for p in shipped_files()]
+    gens = [_load_trusted(p) for p in shipped_files()]
     ids = [g.id for g in gens]
     dupes = sorted({i for i in ids if ids.count(i) > 1})
     if dupes:
         raise GenerationError(f"duplicate YAML generator ids: {dupes}")
     return sorted(gens, key=lambda g: g.id)
+
+
+def _load_trusted(path: Path) -> DeclarativeGenerator:
+    source, name = _read(path, _display_name(path))
+    gen = DeclarativeGenerator(_load_and_compile(source, name))
+    _smoke_test(gen)
+    return gen
 
 
 def _display_name(p: Path) -> str:

@@ -15,6 +15,7 @@ from quizgen.domain.ops import ensure_id
 from quizgen.errors import Location, Problem
 from quizgen.exporters.common import (
     MediaImportResult,
+    UsedIds,
     first_error,
     plain_to_markdown,
     unique_id,
@@ -33,7 +34,7 @@ class AikenImporter:
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
         text = read_text(data, filename=filename).lstrip("\ufeff")
         result = MediaImportResult()
-        seen: set[str] = set()
+        seen: set[str] = UsedIds()
         stem: list[str] = []
         options: list[tuple[str, str]] = []
         start = 0

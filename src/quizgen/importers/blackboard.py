@@ -18,6 +18,7 @@ from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
     MediaImportResult,
+    UsedIds,
     first_error,
     html_to_markdown,
     source_line,
@@ -75,7 +76,7 @@ def _tab_item(fields: list[str]) -> dict[str, Any] | str:
 
 
 def _read_tab(text: str, filename: str, result: MediaImportResult) -> None:
-    seen: set[str] = set()
+    seen: set[str] = UsedIds()
     for n, line in enumerate(text.split("\n"), 1):
         if not line.strip():
             continue
@@ -152,7 +153,7 @@ def _pool_item(q: etree._Element) -> dict[str, Any] | str:
 
 
 def _read_pool(root: etree._Element, filename: str, result: MediaImportResult) -> None:
-    seen: set[str] = set()
+    seen: set[str] = UsedIds()
     for q in root:
         if not isinstance(q.tag, str) or not q.tag.startswith("QUESTION_"):
             continue

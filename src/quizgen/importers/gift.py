@@ -24,6 +24,7 @@ from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
     HtmlImages,
     MediaImportResult,
+    UsedIds,
     first_error,
     html_to_markdown,
     media_name,
@@ -398,7 +399,8 @@ class GiftImporter:
     ) -> None:
         text = read_text(data, filename=filename).lstrip("\ufeff")
         category = ""
-        seen = {i.id for i in result.items}
+        seen = UsedIds()
+        seen.update(i.id for i in result.items)
         for line, raw, comments in _blocks(text):  # lines first, then escapes, as Moodle
             block_text = _escape(raw).strip()
             if block_text.startswith("$CATEGORY:"):

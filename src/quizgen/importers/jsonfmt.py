@@ -15,7 +15,7 @@ import pydantic
 from quizgen.domain import ITEM_LIST_ADAPTER, Item, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
-from quizgen.exporters.common import MediaImportResult, unique_id
+from quizgen.exporters.common import MediaImportResult, UsedIds, unique_id
 from quizgen.importers.registry import gc_paused, register
 from quizgen.importers.safexml import read_text
 
@@ -140,7 +140,7 @@ class JsonImporter:
                             Problem(f"items[{k}].{loc}: {err.get('msg', '')}",
                                     Location(filename, line))
                         )
-        seen: set[str] = set()
+        seen: set[str] = UsedIds()
         for k, item in numbered:
             given = item.id
             item = unique_id(ensure_id(item), seen)

@@ -22,6 +22,7 @@ from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
     MediaImportResult,
+    UsedIds,
     first_error,
     html_to_markdown_found,
     media_name,
@@ -399,7 +400,7 @@ class MoodleXmlImporter:
             raise ImportError_(f"{filename}: not Moodle XML (root element <{root.tag}>, not <quiz>)")
         result = MediaImportResult()
         topic = ""
-        seen: set[str] = set()
+        seen: set[str] = UsedIds()
         for q in root:
             if q.tag != "question":
                 continue

@@ -38,7 +38,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.errors import ImportError_, Location, Problem
-from quizgen.exporters.common import by_number_template
+from quizgen.exporters.common import UsedIds, by_number_template
 from quizgen.importers.qti_common import (
     MATHML_NAMESPACES,
     Image,
@@ -703,7 +703,7 @@ class Qti12Importer:
         root = parse_xml(data, filename=filename)
         _check_root(root, filename)
         n = _read_assessment(root, where=filename, member=Path(filename).name, archive=None,
-                             result=result, used=set(), shuffle_default=True)
+                             result=result, used=UsedIds(), shuffle_default=True)
         if not n:
             raise ImportError_(f"{filename}: the QTI 1.2 document holds no items")
         return result
@@ -715,7 +715,7 @@ class Qti12Importer:
 
     def read_archive(self, archive: Archive) -> QtiImportResult:
         result = QtiImportResult()
-        used: set[str] = set()
+        used: set[str] = UsedIds()
         members = [n for n in archive.names() if not is_junk(n)
                    and n.lower().endswith((".xml", ".qti", ".dat"))
                    and n.rsplit("/", 1)[-1] not in ("imsmanifest.xml", "assessment_meta.xml")]

@@ -37,6 +37,7 @@ from quizgen.domain.items import (
     TrueFalseItem,
 )
 from quizgen.errors import ImportError_, Location, Problem
+from quizgen.exporters.common import UsedIds
 from quizgen.importers.qti_common import (
     MarkdownWriter,
     QtiImportResult,
@@ -471,7 +472,7 @@ class ItemReader:
         dst = {attr(c, "identifier") or "": self.md_inline(c)
                for c in _kids(sets[1], "simpleAssociableChoice")}
         pairs: list[MatchPair] = []
-        used: set[str] = set()
+        used: set[str] = UsedIds()
         for value in decl.correct:
             a, _, b = value.partition(" ")
             if a in src and b in dst:
@@ -601,7 +602,7 @@ class Qti2Importer:
         kind = _check_root(root, filename)
         if kind == "assessmentItem":
             _read_item_root(root, where=filename, member=Path(filename).name, archive=None,
-                            result=result, used=set())
+                            result=result, used=UsedIds())
         else:
             raise ImportError_(f"{filename}: a QTI {kind} on its own holds no items; import the "
                                "whole package (zip or folder)")
@@ -615,7 +616,7 @@ class Qti2Importer:
 
     def read_archive(self, archive: Archive) -> QtiImportResult:
         result = QtiImportResult()
-        used: set[str] = set()
+        used: set[str] = UsedIds()
         seen = 0
         listed = _manifest_items(archive)
         listed_set = set(listed)

@@ -467,12 +467,9 @@ def _find_member(archive: Archive, src: str) -> str | None:
 
 
 def dedupe_id(ident: str, used: set[str]) -> str:
-    new, k = ident, 2
-    while new in used:
-        new = f"{ident}-{k}"
-        k += 1
-    used.add(new)
-    return new
+    from quizgen.exporters.common import fresh_id
+
+    return fresh_id(ident, used)
 
 
 def parse_float(text: str | None) -> float | None:

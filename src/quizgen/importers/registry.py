@@ -9,13 +9,13 @@ from __future__ import annotations
 import gc
 import importlib
 import threading
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
 from quizgen.domain.items import Item
-from quizgen.errors import NotFoundError, Problem
+from quizgen.errors import LimitExceeded, NotFoundError, Problem
 
 _MODULES = (
     "text",
@@ -33,13 +33,39 @@ _REGISTRY: dict[str, Importer] = {}
 _LOADED = False
 _LOADING = False
 _LOCK = threading.RLock()
+_item_cap: int | None = None  # set by a server's import worker (a process of its own)
+
+
+def cap_items(limit: int | None) -> None:
+    """Refuse, with :class:`LimitExceeded`, any import that yields more than ``limit`` items
+    (in this process; the server sets it in the worker that runs one import)."""
+    global _item_cap
+    _item_cap = limit
+
+
+class ItemList(list[Item]):
+    """An import's items: stops the import as soon as it passes the process's item cap, so
+    a file of a million tiny questions is refused in seconds instead of read to its end."""
+
+    def _check(self, extra: int) -> None:
+        if _item_cap is not None and len(self) + extra > _item_cap:
+            raise LimitExceeded(f"an import may hold at most {_item_cap} questions")
+
+    def append(self, item: Item) -> None:
+        self._check(1)
+        super().append(item)
+
+    def extend(self, items: Iterable[Item]) -> None:
+        items = list(items)
+        self._check(len(items))
+        super().extend(items)
 
 
 @dataclass
 class ImportResult:
     """What an import produced: the good items, every problem (error|warning|info), skips."""
 
-    items: list[Item] = field(default_factory=list)
+    items: list[Item] = field(default_factory=lambda: ItemList())
     problems: list[Problem] = field(default_factory=list)
     skipped: int = 0
 

@@ -13,6 +13,7 @@ import codecs
 import io
 import re
 import zipfile
+import zlib
 
 from lxml import etree
 
@@ -213,7 +214,7 @@ def read_zip(
     _check_size(data, filename, MAX_BYTES)
     try:
         zf = zipfile.ZipFile(io.BytesIO(data))
-    except zipfile.BadZipFile as exc:
+    except (zipfile.BadZipFile, zipfile.LargeZipFile, OSError, ValueError, EOFError) as exc:
         raise ImportError_(f"{filename}: not a readable zip file ({exc})") from None
     infos = zf.infolist()
     if len(infos) > max_members:
@@ -236,8 +237,13 @@ def read_zip(
             )
         if segs[0] == "__MACOSX" or segs[-1] == ".DS_Store":
             continue
-        with zf.open(info) as fh:
-            body = fh.read(info.file_size + 1)
+        try:
+            with zf.open(info) as fh:
+                body = fh.read(info.file_size + 1)
+        except (zipfile.BadZipFile, NotImplementedError, OSError, EOFError, ValueError,
+                zlib.error) as exc:  # a damaged or oddly compressed member
+            raise ImportError_(f"{filename}: zip member {info.filename!r} is corrupt ({exc})") \
+                from None
         if len(body) > info.file_size:
             raise ImportError_(f"{filename}: zip member {info.filename!r} is larger than declared")
         out[name] = body

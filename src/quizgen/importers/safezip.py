@@ -13,6 +13,7 @@ import io
 import posixpath
 import stat
 import zipfile
+import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -157,7 +158,8 @@ class SafeZip:
                         raise ImportError_(
                             f"{self.label}: member {name!r} unpacks past its declared size; refused"
                         )
-        except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
+        except (zipfile.BadZipFile, NotImplementedError, OSError, EOFError, ValueError,
+                zlib.error) as exc:
             raise ImportError_(f"{self.label}: member {name!r} is corrupt ({exc})") from None
         self._read_total += buf.tell()
         if self._read_total > self.limits.max_total_bytes:

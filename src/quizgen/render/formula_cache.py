@@ -301,6 +301,19 @@ def default_cache() -> FormulaCache:
     return _DEFAULT
 
 
+def _after_fork_in_child() -> None:
+    """A forked worker (a limited build) opens its own database connection: SQLite
+    connections must not cross a fork. The parent's object is dropped, not closed."""
+    global _DEFAULT
+    if _DEFAULT is not None:
+        old, _DEFAULT = _DEFAULT, FormulaCache(_DEFAULT.path)
+        _DEFAULT._memory = dict(old._memory)
+        _DEFAULT._scaled = dict(old._scaled)
+
+
+os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 def set_default_cache(cache: FormulaCache | None) -> None:
     """Replace the process-wide cache (benchmarks and tests)."""
     global _DEFAULT

@@ -13,6 +13,7 @@ cannot be parsed raises :class:`RenderError` — raw TeX is never printed.
 
 from __future__ import annotations
 
+import os
 import re
 import threading
 from dataclasses import dataclass
@@ -353,6 +354,10 @@ def split_lines(tex: str) -> list[str]:
 # --- layout ---------------------------------------------------------------------------------
 
 _LOCK = threading.Lock()
+# No thread may be inside the parser when a limited worker is forked (the worker would
+# inherit the lock held, and wait for it forever)
+os.register_at_fork(before=_LOCK.acquire, after_in_parent=_LOCK.release,
+                    after_in_child=_LOCK.release)
 
 
 @lru_cache(maxsize=1)

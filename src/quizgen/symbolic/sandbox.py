@@ -30,6 +30,10 @@ T = TypeVar("T")
 MAX_RESULT_BYTES = 32 * 1024 * 1024
 
 
+class WorkerTimeout(LimitExceeded):
+    """The limited worker passed its deadline and was killed."""
+
+
 def _address_space_bytes() -> int:
     """Current virtual size of this process (the child's memory limit is added on top)."""
     try:
@@ -85,6 +89,7 @@ def run_limited(
     *args: Any,
     timeout_s: float = 2.0,
     memory_mb: int = 512,
+    max_result_bytes: int = MAX_RESULT_BYTES,
     **kwargs: Any,
 ) -> T:
     """``fn(*args, **kwargs)`` in a forked child under time and memory limits.
@@ -122,18 +127,18 @@ def run_limited(
                 break
             chunks.append(chunk)
             size += len(chunk)
-            if size > MAX_RESULT_BYTES:
-                raise LimitExceeded(f"result larger than {MAX_RESULT_BYTES} bytes")
+            if size > max_result_bytes:
+                raise LimitExceeded(f"result larger than {max_result_bytes} bytes")
     finally:
         os.close(read_fd)
-        if timed_out or size > MAX_RESULT_BYTES:
+        if timed_out or size > max_result_bytes:
             try:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
         _, status = os.waitpid(pid, 0)
     if timed_out:
-        raise LimitExceeded(f"the computation took longer than {timeout_s:g} s and was stopped")
+        raise WorkerTimeout(f"the computation took longer than {timeout_s:g} s and was stopped")
     if not chunks:
         if os.WIFSIGNALED(status) and os.WTERMSIG(status) in (signal.SIGXCPU, signal.SIGKILL):
             raise LimitExceeded(f"the computation used more than {timeout_s:g} s of CPU")

@@ -6,6 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Response
 
+from quizgen.api.checks import require_typesettable
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response
 from quizgen.api.schemas import (
@@ -104,6 +105,7 @@ def add_item(
 ) -> Response:
     """Add an item (its id is derived from content if omitted); an existing id → 409."""
     rec = svc.bank_for_write(repo, caller, bank)
+    require_typesettable(item)
     ni = svc.new_item(item)
     if repo.get_item(rec.id, ni.item_id) is not None:
         from quizgen.errors import ConflictError

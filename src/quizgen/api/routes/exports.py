@@ -11,13 +11,14 @@ import io
 from fastapi import APIRouter, Response
 
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import time_boxed
+from quizgen.api.limits import run_stoppable
 from quizgen.api.schemas import ExportCreate, ExportPublic, FormatInfo, Formats
 from quizgen.bank import service as svc
 from quizgen.bank.catalog import BankCatalog
 from quizgen.bank.repository import DocRec, FileRec, Repository
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
+from quizgen.exporters.base import ExportOptions, ExportReport
 
 router = APIRouter(tags=["exports"])
 KIND = "export"
@@ -63,7 +64,6 @@ def _pinned(repo: Repository, caller: svc.Principal, body: ExportCreate) -> tupl
 
 @router.post("/v1/exports", response_model=ExportPublic, status_code=201)
 def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config) -> ExportPublic:
-    from quizgen.exporters.base import ExportOptions
     from quizgen.exporters.registry import get_exporter
 
     try:
@@ -73,16 +73,25 @@ def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config) -> Ex
     items, pins = _pinned(repo, user, body)
     opts = ExportOptions(strict=body.options.strict, category=body.options.category,
                          title=body.options.title)
-    buf = io.BytesIO()
-    report = time_boxed(cfg.request_timeout_seconds, exporter.export, items, buf, opts)
+    report, content = run_stoppable(cfg.request_timeout_seconds, _write, exporter.name, items,
+                                    opts, memory_mb=cfg.worker_memory_mb)
     name = f"export{exporter.extension}"
     doc = repo.add_doc(
         KIND, svc.require_user(user), "",
         {"format": exporter.name, "items": len(items), "filename": name,
          "warnings": [str(w) for w in report.warnings]},
-        pins=pins, files=[FileRec(name, exporter.media_type, buf.getvalue())],
+        pins=pins, files=[FileRec(name, exporter.media_type, content)],
     )
     return _public(doc)
+
+
+def _write(format_name: str, items: list[Item], opts: ExportOptions) -> tuple[ExportReport, bytes]:
+    """In the export worker (killed at the time box, its memory capped)."""
+    from quizgen.exporters.registry import get_exporter
+
+    buf = io.BytesIO()
+    report = get_exporter(format_name).export(items, buf, opts)
+    return report, buf.getvalue()
 
 
 @router.get("/v1/exports/{export_id}", response_model=ExportPublic)

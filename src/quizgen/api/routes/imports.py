@@ -3,17 +3,20 @@
 from __future__ import annotations
 
 import io
+import time
 import zipfile
 from typing import Annotated
 
 from fastapi import APIRouter, File, Form, UploadFile
 
+from quizgen.api.checks import typesettable
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import time_boxed
+from quizgen.api.limits import run_stoppable
 from quizgen.api.schemas import ImportPublic, ProblemOut
 from quizgen.bank import service as svc
 from quizgen.bank.repository import DocRec
 from quizgen.errors import LimitExceeded
+from quizgen.importers.registry import ImportResult
 
 router = APIRouter(prefix="/v1/imports", tags=["imports"])
 KIND = "import"
@@ -53,19 +56,32 @@ def create_import(
         if members > cfg.max_upload_members:
             raise LimitExceeded(f"archives are limited to {cfg.max_upload_members} members")
     name = (file.filename or "upload").replace("\\", "/").rsplit("/", 1)[-1][:200] or "upload"
-    result = time_boxed(cfg.request_timeout_seconds, importer.read, data, filename=name)
-    summary = svc.sync_items(repo, target, result.items, user.user_id)
+    start = time.monotonic()
+    result = run_stoppable(cfg.request_timeout_seconds, _read, importer.name, data, name,
+                           cfg.max_import_items, memory_mb=cfg.worker_memory_mb)
+    items, unset = typesettable(result.items, seconds=max(
+        1.0, cfg.request_timeout_seconds - (time.monotonic() - start)))
+    summary = svc.sync_items(repo, target, items, user.user_id)
     problems = [
         {"message": p.message, "file": p.location.file, "line": p.location.line,
          "severity": p.severity}
-        for p in result.problems[:1000]
+        for p in [*result.problems, *unset][:1000]
     ]
     doc = repo.add_doc(KIND, svc.require_user(user), "", {
         "format": importer.name, "bank": target.name, "added": summary.added,
-        "changed": summary.changed, "unchanged": summary.unchanged, "skipped": result.skipped,
+        "changed": summary.changed, "unchanged": summary.unchanged,
+        "skipped": result.skipped + len(unset),
         "problems": problems,
     })
     return _public(doc)
+
+
+def _read(format_name: str, data: bytes, name: str, cap: int) -> ImportResult:
+    """In the import worker: read the file, refusing it past ``cap`` items."""
+    from quizgen.importers.registry import cap_items, get_importer
+
+    cap_items(cap)
+    return get_importer(format_name).read(data, filename=name)
 
 
 @router.get("/{import_id}", response_model=ImportPublic)

@@ -7,6 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
+from quizgen.api.checks import require_typesettable
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response, page_response
 from quizgen.api.schemas import ItemPage, ItemPatch, ItemPublic, VersionList, VersionPublic
@@ -61,6 +62,7 @@ def update_item(ref: str, body: ItemPatch, repo: Repo, caller: User) -> Response
     bank = svc.bank_for_write(repo, caller, bank_name)
     _, stored = svc.item_for_read(repo, caller, ref)
     merged = svc.merge_item(svc.item_of(stored), body.changes)
+    require_typesettable(merged, "body.changes")
     updated = repo.update_item(bank.id, stored.item_id, svc.new_item(merged),
                                author_id=caller.user_id, expected_version=body.expected_version)
     return item_response(updated)

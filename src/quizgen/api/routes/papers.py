@@ -18,7 +18,7 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Response
 
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import time_boxed
+from quizgen.api.limits import run_stoppable, work_dir
 from quizgen.api.paperbuild import BuiltPaper, build
 from quizgen.api.schemas import PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
@@ -57,9 +57,10 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperP
     candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
     versions = {(name, item_id): vid for name, b in banks.items()
                 for item_id, vid in b.version_ids().items()}
-    with tempfile.TemporaryDirectory(prefix="quizgen-paper-") as tmp:
-        built: BuiltPaper = time_boxed(cfg.request_timeout_seconds, build, spec, candidates,
-                                       Path(tmp))
+    # built in a worker that is killed at the time box; its files are removed either way
+    with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(cfg)) as tmp:
+        built: BuiltPaper = run_stoppable(cfg.request_timeout_seconds, build, spec, candidates,
+                                          Path(tmp), memory_mb=cfg.worker_memory_mb)
     pins = [versions[key] for key in built.used if key in versions]
     files = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", c)
              for n, c in built.files.items()]
