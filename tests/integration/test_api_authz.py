@@ -53,6 +53,18 @@ class Ctx:
             assert r.status_code == 201
         return name
 
+    def fresh_gen(self) -> str:
+        """A new uploaded generator of Alice's, viewer-shared with Vic."""
+        gen_id = f"alice.g{next(_n)}"
+        r = self.api.client.post("/v1/generators", headers=self.api.h("alice"), json={
+            "source": YAML_GEN.read_text().replace("id: yaml.sho-period", f"id: {gen_id}")})
+        assert r.status_code == 201, r.text
+        vic = self.api.repo.user_by_name("vic")
+        doc = self.api.repo.doc_by_name("generator", gen_id)
+        assert vic is not None and doc is not None
+        self.api.repo.set_doc_share(doc.id, vic.id, "viewer")
+        return gen_id
+
 
 def make_ctx(api: Api) -> Ctx:
     c, h = api.client, api.h("alice")
@@ -97,6 +109,8 @@ def req(method: str, path: str, **kw: Any) -> Call:
         url = path
         if "{fresh}" in url:
             url = url.replace("{fresh}", ctx.fresh_bank())
+        if "{fresh_gen}" in url:
+            url = url.replace("{fresh_gen}", ctx.fresh_gen())
         for k in ("bank", "gen", "paper", "export", "imported", "token"):
             url = url.replace("{" + k + "}", getattr(ctx, k))
         response: httpx.Response = ctx.api.client.request(method, url, headers=h, **fields)
@@ -146,6 +160,8 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
                                                 f"id: up.g{next(_n)}")
                                        .replace("aliases: [yaml.sho-period]\n", "")}), ANY_USER),
     (("GET", "/v1/generators/{gen_id}"), req("GET", "/v1/generators/{gen}"), READ_KEY),
+    (("DELETE", "/v1/generators/{gen_id}"), req("DELETE", "/v1/generators/{fresh_gen}"),
+     PRIVATE),  # its owner (or an admin) only: a viewer gets 404 like everyone else
     (("POST", "/v1/generators/{gen_id}/variants"),
      req("POST", "/v1/generators/{gen}/variants", json=VARIANTS), READ_KEY),
     (("GET", "/v1/papers/example"), req("GET", "/v1/papers/example"), ANY_USER),

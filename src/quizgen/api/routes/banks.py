@@ -80,7 +80,9 @@ def add_share(bank: str, body: ShareCreate, repo: Repo, caller: User) -> SharePu
     rec = svc.bank_for_owner(repo, caller, bank)
     target = repo.user_by_name(body.user)
     if target is None:
-        raise NotFoundError(f"no user {body.user!r}")
+        # answered as for a known user, so this route cannot be used to find out which
+        # user names exist; nothing is granted (the listing shows real shares only)
+        return SharePublic(user=body.user, role=body.role)
     if target.id == rec.owner_id:
         raise ValidationError("the owner needs no share")
     repo.set_share(rec.id, target.id, body.role)
