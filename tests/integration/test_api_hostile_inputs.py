@@ -239,7 +239,8 @@ def test_every_export_of_accepted_extremes_succeeds(api: Api, bank: str) -> None
 def test_nan_and_infinity_in_figures_are_refused(api: Api, bank: str) -> None:
     for bad in ("NaN", "Infinity", "-Infinity", "1e300"):
         body = ('{"type": "essay", "stem": "s", "figure": {"width": 4, "height": 3, '
-                '"elements": [{"kind": "line", "start": [0, %s], "end": [1, 1]}]}}' % bad)
+                '"elements": [{"kind": "line", "start": [0, BAD], "end": [1, 1]}]}}'
+                ).replace("BAD", bad)
         r = raw(api, "POST", f"/v1/banks/{bank}/items", body)
         assert_4xx(r, 422)
         assert any("figure" in e["field"] for e in r.json()["errors"]), r.json()

@@ -28,6 +28,7 @@ from quizgen.errors import LimitExceeded, QuizgenError
 T = TypeVar("T")
 
 MAX_RESULT_BYTES = 32 * 1024 * 1024
+WORKER_NICENESS = 10
 
 
 class WorkerTimeout(LimitExceeded):
@@ -54,6 +55,8 @@ def _child(
 ) -> None:
     status = 1
     try:
+        # long or hostile work yields the CPU to the server's short requests
+        os.nice(WORKER_NICENESS)
         limit = _address_space_bytes() + memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         cpu = max(1, math.ceil(timeout_s))
