@@ -1119,6 +1119,7 @@ class SandboxedGenerator(Generator):
         self.trusted = False
         self.limits = (timeout_s, memory_mb)
         self.id = spec.id
+        self.aliases = tuple(spec.aliases)
         self.version = spec.version
         self.title = spec.title
         self.topic = spec.topic
