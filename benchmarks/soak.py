@@ -73,7 +73,8 @@ def _phase(base: str, key: str, seconds: float, clients: int, hostile: int) -> d
         (f"{base}/v1/generators/atwood.acceleration/variants", {"seed": 1, "count": 2}),
     ]
     sources = [(FIXTURES / "hostile-slow-solve.yaml").read_text(),
-               SHO.read_text().replace("id: yaml.sho-period", "id: soak.huge").replace(
+               SHO.read_text().replace("id: oscillator.period-declarative", "id: soak.huge")
+               .replace("aliases: [yaml.sho-period]\n", "").replace(
                    "distractors:", "constraints: ['exp(exp(exp(exp(1000)))) > 0']\n"
                                    "distractors:")]
 

@@ -57,7 +57,9 @@ class Ctx:
         """A new uploaded generator of Alice's, viewer-shared with Vic."""
         gen_id = f"alice.g{next(_n)}"
         r = self.api.client.post("/v1/generators", headers=self.api.h("alice"), json={
-            "source": YAML_GEN.read_text().replace("id: yaml.sho-period", f"id: {gen_id}")})
+            "source": YAML_GEN.read_text().replace("id: oscillator.period-declarative",
+                                                   f"id: {gen_id}")
+                                          .replace("aliases: [yaml.sho-period]\n", "")})
         assert r.status_code == 201, r.text
         vic = self.api.repo.user_by_name("vic")
         doc = self.api.repo.doc_by_name("generator", gen_id)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 import zipfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,7 +21,10 @@ from tests.integration.conftest import Api
 from tests.integration.test_api_hostile import assert_4xx
 
 SHIPPED_GEN = Path(__file__).resolve().parents[2] / "src/quizgen/generators/yaml"
-ATWOOD = (SHIPPED_GEN / "atwood-acceleration.yaml").read_text()
+ATWOOD = re.sub(r"^aliases: .*\n", "", re.sub(  # as an upload: no built-in's id or alias
+    r"^id: .*$", "id: yaml.atwood-acceleration",
+    (SHIPPED_GEN / "atwood-acceleration.yaml").read_text(), count=1, flags=re.M),
+    count=1, flags=re.M)
 LONE = "\\ud800"  # as JSON spells it
 
 
@@ -105,7 +109,8 @@ def test_generator_text_with_a_lone_surrogate_is_never_stored(api: Api) -> None:
                             headers=api.h("alice"))
         assert_4xx(r, 422)
         assert r.json()["detail"].startswith("p.yaml:"), r.json()
-        assert "surrogate" in r.json()["detail"]
+        detail = r.json()["detail"]  # refused by the YAML reader or by our text check
+        assert "surrogate" in detail or "invalid Unicode character escape" in detail, detail
     assert api.repo.doc_by_name("generator", "u.poison") is None
     r = api.client.get("/v1/generators", headers=api.h("alice"))
     assert r.status_code == 200

@@ -18,7 +18,9 @@ from tests.integration.test_api_hostile import assert_4xx
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures" / "generators"
 SHIPPED_GEN = Path(svc.__file__).resolve().parent.parent / "generators" / "yaml"
-SHO = (SHIPPED_GEN / "sho-period.yaml").read_text()
+SHO = (SHIPPED_GEN / "sho-period.yaml").read_text().replace(
+    "id: oscillator.period-declarative", "id: yaml.sho-period").replace(
+    "aliases: [yaml.sho-period]\n", "")  # an upload may not take a built-in's id or alias
 
 
 def no_children_left() -> bool:

@@ -169,13 +169,23 @@ def test_temporary_files_stay_in_the_data_dir(server: Server) -> None:
         s.sendall(b"POST /v1/imports HTTP/1.1\r\nHost: x\r\nauthorization: Bearer " +
                   server.key.encode() + b"\r\ncontent-type: multipart/form-data; boundary=b\r\n"
                   b"content-length: 9000000\r\n\r\n" + head + b"x" * 3_000_000)
-        time.sleep(0.5)
-        files = _open_files(server.proc.pid)
-    spooled = [f for f in files if f.startswith(str(server.data / "tmp"))]
+        end = time.monotonic() + TOTAL_S - 1
+        while True:  # keep the body coming (no idle pause) until the spool file shows
+            files = _open_files(server.proc.pid)
+            spooled = [f for f in files if f.startswith(str(server.data / "tmp"))]
+            if spooled or time.monotonic() > end:
+                break
+            s.sendall(b"x" * 10_000)
+            time.sleep(0.2)
     assert spooled, files
     assert not [f for f in files if f.startswith(str(server.system_tmp))], files
     # an item with a formula: matplotlib lays it out (and writes its font cache)
-    req = urllib.request.Request(server.url("/v1/banks/fine/items"), method="POST",
+    req = urllib.request.Request(server.url("/v1/banks"), method="POST",
+                                 data=json.dumps({"name": "formulas", "title": "F"}).encode(),
+                                 headers={"Authorization": f"Bearer {server.key}",
+                                          "Content-Type": "application/json"})
+    assert urllib.request.urlopen(req, timeout=10).status == 201
+    req = urllib.request.Request(server.url("/v1/banks/formulas/items"), method="POST",
                                  data=json.dumps({"type": "essay", "stem": "$x^2$"}).encode(),
                                  headers={"Authorization": f"Bearer {server.key}",
                                           "Content-Type": "application/json"})

@@ -171,7 +171,7 @@ def test_untrusted_generators_evaluate_only_in_the_worker(monkeypatch: pytest.Mo
     gen = load_yaml_generator(
         (FIXTURES / "good-inline.yaml").read_text(), filename="u.yaml", timeout_s=20
     )
-    assert calls == ["_compile_and_try"]
+    assert calls == ["_compile_untrusted", "_try_untrusted"]
     calls.clear()
     items = gen.generate_many(3, range(5))
     assert calls == ["_generate_in_worker"] and len(items) == 5

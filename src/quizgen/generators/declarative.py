@@ -1061,8 +1061,11 @@ def load_yaml_generator(
 
     warm_up()
     try:
-        compiled = run_limited(_compile_and_try, source, name,
+        compiled = run_limited(_compile_untrusted, source, name,
                                timeout_s=timeout_s, memory_mb=memory_mb)
+        # a second worker, with its own time limit: one variant of each form
+        run_limited(_try_untrusted, compiled, timeout_s=timeout_s * SMOKE_TEST_FACTOR,
+                    memory_mb=memory_mb)
     except LimitExceeded as exc:
         if exc.message.startswith(f"{name or '<input>'}:"):
             raise
@@ -1070,11 +1073,23 @@ def load_yaml_generator(
     return SandboxedGenerator(compiled, timeout_s=timeout_s, memory_mb=memory_mb)
 
 
-def _compile_and_try(source: str | bytes, name: str) -> CompiledSpec:
-    """In the limited worker: compile the document and generate one variant of each form."""
+SMOKE_TEST_FACTOR = 2.0
+
+
+def _try_untrusted(compiled: CompiledSpec) -> None:
+    try:
+        _smoke_test(DeclarativeGenerator(compiled))
+    except (QuizgenError, MemoryError, RecursionError):
+        raise
+    except Exception as exc:  # sympy or numeric failure on user input: the file's fault
+        raise _located(GenerationError, compiled.file, 0, "the generator cannot be compiled: "
+                       f"{type(exc).__name__}: {str(exc)[:200]}") from None
+
+
+def _compile_untrusted(source: str | bytes, name: str) -> CompiledSpec:
+    """In the limited worker: parse, solve and check the document."""
     try:
         compiled = _load_and_compile(source, name)
-        _smoke_test(DeclarativeGenerator(compiled))
     except (QuizgenError, MemoryError, RecursionError):
         raise
     except Exception as exc:  # sympy or numeric failure on user input: the file's fault

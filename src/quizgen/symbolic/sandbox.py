@@ -28,7 +28,7 @@ from quizgen.errors import LimitExceeded, QuizgenError
 T = TypeVar("T")
 
 MAX_RESULT_BYTES = 32 * 1024 * 1024
-WORKER_NICENESS = 10
+WORKER_NICENESS = 5
 
 
 class WorkerTimeout(LimitExceeded):
