@@ -239,6 +239,35 @@ def test_imported_letters_stay_literal_and_are_warned() -> None:
     assert any("letter" in p.message and p.severity == "warning" for p in result.problems)
 
 
+_MOODLE_FIXED = """<?xml version="1.0" encoding="UTF-8"?>
+<quiz><question type="multichoice"><name><text>q1</text></name>
+<questiontext format="html"><text>Pick one</text></questiontext>
+<generalfeedback format="html"><text>Unlike (b), (a) holds.</text></generalfeedback>
+<single>true</single><shuffleanswers>{shuffle}</shuffleanswers><answernumbering>abc</answernumbering>
+<answer fraction="100"><text>right</text></answer>
+<answer fraction="0"><text>wrong</text></answer>
+</question></quiz>"""
+
+
+def test_letters_in_a_question_that_keeps_its_order_become_references() -> None:
+    from quizgen.importers.registry import get_importer
+
+    fixed = get_importer("moodle-xml").read(_MOODLE_FIXED.format(shuffle=0).encode(),
+                                            filename="x.xml")
+    item = fixed.items[0]
+    assert item.shuffle is False  # type: ignore[union-attr]
+    text = item.explanation + item.general_feedback
+    assert "{{opt:2}}" in text and "{{opt:1}}" in text and "(b)" not in text
+    assert not any("letter" in p.message for p in fixed.problems)
+    assert "Unlike (b), (a) holds." in with_letters(item).explanation + with_letters(
+        item).general_feedback
+    shuffled = get_importer("moodle-xml").read(_MOODLE_FIXED.format(shuffle=1).encode(),
+                                               filename="x.xml")
+    item = shuffled.items[0]
+    assert "(b)" in item.explanation + item.general_feedback
+    assert any("letter" in p.message for p in shuffled.problems)
+
+
 def _pdf_text(data: bytes) -> str:
     from pypdf import PdfReader
 

@@ -214,3 +214,31 @@ def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
     texts += [(f"feedback of option {k + 1}", o.feedback) for k, o in enumerate(options)]
     return [(label, found, k) for label, text in texts
             for _, found, k in literal_letter_refs(text, len(options))]
+
+
+def _letters_to_refs(text: str, n_options: int) -> str:
+    out: list[str] = []
+    last = 0
+    for start, found, k in literal_letter_refs(text, n_options):
+        end = start + len(found)
+        # "(c)" becomes the reference itself; "option c" keeps its word before it
+        cut = start if found.startswith("(") else end - 1
+        out += (text[last:cut], f"{{{{opt:{k + 1}}}}}")
+        last = end
+    out.append(text[last:])
+    return "".join(out)
+
+
+def letters_as_refs(item: M) -> M:
+    """A choice item whose options keep their written order, with the letters in its
+    explanation and feedback turned into ``{{opt:N}}`` references (which print as letters)."""
+    options = item.__dict__.get("options") or []
+    n = len(options)
+    update: dict[str, Any] = {
+        "explanation": _letters_to_refs(getattr(item, "explanation", ""), n),
+        "general_feedback": _letters_to_refs(getattr(item, "general_feedback", ""), n),
+        "options": [o.model_copy(update={"feedback": _letters_to_refs(o.feedback, n)})
+                    for o in options],
+    }
+    return item.model_copy(update=update)
+

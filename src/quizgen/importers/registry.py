@@ -154,17 +154,27 @@ class _LetterCheck:
 
 
 def warn_letters(result: ImportResult, filename: str) -> ImportResult:
-    """Append a warning per option letter in an imported item's explanation or feedback."""
-    from quizgen.domain.option_refs import explained_by_letter
+    """Warn per option letter in an imported item's explanation or feedback.
+
+    Where the item keeps its options in the order written (``shuffle`` off, as in a Moodle
+    question with shuffled answers off), a letter names a position for good: it becomes the
+    reference ``{{opt:N}}``, which prints that letter again, and needs no warning.
+    """
+    from quizgen.domain.option_refs import explained_by_letter, letters_as_refs
     from quizgen.errors import Location
 
+    items = []
     for item in result.items:
+        if getattr(item, "shuffle", True) is False and explained_by_letter(item):
+            item = letters_as_refs(item)
+        items.append(item)
         line = item.source.line if item.source is not None and item.source.line else 0
         for label, found, k in explained_by_letter(item):
             result.problems.append(Problem(
                 f"item {item.id or '?'}: {label} names an option by its letter {found!r}; kept "
                 f"as imported, but shuffled options move: write {{{{opt:{k + 1}}}}} instead",
                 Location(filename, line), "warning"))
+    result.items[:] = items
     return result
 
 
