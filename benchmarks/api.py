@@ -167,11 +167,15 @@ def serve(args: list[str], env: dict[str, str], cwd: Path | None = None) -> tupl
         [sys.executable, "-m", "uvicorn", *args, "--host", "127.0.0.1", "--port", str(port),
          "--workers", "1", "--no-access-log", "--log-level", "warning"], env=env, cwd=cwd)
     base = f"http://127.0.0.1:{port}"
-    for _ in range(100):
+    deadline = time.monotonic() + 180  # a loaded machine takes a while to import the app
+    while True:
         try:
             urllib.request.urlopen(base + "/healthz", timeout=1).read()
             break
         except OSError:
+            if server.poll() is not None or time.monotonic() > deadline:
+                server.kill()
+                raise SystemExit(f"uvicorn {args[0]} did not start") from None
             time.sleep(0.2)
     return server, base
 
