@@ -4,9 +4,9 @@
 read) becomes ``search_main`` (the words of the stem and options) and ``search_more`` (the
 explanation, feedback, topic and tags), filled from each item's current version. SQLite gets
 two FTS5 tables (both columns; the first alone), external content ``items``, with the triggers
-that keep them in step,
-and the ``search_pending`` table of bulk-loaded key ranges not yet indexed; PostgreSQL a
-stored generated ``tsvector`` (weights A and B) with a GIN index. The SQL and the word rule
+that keep them in step, and the ``search_pending`` table of bulk-loaded key ranges not yet
+indexed; PostgreSQL two stored generated ``tsvector`` columns (both, weights A and B; the
+first alone) with GIN indexes. The SQL and the word rule
 are copied here as they were at this revision (``quizgen.bank.searchindex`` and
 ``quizgen.bank.fulltext``; the migration tests compare them); downgrade restores
 ``search_text`` computed as the previous release did.
@@ -69,8 +69,13 @@ PG_DDL = (
     "setweight(to_tsvector('simple'::regconfig, search_main), 'A') || "
     "setweight(to_tsvector('simple'::regconfig, search_more), 'B')) STORED",
     "CREATE INDEX ix_items_search_vector ON items USING gin (search_vector)",
+    "ALTER TABLE items ADD COLUMN search_main_vector tsvector GENERATED ALWAYS AS ("
+    "to_tsvector('simple'::regconfig, search_main)) STORED",
+    "CREATE INDEX ix_items_search_main_vector ON items USING gin (search_main_vector)",
 )
 PG_DROP = (
+    "DROP INDEX IF EXISTS ix_items_search_main_vector",
+    "ALTER TABLE items DROP COLUMN IF EXISTS search_main_vector",
     "DROP INDEX IF EXISTS ix_items_search_vector",
     "ALTER TABLE items DROP COLUMN IF EXISTS search_vector",
 )

@@ -172,10 +172,11 @@ def _index_objects(url: str) -> dict[str, object]:
             column = conn.exec_driver_sql(
                 "SELECT data_type, generation_expression FROM information_schema.columns "
                 "WHERE table_schema = current_schema() AND table_name = 'items' "
-                "AND column_name = 'search_vector'").all()
+                "AND column_name IN ('search_vector', 'search_main_vector') "
+                "ORDER BY column_name").all()
             index = conn.exec_driver_sql(
                 "SELECT replace(indexdef, current_schema() || '.', '') FROM pg_indexes WHERE schemaname = current_schema() "
-                "AND indexname = 'ix_items_search_vector'").all()
+                "AND indexname LIKE 'ix_items_search%%' ORDER BY indexname").all()
             return {"column": column, "index": index}
     finally:
         engine.dispose()

@@ -150,12 +150,13 @@ def _ts_term(term: Term, weight: str = "") -> str:
 
 
 def pg_tsquery(query: TextQuery, tier: int) -> str:
-    """The ``to_tsquery('simple', …)`` text of one tier (weight A: stem and options)."""
+    """The ``to_tsquery('simple', …)`` text of one tier: tier 0 for the vector of the stem and
+    options alone, tiers 1 and 2 for the weighted vector of both (A: stem and options)."""
     every = "(" + " & ".join(_ts_term(t) for t in query.terms) + ")"
     all_main = "(" + " & ".join(_ts_term(t, "A") for t in query.terms) + ")"
     any_main = "(" + " | ".join(_ts_term(t, "A") for t in query.terms) + ")"
     if tier == 0:
-        return all_main
+        return every
     if tier == 1:
         return f"{every} & {any_main} & !{all_main}"
     return f"{every} & !{any_main}"

@@ -16,9 +16,12 @@ transaction for a small load, after the commit on a background thread for a larg
 (:class:`SearchIndexer`). A text search that finds a range still pending indexes it first,
 so no search ever misses a committed item; a crash leaves the range recorded, not lost.
 
-**PostgreSQL**: a stored generated ``tsvector`` column (weight A for ``search_main``, B for
-``search_more``, the ``simple`` configuration: no stemming, no stop words) with a GIN index:
-the server computes it on every insert and update, ``COPY`` included.
+**PostgreSQL**: stored generated ``tsvector`` columns with GIN indexes, in the ``simple``
+configuration (no stemming, no stop words): ``search_vector`` (weight A for ``search_main``,
+B for ``search_more``) and ``search_main_vector`` (the stem and options alone, for tier 0:
+the planner's statistics know nothing of weights, and took a word found only in
+explanations for a common one); the server computes them on every insert and update,
+``COPY`` included.
 
 Neither is an ORM table or column, so :func:`include_name` keeps them out of Alembic's
 comparison with the models; migration 0004 creates the same objects (a test compares them).
@@ -41,7 +44,8 @@ FTS_TABLE = "items_fts"
 FTS_MAIN_TABLE = "items_fts_main"
 PENDING_TABLE = "search_pending"
 PG_COLUMN = "search_vector"
-PG_INDEX = "ix_items_search_vector"
+PG_MAIN_COLUMN = "search_main_vector"
+PG_INDEXES = ("ix_items_search_vector", "ix_items_search_main_vector")
 INDEX_LATER_AFTER = 2_000  # bulk loads at least this large are indexed after their commit
 INDEX_CHUNK = 20_000  # rows per indexing transaction (writers wait at most one chunk)
 
@@ -81,8 +85,13 @@ PG_DDL = (
     "setweight(to_tsvector('simple'::regconfig, search_main), 'A') || "
     "setweight(to_tsvector('simple'::regconfig, search_more), 'B')) STORED",
     "CREATE INDEX ix_items_search_vector ON items USING gin (search_vector)",
+    "ALTER TABLE items ADD COLUMN search_main_vector tsvector GENERATED ALWAYS AS ("
+    "to_tsvector('simple'::regconfig, search_main)) STORED",
+    "CREATE INDEX ix_items_search_main_vector ON items USING gin (search_main_vector)",
 )
 PG_DROP = (
+    "DROP INDEX IF EXISTS ix_items_search_main_vector",
+    "ALTER TABLE items DROP COLUMN IF EXISTS search_main_vector",
     "DROP INDEX IF EXISTS ix_items_search_vector",
     "ALTER TABLE items DROP COLUMN IF EXISTS search_vector",
 )
@@ -110,9 +119,10 @@ def include_name(name: str | None, type_: str, parent_names: Any) -> bool:
     if type_ == "table":
         return not (name == PENDING_TABLE or (name or "").startswith(FTS_TABLE))
     if type_ == "column":
-        return not (name == PG_COLUMN and parent_names.get("table_name") == "items")
+        return not (name in (PG_COLUMN, PG_MAIN_COLUMN)
+                    and parent_names.get("table_name") == "items")
     if type_ == "index":
-        return name != PG_INDEX
+        return name not in PG_INDEXES
     return True
 
 

@@ -89,6 +89,7 @@ from quizgen.bank.searchindex import (
     FTS_TABLE,
     INDEX_LATER_AFTER,
     PG_COLUMN,
+    PG_MAIN_COLUMN,
     SearchIndexer,
     has_pending,
     index_pending,
@@ -107,7 +108,8 @@ SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 SQLITE_MMAP_BYTES = 1 << 30
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 IDS_PER_QUERY = 500  # item ids per IN (...) lookup
-PG_ANALYZED_ITEM_COLUMNS = "pk, bank_id, item_id, version_id, topic, type, difficulty, bloom, deleted"
+PG_ANALYZED_ITEM_COLUMNS = ("pk, bank_id, item_id, version_id, topic, type, difficulty, bloom, "
+                            "deleted, search_vector, search_main_vector")
 _WRITE = "quizgen_write"
 _NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
 _NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpointed later
@@ -947,7 +949,8 @@ class SqlRepository:
             stmt = stmt.select_from(fts).join(ItemRow, ItemRow.pk == fts.c.rowid).where(
                 literal_column(name).op("MATCH")(bindparam("fts", "")))
         elif text_search:
-            stmt = stmt.where(literal_column(f"items.{PG_COLUMN}").op("@@")(func.to_tsquery(
+            vector = PG_MAIN_COLUMN if main else PG_COLUMN
+            stmt = stmt.where(literal_column(f"items.{vector}").op("@@")(func.to_tsquery(
                 literal_column("'simple'::regconfig"), bindparam("fts", ""))))
         if ntags and not text_search:
             t0 = aliased(ItemTag, name="t0")
