@@ -143,20 +143,16 @@ def fts5_match(query: TextQuery, tier: int) -> str:
 # ---------------------------------------------------------------- PostgreSQL tsquery
 
 
-def _ts_term(term: Term, weight: str = "") -> str:
+def _ts_term(term: Term) -> str:
     quoted = "'" + term.word.replace("\\", "\\\\").replace("'", "''") + "'"
-    suffix = ("*" if term.prefix else "") + weight
-    return f"{quoted}:{suffix}" if suffix else quoted
+    return quoted + ":*" if term.prefix else quoted
 
 
-def pg_tsquery(query: TextQuery, tier: int) -> str:
-    """The ``to_tsquery('simple', …)`` text of one tier: tier 0 for the vector of the stem and
-    options alone, tiers 1 and 2 for the weighted vector of both (A: stem and options)."""
-    every = "(" + " & ".join(_ts_term(t) for t in query.terms) + ")"
-    all_main = "(" + " & ".join(_ts_term(t, "A") for t in query.terms) + ")"
-    any_main = "(" + " | ".join(_ts_term(t, "A") for t in query.terms) + ")"
-    if tier == 0:
-        return every
-    if tier == 1:
-        return f"{every} & {any_main} & !{all_main}"
-    return f"{every} & !{any_main}"
+def pg_tsqueries(query: TextQuery) -> tuple[str, str]:
+    """The ``to_tsquery('simple', …)`` texts (every word, any word) a tier combines: tier 0,
+    the stem-and-options vector matches every word; tier 1, the full vector matches every
+    word and the first some but not all; tier 2, the full vector every word, the first none.
+    Plain predicates, no weights: the planner's statistics estimate them (a weighted or
+    negated query was estimated at one row and read 100k for a common word)."""
+    terms = [_ts_term(t) for t in query.terms]
+    return " & ".join(terms), " | ".join(terms)

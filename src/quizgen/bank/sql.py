@@ -44,7 +44,7 @@ from sqlalchemy.sql import column, text
 from sqlalchemy.sql import table as sql_table
 from sqlalchemy.sql.elements import ColumnElement
 
-from quizgen.bank.fulltext import fts5_match, parse_query, pg_tsquery
+from quizgen.bank.fulltext import fts5_match, parse_query, pg_tsqueries
 from quizgen.bank.itemdoc import SQLITE_ITEM_JSON, stored_item_json
 from quizgen.bank.models import (
     ApiKey,
@@ -837,15 +837,18 @@ class SqlRepository:
         sqlite = self.engine.dialect.name == "sqlite"
         if sqlite and self._indexer is not None and has_pending(self._sqlite_reader()):
             self._indexer.catch_up()  # a bulk load's rows, not yet indexed
-        to_text = fts5_match if sqlite else pg_tsquery
+        every, anyone = pg_tsqueries(text_query)
         found: list[Any] = []
         tiers: list[int] = []
         for tier in text_query.tiers:
             if tier < first_tier:
                 continue
-            values.update(lim=limit + 1 - len(found), fts=to_text(text_query, tier),
-                          after=after if tier == first_tier else 0)
-            rows = self._run_search((*shape, True, tier == 0), values)
+            values.update(lim=limit + 1 - len(found), after=after if tier == first_tier else 0)
+            if sqlite:
+                values["fts"] = fts5_match(text_query, tier)
+            else:
+                values.update(fts=every, fts_any=anyone)
+            rows = self._run_search((*shape, True, tier), values)
             found.extend(rows)
             tiers.extend([tier] * len(rows))
             if len(found) > limit:
@@ -906,9 +909,26 @@ class SqlRepository:
             sql, names, consts = self._search_sql(conn, shape)
             values = {**consts, **values}
             params = tuple(values[n] for n in names) if names is not None else values
-            raw = conn.exec_driver_sql(sql, params).all()
+            if shape[7] and conn.dialect.name == "postgresql":
+                raw = self._unprepared(conn, sql, params)
+            else:
+                raw = conn.exec_driver_sql(sql, params).all()
             conn.rollback()
         return raw
+
+    def _unprepared(self, conn: Connection, sql: str, params: Any) -> Sequence[Any]:
+        """A text search on PostgreSQL, planned for its own words: psycopg prepares a
+        statement after five runs, and its generic plan, blind to the words, read every item
+        by key for a rare one (1.5-2 s instead of milliseconds at 100k items)."""
+        raw = conn.connection.driver_connection
+        assert raw is not None
+        try:
+            with raw.cursor() as cur:
+                cur.execute(sql, params, prepare=False)
+                rows: Sequence[Any] = cur.fetchall()
+                return rows
+        except self._dbapi_error as exc:  # as SQLAlchemy would raise it
+            raise DBAPIError.instance(sql, params, exc, self._dbapi_error) from exc
 
     def _sqlite_reader(self) -> Any:
         """This thread's own SQLite connection for searches, detached from the pool (it is
@@ -926,7 +946,7 @@ class SqlRepository:
         cached = self._sql_cache.get(shape)
         if cached is not None:
             return cached
-        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after, main = shape
+        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after, tier = shape
         sqlite = conn.dialect.name == "sqlite"
         reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
                   else Reader(user_id=-1))
@@ -943,15 +963,22 @@ class SqlRepository:
         stmt = select(ItemRow.pk, literal_column(SQLITE_ITEM_JSON)) if rendered \
             else select(*_ITEM_COLS)
         if text_search and sqlite:  # tier 0 reads the index of the stem and options alone
-            name = FTS_MAIN_TABLE if main else FTS_TABLE
+            name = FTS_MAIN_TABLE if tier == 0 else FTS_TABLE
             fts = sql_table(name, column("rowid"))
             order = fts.c.rowid
             stmt = stmt.select_from(fts).join(ItemRow, ItemRow.pk == fts.c.rowid).where(
                 literal_column(name).op("MATCH")(bindparam("fts", "")))
-        elif text_search:
-            vector = PG_MAIN_COLUMN if main else PG_COLUMN
-            stmt = stmt.where(literal_column(f"items.{vector}").op("@@")(func.to_tsquery(
-                literal_column("'simple'::regconfig"), bindparam("fts", ""))))
+        elif text_search:  # see fulltext.pg_tsqueries
+            def vector_matches(vector: str, words: str) -> Any:
+                return literal_column(f"items.{vector}").op("@@")(func.to_tsquery(
+                    literal_column("'simple'::regconfig"), bindparam(words, "")))
+
+            stmt = stmt.where(vector_matches(PG_MAIN_COLUMN if tier == 0 else PG_COLUMN, "fts"))
+            if tier == 1:
+                stmt = stmt.where(vector_matches(PG_MAIN_COLUMN, "fts_any"),
+                                  ~vector_matches(PG_MAIN_COLUMN, "fts"))
+            elif tier == 2:
+                stmt = stmt.where(~vector_matches(PG_MAIN_COLUMN, "fts_any"))
         if ntags and not text_search:
             t0 = aliased(ItemTag, name="t0")
             order, bank_col = t0.item_pk, t0.bank_id
