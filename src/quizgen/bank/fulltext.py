@@ -43,27 +43,36 @@ _WORD = re.compile(r"[^\W_]+")
 def words(text: str) -> list[str]:
     """The searchable words of ``text``: letter/digit runs, diacritics and case folded."""
     if not text.isascii():
-        text = "".join(c for c in unicodedata.normalize("NFKD", text)
-                       if not unicodedata.combining(c))
+        folded = unicodedata.normalize("NFKD", text)
+        if folded != text:  # only then are there marks to drop (a dash or θ has none)
+            text = "".join(c for c in folded if not unicodedata.combining(c))
     return _WORD.findall(text.lower())
 
 
 def field_text(parts: Iterable[str]) -> str:
-    """The indexed column: the words of ``parts``, space-separated."""
-    return " ".join(w for part in parts if part for w in words(part))
+    """The indexed column: the words of ``parts``, space-separated (one pass over them all:
+    this runs for every stored item)."""
+    return " ".join(words(" ".join(p for p in parts if p)))
 
 
 def search_fields(item: Any) -> tuple[str, str]:
-    """(stem and options, the rest) of an item: the two ranked columns."""
+    """(stem and options, the rest) of an item: the two ranked columns. Fields are looked up
+    by the item's declared fields, not ``getattr`` with a default: a missing attribute of a
+    pydantic model raises inside, and cost more than the words themselves."""
+    declared = type(item).model_fields
     main = [item.stem]
     more = [item.explanation, item.general_feedback, item.topic, *item.tags]
-    for option in getattr(item, "options", None) or ():
-        main.append(option.text)
-        more.append(option.feedback)
-    pairs = getattr(getattr(item, "answer", None), "pairs", None)
-    for pair in pairs or ():
-        main.extend((pair.prompt, pair.match))
-    more.extend(getattr(item, name, "") for name in ("feedback_true", "feedback_false"))
+    if "options" in declared:
+        for option in item.options:
+            main.append(option.text)
+            more.append(option.feedback)
+    if item.type == "matching":
+        for pair in item.answer.pairs:
+            main.append(pair.prompt)
+            main.append(pair.match)
+    if "feedback_true" in declared:
+        more.append(item.feedback_true)
+        more.append(item.feedback_false)
     return field_text(main), field_text(more)
 
 
