@@ -116,8 +116,14 @@ def _html(text: str, *, inline: bool = False, canvas: bool = False) -> str:
 def semantic(item: Any, fmt: str) -> dict[str, Any]:
     """What format ``fmt`` is documented to hold of ``item``, in a comparable form.
 
-    Text is compared as rendered HTML (Markdown has many spellings of the same text).
+    Text is compared as rendered HTML (Markdown has many spellings of the same text), with
+    option references printed as the letters of the item's own order: an importer turns a
+    letter of a question that keeps its order into the reference that prints it.
     """
+    from quizgen.domain.option_refs import item_has_refs, with_letters
+
+    if item_has_refs(item):
+        item = with_letters(item)
     canvas = fmt == "canvas-qti"
     v2 = fmt in ("qti21", "qti30")
 

@@ -19,7 +19,7 @@ from quizgen.bank.repository import ItemQuery, Reader, Repository
 from quizgen.bank.sql import SqlRepository
 from tests.integration.test_storage_contract import make_item, setup_bank
 
-NASTY = ['He said "x" \\ y', "line\nbreak\ttab\r\x01\x1f", "é ∂ θ — 𝔼 $\\frac{1}{2}$",
+NASTY = ['He said "x" \\ y', "line\nbreak\ttab\r\x7f\u2028\u0085", "é ∂ θ — 𝔼 $\\frac{1}{2}$",
          "</script><b>&amp;", "ends with a quote\""]
 
 

@@ -19,8 +19,13 @@ from quizgen.domain import (
 )
 
 # Text as authors and importers produce it: any printable or whitespace character, including
-# LaTeX, YAML-significant punctuation, quotes, tabs, newlines, and non-ASCII letters.
-_chars = st.characters(codec="utf-8", exclude_characters="\x00")
+# LaTeX, YAML-significant punctuation, quotes, tabs, newlines, and non-ASCII letters; not the
+# characters an item refuses (XML 1.0's forbidden controls, U+FFFE/U+FFFF: domain.limits).
+_chars = st.characters(
+    codec="utf-8",
+    exclude_characters="".join(chr(c) for c in [*range(0x09), 0x0B, 0x0C, *range(0x0E, 0x20),
+                                                0xFFFE, 0xFFFF]),
+)
 _text = st.text(_chars, max_size=60)
 _nonblank = _text.filter(lambda s: s.strip() != "")
 _latexish = st.sampled_from(
@@ -48,7 +53,7 @@ _latexish = st.sampled_from(
 _stem = st.one_of(_nonblank, _latexish)
 _slug = st.from_regex(r"[a-z][a-z0-9-]{0,8}", fullmatch=True)
 _topic = st.lists(_slug, min_size=0, max_size=3).map("/".join)
-_finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+_finite = st.floats(-1e100, 1e100, allow_nan=False, allow_infinity=False, width=64)  # domain.limits
 
 
 def _distinct_texts(n_min: int = 2, n_max: int = 5) -> st.SearchStrategy[list[str]]:
