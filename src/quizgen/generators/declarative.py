@@ -654,21 +654,15 @@ def _params_of(compiled: CompiledSpec) -> tuple[Param, ...]:
     )
 
 
-class DeclarativeGenerator(Generator):
-    """A :class:`Generator` driven by a compiled YAML document."""
+class _Described(Generator):
+    """A generator whose description (id, title, parameters…) is read off a compiled spec."""
 
-    def __init__(
-        self,
-        compiled: CompiledSpec,
-        *,
-        trusted: bool = True,
-        timeout_s: float = UNTRUSTED_TIMEOUT_S,
-        memory_mb: int = UNTRUSTED_MEMORY_MB,
-    ) -> None:
+    compiled: CompiledSpec
+    answer_unit: str
+
+    def _describe(self, compiled: CompiledSpec) -> None:
         spec = compiled.spec
         self.compiled = compiled
-        self.trusted = trusted
-        self.limits = (timeout_s, memory_mb)  # for rendering untrusted templates
         self.id = spec.id
         self.aliases = tuple(spec.aliases)
         self.version = spec.version
@@ -680,6 +674,23 @@ class DeclarativeGenerator(Generator):
         self.forms = tuple(dict.fromkeys(spec.forms))
         self.answer_unit = spec.answer.unit
         self.params = _params_of(compiled)
+
+
+class DeclarativeGenerator(_Described):
+    """A :class:`Generator` driven by a compiled YAML document."""
+
+    def __init__(
+        self,
+        compiled: CompiledSpec,
+        *,
+        trusted: bool = True,
+        timeout_s: float = UNTRUSTED_TIMEOUT_S,
+        memory_mb: int = UNTRUSTED_MEMORY_MB,
+    ) -> None:
+        spec = compiled.spec
+        self._describe(compiled)
+        self.trusted = trusted
+        self.limits = (timeout_s, memory_mb)  # for rendering untrusted templates
         self._param_by_name = {p.name: p for p in self.params}
         self._shown_cache: dict[tuple[str, float], tuple[str, str]] = {}
         self._last = threading.local()  # the solution sample() just found, reused by solve()
@@ -1114,7 +1125,7 @@ def _audit_in_worker(compiled: CompiledSpec, seed: int, index: int, form: Form) 
     return DeclarativeGenerator(compiled).audit(seed, index, form)
 
 
-class SandboxedGenerator(Generator):
+class SandboxedGenerator(_Described):
     """An uploaded (untrusted) generator.
 
     Its description (id, title, parameters…) lives in this process; everything that
@@ -1129,21 +1140,9 @@ class SandboxedGenerator(Generator):
 
     def __init__(self, compiled: CompiledSpec, *, timeout_s: float = UNTRUSTED_TIMEOUT_S,
                  memory_mb: int = UNTRUSTED_MEMORY_MB) -> None:
-        spec = compiled.spec
-        self.compiled = compiled
+        self._describe(compiled)
         self.trusted = False
         self.limits = (timeout_s, memory_mb)
-        self.id = spec.id
-        self.aliases = tuple(spec.aliases)
-        self.version = spec.version
-        self.title = spec.title
-        self.topic = spec.topic
-        self.difficulty = spec.difficulty
-        self.bloom = spec.bloom
-        self.tags = tuple(spec.tags)
-        self.forms = tuple(dict.fromkeys(spec.forms))
-        self.answer_unit = spec.answer.unit
-        self.params = _params_of(compiled)
 
     def _limited(self, fn: Callable[..., Any], *args: Any, n: int = 1) -> Any:
         from quizgen.symbolic.sandbox import run_limited
