@@ -30,6 +30,7 @@ _COMMAND_MODULES = (
     "generators_cmd",
     "paper_cmd",
     "export_cmd",
+    "mark_cmd",
     "db_cmd",
     "serve_cmd",
     "user_cmd",

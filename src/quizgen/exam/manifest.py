@@ -27,6 +27,7 @@ class CopyOption(_Model):
     option_id: str = Field(default="", description="The option's id or its position in the item.")
     fraction: float = Field(default=0.0, description="Share of the marks, in percent (item's own).")
     misconception: str | None = None
+    text: str | None = Field(default=None, description="The option as printed (feedback PDF).")
 
 
 class NumericKey(_Model):
@@ -59,6 +60,9 @@ class CopyQuestion(_Model):
     numeric: NumericKey | None = None
     matching: tuple[MatchRow, ...] = ()
     hand_max: int | None = Field(default=None, description="Highest score a marker can bubble.")
+    stem: str | None = Field(default=None, description="The question as printed (feedback PDF).")
+    answer_text: str | None = Field(default=None, description="The key in words, as printed.")
+    solution: str | None = Field(default=None, description="Worked solution of this variant.")
 
 
 class ExamCopy(_Model):
