@@ -31,6 +31,7 @@ _COMMAND_MODULES = (
     "paper_cmd",
     "export_cmd",
     "mark_cmd",
+    "analyse_cmd",
     "db_cmd",
     "serve_cmd",
     "user_cmd",
