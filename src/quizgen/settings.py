@@ -35,6 +35,10 @@ class Settings(BaseSettings):
     body_timeout_seconds: float = 60.0  # a whole request body must arrive within this
     student_link_max_hours: float = 90 * 24
     max_page_size: int = 200
+    session_hours: float = 12.0  # a web sign-in lasts this long
+    session_secret: str = ""  # empty → a random secret kept in data_dir/web-secret
+    session_cookie_secure: bool = False  # set when the pages are served over HTTPS
+    signin_per_minute: int = 30  # sign-in attempts per client address (burst: the same)
 
     def sqlite_path(self) -> Path:
         return self.data_dir / "quizgen.sqlite3"

@@ -75,6 +75,9 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
     for name in ROUTE_MODULES:
         module = importlib.import_module(f"quizgen.api.routes.{name}")
         app.include_router(module.router)
+    from quizgen.web import install as install_pages
+
+    install_pages(app, settings)  # inside the outer middleware: same limits as the API
     if settings.cors_origins:
         cors: dict[str, Any] = {"allow_origins": settings.cors_origins, "allow_methods": ["*"],
                                 "allow_headers": ["Authorization", "Content-Type"]}

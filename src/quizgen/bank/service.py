@@ -25,6 +25,7 @@ from quizgen.bank.repository import (
     NewItem,
     Reader,
     Repository,
+    ShareRec,
     StoredItem,
     UserRec,
 )
@@ -151,6 +152,31 @@ def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
     if bank is None or not can_see_bank(repo, p, bank):
         raise NotFoundError(f"no bank {name!r}")
     return bank
+
+
+@dataclass(frozen=True)
+class BankSummary:
+    """A bank as its listings show it; ``shares`` only for those who may manage them."""
+
+    bank: BankRec
+    owner: str
+    items: int
+    shares: tuple[ShareRec, ...] | None = None
+
+
+def may_manage(p: Principal, bank: BankRec) -> bool:
+    return p.admin or (p.user_id is not None and bank.owner_id == p.user_id)
+
+
+def bank_summary(repo: Repository, p: Principal, bank: BankRec) -> BankSummary:
+    owner = repo.get_user(bank.owner_id)
+    shares = tuple(repo.shares(bank.id)) if may_manage(p, bank) else None
+    return BankSummary(bank, owner.name if owner else "?", repo.count_items(bank.id), shares)
+
+
+def bank_summaries(repo: Repository, p: Principal) -> list[BankSummary]:
+    """Every bank ``p`` can see (anonymous: the public ones)."""
+    return [bank_summary(repo, p, b) for b in repo.list_banks(p.reader)]
 
 
 def _deny(p: Principal, what: str) -> None:

@@ -29,17 +29,22 @@ router = APIRouter(prefix="/v1/banks", tags=["banks"])
 
 def _public(repo: Repository, b: BankRec) -> BankPublic:
     owner = repo.get_user(b.owner_id)
+    return _summary_public(svc.BankSummary(b, owner.name if owner else "?",
+                                           repo.count_items(b.id)))
+
+
+def _summary_public(s: svc.BankSummary) -> BankPublic:
+    b = s.bank
     return BankPublic(
         name=b.name, title=b.title, description=b.description, visibility=b.visibility,
-        owner=owner.name if owner else "?", items=repo.count_items(b.id), created=b.created,
-        updated=b.updated,
+        owner=s.owner, items=s.items, created=b.created, updated=b.updated,
     )
 
 
 @router.get("", response_model=BankList)
 def list_banks(repo: Repo, caller: Caller) -> BankList:
     """Banks the caller can see (anonymous: public banks only)."""
-    return BankList(banks=[_public(repo, b) for b in repo.list_banks(caller.reader)])
+    return BankList(banks=[_summary_public(s) for s in svc.bank_summaries(repo, caller)])
 
 
 @router.post("", response_model=BankPublic, status_code=201)
