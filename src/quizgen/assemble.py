@@ -231,6 +231,7 @@ def _select_generated(
     generators: GeneratorSource,
     set_index: int,
     seen_params: dict[str, set[str]],
+    seed: int | None = None,
 ) -> list[Item]:
     assert sec.generator is not None
     try:
@@ -238,7 +239,8 @@ def _select_generated(
     except QuizgenError as exc:
         raise AssemblyError(f"{sec.label(k)}: {exc.message}") from None
     form: Form = sec.form
-    seed = generator_seed(spec, k, set_index)
+    if seed is None:
+        seed = generator_seed(spec, k, set_index)
     seen = seen_params.setdefault(sec.generator, set())
     in_set = seen_params.setdefault(f"{set_index}\x00{sec.generator}", set())
     chosen: list[Item] = []
@@ -390,7 +392,13 @@ def _penalty(spec: PaperSpec, item: Item, marks: float) -> float:
 def _build_set(
     spec: PaperSpec, set_index: int, sections: Sequence[list[Item]]
 ) -> PaperSet:
-    rng = _stream(spec, 2, set_index)
+    return _arrange(spec, _stream(spec, 2, set_index), LETTERS[set_index].upper(), sections)
+
+
+def _arrange(
+    spec: PaperSpec, rng: np.random.Generator, letter: str, sections: Sequence[list[Item]]
+) -> PaperSet:
+    """One printed version of the paper: question order, option order, balanced keys."""
     ordered: list[tuple[int, Item]] = []
     for members in spec.section_groups():  # shuffle within each printed section
         pool = [(k, it) for k in members for it in sections[k]]
@@ -447,7 +455,71 @@ def _build_set(
                 key_value=value,
             )
         )
-    return PaperSet(letter=LETTERS[set_index].upper(), questions=tuple(questions))
+    return PaperSet(letter=letter, questions=tuple(questions))
+
+
+def _registry(generators: GeneratorSource | None) -> GeneratorSource:
+    if generators is None:
+        from quizgen.generators import registry
+
+        return registry
+    return generators
+
+
+SharedSections = list[list[Item] | None]
+"""Per section, the items every set or copy prints (bank items; generator variants with
+``vary: order``), or None where each set or copy draws its own variants."""
+
+
+def select_shared(
+    spec: PaperSpec,
+    candidates: Mapping[str, Sequence[Item]],
+    *,
+    generators: GeneratorSource | None = None,
+    seen_params: dict[str, set[str]] | None = None,
+) -> SharedSections:
+    """The questions shared by every set or copy, chosen from ``spec.seed`` alone."""
+    generators = _registry(generators)
+    used: set[str] = set()
+    seen = seen_params if seen_params is not None else {}
+    shared: SharedSections = []
+    for k, sec in enumerate(spec.sections):
+        if sec.bank is not None:
+            shared.append(_select_bank(spec, k, sec, candidates, used))
+        elif spec.vary == "order":
+            shared.append(_select_generated(spec, k, sec, generators, 0, seen))
+        else:
+            shared.append(None)
+    return shared
+
+
+def copy_generator_seed(copy_seed: int, section_index: int) -> int:
+    """The generator seed of a section on an individual copy (``vary: variants``)."""
+    return (copy_seed * 7919 + 104729 * (section_index + 1)) % (2**62)
+
+
+def assemble_copy(
+    spec: PaperSpec,
+    shared: SharedSections,
+    copy_seed: int,
+    label: str,
+    *,
+    generators: GeneratorSource | None = None,
+) -> tuple[PaperSpec, PaperSet]:
+    """One individual copy, from ``copy_seed`` alone: its own question and option order and
+    (where ``shared`` has no items) its own generator variants, so any copy can be rebuilt
+    by itself. Returns the spec with the copy's constants resolved, and the copy."""
+    generators = _registry(generators)
+    seen_params: dict[str, set[str]] = {}
+    sections: list[list[Item]] = []
+    for k, sec in enumerate(spec.sections):
+        fixed = shared[k]
+        sections.append(fixed if fixed is not None else _select_generated(
+            spec, k, sec, generators, 0, seen_params, seed=copy_generator_seed(copy_seed, k)))
+    pset = _arrange(spec, make_rng(copy_seed, _mix(2)), label, sections)
+    if mentions_constants(spec):
+        spec = resolve_constants(spec, _constants_used([pset], generators))
+    return spec, pset
 
 
 def assemble(
@@ -457,20 +529,9 @@ def assemble(
     generators: GeneratorSource | None = None,
 ) -> Paper:
     """Build every set of the paper (see the module docstring for the rules)."""
-    if generators is None:
-        from quizgen.generators import registry
-
-        generators = registry
-    used: set[str] = set()
+    generators = _registry(generators)
     seen_params: dict[str, set[str]] = {}
-    shared: list[list[Item] | None] = []
-    for k, sec in enumerate(spec.sections):
-        if sec.bank is not None:
-            shared.append(_select_bank(spec, k, sec, candidates, used))
-        elif spec.vary == "order":
-            shared.append(_select_generated(spec, k, sec, generators, 0, seen_params))
-        else:
-            shared.append(None)
+    shared = select_shared(spec, candidates, generators=generators, seen_params=seen_params)
     sets: list[PaperSet] = []
     for s in range(spec.sets):
         per_set: list[list[Item]] = []

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -28,9 +28,18 @@ def build(
                      help="Also look for banks in this folder (a bank folder or a folder of "
                           "banks; wins over the database and the shipped banks). Repeatable."),
     ] = None,
+    workers: Annotated[
+        int | None,
+        typer.Option("--workers", min=1, help="Individual papers: processes building copies "
+                     "(default: up to 2 cores)."),
+    ] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
 ) -> None:
-    """Assemble the paper's sets and write PDFs, HTML previews, keys and the manifest."""
+    """Assemble the paper's sets and write PDFs, HTML previews, keys and the manifest.
+
+    A spec with a `roster` (or `copies`) builds one individual paper per student instead:
+    print.pdf (every paper in roster order, each padded to an even page count and followed
+    by its answer sheet; or the sheets in sheets.pdf), students.csv and manifest.json."""
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
@@ -44,8 +53,11 @@ def build(
     banks = cli_catalog(bank_paths).open_many(s.bank for s in spec.sections if s.bank)
     candidates = {name: b.items for name, b in banks.items()}
     asset_roots = {it.id: b.folder for b in banks.values() if b.folder for it in b.items}
-    total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
     console = Console(stderr=True)
+    if spec.individual:
+        _build_individual(spec, out, candidates, asset_roots, workers, json_out, console)
+        return
+    total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=json_out) as bar:
         task = bar.add_task("building", total=total)
@@ -67,6 +79,40 @@ def build(
         emit_json(summary)
     else:
         info(f"wrote {len(result.files)} files to {out}")
+
+
+def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
+                      workers: int | None, json_out: bool, console: Any) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from quizgen.papers.individual import build_individual, copy_ids
+
+    n = len(copy_ids(spec))
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=console, transient=json_out) as bar:
+        task = bar.add_task("building copies", total=2 * n)
+        done = [0]
+
+        def step(copy: str) -> None:
+            done[0] += 1
+            what = "building" if done[0] <= n else "joining"
+            bar.update(task, advance=1, description=f"{what} {copy}")
+
+        result = build_individual(spec, out, candidates=candidates, asset_roots=asset_roots,
+                                  workers=workers, progress=step)
+    summary = {
+        "out": str(out),
+        "copies": result.copies,
+        "questions": spec.question_count,
+        "pages": result.pages,
+        "sheet_pages": result.sheet_pages,
+        "files": [p.name for p in result.files],
+    }
+    if json_out:
+        emit_json(summary)
+    else:
+        info(f"wrote {len(result.files)} files to {out}: {result.copies} copies, "
+             f"{result.pages} pages in print.pdf")
 
 
 @paper_app.command("example")

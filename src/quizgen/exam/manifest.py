@@ -7,7 +7,7 @@ keys, weights and variant seeds, so no student-facing view may serve it.
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -53,6 +53,8 @@ class CopyQuestion(_Model):
     generator: str | None = None
     variant_seed: int | None = None
     variant_id: str | None = None
+    variant_index: int | None = Field(default=None, description="Index of the variant drawn "
+                                      "with variant_seed (with the generator, rebuilds it).")
     kind: AnswerKind
     marks: float
     penalty: float = Field(default=0.0, ge=0, description="Marks taken off for a wrong answer.")
@@ -74,6 +76,8 @@ class ExamCopy(_Model):
     seed: int = Field(description="Seed this copy was drawn with (from spec seed and student).")
     questions: tuple[CopyQuestion, ...]
     sheet_pages: int = Field(default=1, ge=1, description="Answer sheet pages of this copy.")
+    paper_pages: int | None = Field(default=None, ge=1, description="Question paper pages "
+                                    "of this copy (before any blank page added for duplex).")
 
 
 class ExamManifest(_Model):
@@ -81,6 +85,8 @@ class ExamManifest(_Model):
     paper_id: str = Field(description="Printed in every sheet's QR code.")
     title: str
     spec_seed: int
+    spec: dict[str, Any] | None = Field(default=None, description="The spec the copies were "
+                                        "built from (with its roster): rebuilds any copy.")
     copies: tuple[ExamCopy, ...]
 
     def copy_by_id(self, copy_id: str) -> ExamCopy:

@@ -19,6 +19,7 @@ if TYPE_CHECKING:
     from quizgen.bank.yaml_safe import YamlDoc
 
 MAX_SETS = 26
+MAX_COPIES = 5000  # individual papers (a roster or anonymous copies): not lettered sets
 _OBJECTIVE: tuple[ItemType, ...] = ("single_choice", "multiple_choice", "true_false")
 
 
@@ -81,8 +82,19 @@ class Section(_Model):
         return f"section {index + 1}" + (f" ({self.title!r})" if self.title else "")
 
 
+class Student(_Model):
+    """One line of a class list: the student's id, name and any other columns (kept, printed
+    nowhere but ``students.csv``)."""
+
+    id: str = Field(min_length=1, max_length=64, pattern=r"^[^\x00-\x1f\x7f]+$",
+                    description="The student's id (roll number); unique in the roster.")
+    name: str = Field(default="", max_length=200)
+    extra: dict[str, str] = Field(default_factory=dict, description="Other roster columns.")
+
+
 class PaperSpec(_Model):
-    """An examination paper: header fields, sets, seed and sections."""
+    """An examination paper: header fields, sets (or one individual paper per student), seed
+    and sections."""
 
     title: str = Field(min_length=1)
     institution: str = ""
@@ -102,13 +114,47 @@ class PaperSpec(_Model):
     shuffle_options: bool = True
     negative_marking: NegativeMarking | None = None
     sections: list[Section] = Field(min_length=1)
+    roster: str | list[Student] | None = Field(
+        default=None,
+        description="Individual papers, one per student: a CSV class list (columns id,name "
+        "and any others; a path relative to the spec) or the students inline.",
+    )
+    copies: int | None = Field(default=None, ge=1, le=MAX_COPIES,
+                               description="Individual papers for N anonymous students.")
+    answer_sheets: Literal["inline", "separate"] = Field(
+        default="inline",
+        description="Individual papers: each answer sheet after its paper in print.pdf "
+        "(inline) or all of them in sheets.pdf (separate).",
+    )
+    duplex: bool = Field(default=True, description="Individual papers: pad every student's "
+                         "pages (and answer sheet) to an even count for two-sided printing.")
 
     @model_validator(mode="after")
     def _limits(self) -> PaperSpec:
         total = sum(s.count for s in self.sections)
         if total > 500:
             raise ValueError(f"a paper may have at most 500 questions; this one asks for {total}")
+        if self.roster is not None and self.copies is not None:
+            raise ValueError("give either a 'roster' or a number of 'copies', not both")
+        if self.individual and self.sets != 1:
+            raise ValueError("individual papers ('roster' or 'copies') are not lettered sets: "
+                             "leave 'sets' out")
+        if isinstance(self.roster, list):
+            if not self.roster:
+                raise ValueError("the roster lists no students")
+            if len(self.roster) > MAX_COPIES:
+                raise ValueError(f"a roster may list at most {MAX_COPIES} students")
+            seen: set[str] = set()
+            for st in self.roster:
+                if st.id in seen:
+                    raise ValueError(f"student id {st.id!r} is listed twice in the roster")
+                seen.add(st.id)
         return self
+
+    @property
+    def individual(self) -> bool:
+        """One paper per student (``roster``) or per anonymous copy (``copies``)."""
+        return self.roster is not None or self.copies is not None
 
     @property
     def set_letters(self) -> list[str]:
@@ -186,7 +232,7 @@ def load_spec(path: str | Path) -> PaperSpec:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise fail(f"JSON syntax error: {exc.msg} (column {exc.colno})", exc.lineno) from None
-        return parse_spec(data, source=shown)
+        return with_roster(parse_spec(data, source=shown), p.parent)
     try:
         doc = load_yaml(text, file=shown)
     except ParseError as exc:
@@ -196,7 +242,20 @@ def load_spec(path: str | Path) -> PaperSpec:
             raise ParseError(f"invalid paper spec {shown}", file=shown,
                              problems=list(exc.problems)) from None
         raise fail(exc.message, 0) from None
-    return parse_spec(doc.data, source=shown, doc=doc)
+    return with_roster(parse_spec(doc.data, source=shown, doc=doc), p.parent)
+
+
+def with_roster(spec: PaperSpec, base: Path) -> PaperSpec:
+    """``spec`` with a roster file (a path relative to ``base``, the spec's folder) read into
+    the spec itself, so that every later step works from the spec alone."""
+    if not isinstance(spec.roster, str):
+        return spec
+    from quizgen.papers.roster import read_roster
+
+    path = Path(spec.roster)
+    if not path.is_absolute():
+        path = base / path
+    return spec.model_copy(update={"roster": read_roster(path, shown=str(path))})
 
 
 def example_spec() -> PaperSpec:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -469,11 +470,43 @@ class _QuestionBlock(KeepTogether):  # type: ignore[misc]
         return result
 
 
-def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = None) -> bytes:
-    """The question paper of one set (student view)."""
+@dataclass(frozen=True)
+class CopyHeading:
+    """What an individual paper prints about its copy and student (in the header box and
+    the footer of every page)."""
+
+    copy_id: str
+    paper_id: str
+    student_id: str | None = None
+    student_name: str | None = None
+
+
+def _student_line(copy: CopyHeading, st: dict[str, ParagraphStyle]) -> list[Flowable]:
+    if copy.student_id is not None:
+        name = f"<b>Name:</b> {esc(copy.student_name or '')}"
+        ident = f"<b>Student id:</b> {esc(copy.student_id)}"
+    else:
+        name = "<b>Name:</b> " + "_" * 40
+        ident = "<b>Roll number:</b> " + "_" * 16
+    row = Table([[Paragraph(name, st["meta"]), Paragraph(ident, st["meta_r"])]],
+                colWidths=[FRAME_W * 0.6, FRAME_W * 0.4])
+    row.setStyle(TableStyle([("LEFTPADDING", (0, 0), (-1, -1), 0),
+                             ("RIGHTPADDING", (0, 0), (-1, -1), 0)]))
+    return [row, _Rule(0.6)]
+
+
+def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = None,
+                       copy: CopyHeading | None = None) -> bytes:
+    """The question paper of one set (student view); with ``copy``, an individual paper:
+    the copy id in the header box, the student's name and id under it, the paper and copy
+    ids in every page's footer."""
     pset = paper.get_set(letter)
     st = _styles()
-    story: list[Flowable] = [*_header(paper, pset, st), *_instructions(paper), Spacer(1, 4)]
+    label = f"COPY {copy.copy_id}" if copy is not None else None
+    story: list[Flowable] = [*_header(paper, pset, st, set_label=label)]
+    if copy is not None:
+        story += _student_line(copy, st)
+    story += [*_instructions(paper), Spacer(1, 4)]
     spec = paper.spec
     multi = len(spec.section_groups()) > 1 or bool(spec.sections[0].title)
     current = -1
@@ -487,6 +520,12 @@ def question_paper_pdf(paper: Paper, letter: str, *, roots: AssetRoots | None = 
         story.append(_QuestionBlock(block))
     story.append(Spacer(1, 10))
     story.append(Paragraph("— End of question paper —", st["h2"]))
+    if copy is not None:
+        code = spec.paper_code or spec.title
+        who = f" · {copy.student_id}" if copy.student_id is not None else ""
+        return _build(story, title=f"{spec.title} — copy {copy.copy_id}",
+                      footer=f"{code} · paper {copy.paper_id} · copy {copy.copy_id}{who}",
+                      head=f"{spec.title} — copy {copy.copy_id}{who}", subject=spec.course)
     return _build(story, title=f"{spec.title} — Set {pset.letter}", footer=_set_code(paper, letter),
                   head=f"{spec.title} — Set {pset.letter}", subject=spec.course)
 

@@ -1,0 +1,329 @@
+"""Individual papers: one copy per student (a roster) or per anonymous candidate (copies).
+
+Two steps, so that a long build can be cut into chunks and spread over workers:
+
+* :func:`build_copies` builds the files of some copies — ``<copy id>.paper.pdf``,
+  ``<copy id>.sheet.pdf`` and ``<copy id>.json`` (the copy's manifest record) — into a parts
+  folder. A copy's files depend only on the spec and the copy, never on which other copies
+  are built with it, in which order, or in which process.
+* :func:`join_copies` joins the parts of every copy, in roster order, into ``print.pdf``
+  (each student's paper padded to an even page count for duplex printing, then their answer
+  sheet, or every sheet in ``sheets.pdf`` with ``answer_sheets: separate``),
+  ``students.csv`` and ``manifest.json``, streaming: one copy's files are in memory at a
+  time.
+
+So the chunks of a distributed build joined together give the same bytes as
+:func:`build_individual`, which does both in one call (on every core). Parts may lie in
+several folders (one per chunk); the first folder holding a copy's files is used.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from quizgen.assemble import GeneratorSource, Paper, SharedSections, assemble_copy, select_shared
+from quizgen.domain import Item
+from quizgen.errors import AssemblyError, RenderError
+from quizgen.exam.copies import CopyPlan, exam_copy, paper_id, plan_copies
+from quizgen.exam.manifest import MANIFEST_FORMAT, ExamCopy
+from quizgen.papers.spec import PaperSpec
+
+Progress = Callable[[str], None]
+PARTS_DIR = ".parts"
+OUTPUT_FILES = ("print.pdf", "sheets.pdf", "students.csv", "manifest.json")
+
+
+@dataclass
+class IndividualBuildResult:
+    files: list[Path] = field(default_factory=list)
+    copies: int = 0
+    pages: int = 0
+    sheet_pages: int = 0
+
+
+@dataclass
+class _Context:
+    """What every copy of one paper shares: its spec, the shared questions, the banks."""
+
+    spec: PaperSpec
+    plans: dict[str, CopyPlan]
+    shared: SharedSections
+    generators: GeneratorSource | None
+    bank_of: dict[str, str]
+    asset_roots: Mapping[str, Path] | None
+    pid: str
+
+
+def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
+             bank_roots: Iterable[str | Path], generators: GeneratorSource | None,
+             asset_roots: Mapping[str, Path] | None) -> _Context:
+    from quizgen.papers.build import resolve_candidates
+    from quizgen.papers.variant_cache import default_generators
+
+    if not spec.individual:
+        raise AssemblyError("the spec names no roster and no number of copies")
+    folders: dict[str, Path] = dict(asset_roots or {})
+    if candidates is None:
+        candidates, folders = resolve_candidates(spec, bank_roots)
+    gens = generators if generators is not None else default_generators()
+    shared = select_shared(spec, candidates, generators=gens)
+    return _Context(spec=spec, plans={p.copy_id: p for p in plan_copies(spec)}, shared=shared,
+                    generators=gens, pid=paper_id(spec), asset_roots=folders,
+                    bank_of={it.id: name for name, items in candidates.items() for it in items})
+
+
+def part_names(copy_id: str) -> tuple[str, str, str]:
+    """The parts a copy is built into: paper PDF, answer sheet PDF, manifest record."""
+    return f"{copy_id}.paper.pdf", f"{copy_id}.sheet.pdf", f"{copy_id}.json"
+
+
+def _sheet_pdf(paper: Paper) -> bytes:
+    # TEMPORARY answer sheet: the set-based OMR page drawn for this one copy, until the
+    # scannable sheet of quizgen.sheets is in place.
+    from quizgen.render import pdf
+
+    return pdf.answer_sheet_pdf(paper)
+
+
+def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
+    from quizgen.render import pdf
+    from quizgen.render.pdf_join import page_count
+
+    plan = ctx.plans.get(copy_id)
+    if plan is None:
+        raise AssemblyError(f"the paper has no copy {copy_id!r}")
+    spec, pset = assemble_copy(ctx.spec, ctx.shared, plan.seed, plan.copy_id,
+                               generators=ctx.generators)
+    paper = Paper(spec=spec, sets=(pset,), sections=tuple(spec.sections))
+    heading = pdf.CopyHeading(copy_id=plan.copy_id, paper_id=ctx.pid,
+                              student_id=plan.student_id, student_name=plan.student_name)
+    paper_pdf = pdf.question_paper_pdf(paper, pset.letter, roots=ctx.asset_roots, copy=heading)
+    sheet_pdf = _sheet_pdf(paper)
+    record = exam_copy(plan, pset, ctx.bank_of, sheet_pages=page_count(sheet_pdf),
+                       paper_pages=page_count(paper_pdf))
+    names = part_names(copy_id)
+    _atomic_write(parts / names[0], paper_pdf)
+    _atomic_write(parts / names[1], sheet_pdf)
+    _atomic_write(parts / names[2], record.model_dump_json().encode("utf-8"))
+
+
+def _atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def build_copies(
+    spec: PaperSpec,
+    copy_ids: Iterable[str],
+    parts_dir: Path,
+    *,
+    candidates: Mapping[str, Sequence[Item]] | None = None,
+    bank_roots: Iterable[str | Path] = (),
+    generators: GeneratorSource | None = None,
+    asset_roots: Mapping[str, Path] | None = None,
+    progress: Progress | None = None,
+) -> list[str]:
+    """Build the parts of the copies ``copy_ids`` (see :func:`copy_ids`) into ``parts_dir``;
+    returns the ids built. Idempotent: building a copy again rewrites the same bytes.
+
+    ``candidates`` (bank name → items) replaces the look-up of the spec's banks, and then
+    ``asset_roots`` (item id → bank folder) says where the items' image files are."""
+    ctx = _context(spec, candidates, bank_roots, generators, asset_roots)
+    parts_dir = Path(parts_dir)
+    parts_dir.mkdir(parents=True, exist_ok=True)
+    done: list[str] = []
+    for cid in copy_ids:
+        _build_one(ctx, cid, parts_dir)
+        done.append(cid)
+        if progress is not None:
+            progress(cid)
+    _flush(ctx)
+    return done
+
+
+def _flush(ctx: _Context) -> None:
+    flush = getattr(ctx.generators, "flush", None)
+    if callable(flush):
+        flush()
+    from quizgen.render.formula_cache import default_cache
+
+    default_cache().flush()
+
+
+def copy_ids(spec: PaperSpec) -> list[str]:
+    """Every copy id of an individual paper, in print (roster) order: the units to chunk."""
+    return [p.copy_id for p in plan_copies(spec)]
+
+
+def _find(parts_dirs: Sequence[Path], name: str) -> Path:
+    for d in parts_dirs:
+        path = d / name
+        if path.is_file():
+            return path
+    raise RenderError(f"no part {name} in {', '.join(str(d) for d in parts_dirs)}: "
+                      "build that copy first")
+
+
+def join_copies(
+    spec: PaperSpec,
+    parts_dirs: Path | Sequence[Path],
+    out_dir: Path,
+    *,
+    progress: Progress | None = None,
+) -> IndividualBuildResult:
+    """Join the parts of every copy into ``print.pdf`` (and ``sheets.pdf``), ``students.csv``
+    and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked."""
+    from quizgen.render.pdf_join import PdfJoiner
+
+    dirs = [Path(parts_dirs)] if isinstance(parts_dirs, str | Path) else [Path(d) for d in
+                                                                        parts_dirs]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plans = plan_copies(spec)
+    separate = spec.answer_sheets == "separate"
+    result = IndividualBuildResult(copies=len(plans))
+    extras: list[str] = []
+    for p in plans:
+        extras += [k for k, _ in p.extra if k not in extras]
+    rows: list[list[str]] = []
+    manifest_tmp = out_dir / "manifest.json.tmp"
+    with open(out_dir / "print.pdf.tmp", "wb") as print_f, \
+            open(out_dir / "sheets.pdf.tmp", "wb") if separate else _nothing() as sheets_f, \
+            open(manifest_tmp, "w", encoding="utf-8", newline="\n") as man_f:
+        printer = PdfJoiner(print_f, title=f"{spec.title} — print")
+        sheets = PdfJoiner(sheets_f, title=f"{spec.title} — answer sheets") if sheets_f else None
+        head = {"format": MANIFEST_FORMAT, "paper_id": paper_id(spec), "title": spec.title,
+                "spec_seed": spec.seed, "spec": spec.model_dump(mode="json")}
+        text = json.dumps(head, ensure_ascii=False, indent=2)
+        man_f.write(text[: text.rstrip().rfind("}")].rstrip() + ',\n  "copies": [')
+        for n, plan in enumerate(plans):
+            paper_name, sheet_name, record_name = part_names(plan.copy_id)
+            record = ExamCopy.model_validate_json(_find(dirs, record_name).read_bytes())
+            first = printer.pages + 1
+            _add_padded(printer, _find(dirs, paper_name).read_bytes(), spec.duplex)
+            target = sheets if sheets is not None else printer
+            sheet_first = target.pages + 1
+            _add_padded(target, _find(dirs, sheet_name).read_bytes(), spec.duplex)
+            row = [plan.student_id or "", plan.student_name or "", plan.copy_id, str(first),
+                   str(printer.pages - first + 1)]
+            if sheets is not None:
+                row += [str(sheet_first), str(sheets.pages - sheet_first + 1)]
+            extra = dict(plan.extra)
+            rows.append(row + [extra.get(k, "") for k in extras])
+            copy_text = json.dumps(record.model_dump(mode="json"), ensure_ascii=False, indent=2)
+            man_f.write(("," if n else "") + "\n" + _indent(copy_text, 4))
+            if progress is not None:
+                progress(plan.copy_id)
+        man_f.write("\n  ]\n}\n")
+        result.pages = printer.close()
+        if sheets is not None:
+            result.sheet_pages = sheets.close()
+    header = ["student_id", "name", "copy_id", "first_page", "pages"]
+    if separate:
+        header += ["sheet_first_page", "sheet_pages"]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(header + extras)
+    w.writerows(rows)
+    (out_dir / "students.csv.tmp").write_text(buf.getvalue(), encoding="utf-8")
+    names = ["print.pdf"] + (["sheets.pdf"] if separate else []) + ["students.csv",
+                                                                     "manifest.json"]
+    for name in names:
+        os.replace(out_dir / (name + ".tmp"), out_dir / name)
+        result.files.append(out_dir / name)
+    if not separate and (out_dir / "sheets.pdf").exists():
+        (out_dir / "sheets.pdf").unlink()  # from an earlier build with separate sheets
+    return result
+
+
+class _nothing:  # noqa: N801 - a context manager standing in for an unopened file
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
+def _indent(text: str, n: int) -> str:
+    pad = " " * n
+    return "\n".join(pad + line for line in text.split("\n"))
+
+
+def _add_padded(joiner: Any, data: bytes, duplex: bool) -> None:
+    added = joiner.add_pdf(data)
+    if duplex and added % 2:
+        joiner.add_blank_page()
+
+
+# --- one call: build every copy (on every core) and join --------------------------------------
+
+_WORKER: dict[str, Any] = {}
+
+
+def _worker_init(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
+                 roots: list[str], asset_roots: Mapping[str, Path] | None) -> None:
+    _WORKER["ctx"] = _context(spec, candidates, roots, None, asset_roots)
+
+
+def _worker_build(job: tuple[list[str], str]) -> list[str]:
+    ids, parts = job
+    ctx: _Context = _WORKER["ctx"]
+    for cid in ids:
+        _build_one(ctx, cid, Path(parts))
+    _flush(ctx)
+    return ids
+
+
+def build_individual(
+    spec: PaperSpec,
+    out_dir: Path,
+    *,
+    candidates: Mapping[str, Sequence[Item]] | None = None,
+    bank_roots: Iterable[str | Path] = (),
+    generators: GeneratorSource | None = None,
+    asset_roots: Mapping[str, Path] | None = None,
+    workers: int | None = None,
+    chunk_size: int = 8,
+    progress: Progress | None = None,
+    keep_parts: bool = False,
+) -> IndividualBuildResult:
+    """Build every copy and join them into ``out_dir`` (``print.pdf``, ``sheets.pdf`` with
+    separate sheets, ``students.csv``, ``manifest.json``). With ``workers`` > 1 the copies
+    are built by a process pool, ``chunk_size`` copies per task; the result is the same
+    bytes as with one worker. ``progress`` is called once per copy built and once per copy
+    joined."""
+    out_dir = Path(out_dir)
+    parts = out_dir / PARTS_DIR
+    parts.mkdir(parents=True, exist_ok=True)
+    ids = copy_ids(spec)
+    n = workers if workers is not None else min(os.cpu_count() or 1, 2)
+    try:
+        if n <= 1 or len(ids) <= chunk_size or generators is not None:
+            build_copies(spec, ids, parts, candidates=candidates, bank_roots=bank_roots,
+                         generators=generators, asset_roots=asset_roots, progress=progress)
+        else:
+            if candidates is None:
+                from quizgen.papers.build import resolve_candidates
+
+                candidates, asset_roots = resolve_candidates(spec, bank_roots)
+            jobs = [(ids[k : k + chunk_size], str(parts)) for k in range(0, len(ids), chunk_size)]
+            with ProcessPoolExecutor(max_workers=n, initializer=_worker_init,
+                                     initargs=(spec, dict(candidates), [], asset_roots)) as pool:
+                for built in pool.map(_worker_build, jobs):
+                    for cid in built:
+                        if progress is not None:
+                            progress(cid)
+        return join_copies(spec, parts, out_dir, progress=progress)
+    finally:
+        if not keep_parts:
+            shutil.rmtree(parts, ignore_errors=True)
