@@ -122,7 +122,7 @@ def _choice_options(q: Question) -> tuple[CopyOption, ...]:
         fractions = [100.0 if o.correct else float(o.fraction or 0.0) for o in item.options]
     return tuple(
         CopyOption(label=LETTERS[k].upper(), option_id=_option_id(q.source, perm[k]),
-                   fraction=float(fractions[k]), misconception=opt.misconception)
+                   fraction=float(fractions[k]), misconception=opt.misconception, text=opt.text)
         for k, opt in enumerate(item.options)
     )
 
@@ -178,6 +178,9 @@ def copy_question(q: Question, bank: str | None = None) -> CopyQuestion:
     base: dict[str, Any] = {
         "number": q.number, "item_id": src.id, "bank": None if v is not None else bank,
         "version": item_content_hash(src), "marks": q.marks, "penalty": q.negative_marks,
+        # as printed on this copy (option letters resolved), for feedback to the student
+        "stem": q.item.stem, "answer_text": q.key_value or None,
+        "solution": q.item.explanation or None,
     }
     if v is not None:
         base.update(generator=v.generator, variant_seed=v.seed, variant_id=v.variant_id,
@@ -188,9 +191,9 @@ def copy_question(q: Question, bank: str | None = None) -> CopyQuestion:
         return CopyQuestion(kind=kind, options=_choice_options(q), **base)
     if isinstance(item, TrueFalseItem):
         right = 0 if item.answer.value else 1
-        options = tuple(CopyOption(label=LETTERS[k].upper(), option_id=word,
-                                   fraction=100.0 if k == right else 0.0)
-                        for k, word in enumerate(("true", "false")))
+        options = tuple(CopyOption(label=LETTERS[k].upper(), option_id=word.lower(),
+                                   fraction=100.0 if k == right else 0.0, text=word)
+                        for k, word in enumerate(("True", "False")))
         return CopyQuestion(kind="single", options=options, **base)
     if isinstance(item, NumericItem):
         key = numeric_key(item.answer)

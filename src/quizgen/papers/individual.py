@@ -86,17 +86,11 @@ def part_names(copy_id: str) -> tuple[str, str, str]:
     return f"{copy_id}.paper.pdf", f"{copy_id}.sheet.pdf", f"{copy_id}.json"
 
 
-def _sheet_pdf(paper: Paper) -> bytes:
-    # TEMPORARY answer sheet: the set-based OMR page drawn for this one copy, until the
-    # scannable sheet of quizgen.sheets is in place.
-    from quizgen.render import pdf
-
-    return pdf.answer_sheet_pdf(paper)
-
-
 def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     from quizgen.render import pdf
     from quizgen.render.pdf_join import page_count
+    from quizgen.sheets.layout import layout_copy
+    from quizgen.sheets.pdf import sheets_pdf
 
     plan = ctx.plans.get(copy_id)
     if plan is None:
@@ -107,9 +101,11 @@ def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     heading = pdf.CopyHeading(copy_id=plan.copy_id, paper_id=ctx.pid,
                               student_id=plan.student_id, student_name=plan.student_name)
     paper_pdf = pdf.question_paper_pdf(paper, pset.letter, roots=ctx.asset_roots, copy=heading)
-    sheet_pdf = _sheet_pdf(paper)
-    record = exam_copy(plan, pset, ctx.bank_of, sheet_pages=page_count(sheet_pdf),
-                       paper_pages=page_count(paper_pdf))
+    record = exam_copy(plan, pset, ctx.bank_of, paper_pages=page_count(paper_pdf))
+    # the scannable sheet is laid out from the manifest record itself, as the scanner reads it
+    layout = layout_copy(ctx.pid, spec.title, record)
+    record = record.model_copy(update={"sheet_pages": len(layout.pages)})
+    sheet_pdf = sheets_pdf([layout], title=f"Answer sheet \u2014 {spec.title}")
     names = part_names(copy_id)
     _atomic_write(parts / names[0], paper_pdf)
     _atomic_write(parts / names[1], sheet_pdf)
