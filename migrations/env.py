@@ -11,7 +11,7 @@ from sqlalchemy.engine import Connection
 
 from quizgen.bank.models import Base
 from quizgen.bank.searchindex import include_name
-from quizgen.bank.sql import make_engine
+from quizgen.bank.sql import make_engine, without_foreign_keys
 
 config = context.config
 target_metadata = Base.metadata
@@ -38,7 +38,9 @@ def run_migrations_online() -> None:
     engine = make_engine(url)
     try:
         with engine.connect() as connection:
-            _run(connection)
+            # SQLite rebuilds a table to change its constraints (batch mode); with foreign
+            # keys on, dropping the old table would cascade into its children's rows.
+            _run(without_foreign_keys(connection))
             connection.commit()
     finally:
         engine.dispose()

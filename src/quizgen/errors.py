@@ -5,7 +5,8 @@
     QuizgenError
     ├── ValidationError      an item, spec or bank violates the model's rules
     ├── BankError            a bank cannot be found, loaded or written
-    │   └── NotFoundError    no such bank / item / generator / paper (HTTP 404)
+    │   ├── NotFoundError    no such bank / item / generator / paper (HTTP 404)
+    │   └── AmbiguousName    a bare bank name fits several banks the caller can see (HTTP 409)
     ├── ParseError           text (YAML, expression, LaTeX, import file) cannot be parsed
     ├── LimitExceeded        a size, depth, time or memory limit was hit
     ├── GenerationError      a generator cannot produce a valid item
@@ -82,6 +83,19 @@ class BankError(QuizgenError):
 class NotFoundError(BankError):
     code = "not-found"
     http_status = 404
+
+
+class AmbiguousName(BankError):
+    """A bare bank name that fits several banks the caller can see: ``candidates`` are their
+    qualified names (``OWNER/NAME``), any of which picks one."""
+
+    code = "ambiguous-bank-name"
+    http_status = 409
+
+    def __init__(self, name: str, candidates: list[str]) -> None:
+        super().__init__(f"bank name {name!r} is ambiguous: write one of "
+                         + ", ".join(candidates))
+        self.candidates = list(candidates)
 
 
 class ParseError(QuizgenError):

@@ -52,7 +52,7 @@ def big_client(api: Api, **changes: Any) -> Any:
 
 
 def count_items(api: Api, bank: str) -> int:
-    rec = api.repo.get_bank(bank)
+    rec = svc.resolve_bank(api.repo, svc.OPERATOR, bank)
     assert rec is not None
     return api.repo.count_items(rec.id)
 
@@ -168,7 +168,7 @@ def test_dollar_runs_are_stored_and_built(api: Api, bank: str) -> None:
 
 def test_paper_build_names_the_item_it_cannot_typeset(api: Api, bank: str) -> None:
     """An item stored before formulas were checked: the build answers 422 naming it."""
-    rec = api.repo.get_bank(bank)
+    rec = svc.resolve_bank(api.repo, svc.OPERATOR, bank)
     assert rec is not None
     from quizgen.domain import parse_item
 

@@ -193,21 +193,6 @@ def test_sharing_answers_alike_for_known_and_unknown_users(api: Api) -> None:
     assert [s["user"] for s in shares] == ["vic"]  # nothing is granted to a name with no user
 
 
-def test_taken_bank_names_answer_alike_whoever_owns_them(api: Api) -> None:
-    """Bank names are one namespace (as user names are): a taken name is refused with the
-    same answer whether the bank is public, shared or someone else's private one."""
-    assert api.client.post("/v1/banks", json={"name": "alices", "title": "A"},
-                           headers=api.h("alice")).status_code == 201
-    private = api.client.post("/v1/banks", json={"name": "alices", "title": "B"},
-                              headers=api.h("vic"))
-    public = api.client.post("/v1/banks", json={"name": "classical-mechanics", "title": "B"},
-                             headers=api.h("vic"))
-    assert private.status_code == public.status_code == 409
-    assert private.json()["detail"].replace("alices", "X") == \
-        public.json()["detail"].replace("classical-mechanics", "X")
-    assert "alice" not in private.json()["detail"].replace("alices", "")
-
-
 # ---------------------------------------------------------------- import --into
 
 
@@ -225,10 +210,10 @@ def test_import_into_a_new_bank_is_one_transaction(api: Api,
     monkeypatch.setattr(SqlRepository, "_add_items", broken)
     with pytest.raises(RuntimeError):
         svc.import_into("half-made", items, repo=api.repo)
-    assert api.repo.get_bank("half-made") is None
+    assert api.repo.banks_named("half-made") == []
     monkeypatch.undo()
     summary = svc.import_into("half-made", items, repo=api.repo)
-    rec = api.repo.get_bank("half-made")
+    rec = svc.resolve_bank(api.repo, svc.OPERATOR, "half-made")
     assert summary.added == 50 and rec is not None and api.repo.count_items(rec.id) == 50
 
 

@@ -134,3 +134,48 @@ def test_paper_build_finds_banks_only_in_named_places(tmp_path: Path,
         assert not (tmp_path / "data" / "quizgen.sqlite3").exists()  # reading creates no db
     finally:
         get_settings.cache_clear()
+
+
+def test_the_cli_names_banks_by_the_api_rule(cli_db: str, tmp_path: Path) -> None:
+    """Two owners' banks ``x``: listed as ``alice/x`` and ``bob/x``; a bare ``x`` is an
+    error naming both; the qualified names work in every command, ``--into`` included."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+
+    repo = SqlRepository.from_url(cli_db)
+    try:
+        for who in ("alice", "bob"):
+            owner, _ = svc.create_user(repo, who, "instructor")
+            repo.create_bank("x", f"{who}'s x", owner.id)
+    finally:
+        repo.engine.dispose()
+    code, out, err = run("import", "text", str(SEED), "--into", "alice/x")
+    assert code == 0, err
+    code, out, err = run("bank", "list", "--json")
+    assert code == 0, err
+    rows = {r["name"]: r["items"] for r in json.loads(out)}
+    assert rows["alice/x"] == 21 and rows["bob/x"] == 0 and "x" not in rows
+    for args in (("bank", "show", "x"), ("export", "gift", "--bank", "x", "-o",
+                                         str(tmp_path / "x.gift")),
+                 ("import", "text", str(SEED), "--into", "x"), ("bank", "validate", "x"),
+                 ("paper", "build", str(_spec(tmp_path, "x")), "--out", str(tmp_path / "o"))):
+        code, out, err = run(*args)
+        assert code != 0 and "Traceback" not in err, args
+        assert "ambiguous" in err and "alice/x" in err and "bob/x" in err, (args, err)
+    assert not (tmp_path / "x.gift").exists() and not (tmp_path / "o").exists()
+    code, out, err = run("bank", "show", "alice/x", "--json")
+    assert code == 0 and len(json.loads(out)) == 21, err
+    code, out, err = run("bank", "validate", "bob/x")
+    assert code == 0 and "ok    bob/x: 0 items" in out, err
+    code, _, err = run("paper", "build", str(_spec(tmp_path, "alice/x")), "--out",
+                       str(tmp_path / "out"), "--no-html")
+    assert code == 0, err
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text(encoding="utf-8"))
+    assert {q["bank"] for q in manifest["sets"][0]["questions"]} == {"alice/x"}
+    target = tmp_path / "from-manifest.gift"
+    code, _, err = run("export", "gift", "--paper", str(tmp_path / "out" / "manifest.json"),
+                       "-o", str(target))
+    assert code == 0, err
+    code, _, err = run("bank", "dump", "alice/x", "-o", str(tmp_path / "dumped"))
+    assert code == 0, err
+    assert (tmp_path / "dumped").is_dir()

@@ -282,3 +282,71 @@ def test_search_index_migration_with_data(empty_url: str, tmp_path: Path) -> Non
             assert _index_objects(fresh) == migrated
         finally:
             drop_pg_schema(schema)
+
+
+def _bank_rows(url: str) -> list[tuple[object, ...]]:
+    engine = make_engine(url)
+    try:
+        with engine.connect() as conn:
+            return sorted(tuple(r) for r in conn.exec_driver_sql(
+                "SELECT b.id, b.name, b.owner_id, b.visibility, "
+                "(SELECT count(*) FROM items i WHERE i.bank_id = b.id), "
+                "(SELECT count(*) FROM bank_shares s WHERE s.bank_id = b.id) FROM banks b"))
+    finally:
+        engine.dispose()
+
+
+def test_bank_names_per_owner_migration_keeps_banks(empty_url: str) -> None:
+    """0005 with banks, items and shares in place: every row is kept (SQLite rebuilds the
+    table, which must not cascade into items or shares), two owners may then hold the same
+    name, and a downgrade renames the later of a clashing pair instead of losing it."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.domain.items import parse_item
+    from quizgen.errors import ConflictError
+
+    upgrade(empty_url, "0004")
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        system = svc.system_user(repo)
+        alice = repo.create_user("alice", "instructor")
+        shared = repo.create_bank("m", "M", system.id, visibility="public")
+        repo.add_items(shared.id, [svc.new_item(parse_item(
+            {"id": f"q{k}", "type": "essay", "stem": f"Essay {k} on the pulley"}))
+            for k in range(5)], author_id=system.id)
+        repo.set_share(shared.id, alice.id, "editor")
+        repo.create_bank("n", "N", alice.id)
+        with pytest.raises(ConflictError):  # 0004: one namespace for everyone
+            repo.create_bank("m", "Mine", alice.id)
+    finally:
+        repo.engine.dispose()
+    before = _bank_rows(empty_url)
+    assert [r[4:] for r in before] == [(5, 1), (0, 0)]
+
+    upgrade(empty_url)
+    assert _bank_rows(empty_url) == before
+    assert _diff(empty_url) == []
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        mine = repo.create_bank("m", "Mine", alice.id)
+        assert [b.owner_id for b in repo.banks_named("m")] == [system.id, alice.id]
+        assert repo.get_bank("m", alice.id) == mine
+        with pytest.raises(ConflictError):
+            repo.create_bank("m", "Again", alice.id)
+    finally:
+        repo.engine.dispose()
+    engine = make_engine(empty_url)
+    try:
+        with engine.connect() as conn:
+            if engine.dialect.name == "sqlite":
+                assert conn.exec_driver_sql("PRAGMA foreign_key_check").fetchall() == []
+                assert conn.exec_driver_sql("PRAGMA foreign_keys").scalar() == 1
+    finally:
+        engine.dispose()
+
+    downgrade(empty_url, "0004")
+    names = {r[0]: r[1] for r in _bank_rows(empty_url)}
+    assert names[mine.id] == f"m.{alice.id}-{mine.id}" and names[shared.id] == "m"
+    assert [r[4:] for r in _bank_rows(empty_url)] == [(5, 1), (0, 0), (0, 0)]
+    upgrade(empty_url)
+    assert _diff(empty_url) == []

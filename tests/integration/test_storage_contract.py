@@ -440,7 +440,8 @@ def test_bank_update_and_soft_delete(repo: Repository) -> None:
     repo.put_item(bank, svc.new_item(make_item(1)), author_id=owner)
     assert repo.update_bank(bank, title="New", visibility="public").visibility == "public"
     repo.delete_bank(bank)
-    assert repo.get_bank("b1") is None and repo.get_bank_by_id(bank) is None
+    assert repo.get_bank("b1", owner) is None and repo.get_bank_by_id(bank) is None
+    assert repo.banks_named("b1") == []
     assert repo.search(ItemQuery(reader=Reader(admin=True))).items == []
     assert repo.create_bank("b1", "again", owner).name == "b1"  # the name is free again
 
@@ -470,3 +471,23 @@ def test_documents_pins_files_links(repo: Repository) -> None:
     link = repo.get_link("h" * 64)
     assert link is not None and link.doc_id == doc.id
     assert repo.get_link("g" * 64) is None
+
+
+def test_bank_names_are_unique_per_owner(repo: Repository) -> None:
+    """Two owners may each hold a bank ``x``; one owner may not hold two (a deleted one
+    frees its name)."""
+    alice = repo.create_user("alice", "instructor").id
+    bob = repo.create_user("bob", "instructor").id
+    first = repo.create_bank("x", "Alice's", alice)
+    second = repo.create_bank("x", "Bob's", bob, visibility="public")
+    with pytest.raises(ConflictError):
+        repo.create_bank("x", "Again", alice)
+    with pytest.raises(ConflictError):
+        repo.create_bank_with_items("x", "Again", bob, [], author_id=bob)
+    assert repo.get_bank("x", alice) == first and repo.get_bank("x", bob) == second
+    assert repo.banks_named("x") == [first, second] and repo.banks_named("y") == []
+    repo.add_items(second.id, [svc.new_item(make_item(1))], author_id=bob)
+    assert repo.count_items(first.id) == 0 and repo.count_items(second.id) == 1
+    repo.delete_bank(first.id)
+    assert repo.banks_named("x") == [second]
+    assert repo.create_bank("x", "Anew", alice).id not in (first.id, second.id)

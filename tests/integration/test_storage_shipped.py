@@ -20,7 +20,7 @@ def test_shipped_banks_load_idempotently(repo: Repository, tmp_path: Path) -> No
     first = svc.load_shipped_banks(repo, [folder])
     n = len(load_bank(folder).items)
     assert [(s.added, s.changed, s.unchanged) for s in first] == [(n, 0, 0)]
-    bank = repo.get_bank("tiny")
+    bank = repo.get_bank("tiny", svc.system_user(repo).id)
     assert bank is not None and bank.visibility == "public"
     owner = repo.get_user(bank.owner_id)
     assert owner is not None and owner.name == SYSTEM_USER
@@ -59,6 +59,6 @@ def test_import_into_creates_a_private_bank(repo: Repository) -> None:
     items = load_bank(TINY).items
     first = svc.import_into("imported", list(items), repo=repo)
     assert first.added == len(items)
-    bank = repo.get_bank("imported")
+    bank = repo.get_bank("imported", svc.system_user(repo).id)
     assert bank is not None and bank.visibility == "private"
     assert svc.import_into("imported", list(items), repo=repo).unchanged == len(items)

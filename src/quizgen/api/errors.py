@@ -17,7 +17,7 @@ from fastapi.responses import JSONResponse
 from sqlalchemy.exc import DataError, OperationalError, SQLAlchemyError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from quizgen.errors import QuizgenError
+from quizgen.errors import AmbiguousName, QuizgenError
 
 PROBLEM_BASE = "https://quizgen.invalid/problems/"
 MEDIA_TYPE = "application/problem+json"
@@ -67,6 +67,8 @@ def quizgen_problem(exc: QuizgenError) -> JSONResponse:
              "severity": p.severity}
             for p in exc.problems[:200]
         ]
+    if isinstance(exc, AmbiguousName):
+        extra["candidates"] = exc.candidates
     status = exc.http_status if 400 <= exc.http_status < 600 else 400
     if status >= 500 and exc.code != "timeout":
         log.warning("server-side error %s: %s", exc.code, exc.message)

@@ -6,7 +6,9 @@ A bank name is looked up in three places, and on a clash **the first place wins*
    banks; the first folder given wins among them);
 2. the database — the one the server uses (SQLite in the data dir, or
    ``QUIZGEN_DATABASE_URL``), which also holds the shipped banks once ``quizgen serve`` has
-   loaded them (a user's database bank of a shipped bank's name keeps the name);
+   loaded them. Names there are unique per owner, and a name is turned into a bank by
+   :func:`quizgen.bank.service.resolve_bank`, the rule the API uses too (``OWNER/NAME``; a
+   bare name is your own bank, else the shipped one, else the only one you can see);
 3. the banks shipped with quizgen.
 
 The API has no ``--path`` and reads the shipped banks through the database, so it sees
@@ -23,16 +25,13 @@ from typing import Literal
 
 from quizgen.bank.bankfile import BankMeta
 from quizgen.bank.repository import BankRec, Repository, StoredItem
-from quizgen.bank.service import Principal, bank_for_read, item_of
+from quizgen.bank.service import OPERATOR, Principal, item_of, qualified_name, resolve_bank
 from quizgen.domain.items import Item
 from quizgen.errors import BankError, NotFoundError
 
 Origin = Literal["path", "database", "shipped"]
 _ITEMS_FILE_SUFFIXES = (".yaml", ".yml", ".json")
 ORIGINS: tuple[Origin, ...] = ("path", "database", "shipped")
-
-# The CLI is run by whoever holds the database: it sees every bank, like an admin.
-OPERATOR = Principal(user_id=0, name="operator", role="admin")
 
 
 @dataclass(frozen=True)
@@ -97,8 +96,8 @@ class BankCatalog:
                 continue
             found.append(BankEntry(meta.name, meta.title, origin, folder=folder))
         if self.repo is not None:
-            for rec in self.repo.list_banks(self.principal.reader):
-                found.append(BankEntry(rec.name, rec.title, "database", record=rec))
+            for name, rec in self._database_names():
+                found.append(BankEntry(name, rec.title, "database", record=rec))
         rank = {o: i for i, o in enumerate(ORIGINS)}
         found.sort(key=lambda e: rank[e.origin])  # stable: folder order kept within a place
         winners: dict[str, BankEntry] = {}
@@ -111,6 +110,27 @@ class BankCatalog:
                     first.name, first.title, first.origin, first.folder, first.record,
                     (*first.shadows, entry.origin))
         return list(winners.values()), broken
+
+    def _database_names(self) -> list[tuple[str, BankRec]]:
+        """Each visible database bank with the name that opens it: the bare name where it
+        resolves to that bank, else ``OWNER/NAME``."""
+        assert self.repo is not None
+        recs = self.repo.list_banks(self.principal.reader)
+        count: dict[str, int] = {}
+        for rec in recs:
+            count[rec.name] = count.get(rec.name, 0) + 1
+        out: list[tuple[str, BankRec]] = []
+        for rec in recs:
+            name = rec.name
+            if count[name] > 1:
+                try:
+                    bare = resolve_bank(self.repo, self.principal, name).id == rec.id
+                except BankError:  # ambiguous: every one needs its owner
+                    bare = False
+                if not bare:
+                    name = qualified_name(self.repo, rec)
+            out.append((name, rec))
+        return out
 
     def names(self) -> list[str]:
         return sorted(e.name for e in self.entries()[0])
@@ -130,13 +150,13 @@ class BankCatalog:
         for folder in self.path_folders:
             if _folder_is(folder, name):
                 return BankEntry(name, _meta(folder).title, "path", folder=folder)
-        if self.repo is not None and "\x00" not in name and len(name) <= 200:
-            try:
-                rec = bank_for_read(self.repo, self.principal, name)
+        if self.repo is not None:
+            try:  # an ambiguous name is an error listing the candidates, not a miss
+                rec = resolve_bank(self.repo, self.principal, name)
             except NotFoundError:
                 rec = None
             if rec is not None:
-                return BankEntry(rec.name, rec.title, "database", record=rec)
+                return BankEntry(name, rec.title, "database", record=rec)
         for folder in self.shipped_folders:
             if _folder_is(folder, name):
                 return BankEntry(name, _meta(folder).title, "shipped", folder=folder)

@@ -137,8 +137,8 @@ class MemoryRepository:
         description: str = "",
     ) -> BankRec:
         with self._lock:
-            if any(b.name == name for b in self._banks.values()):
-                raise ConflictError(f"bank {name!r} already exists")
+            if any(b.name == name and b.owner_id == owner_id for b in self._banks.values()):
+                raise ConflictError(f"you already have a bank {name!r}")
             now = utcnow()
             rec = BankRec(id=self._next(), name=name, title=title, description=description,
                           visibility=visibility, owner_id=owner_id, created=now, updated=now)
@@ -160,9 +160,12 @@ class MemoryRepository:
             self.add_items(rec.id, items, author_id=author_id)
             return rec
 
-    def get_bank(self, name: str) -> BankRec | None:
-        return next((b for b in self._banks.values()
-                     if b.name == name and b.id not in self._deleted_banks), None)
+    def get_bank(self, name: str, owner_id: int) -> BankRec | None:
+        return next((b for b in self.banks_named(name) if b.owner_id == owner_id), None)
+
+    def banks_named(self, name: str) -> list[BankRec]:
+        return [b for _, b in sorted(self._banks.items())
+                if b.name == name and b.id not in self._deleted_banks]
 
     def get_bank_by_id(self, bank_id: int) -> BankRec | None:
         return None if bank_id in self._deleted_banks else self._banks.get(bank_id)

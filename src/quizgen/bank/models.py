@@ -65,9 +65,13 @@ class ApiKey(Base):
 
 
 class BankRow(Base):
+    """A bank; its name is unique per owner (``OWNER/NAME`` names it for everyone), and the
+    key leads with the name, which is what a look-up by name reads."""
+
     __tablename__ = "banks"
+    __table_args__ = (UniqueConstraint("name", "owner_id", name="uq_banks_name_owner"),)
     id: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
-    name: Mapped[str] = mapped_column(String(200), unique=True)
+    name: Mapped[str] = mapped_column(String(200))
     title: Mapped[str] = mapped_column(String(500))
     description: Mapped[str] = mapped_column(Text, default="")
     visibility: Mapped[str] = mapped_column(String(10), default="private", index=True)

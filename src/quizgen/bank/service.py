@@ -34,6 +34,7 @@ from quizgen.domain.identity import content_hash
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import (
+    AmbiguousName,
     AuthError,
     ConflictError,
     Location,
@@ -78,6 +79,8 @@ class Principal:
 
 
 ANONYMOUS = Principal()
+# The CLI is run by whoever holds the database: it sees every bank, like an admin.
+OPERATOR = Principal(user_id=0, name="operator", role="admin")
 
 
 # ---------------------------------------------------------------- keys
@@ -147,11 +150,47 @@ def can_see_bank(repo: Repository, p: Principal, bank: BankRec) -> bool:
             or repo.share_role(bank.id, p.user_id) is not None)
 
 
-def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
-    bank = repo.get_bank(name) if len(name) <= 200 and "\x00" not in name else None
-    if bank is None or not can_see_bank(repo, p, bank):
+def resolve_bank(repo: Repository, p: Principal, name: str) -> BankRec:
+    """The one rule that turns a bank name into a bank, for every route, command and spec.
+
+    Names are unique per owner. ``OWNER/NAME`` is that owner's bank. A bare ``NAME`` is,
+    among the banks of that name the caller can see: the caller's own; else the shipped
+    one (owned by the system user); else the only one — and when several remain, an
+    :class:`~quizgen.errors.AmbiguousName` that lists their qualified names. A bank the
+    caller cannot see takes no part: it answers exactly as a name nobody uses.
+    """
+    owner_name, slash, bare = name.rpartition("/")
+    if len(name) > 301 or "\x00" in name or not bare or (slash and not owner_name):
         raise NotFoundError(f"no bank {name!r}")
-    return bank
+    seen = [b for b in repo.banks_named(bare) if can_see_bank(repo, p, b)]
+    if slash:
+        owner = repo.user_by_name(owner_name) if seen else None
+        hits = [b for b in seen if owner is not None and b.owner_id == owner.id]
+    elif len(seen) > 1:
+        hits = [b for b in seen if b.owner_id == p.user_id] or _shipped(repo, seen) or seen
+    else:
+        hits = seen
+    if not hits:
+        raise NotFoundError(f"no bank {name!r}")
+    if len(hits) > 1:
+        raise AmbiguousName(name, sorted(qualified_name(repo, b) for b in hits))
+    return hits[0]
+
+
+def _shipped(repo: Repository, banks: list[BankRec]) -> list[BankRec]:
+    system = repo.user_by_name(SYSTEM_USER)
+    return [b for b in banks if system is not None and b.owner_id == system.id]
+
+
+def qualified_name(repo: Repository, bank: BankRec) -> str:
+    """``OWNER/NAME``: the name of ``bank`` that no other bank shares."""
+    owner = repo.get_user(bank.owner_id)
+    return f"{owner.name if owner else bank.owner_id}/{bank.name}"
+
+
+def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
+    """The bank ``name`` names for ``p`` (:func:`resolve_bank`), which ``p`` may read."""
+    return resolve_bank(repo, p, name)
 
 
 @dataclass(frozen=True)
@@ -289,8 +328,9 @@ def item_of(stored: StoredItem | str, version: int | None = None) -> Item:
 
 
 def split_ref(ref: str) -> tuple[str, str]:
-    """``bank:item`` → (bank, item id). Bank names never contain ``:``."""
-    bank, sep, item_id = ref.partition(":")
+    """``BANK:ITEM`` → (bank, item id); ``BANK`` may be ``OWNER/NAME``. Item ids never
+    contain ``:``."""
+    bank, sep, item_id = ref.rpartition(":")
     if not sep or not bank or not item_id:
         raise NotFoundError(f"no item {ref!r} (item refs are BANK:ITEM)")
     return bank, item_id
@@ -369,16 +409,14 @@ def load_shipped_banks(repo: Repository, roots: Sequence[Path] | None = None) ->
     out: list[LoadSummary] = []
     for folder in roots if roots is not None else shipped_banks():
         fb = load_bank(folder)
-        bank = repo.get_bank(fb.meta.name)
+        bank = repo.get_bank(fb.meta.name, owner.id)  # a user's bank of that name is theirs
         if bank is None:
             try:
                 bank = repo.create_bank(fb.meta.name, fb.meta.title, owner.id,
                                         visibility="public", description=fb.meta.description)
             except ConflictError:  # another worker created it meanwhile
-                bank = repo.get_bank(fb.meta.name)
+                bank = repo.get_bank(fb.meta.name, owner.id)
                 assert bank is not None
-        elif bank.owner_id != owner.id:
-            continue  # a user bank of the same name: never overwrite it
         out.append(sync_items(repo, bank, fb.items, owner.id))
     return out
 
@@ -397,14 +435,25 @@ def default_repository() -> Repository:
 def import_into(bank: str, items: list[Item], *, repo: Repository | None = None) -> LoadSummary:
     """Store imported ``items`` into database bank ``bank`` (the CLI's ``import --into``).
 
-    A missing bank is created, private, owned by the system user (an admin can re-share it).
+    ``bank`` names a bank as everywhere (:func:`resolve_bank`, seen by the operator). A
+    missing one is created, private, owned by the system user, or by ``OWNER`` for
+    ``OWNER/NAME`` (an admin can re-share it).
     """
     repo = repo or default_repository()
-    rec = repo.get_bank(bank)
     owner = system_user(repo)
+    try:
+        rec: BankRec | None = resolve_bank(repo, OPERATOR, bank)
+    except NotFoundError:
+        rec = None
     if rec is None:  # bank and items in one transaction: an interrupted import leaves none
+        owner_name, _, name = bank.rpartition("/")
+        if owner_name:
+            named = repo.user_by_name(owner_name)
+            if named is None:
+                raise NotFoundError(f"no user {owner_name!r} to own bank {name!r}")
+            owner = named
         prepared = _prepared(items)
-        repo.create_bank_with_items(bank, bank, owner.id, prepared, author_id=owner.id)
+        repo.create_bank_with_items(name, name, owner.id, prepared, author_id=owner.id)
         return LoadSummary(bank, len(prepared), 0, 0)
     return sync_items(repo, rec, items, owner.id)
 
@@ -414,9 +463,7 @@ def stored_item_problems(repo: Repository, name: str) -> tuple[int, list[Problem
     against today's model (items are validated when stored; a newer model may be stricter)."""
     import pydantic
 
-    rec = repo.get_bank(name)
-    if rec is None:
-        raise NotFoundError(f"no bank {name!r} in the database")
+    rec = resolve_bank(repo, OPERATOR, name)
     problems: list[Problem] = []
     stored = repo.bank_items(rec.id)
     for s in stored:
@@ -435,9 +482,7 @@ def bank_to_files(repo: Repository, name: str, directory: Path, *, overwrite: bo
     from quizgen.bank.bankfile import BankMeta
     from quizgen.bank.files import Bank, dump_bank
 
-    rec = repo.get_bank(name)
-    if rec is None:
-        raise NotFoundError(f"no bank {name!r} in the database")
+    rec = resolve_bank(repo, OPERATOR, name)
     meta = BankMeta.model_validate(
         {"schema": "quizgen-bank/1", "name": rec.name, "title": rec.title,
          "description": rec.description}

@@ -116,6 +116,14 @@ _NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpoi
 SQLITE_AUTOCHECKPOINT = 1000  # pages: SQLite's default
 
 
+def without_foreign_keys(conn: Connection) -> Connection:
+    """``conn`` with SQLite's foreign-key enforcement off for its next transactions (set
+    before BEGIN, restored when the connection goes back to the pool); others unchanged."""
+    if conn.dialect.name == "sqlite":
+        return conn.execution_options(**{_NO_FK: True})
+    return conn
+
+
 def make_engine(url: str, **kwargs: Any) -> Engine:
     """An engine for ``url``; SQLite gets WAL, busy timeout and IMMEDIATE write transactions."""
     parsed = make_url(url)
@@ -428,8 +436,8 @@ class SqlRepository:
         description: str = "",
     ) -> BankRec:
         with self._write() as s:
-            if s.scalar(select(BankRow.id).where(BankRow.name == name)) is not None:
-                raise ConflictError(f"bank {name!r} already exists")
+            if self._bank_taken(s, name, owner_id):
+                raise ConflictError(f"you already have a bank {name!r}")
             now = utcnow()
             row = BankRow(name=name, title=title, owner_id=owner_id, visibility=visibility,
                           description=description, created=now, updated=now, deleted=False)
@@ -444,8 +452,8 @@ class SqlRepository:
         """A new bank and its items in one transaction: a load that fails or is killed
         midway leaves no bank behind."""
         with self._write(self._bulk_engine) as s:
-            if s.scalar(select(BankRow.id).where(BankRow.name == name)) is not None:
-                raise ConflictError(f"bank {name!r} already exists")
+            if self._bank_taken(s, name, owner_id):
+                raise ConflictError(f"you already have a bank {name!r}")
             now = utcnow()
             row = BankRow(name=name, title=title, owner_id=owner_id, visibility=visibility,
                           description=description, created=now, updated=now, deleted=False)
@@ -458,10 +466,23 @@ class SqlRepository:
                 self._add_items(s, conn, row.id, items, author_id, stamp)
             return _bank(row)
 
-    def get_bank(self, name: str) -> BankRec | None:
+    @staticmethod
+    def _bank_taken(s: Session, name: str, owner_id: int) -> bool:
+        """Whether ``owner_id`` has a bank ``name`` (a deleted one was renamed, freeing it)."""
+        return s.scalar(select(BankRow.id).where(
+            BankRow.name == name, BankRow.owner_id == owner_id)) is not None
+
+    def get_bank(self, name: str, owner_id: int) -> BankRec | None:
         with self._read() as s:
-            row = s.scalar(select(BankRow).where(BankRow.name == name, BankRow.deleted.is_(False)))
+            row = s.scalar(select(BankRow).where(
+                BankRow.name == name, BankRow.owner_id == owner_id, BankRow.deleted.is_(False)))
             return _bank(row) if row else None
+
+    def banks_named(self, name: str) -> list[BankRec]:
+        with self._read() as s:
+            rows = s.scalars(select(BankRow).where(
+                BankRow.name == name, BankRow.deleted.is_(False)).order_by(BankRow.id))
+            return [_bank(r) for r in rows]
 
     def get_bank_by_id(self, bank_id: int) -> BankRec | None:
         with self._read() as s:

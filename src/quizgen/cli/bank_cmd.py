@@ -200,7 +200,7 @@ def _check(kind: str, path: Path) -> tuple[str, int | None, list[Problem]]:
 
         repo = cli_repository()
         assert repo is not None
-        return path.name, *stored_item_problems(repo, path.name)
+        return str(path), *stored_item_problems(repo, str(path))
     bank, problems = validate_bank(path)
     if bank is None:
         return path.name, None, problems

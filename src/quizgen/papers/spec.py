@@ -52,7 +52,8 @@ class Section(_Model):
 
     title: str = ""
     instructions: str = ""
-    bank: str | None = Field(default=None, description="Bank name (e.g. classical-mechanics).")
+    bank: str | None = Field(default=None, description="Bank name (e.g. classical-mechanics) "
+                             "or OWNER/NAME, resolved as everywhere (see the README).")
     topic: str | None = Field(default=None, description="Topic path prefix to match.")
     tags: list[str] = Field(default_factory=list, description="Items must carry all of these.")
     difficulty: list[int] = Field(default_factory=list, description="Allowed difficulties 1-5.")

@@ -26,6 +26,10 @@ from quizgen.errors import NotFoundError, ValidationError
 
 router = APIRouter(prefix="/v1/banks", tags=["banks"])
 
+# ``{bank}`` is a bank name as everywhere (quizgen.bank.service.resolve_bank): ``NAME`` or
+# ``OWNER/NAME``, which spans two path segments. The routes on a bank's parts (``…/shares``,
+# ``…/items``) come first, so a bank's own routes take what they leave.
+
 
 def _public(repo: Repository, b: BankRec) -> BankPublic:
     owner = repo.get_user(b.owner_id)
@@ -49,38 +53,20 @@ def list_banks(repo: Repo, caller: Caller) -> BankList:
 
 @router.post("", response_model=BankPublic, status_code=201)
 def create_bank(body: BankCreate, repo: Repo, user: User) -> BankPublic:
+    """A bank of the caller's; names are per owner (409 only for a name the caller has)."""
     owner = svc.require_user(user)
     bank = repo.create_bank(body.name, body.title, owner, visibility=body.visibility,
                             description=body.description)
     return _public(repo, bank)
 
 
-@router.get("/{bank}", response_model=BankPublic)
-def get_bank(bank: str, repo: Repo, caller: Caller) -> BankPublic:
-    return _public(repo, svc.bank_for_read(repo, caller, bank))
-
-
-@router.patch("/{bank}", response_model=BankPublic)
-def update_bank(bank: str, body: BankUpdate, repo: Repo, caller: User) -> BankPublic:
-    rec = svc.bank_for_owner(repo, caller, bank)
-    return _public(repo, repo.update_bank(rec.id, **body.model_dump(exclude_none=True)))
-
-
-@router.delete("/{bank}", status_code=204)
-def delete_bank(bank: str, repo: Repo, caller: User) -> Response:
-    """Soft delete: the bank and its items disappear; pinned versions stay for papers."""
-    rec = svc.bank_for_owner(repo, caller, bank)
-    repo.delete_bank(rec.id)
-    return Response(status_code=204)
-
-
-@router.get("/{bank}/shares", response_model=ShareList)
+@router.get("/{bank:path}/shares", response_model=ShareList)
 def list_shares(bank: str, repo: Repo, caller: User) -> ShareList:
     rec = svc.bank_for_owner(repo, caller, bank)
     return ShareList(shares=[SharePublic(user=s.user, role=s.role) for s in repo.shares(rec.id)])
 
 
-@router.post("/{bank}/shares", response_model=SharePublic, status_code=201)
+@router.post("/{bank:path}/shares", response_model=SharePublic, status_code=201)
 def add_share(bank: str, body: ShareCreate, repo: Repo, caller: User) -> SharePublic:
     rec = svc.bank_for_owner(repo, caller, bank)
     target = repo.user_by_name(body.user)
@@ -94,7 +80,7 @@ def add_share(bank: str, body: ShareCreate, repo: Repo, caller: User) -> SharePu
     return SharePublic(user=target.name, role=body.role)
 
 
-@router.delete("/{bank}/shares/{user}", status_code=204)
+@router.delete("/{bank:path}/shares/{user}", status_code=204)
 def remove_share(bank: str, user: str, repo: Repo, caller: User) -> Response:
     rec = svc.bank_for_owner(repo, caller, bank)
     target = repo.user_by_name(user)
@@ -103,7 +89,7 @@ def remove_share(bank: str, user: str, repo: Repo, caller: User) -> Response:
     return Response(status_code=204)
 
 
-@router.post("/{bank}/items", response_model=ItemPublic, status_code=201)
+@router.post("/{bank:path}/items", response_model=ItemPublic, status_code=201)
 def add_item(
     bank: str,
     item: Annotated[Item, Body(description="The item; its id is derived if omitted.")],
@@ -120,3 +106,22 @@ def add_item(
         raise ConflictError(f"bank {bank!r} already has item {ni.item_id!r}; PATCH it instead")
     stored = repo.put_item(rec.id, ni, author_id=caller.user_id)
     return item_response(stored, 201)
+
+
+@router.get("/{bank:path}", response_model=BankPublic)
+def get_bank(bank: str, repo: Repo, caller: Caller) -> BankPublic:
+    return _public(repo, svc.bank_for_read(repo, caller, bank))
+
+
+@router.patch("/{bank:path}", response_model=BankPublic)
+def update_bank(bank: str, body: BankUpdate, repo: Repo, caller: User) -> BankPublic:
+    rec = svc.bank_for_owner(repo, caller, bank)
+    return _public(repo, repo.update_bank(rec.id, **body.model_dump(exclude_none=True)))
+
+
+@router.delete("/{bank:path}", status_code=204)
+def delete_bank(bank: str, repo: Repo, caller: User) -> Response:
+    """Soft delete: the bank and its items disappear; pinned versions stay for papers."""
+    rec = svc.bank_for_owner(repo, caller, bank)
+    repo.delete_bank(rec.id)
+    return Response(status_code=204)

@@ -48,14 +48,24 @@ async def search_items(
     return await run_in_threadpool(run)
 
 
-@router.get("/{ref}", response_model=ItemPublic)
+@router.get("/{ref:path}/versions", response_model=VersionList)
+def item_versions(ref: str, repo: Repo, caller: Caller) -> VersionList:
+    bank, stored = svc.item_for_read(repo, caller, ref)
+    return VersionList(ref=ref, versions=[
+        VersionPublic(version=v.version, content_hash=v.content_hash, created=v.created,
+                      item=svc.item_of(v.data, v.version))
+        for v in repo.versions(bank.id, stored.item_id)
+    ])
+
+
+@router.get("/{ref:path}", response_model=ItemPublic)
 def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
-    """One item by ref ``BANK:ITEM``."""
+    """One item by ref ``BANK:ITEM`` (``BANK`` may be ``OWNER/NAME``)."""
     _, stored = svc.item_for_read(repo, caller, ref)
     return item_response(stored)
 
 
-@router.patch("/{ref}", response_model=ItemPublic)
+@router.patch("/{ref:path}", response_model=ItemPublic)
 def update_item(ref: str, body: ItemPatch, repo: Repo, caller: User) -> Response:
     """Edit an item: a changed body becomes a new version (the old one is kept)."""
     bank_name, _ = svc.split_ref(ref)
@@ -68,7 +78,7 @@ def update_item(ref: str, body: ItemPatch, repo: Repo, caller: User) -> Response
     return item_response(updated)
 
 
-@router.delete("/{ref}", status_code=204)
+@router.delete("/{ref:path}", status_code=204)
 def delete_item(ref: str, repo: Repo, caller: User) -> Response:
     """Soft delete: gone from searches; its versions stay for the papers that pinned them."""
     bank_name, _ = svc.split_ref(ref)
@@ -76,13 +86,3 @@ def delete_item(ref: str, repo: Repo, caller: User) -> Response:
     _, stored = svc.item_for_read(repo, caller, ref)
     repo.delete_item(bank.id, stored.item_id)
     return Response(status_code=204)
-
-
-@router.get("/{ref}/versions", response_model=VersionList)
-def item_versions(ref: str, repo: Repo, caller: Caller) -> VersionList:
-    bank, stored = svc.item_for_read(repo, caller, ref)
-    return VersionList(ref=ref, versions=[
-        VersionPublic(version=v.version, content_hash=v.content_hash, created=v.created,
-                      item=svc.item_of(v.data, v.version))
-        for v in repo.versions(bank.id, stored.item_id)
-    ])
