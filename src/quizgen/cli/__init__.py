@@ -35,6 +35,7 @@ _COMMAND_MODULES = (
     "db_cmd",
     "serve_cmd",
     "user_cmd",
+    "scan_cmd",
 )
 
 for _name in _COMMAND_MODULES:
