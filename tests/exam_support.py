@@ -22,6 +22,7 @@ from quizgen.domain import (
     ShortAnswerItem,
     SingleChoiceItem,
     TrueFalseItem,
+    item_content_hash,
 )
 from quizgen.exam.manifest import (
     CopyOption,
@@ -86,6 +87,7 @@ def copy_question(q: Question) -> CopyQuestion:
     common: dict[str, Any] = {
         "number": q.number, "item_id": src.id, "marks": q.marks, "penalty": q.negative_marks,
         "bank": None if src.variant else BANK,
+        "version": None if src.variant else item_content_hash(src),
         "generator": src.variant.generator if src.variant else None,
         "variant_seed": src.variant.seed if src.variant else None,
         "variant_id": src.variant.variant_id if src.variant else None,

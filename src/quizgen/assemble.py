@@ -61,6 +61,16 @@ class VariantMaker(Protocol):
     def generate(self, seed: int, index: int = 0, form: Form = "mcq") -> Item: ...
 
 
+class MeasuredItem(Protocol):
+    """What selection reads of an item's statistics (:mod:`quizgen.bank.statistics`)."""
+
+    @property
+    def facility(self) -> float | None: ...
+
+    @property
+    def flagged(self) -> bool: ...
+
+
 class GeneratorSource(Protocol):
     """What assembly needs from the generator registry (``quizgen.generators.registry``)."""
 
@@ -164,6 +174,17 @@ def generator_seed(spec: PaperSpec, section_index: int, set_index: int) -> int:
 # --- selection ------------------------------------------------------------------------------
 
 
+def _measured_ok(item: Item, sec: Section, stats: Mapping[str, MeasuredItem]) -> bool:
+    m = stats.get(item.id)
+    if sec.avoid_flagged and m is not None and m.flagged:
+        return False
+    if sec.facility:
+        if m is None or m.facility is None:
+            return False
+        return sec.facility[0] <= m.facility <= sec.facility[1]
+    return True
+
+
 def _matches(item: Item, sec: Section) -> bool:
     if sec.topic:
         prefix = sec.topic.strip("/")
@@ -180,7 +201,7 @@ def _matches(item: Item, sec: Section) -> bool:
 
 def _describe(sec: Section) -> str:
     parts = [f"bank {sec.bank!r}"]
-    for name in ("topic", "tags", "difficulty", "bloom", "types"):
+    for name in ("topic", "tags", "difficulty", "bloom", "types", "facility", "avoid_flagged"):
         value = getattr(sec, name)
         if value:
             parts.append(f"{name}={value}")
@@ -193,6 +214,7 @@ def _select_bank(
     sec: Section,
     candidates: Mapping[str, Sequence[Item]],
     used: set[str],
+    stats: Mapping[str, MeasuredItem] | None = None,
 ) -> list[Item]:
     assert sec.bank is not None
     if sec.bank not in candidates:
@@ -208,7 +230,8 @@ def _select_bank(
             raise AssemblyError(f"{sec.label(k)}: item {dup[0]!r} is already used in the paper")
         chosen = [by_id[i] for i in sec.ids]
     else:
-        matching = [it for it in pool if _matches(it, sec)]
+        matching = [it for it in pool if _matches(it, sec)
+                    and _measured_ok(it, sec, stats or {})]
         fresh = [it for it in matching if it.id not in used]
         if len(fresh) < sec.count:
             extra = f" ({len(matching) - len(fresh)} already used by earlier sections)" if len(
@@ -477,6 +500,7 @@ def select_shared(
     *,
     generators: GeneratorSource | None = None,
     seen_params: dict[str, set[str]] | None = None,
+    statistics: Mapping[str, MeasuredItem] | None = None,
 ) -> SharedSections:
     """The questions shared by every set or copy, chosen from ``spec.seed`` alone."""
     generators = _registry(generators)
@@ -485,7 +509,7 @@ def select_shared(
     shared: SharedSections = []
     for k, sec in enumerate(spec.sections):
         if sec.bank is not None:
-            shared.append(_select_bank(spec, k, sec, candidates, used))
+            shared.append(_select_bank(spec, k, sec, candidates, used, statistics))
         elif spec.vary == "order":
             shared.append(_select_generated(spec, k, sec, generators, 0, seen))
         else:
@@ -527,11 +551,16 @@ def assemble(
     candidates: Mapping[str, Sequence[Item]],
     *,
     generators: GeneratorSource | None = None,
+    statistics: Mapping[str, MeasuredItem] | None = None,
 ) -> Paper:
-    """Build every set of the paper (see the module docstring for the rules)."""
+    """Build every set of the paper (see the module docstring for the rules).
+
+    ``statistics`` (item id → latest measured facility and flag) serves sections that select
+    by ``facility`` or ``avoid_flagged``."""
     generators = _registry(generators)
     seen_params: dict[str, set[str]] = {}
-    shared = select_shared(spec, candidates, generators=generators, seen_params=seen_params)
+    shared = select_shared(spec, candidates, generators=generators, seen_params=seen_params,
+                           statistics=statistics)
     sets: list[PaperSet] = []
     for s in range(spec.sets):
         per_set: list[list[Item]] = []

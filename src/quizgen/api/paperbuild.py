@@ -24,10 +24,12 @@ class BuiltPaper:
     used: list[tuple[str, str]] = field(default_factory=list)  # (bank, item id)
 
 
-def build(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], out_dir: Path) -> BuiltPaper:
+def build(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], out_dir: Path,
+          statistics: Mapping[str, Any] | None = None) -> BuiltPaper:
     from quizgen.papers.build import build_paper
 
-    result = build_paper(spec, out_dir, answer_sheet=True, candidates=dict(candidates))
+    result = build_paper(spec, out_dir, answer_sheet=True, candidates=dict(candidates),
+                         statistics=statistics)
     files = {Path(p).name: Path(p).read_bytes() for p in result.files}
     used: dict[tuple[str, str], None] = {}
     for pset in result.paper.sets:

@@ -70,6 +70,22 @@ class ShareList(_Out):
 # ---------------------------------------------------------------- items
 
 
+class ItemStatisticsPublic(_Out):
+    administration: str
+    paper_id: str
+    title: str
+    recorded: datetime
+    n: int
+    facility: float | None
+    point_biserial: float | None
+    discrimination_27: float | None
+    flags: list[str]
+    content_hash: str | None = Field(description="The item version the figures are about.")
+    variants: int = 0
+    variant_p: float | None = None
+    options: list[dict[str, Any]] = Field(default_factory=list)
+
+
 class ItemPublic(_Out):
     ref: str = Field(description="Global id BANK:ITEM used in /v1/items/{ref}.")
     bank: str
@@ -78,6 +94,9 @@ class ItemPublic(_Out):
     content_hash: str
     updated: datetime
     item: Item
+    statistics: list[ItemStatisticsPublic] = Field(
+        default_factory=list,
+        description="One item's view only: how it worked in each administration, newest first.")
 
 
 class ItemPage(_Out):

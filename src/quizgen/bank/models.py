@@ -16,6 +16,7 @@ from sqlalchemy import (
     BigInteger,
     Boolean,
     DateTime,
+    Float,
     ForeignKey,
     Index,
     Integer,
@@ -211,6 +212,64 @@ class StudentLink(Base):
     token_hash: Mapped[str] = mapped_column(String(64), primary_key=True)
     doc_id: Mapped[str] = mapped_column(ForeignKey("documents.id", ondelete="CASCADE"), index=True)
     expires: Mapped[datetime] = mapped_column(DateTime)
+
+
+class Administration(Base):
+    """One sitting of a paper whose responses were analysed (``quizgen analyse --record``,
+    the API's analysis). Statistics hang off it; items and their versions are never touched."""
+
+    __tablename__ = "administrations"
+    __table_args__ = (Index("ix_administrations_created", "created"),)
+    id: Mapped[str] = mapped_column(String(40), primary_key=True)
+    paper_id: Mapped[str] = mapped_column(String(200), index=True)
+    title: Mapped[str] = mapped_column(String(500), default="")
+    source: Mapped[str] = mapped_column(String(40), default="responses")
+    owner_id: Mapped[int | None] = mapped_column(ForeignKey("users.id"), nullable=True)
+    students: Mapped[int] = mapped_column(Integer)
+    mean: Mapped[float | None] = mapped_column(Float, nullable=True)
+    sd: Mapped[float | None] = mapped_column(Float, nullable=True)
+    alpha: Mapped[float | None] = mapped_column(Float, nullable=True)
+    created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+
+
+class ItemStatistic(Base):
+    """How one item version worked in one administration."""
+
+    __tablename__ = "item_statistics"
+    __table_args__ = (Index("ix_item_statistics_item", "item_id", "created"),)
+    id: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
+    administration_id: Mapped[str] = mapped_column(
+        ForeignKey("administrations.id", ondelete="CASCADE"), index=True)
+    bank: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    item_id: Mapped[str] = mapped_column(String(200))
+    content_hash: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    n: Mapped[int] = mapped_column(Integer)
+    facility: Mapped[float | None] = mapped_column(Float, nullable=True)
+    point_biserial: Mapped[float | None] = mapped_column(Float, nullable=True)
+    discrimination_27: Mapped[float | None] = mapped_column(Float, nullable=True)
+    flagged: Mapped[bool] = mapped_column(Boolean, default=False)
+    detail: Mapped[str] = mapped_column(Text, default="{}")  # flags and option rates, JSON
+    created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+
+
+class GeneratorStatistic(Base):
+    """How one generator's variants worked together in one administration."""
+
+    __tablename__ = "generator_statistics"
+    __table_args__ = (Index("ix_generator_statistics_generator", "generator", "created"),)
+    id: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
+    administration_id: Mapped[str] = mapped_column(
+        ForeignKey("administrations.id", ondelete="CASCADE"), index=True)
+    generator: Mapped[str] = mapped_column(String(200))
+    n: Mapped[int] = mapped_column(Integer)
+    variants: Mapped[int] = mapped_column(Integer, default=0)
+    facility: Mapped[float | None] = mapped_column(Float, nullable=True)
+    point_biserial: Mapped[float | None] = mapped_column(Float, nullable=True)
+    discrimination_27: Mapped[float | None] = mapped_column(Float, nullable=True)
+    variant_p: Mapped[float | None] = mapped_column(Float, nullable=True)
+    flagged: Mapped[bool] = mapped_column(Boolean, default=False)
+    detail: Mapped[str] = mapped_column(Text, default="{}")
+    created: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
 
 
 def _install_search_index() -> None:

@@ -23,6 +23,14 @@ def analyse_command(
         "--out", "-o", help="Write analysis.json and analysis.html here.")] = None,
     key_fix: Annotated[list[Path] | None, typer.Option(
         "--key-fix", help="Key corrections applied before the analysis. Repeatable.")] = None,
+    record: Annotated[bool, typer.Option(
+        "--record", help="Store the statistics in the database, per item version and per "
+                         "generator (shown by `bank show`, used by specs' facility and "
+                         "avoid_flagged). Recording a paper again replaces its statistics.")]
+    = False,
+    sitting: Annotated[str, typer.Option(
+        "--sitting", help="With --record: a name for this sitting, to keep several sittings "
+                          "of one paper apart.")] = "",
     json_out: Annotated[bool, typer.Option("--json", help="Print analysis.json on stdout.")]
     = False,
 ) -> None:
@@ -52,6 +60,16 @@ def analyse_command(
             warn(f"{len(report.pending)} answers await review and are left out of the analysis")
         data = from_marking(manifest, report, rs)
     analysis = analyse(data)
+    if record:
+        from quizgen.bank.service import default_repository
+        from quizgen.bank.statistics import Sitting, store_for
+
+        paper_id = manifest.paper_id if manifest else responses.stem
+        adm = store_for(default_repository()).record(Sitting(
+            paper_id=paper_id, title=title, label=sitting,
+            source="responses" if responses.suffix.lower() != ".csv" else "lms-report"),
+            analysis)
+        info(f"recorded the statistics of {len(analysis.units)} questions as {adm}")
     files: list[Path] = []
     if out is not None:
         from quizgen.results.analysis_report import write_analysis

@@ -104,13 +104,25 @@ def show_bank(
     bank: Annotated[str, typer.Argument(help="Bank name (see `quizgen bank list`) or folder.")],
     paths: PathsOpt = None,
     json_out: JsonOpt = False,
+    with_stats: Annotated[bool, typer.Option(
+        "--stats", help="With --json: add each item's recorded statistics (`statistics`).")]
+    = False,
 ) -> None:
-    """Show a bank's items (with --json: the items in the native model, as a JSON array)."""
+    """Show a bank's items (with --json: the items in the native model, as a JSON array).
+
+    Items with statistics recorded by `quizgen analyse --record` show their latest
+    administration's facility, discrimination and flags."""
     from quizgen.domain.items import item_to_json_dict
 
-    loaded = _catalog(paths).open(bank)
+    catalog = _catalog(paths)
+    loaded = catalog.open(bank)
+    stats = _item_stats(catalog.repo, loaded.name, [i.id for i in loaded.items])
     if json_out:
-        emit_json([item_to_json_dict(i) for i in loaded.items])
+        docs = [item_to_json_dict(i) for i in loaded.items]
+        if with_stats:
+            for d in docs:
+                d["statistics"] = [r.public() for r in stats.get(d["id"], [])]
+        emit_json(docs)
         return
     typer.echo(f"{loaded.name}: {loaded.title} ({len(loaded.items)} items) from {loaded.origin}")
     for n, item in enumerate(loaded.items, start=1):
@@ -121,6 +133,34 @@ def show_bank(
         for k, opt in enumerate(options):
             mark = "*" if opt.correct else " "
             typer.echo(f"       {mark} ({chr(ord('a') + k)}) {' '.join(opt.text.split())}")
+        records = stats.get(item.id)
+        if records:
+            typer.echo(f"      statistics: {_stat_line(records[0])}"
+                       + (f" (+{len(records) - 1} earlier)" if len(records) > 1 else ""))
+
+
+def _item_stats(repo: Any, bank: str, item_ids: list[str]) -> dict[str, list[Any]]:
+    """Item id → its statistics, newest first (none without a database)."""
+    if repo is None:
+        return {}
+    from quizgen.bank.statistics import store_for
+
+    store = store_for(repo)
+    out = {}
+    for item_id in item_ids:
+        rows = store.for_item(item_id, bank)
+        if rows:
+            out[item_id] = rows
+    return out
+
+
+def _stat_line(r: Any) -> str:
+    def f(x: float | None) -> str:
+        return "—" if x is None else f"{x:.2f}"
+
+    line = (f"p={f(r.facility)} r_pb={f(r.point_biserial)} D27={f(r.discrimination_27)} "
+            f"n={r.n} ({r.paper_id}, {r.created:%Y-%m-%d})")
+    return line + (f" flagged: {'; '.join(r.flags)}" if r.flags else "")
 
 
 @bank_app.command("validate")

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 
-from quizgen.cli._common import cli_errors, emit_json, info
+from quizgen.cli._common import cli_errors, emit_json, info, warn
 
 paper_app = typer.Typer(help="Build examination papers (sets, keys, solutions) from a spec.",
                         no_args_is_help=True)
@@ -50,12 +50,24 @@ def build(
     spec = load_spec(spec_path)
     # Banks come from named places only (--path, the database, the shipped banks), never
     # from folders near the spec.
-    banks = cli_catalog(bank_paths).open_many(s.bank for s in spec.sections if s.bank)
+    catalog = cli_catalog(bank_paths)
+    banks = catalog.open_many(s.bank for s in spec.sections if s.bank)
     candidates = {name: b.items for name, b in banks.items()}
     asset_roots = {it.id: b.folder for b in banks.values() if b.folder for it in b.items}
+    statistics = None
+    if any(s.facility or s.avoid_flagged for s in spec.sections):
+        from quizgen.bank.statistics import statistics_for_spec, store_for
+
+        repo = catalog.repo
+        statistics = statistics_for_spec(store_for(repo) if repo is not None else None, spec,
+                                         candidates)
+        if not statistics:
+            warn("the spec selects by measured statistics, but none are recorded "
+                 "(quizgen analyse … --record)")
     console = Console(stderr=True)
     if spec.individual:
-        _build_individual(spec, out, candidates, asset_roots, workers, json_out, console)
+        _build_individual(spec, out, candidates, asset_roots, workers, json_out, console,
+                          statistics)
         return
     total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -66,7 +78,8 @@ def build(
             bar.update(task, advance=1, description=name)
 
         result = build_paper(spec, out, answer_sheet=answer_sheet, progress=step,
-                             candidates=candidates, asset_roots=asset_roots, html=not no_html)
+                             candidates=candidates, asset_roots=asset_roots, html=not no_html,
+                             statistics=statistics)
     summary = {
         "out": str(out),
         "sets": [s.letter for s in result.paper.sets],
@@ -82,7 +95,8 @@ def build(
 
 
 def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
-                      workers: int | None, json_out: bool, console: Any) -> None:
+                      workers: int | None, json_out: bool, console: Any,
+                      statistics: Any = None) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from quizgen.papers.individual import build_individual, copy_ids
@@ -99,7 +113,7 @@ def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
             bar.update(task, advance=1, description=f"{what} {copy}")
 
         result = build_individual(spec, out, candidates=candidates, asset_roots=asset_roots,
-                                  workers=workers, progress=step)
+                                  workers=workers, progress=step, statistics=statistics)
     summary = {
         "out": str(out),
         "copies": result.copies,

@@ -62,6 +62,7 @@ class UnitInfo:
     options: tuple[OptionInfo, ...] = ()
     version: str | None = None
     label: str = ""
+    bank: str | None = None
 
 
 @dataclass
@@ -113,6 +114,7 @@ class UnitStat:
     options: tuple[OptionStat, ...]
     variant_test: VariantTest | None
     flags: tuple[str, ...]
+    bank: str | None = None
 
 
 @dataclass(frozen=True)
@@ -263,7 +265,7 @@ def analyse(data: Responses) -> Analysis:
                               max_marks=unit.max_marks, facility=fac, point_biserial=rpb,
                               discrimination_27=d27, blank_rate=blank_rate,
                               options=tuple(option_stats), variant_test=vtest,
-                              flags=tuple(flags)))
+                              flags=tuple(flags), bank=unit.bank))
     complete = [j for j in range(len(data.units)) if not np.isnan(scores[:, j]).any()]
     matrix = scores[:, complete] if complete else np.zeros((n_students, 0))
     alpha = cronbach_alpha(matrix)

@@ -46,7 +46,8 @@ def _unit(q: CopyQuestion) -> UnitInfo:
     label = q.generator or q.item_id
     return UnitInfo(key=unit_key(q), item_id=None if q.generator else q.item_id,
                     generator=q.generator, kind=q.kind, max_marks=q.marks,
-                    options=tuple(options), version=q.version, label=label)
+                    options=tuple(options), version=None if q.generator else q.version,
+                    label=label, bank=q.bank)
 
 
 def from_marking(manifest: ExamManifest, report: MarkingReport,
@@ -164,7 +165,7 @@ def from_lms(report: LmsReport, manifest: ExamManifest | None = None) -> Respons
                                     o.text or "") for o in mq.options)
             units.append(UnitInfo(key=mq.item_id, item_id=mq.item_id, generator=mq.generator,
                                   kind=mq.kind, max_marks=mq.marks, options=opts,
-                                  version=mq.version, label=mq.item_id))
+                                  version=mq.version, label=mq.item_id, bank=mq.bank))
         else:
             seen: dict[str, bool] = {}
             for a in report.attempts:

@@ -247,6 +247,7 @@ def build_paper(
     html: bool = True,
     generators: GeneratorSource | None = None,
     asset_roots: Mapping[str, Path] | None = None,
+    statistics: Mapping[str, Any] | None = None,
 ) -> PaperBuildResult:
     """Assemble ``spec`` and write all its files into ``out_dir`` (created if missing).
 
@@ -264,7 +265,7 @@ def build_paper(
     bank_of = {it.id: name for name, items in candidates.items() for it in items}
     t_load = time.perf_counter()
     cached = default_generators() if generators is None else None
-    paper = assemble(spec, candidates, generators=generators or cached)
+    paper = assemble(spec, candidates, generators=generators or cached, statistics=statistics)
     if cached is not None:
         cached.flush()
     t_assemble = time.perf_counter()

@@ -65,7 +65,8 @@ class _Context:
 
 def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
              bank_roots: Iterable[str | Path], generators: GeneratorSource | None,
-             asset_roots: Mapping[str, Path] | None) -> _Context:
+             asset_roots: Mapping[str, Path] | None,
+             statistics: Mapping[str, Any] | None = None) -> _Context:
     from quizgen.papers.build import resolve_candidates
     from quizgen.papers.variant_cache import default_generators
 
@@ -75,7 +76,7 @@ def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
     if candidates is None:
         candidates, folders = resolve_candidates(spec, bank_roots)
     gens = generators if generators is not None else default_generators()
-    shared = select_shared(spec, candidates, generators=gens)
+    shared = select_shared(spec, candidates, generators=gens, statistics=statistics)
     return _Context(spec=spec, plans={p.copy_id: p for p in plan_copies(spec)}, shared=shared,
                     generators=gens, pid=paper_id(spec), asset_roots=folders,
                     bank_of={it.id: name for name, items in candidates.items() for it in items})
@@ -128,13 +129,15 @@ def build_copies(
     generators: GeneratorSource | None = None,
     asset_roots: Mapping[str, Path] | None = None,
     progress: Progress | None = None,
+    statistics: Mapping[str, Any] | None = None,
 ) -> list[str]:
     """Build the parts of the copies ``copy_ids`` (see :func:`copy_ids`) into ``parts_dir``;
     returns the ids built. Idempotent: building a copy again rewrites the same bytes.
 
     ``candidates`` (bank name → items) replaces the look-up of the spec's banks, and then
-    ``asset_roots`` (item id → bank folder) says where the items' image files are."""
-    ctx = _context(spec, candidates, bank_roots, generators, asset_roots)
+    ``asset_roots`` (item id → bank folder) says where the items' image files are;
+    ``statistics`` serves sections that select by measured facility or flags."""
+    ctx = _context(spec, candidates, bank_roots, generators, asset_roots, statistics)
     parts_dir = Path(parts_dir)
     parts_dir.mkdir(parents=True, exist_ok=True)
     done: list[str] = []
@@ -267,8 +270,9 @@ _WORKER: dict[str, Any] = {}
 
 
 def _worker_init(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
-                 roots: list[str], asset_roots: Mapping[str, Path] | None) -> None:
-    _WORKER["ctx"] = _context(spec, candidates, roots, None, asset_roots)
+                 roots: list[str], asset_roots: Mapping[str, Path] | None,
+                 statistics: Mapping[str, Any] | None = None) -> None:
+    _WORKER["ctx"] = _context(spec, candidates, roots, None, asset_roots, statistics)
 
 
 def _worker_build(job: tuple[list[str], str]) -> list[str]:
@@ -292,6 +296,7 @@ def build_individual(
     chunk_size: int = 8,
     progress: Progress | None = None,
     keep_parts: bool = False,
+    statistics: Mapping[str, Any] | None = None,
 ) -> IndividualBuildResult:
     """Build every copy and join them into ``out_dir`` (``print.pdf``, ``sheets.pdf`` with
     separate sheets, ``students.csv``, ``manifest.json``). With ``workers`` > 1 the copies
@@ -306,7 +311,8 @@ def build_individual(
     try:
         if n <= 1 or len(ids) <= chunk_size or generators is not None:
             build_copies(spec, ids, parts, candidates=candidates, bank_roots=bank_roots,
-                         generators=generators, asset_roots=asset_roots, progress=progress)
+                         generators=generators, asset_roots=asset_roots, progress=progress,
+                         statistics=statistics)
         else:
             if candidates is None:
                 from quizgen.papers.build import resolve_candidates
@@ -314,7 +320,8 @@ def build_individual(
                 candidates, asset_roots = resolve_candidates(spec, bank_roots)
             jobs = [(ids[k : k + chunk_size], str(parts)) for k in range(0, len(ids), chunk_size)]
             with ProcessPoolExecutor(max_workers=n, initializer=_worker_init,
-                                     initargs=(spec, dict(candidates), [], asset_roots)) as pool:
+                                     initargs=(spec, dict(candidates), [], asset_roots,
+                                               statistics)) as pool:
                 for built in pool.map(_worker_build, jobs):
                     for cid in built:
                         if progress is not None:

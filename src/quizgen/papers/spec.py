@@ -64,6 +64,12 @@ class Section(_Model):
     form: Literal["mcq", "numeric"] = "mcq"
     count: int = Field(ge=1, le=200)
     marks: float | None = Field(default=None, ge=0, description="Overrides items' own marks.")
+    facility: list[float] = Field(
+        default_factory=list,
+        description="[low, high]: only items whose measured facility (their latest "
+        "administration, current version) lies in this range; unmeasured items are left out.")
+    avoid_flagged: bool = Field(
+        default=False, description="Leave out items flagged in their latest administration.")
 
     @model_validator(mode="after")
     def _source(self) -> Section:
@@ -75,6 +81,11 @@ class Section(_Model):
             raise ValueError("bank filters (topic, tags, ...) cannot be used with 'generator'")
         if any(not 1 <= d <= 5 for d in self.difficulty):
             raise ValueError("difficulty values must be between 1 and 5")
+        if self.facility and (len(self.facility) != 2
+                              or not 0 <= self.facility[0] <= self.facility[1] <= 1):
+            raise ValueError("facility is a range [low, high] with 0 <= low <= high <= 1")
+        if self.generator is not None and (self.facility or self.avoid_flagged):
+            raise ValueError("'facility' and 'avoid_flagged' select bank items, not generators")
         if self.ids and len(self.ids) != self.count:
             raise ValueError(f"'ids' lists {len(self.ids)} items but count is {self.count}")
         return self

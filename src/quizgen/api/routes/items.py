@@ -60,9 +60,21 @@ def item_versions(ref: str, repo: Repo, caller: Caller) -> VersionList:
 
 @router.get("/{ref:path}", response_model=ItemPublic)
 def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
-    """One item by ref ``BANK:ITEM`` (``BANK`` may be ``OWNER/NAME``)."""
-    _, stored = svc.item_for_read(repo, caller, ref)
-    return item_response(stored)
+    """One item by ref ``BANK:ITEM`` (``BANK`` may be ``OWNER/NAME``), with the statistics of every administration it was in
+    (newest first; they belong to the item's versions, never change it)."""
+    import json
+
+    from quizgen.bank.statistics import store_for
+
+    bank, stored = svc.item_for_read(repo, caller, ref)
+    response = item_response(stored)
+    records = store_for(repo).for_item(stored.item_id, bank.name)
+    if records:
+        extra = json.dumps([r.public() for r in records], ensure_ascii=False).encode()
+        body = bytes(response.body)
+        response = Response(body[:-1] + b',"statistics":' + extra + b"}",
+                            media_type="application/json")
+    return response
 
 
 @router.patch("/{ref:path}", response_model=ItemPublic)

@@ -57,10 +57,13 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperP
     candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
     versions = {(name, item_id): vid for name, b in banks.items()
                 for item_id, vid in b.version_ids().items()}
+    from quizgen.bank.statistics import statistics_for_spec, store_for
+
+    statistics = statistics_for_spec(store_for(repo), spec, candidates)
     # built in a worker that is killed at the time box; its files are removed either way
     with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(cfg)) as tmp:
         built: BuiltPaper = run_stoppable(cfg.request_timeout_seconds, build, spec, candidates,
-                                          Path(tmp), memory_mb=cfg.worker_memory_mb)
+                                          Path(tmp), statistics, memory_mb=cfg.worker_memory_mb)
     pins = [versions[key] for key in built.used if key in versions]
     files = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", c)
              for n, c in built.files.items()]
