@@ -101,8 +101,7 @@ def test_record_read_replace_and_keep_sittings_apart(sql_repo: SqlRepository) ->
 def test_statistics_never_change_an_items_identity(sql_repo: SqlRepository) -> None:
     items = _items()
     svc.import_into(BANK, items, repo=sql_repo)
-    bank = sql_repo.get_bank(BANK)
-    assert bank is not None
+    bank = svc.resolve_bank(sql_repo, svc.OPERATOR, BANK)
     before = {it.id: sql_repo.get_item(bank.id, it.id) for it in items}
     SqlStatistics(sql_repo.engine).record(Sitting(paper_id="P1"), _analysis(items, 3))
     for it in items:
