@@ -277,3 +277,46 @@ def test_anonymous_copies_print_blank_name_lines(tmp_path: Path) -> None:
     assert [r["student_id"] for r in rows] == ["", ""]
     first = pdf_pages(tmp_path / "print.pdf")[0]
     assert "Roll number:" in first and rows[0]["copy_id"] in first
+
+
+# --- the command line ---------------------------------------------------------------------------
+
+SHIPPED = Path(__file__).resolve().parents[2] / "banks" / "classical-mechanics" / "papers"
+
+
+def test_cli_builds_the_class_and_reprints_one_student(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from quizgen.cli import app
+
+    text = (SHIPPED / "class-individual.yaml").read_text(encoding="utf-8")
+    (tmp_path / "spec.yaml").write_text(text, encoding="utf-8")
+    (tmp_path / "class-list.csv").write_text(
+        "id,name\nK1,Kim Lee\nK2,Kofi Mensah\nK3,Katya Petrova\n", encoding="utf-8")
+    runner = CliRunner()
+    res = runner.invoke(app, ["paper", "build", str(tmp_path / "spec.yaml"), "--out",
+                              str(tmp_path / "class"), "--json"])
+    assert res.exit_code == 0, res.stderr
+    summary = json.loads(res.stdout)  # stdout is exactly one JSON document
+    assert summary["copies"] == 3 and summary["files"] == ["print.pdf", "students.csv",
+                                                            "manifest.json"]
+    rows = list(csv.DictReader((tmp_path / "class" / "students.csv").open(encoding="utf-8")))
+    res = runner.invoke(app, ["paper", "build", str(tmp_path / "spec.yaml"), "--out",
+                              str(tmp_path / "lost"), "--student", "K2"])
+    assert res.exit_code == 0, res.stderr
+    k2 = rows[1]
+    first, count = int(k2["first_page"]), int(k2["pages"])
+    whole = PdfReader(tmp_path / "class" / "print.pdf").pages[first - 1 : first - 1 + count]
+    again = PdfReader(tmp_path / "lost" / "print.pdf").pages
+    assert len(again) == count
+    assert [p.get_contents().get_data() if p.get_contents() else b"" for p in again] == [
+        p.get_contents().get_data() if p.get_contents() else b"" for p in whole]
+    lost_rows = list(csv.DictReader((tmp_path / "lost" / "students.csv").open(encoding="utf-8")))
+    assert [(r["student_id"], r["copy_id"]) for r in lost_rows] == [("K2", k2["copy_id"])]
+
+    (tmp_path / "class-list.csv").write_text("id,name\nK1,A\nK1,B\n", encoding="utf-8")
+    res = runner.invoke(app, ["paper", "build", str(tmp_path / "spec.yaml"), "--out",
+                              str(tmp_path / "bad")])
+    assert res.exit_code != 0
+    assert "class-list.csv:3: student id 'K1' is already listed on line 2" in res.stderr
+    assert "Traceback" not in res.stderr

@@ -170,6 +170,8 @@ class PaperPublic(_Out):
     title: str
     sets: list[str]
     questions: int
+    copies: int = Field(default=0, description="Individual papers built (roster or copies); "
+                        "0 for a paper in lettered sets.")
     files: list[str]
     manifest: dict[str, Any]
     created: datetime

@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from quizgen.cli._common import cli_errors, emit_json, info, warn
+from quizgen.errors import ValidationError
 
 paper_app = typer.Typer(help="Build examination papers (sets, keys, solutions) from a spec.",
                         no_args_is_help=True)
@@ -32,6 +33,12 @@ def build(
         int | None,
         typer.Option("--workers", min=1, help="Individual papers: processes building copies "
                      "(default: up to 2 cores)."),
+    ] = None,
+    students: Annotated[
+        list[str] | None,
+        typer.Option("--student", help="Individual papers: build only this student's paper "
+                     "(a student id or copy id; repeatable), page for page as in the class's "
+                     "print.pdf — to reprint a lost paper."),
     ] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
 ) -> None:
@@ -66,9 +73,11 @@ def build(
                  "(quizgen analyse … --record)")
     console = Console(stderr=True)
     if spec.individual:
-        _build_individual(spec, out, candidates, asset_roots, workers, json_out, console,
-                          statistics)
+        _build_individual(spec, out, candidates, asset_roots, workers, students, json_out,
+                          console, statistics)
         return
+    if students:
+        raise ValidationError("--student is for individual papers (a spec with a roster)")
     total = len(planned_files(spec, answer_sheet=answer_sheet, html=not no_html))
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=json_out) as bar:
@@ -95,13 +104,13 @@ def build(
 
 
 def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
-                      workers: int | None, json_out: bool, console: Any,
-                      statistics: Any = None) -> None:
+                      workers: int | None, students: list[str] | None, json_out: bool,
+                      console: Any, statistics: Any = None) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from quizgen.papers.individual import build_individual, copy_ids
+    from quizgen.papers.individual import build_individual, copy_ids, select_copies
 
-    n = len(copy_ids(spec))
+    n = len(select_copies(spec, students) if students else copy_ids(spec))
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                   TimeElapsedColumn(), console=console, transient=json_out) as bar:
         task = bar.add_task("building copies", total=2 * n)
@@ -113,7 +122,8 @@ def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
             bar.update(task, advance=1, description=f"{what} {copy}")
 
         result = build_individual(spec, out, candidates=candidates, asset_roots=asset_roots,
-                                  workers=workers, progress=step, statistics=statistics)
+                                  workers=workers, progress=step, only=students or None,
+                                  statistics=statistics)
     summary = {
         "out": str(out),
         "copies": result.copies,

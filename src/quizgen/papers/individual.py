@@ -40,6 +40,7 @@ from quizgen.papers.spec import PaperSpec
 Progress = Callable[[str], None]
 PARTS_DIR = ".parts"
 OUTPUT_FILES = ("print.pdf", "sheets.pdf", "students.csv", "manifest.json")
+FORMULA_MEMORY = 20_000  # formula layouts a copy-building process keeps in memory
 
 
 @dataclass
@@ -89,6 +90,7 @@ def part_names(copy_id: str) -> tuple[str, str, str]:
 
 def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     from quizgen.render import pdf
+    from quizgen.render.formula_cache import default_cache
     from quizgen.render.pdf_join import page_count
     from quizgen.sheets.layout import layout_copy
     from quizgen.sheets.pdf import sheets_pdf
@@ -107,6 +109,7 @@ def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     layout = layout_copy(ctx.pid, spec.title, record)
     record = record.model_copy(update={"sheet_pages": len(layout.pages)})
     sheet_pdf = sheets_pdf([layout], title=f"Answer sheet \u2014 {spec.title}")
+    default_cache().trim(FORMULA_MEMORY)  # memory stays flat however large the class
     names = part_names(copy_id)
     _atomic_write(parts / names[0], paper_pdf)
     _atomic_write(parts / names[1], sheet_pdf)
@@ -164,6 +167,19 @@ def copy_ids(spec: PaperSpec) -> list[str]:
     return [p.copy_id for p in plan_copies(spec)]
 
 
+def select_copies(spec: PaperSpec, names: Iterable[str]) -> list[str]:
+    """Copy ids, in roster order, of the students (ids) or copies (copy ids) named."""
+    plans = plan_copies(spec)
+    keys = {p.student_id: p.copy_id for p in plans if p.student_id is not None}
+    keys.update({p.copy_id: p.copy_id for p in plans})
+    wanted: set[str] = set()
+    for name in names:
+        if name not in keys:
+            raise AssemblyError(f"the roster has no student or copy {name!r}")
+        wanted.add(keys[name])
+    return [p.copy_id for p in plans if p.copy_id in wanted]
+
+
 def _find(parts_dirs: Sequence[Path], name: str) -> Path:
     for d in parts_dirs:
         path = d / name
@@ -178,10 +194,12 @@ def join_copies(
     parts_dirs: Path | Sequence[Path],
     out_dir: Path,
     *,
+    only: Iterable[str] | None = None,
     progress: Progress | None = None,
 ) -> IndividualBuildResult:
     """Join the parts of every copy into ``print.pdf`` (and ``sheets.pdf``), ``students.csv``
-    and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked."""
+    and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked.
+    ``only`` (copy ids) joins just those copies, still in roster order: a reprint."""
     from quizgen.render.pdf_join import PdfJoiner
 
     dirs = [Path(parts_dirs)] if isinstance(parts_dirs, str | Path) else [Path(d) for d in
@@ -189,6 +207,9 @@ def join_copies(
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     plans = plan_copies(spec)
+    if only is not None:
+        wanted = set(only)
+        plans = [p for p in plans if p.copy_id in wanted]
     separate = spec.answer_sheets == "separate"
     result = IndividualBuildResult(copies=len(plans))
     extras: list[str] = []
@@ -297,16 +318,20 @@ def build_individual(
     progress: Progress | None = None,
     keep_parts: bool = False,
     statistics: Mapping[str, Any] | None = None,
+    only: Iterable[str] | None = None,
 ) -> IndividualBuildResult:
     """Build every copy and join them into ``out_dir`` (``print.pdf``, ``sheets.pdf`` with
     separate sheets, ``students.csv``, ``manifest.json``). With ``workers`` > 1 the copies
     are built by a process pool, ``chunk_size`` copies per task; the result is the same
     bytes as with one worker. ``progress`` is called once per copy built and once per copy
-    joined."""
+    joined. ``only`` (student ids or copy ids) builds just those students' papers, page for
+    page as the whole class's print.pdf holds them."""
     out_dir = Path(out_dir)
     parts = out_dir / PARTS_DIR
     parts.mkdir(parents=True, exist_ok=True)
     ids = copy_ids(spec)
+    if only is not None:
+        ids = select_copies(spec, only)
     n = workers if workers is not None else min(os.cpu_count() or 1, 2)
     try:
         if n <= 1 or len(ids) <= chunk_size or generators is not None:
@@ -326,7 +351,8 @@ def build_individual(
                     for cid in built:
                         if progress is not None:
                             progress(cid)
-        return join_copies(spec, parts, out_dir, progress=progress)
+        return join_copies(spec, parts, out_dir, progress=progress,
+                           only=ids if only is not None else None)
     finally:
         if not keep_parts:
             shutil.rmtree(parts, ignore_errors=True)

@@ -25,7 +25,7 @@ from quizgen.bank import service as svc
 from quizgen.bank.catalog import BankCatalog
 from quizgen.bank.repository import DocRec, FileRec, Repository, utcnow
 from quizgen.domain.items import Item
-from quizgen.errors import LimitExceeded, NotFoundError
+from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
 from quizgen.papers.spec import PaperSpec, example_spec
 
 router = APIRouter(prefix="/v1/papers", tags=["papers"])
@@ -36,8 +36,8 @@ def _public(repo: Repository, doc: DocRec) -> PaperPublic:
     b = doc.body
     names = repo.doc_file_names(doc.id)
     return PaperPublic(id=doc.id, title=str(b["title"]), sets=list(b["sets"]),
-                       questions=int(b["questions"]), files=names,
-                       manifest=dict(b["manifest"]), created=doc.created)
+                       questions=int(b["questions"]), copies=int(b.get("copies", 0)),
+                       files=names, manifest=dict(b["manifest"]), created=doc.created)
 
 
 @router.get("/example", response_model=PaperSpec)
@@ -48,10 +48,17 @@ def example(_: User) -> PaperSpec:
 
 @router.post("", response_model=PaperPublic, status_code=201)
 def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperPublic:
-    """Assemble and render a paper; 201 with its sets, manifest and file names."""
+    """Assemble and render a paper; 201 with its sets, manifest and file names.
+
+    With a ``roster`` (inline: a list of ``{id, name, extra}``) or ``copies``, one individual
+    paper per student: ``print.pdf`` (``sheets.pdf`` with ``answer_sheets: separate``),
+    ``students.csv`` and the exam manifest (``quizgen-exam/1``)."""
     owner = svc.require_user(user)
     if spec.question_count > cfg.max_paper_questions:
         raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
+    if isinstance(spec.roster, str):  # never a path on the server's disk
+        raise ValidationError("the API takes the roster inline: 'roster' as a list of "
+                              "{id, name, extra} (a file path is for the command line)")
     banks = BankCatalog(repo, shipped=False, principal=user).open_many(
         sec.bank for sec in spec.sections if sec.bank)
     candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
@@ -67,9 +74,10 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperP
     pins = [versions[key] for key in built.used if key in versions]
     files = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", c)
              for n, c in built.files.items()]
+    copies = len(built.manifest.get("copies", [])) if spec.individual else 0
     doc = repo.add_doc(KIND, owner, "", {
-        "title": spec.title, "sets": spec.set_letters, "questions": spec.question_count,
-        "manifest": built.manifest,
+        "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
+        "questions": spec.question_count, "copies": copies, "manifest": built.manifest,
     }, pins=pins, files=files)
     return _public(repo, doc)
 
