@@ -135,8 +135,9 @@ def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
     if json_out:
         emit_json(summary)
     else:
-        info(f"wrote {len(result.files)} files to {out}: {result.copies} copies, "
-             f"{result.pages} pages in print.pdf")
+        copies = f"{result.copies} cop{'y' if result.copies == 1 else 'ies'}"
+        info(f"wrote {len(result.files)} files to {out}: {copies}, {result.pages} pages in "
+             "print.pdf")
 
 
 @paper_app.command("example")
