@@ -240,8 +240,10 @@ def join_copies(
                 row += [str(sheet_first), str(sheets.pages - sheet_first + 1)]
             extra = dict(plan.extra)
             rows.append(row + [extra.get(k, "") for k in extras])
-            copy_text = json.dumps(record.model_dump(mode="json"), ensure_ascii=False, indent=2)
-            man_f.write(("," if n else "") + "\n" + _indent(copy_text, 4))
+            # one line per copy: a class's manifest stays a few MB, and diffs read per copy
+            copy_text = json.dumps(record.model_dump(mode="json"), ensure_ascii=False,
+                                   separators=(",", ":"))
+            man_f.write(("," if n else "") + "\n    " + copy_text)
             if progress is not None:
                 progress(plan.copy_id)
         man_f.write("\n  ]\n}\n")
@@ -272,11 +274,6 @@ class _nothing:  # noqa: N801 - a context manager standing in for an unopened fi
 
     def __exit__(self, *exc: object) -> None:
         return None
-
-
-def _indent(text: str, n: int) -> str:
-    pad = " " * n
-    return "\n".join(pad + line for line in text.split("\n"))
 
 
 def _add_padded(joiner: Any, data: bytes, duplex: bool) -> None:
