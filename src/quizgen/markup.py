@@ -356,33 +356,39 @@ def parse(text: str) -> list[Block]:
 def iter_inlines(blocks: Sequence[Block]) -> list[Inline]:
     """Every inline node in document order (descending into emphasis, lists and tables)."""
     out: list[Inline] = []
-
-    def walk_inl(nodes: Sequence[Inline]) -> None:
-        for n in nodes:
-            out.append(n)
-            if isinstance(n, Emph | Strong):
-                walk_inl(n.children)
-
-    def walk(bs: Sequence[Block]) -> None:
-        for b in bs:
-            if isinstance(b, Paragraph | Heading):
-                walk_inl(b.inlines)
-            elif isinstance(b, MathBlock):
-                out.append(Math(b.tex, True))
-            elif isinstance(b, CodeBlock):
-                out.append(Code(b.text))
-            elif isinstance(b, ListBlock):
-                for item in b.items:
-                    walk(item)
-            elif isinstance(b, Table):
-                for cell in b.header:
-                    walk_inl(cell)
-                for row in b.rows:
-                    for cell in row:
-                        walk_inl(cell)
-
-    walk(blocks)
+    _walk_blocks(blocks, out)
     return out
+
+
+# The walkers and renderers below are module functions, not nested ones: a nested function
+# that calls itself is a reference cycle (function -> cell -> function) that only the cyclic
+# garbage collector frees, and exports render tens of thousands of texts.
+
+
+def _walk_inlines(nodes: Sequence[Inline], out: list[Inline]) -> None:
+    for n in nodes:
+        out.append(n)
+        if isinstance(n, Emph | Strong):
+            _walk_inlines(n.children, out)
+
+
+def _walk_blocks(bs: Sequence[Block], out: list[Inline]) -> None:
+    for b in bs:
+        if isinstance(b, Paragraph | Heading):
+            _walk_inlines(b.inlines, out)
+        elif isinstance(b, MathBlock):
+            out.append(Math(b.tex, True))
+        elif isinstance(b, CodeBlock):
+            out.append(Code(b.text))
+        elif isinstance(b, ListBlock):
+            for item in b.items:
+                _walk_blocks(item, out)
+        elif isinstance(b, Table):
+            for cell in b.header:
+                _walk_inlines(cell, out)
+            for row in b.rows:
+                for cell in row:
+                    _walk_inlines(cell, out)
 
 
 def math_sources(text: str) -> list[str]:
@@ -401,47 +407,50 @@ def to_plain(text: str, math: Callable[[str, bool], str] | None = None) -> str:
     return _render_plain(parse(text), math)
 
 
-def _render_plain(blocks: Sequence[Block], math: Callable[[str, bool], str] | None) -> str:
+MathFn = Callable[[str, bool], str]
 
-    def m(tex: str, display: bool) -> str:
-        if math is not None:
-            return math(tex, display)
-        return f"$${tex}$$" if display else f"${tex}$"
 
-    def inl(nodes: Sequence[Inline]) -> str:
-        parts: list[str] = []
-        for n in nodes:
-            if isinstance(n, Text):
-                parts.append(n.text)
-            elif isinstance(n, Math):
-                parts.append(m(n.tex, n.display))
-            elif isinstance(n, Code):
-                parts.append(n.text)
-            elif isinstance(n, Emph | Strong):
-                parts.append(inl(n.children))
-            elif isinstance(n, LineBreak):
-                parts.append("\n")
-        return "".join(parts)
+def _plain_math(tex: str, display: bool) -> str:
+    return f"$${tex}$$" if display else f"${tex}$"
 
-    def blk(bs: Sequence[Block]) -> list[str]:
-        lines: list[str] = []
-        for b in bs:
-            if isinstance(b, Paragraph | Heading):
-                lines.append(inl(b.inlines))
-            elif isinstance(b, MathBlock):
-                lines.append(m(b.tex, True))
-            elif isinstance(b, CodeBlock):
-                lines.append(b.text)
-            elif isinstance(b, ListBlock):
-                for k, item in enumerate(b.items):
-                    bullet = f"{b.start + k}." if b.ordered else "-"
-                    lines.append(f"{bullet} " + " ".join(blk(item)))
-            elif isinstance(b, Table):
-                lines.append(" | ".join(inl(c) for c in b.header))
-                lines.extend(" | ".join(inl(c) for c in row) for row in b.rows)
-        return lines
 
-    return "\n".join(blk(blocks))
+def _render_plain(blocks: Sequence[Block], math: MathFn | None) -> str:
+    return "\n".join(_plain_blocks(blocks, math or _plain_math))
+
+
+def _plain_inlines(nodes: Sequence[Inline], m: MathFn) -> str:
+    parts: list[str] = []
+    for n in nodes:
+        if isinstance(n, Text):
+            parts.append(n.text)
+        elif isinstance(n, Math):
+            parts.append(m(n.tex, n.display))
+        elif isinstance(n, Code):
+            parts.append(n.text)
+        elif isinstance(n, Emph | Strong):
+            parts.append(_plain_inlines(n.children, m))
+        elif isinstance(n, LineBreak):
+            parts.append("\n")
+    return "".join(parts)
+
+
+def _plain_blocks(bs: Sequence[Block], m: MathFn) -> list[str]:
+    lines: list[str] = []
+    for b in bs:
+        if isinstance(b, Paragraph | Heading):
+            lines.append(_plain_inlines(b.inlines, m))
+        elif isinstance(b, MathBlock):
+            lines.append(m(b.tex, True))
+        elif isinstance(b, CodeBlock):
+            lines.append(b.text)
+        elif isinstance(b, ListBlock):
+            for k, item in enumerate(b.items):
+                bullet = f"{b.start + k}." if b.ordered else "-"
+                lines.append(f"{bullet} " + " ".join(_plain_blocks(item, m)))
+        elif isinstance(b, Table):
+            lines.append(" | ".join(_plain_inlines(c, m) for c in b.header))
+            lines.extend(" | ".join(_plain_inlines(c, m) for c in row) for row in b.rows)
+    return lines
 
 
 def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline: bool = False) -> str:
@@ -456,60 +465,60 @@ def to_html(text: str, math: Callable[[str, bool], str] | None = None, *, inline
     return _render_html(parse(text), math, inline)
 
 
-def _render_html(
-    blocks: Sequence[Block], math: Callable[[str, bool], str] | None, inline: bool
-) -> str:
-
-    def m(tex: str, display: bool) -> str:
-        if math is not None:
-            return math(tex, display)
-        esc = html.escape(tex, quote=False)
-        return f"\\[{esc}\\]" if display else f"\\({esc}\\)"
-
-    def inl(nodes: Sequence[Inline]) -> str:
-        parts: list[str] = []
-        for n in nodes:
-            if isinstance(n, Text):
-                parts.append(html.escape(n.text, quote=False))
-            elif isinstance(n, Math):
-                parts.append(m(n.tex, n.display))
-            elif isinstance(n, Code):
-                parts.append(f"<code>{html.escape(n.text, quote=False)}</code>")
-            elif isinstance(n, Emph):
-                parts.append(f"<em>{inl(n.children)}</em>")
-            elif isinstance(n, Strong):
-                parts.append(f"<strong>{inl(n.children)}</strong>")
-            elif isinstance(n, LineBreak):
-                parts.append("<br/>")
-        return "".join(parts)
-
-    def blk(bs: Sequence[Block]) -> str:
-        parts: list[str] = []
-        for b in bs:
-            if isinstance(b, Paragraph):
-                parts.append(f"<p>{inl(b.inlines)}</p>")
-            elif isinstance(b, Heading):
-                parts.append(f"<h{b.level}>{inl(b.inlines)}</h{b.level}>")
-            elif isinstance(b, MathBlock):
-                parts.append(f"<p>{m(b.tex, True)}</p>")
-            elif isinstance(b, CodeBlock):
-                parts.append(f"<pre><code>{html.escape(b.text, quote=False)}</code></pre>")
-            elif isinstance(b, ListBlock):
-                tag = "ol" if b.ordered else "ul"
-                start = f' start="{b.start}"' if b.ordered and b.start != 1 else ""
-                items = "".join(f"<li>{blk(item)}</li>" for item in b.items)
-                parts.append(f"<{tag}{start}>{items}</{tag}>")
-            elif isinstance(b, Table):
-                head = "".join(f"<th>{inl(c)}</th>" for c in b.header)
-                body = "".join(
-                    "<tr>" + "".join(f"<td>{inl(c)}</td>" for c in row) + "</tr>" for row in b.rows
-                )
-                parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
-        return "".join(parts)
-
+def _render_html(blocks: Sequence[Block], math: MathFn | None, inline: bool) -> str:
+    m = math or _html_math
     if inline and len(blocks) == 1 and isinstance(blocks[0], Paragraph):
-        return inl(blocks[0].inlines)
-    return blk(blocks)
+        return _html_inlines(blocks[0].inlines, m)
+    return _html_blocks(blocks, m)
+
+
+def _html_math(tex: str, display: bool) -> str:
+    esc = html.escape(tex, quote=False)
+    return f"\\[{esc}\\]" if display else f"\\({esc}\\)"
+
+
+def _html_inlines(nodes: Sequence[Inline], m: MathFn) -> str:
+    parts: list[str] = []
+    for n in nodes:
+        if isinstance(n, Text):
+            parts.append(html.escape(n.text, quote=False))
+        elif isinstance(n, Math):
+            parts.append(m(n.tex, n.display))
+        elif isinstance(n, Code):
+            parts.append(f"<code>{html.escape(n.text, quote=False)}</code>")
+        elif isinstance(n, Emph):
+            parts.append(f"<em>{_html_inlines(n.children, m)}</em>")
+        elif isinstance(n, Strong):
+            parts.append(f"<strong>{_html_inlines(n.children, m)}</strong>")
+        elif isinstance(n, LineBreak):
+            parts.append("<br/>")
+    return "".join(parts)
+
+
+def _html_blocks(bs: Sequence[Block], m: MathFn) -> str:
+    parts: list[str] = []
+    for b in bs:
+        if isinstance(b, Paragraph):
+            parts.append(f"<p>{_html_inlines(b.inlines, m)}</p>")
+        elif isinstance(b, Heading):
+            parts.append(f"<h{b.level}>{_html_inlines(b.inlines, m)}</h{b.level}>")
+        elif isinstance(b, MathBlock):
+            parts.append(f"<p>{m(b.tex, True)}</p>")
+        elif isinstance(b, CodeBlock):
+            parts.append(f"<pre><code>{html.escape(b.text, quote=False)}</code></pre>")
+        elif isinstance(b, ListBlock):
+            tag = "ol" if b.ordered else "ul"
+            start = f' start="{b.start}"' if b.ordered and b.start != 1 else ""
+            items = "".join(f"<li>{_html_blocks(item, m)}</li>" for item in b.items)
+            parts.append(f"<{tag}{start}>{items}</{tag}>")
+        elif isinstance(b, Table):
+            head = "".join(f"<th>{_html_inlines(c, m)}</th>" for c in b.header)
+            body = "".join(
+                "<tr>" + "".join(f"<td>{_html_inlines(c, m)}</td>" for c in row) + "</tr>"
+                for row in b.rows
+            )
+            parts.append(f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>")
+    return "".join(parts)
 
 
 # With the default math renderer, rendering never creates, drops or reorders a digit: a

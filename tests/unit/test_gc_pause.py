@@ -1,13 +1,21 @@
-"""Importers pause the garbage collector; overlapping pauses and errors restore it exactly."""
+"""Imports and exports pause the garbage collector; overlapping pauses and errors restore it
+exactly; exports leave no garbage that only the collector could free."""
 
 from __future__ import annotations
 
 import gc
+import io
 import threading
+from collections.abc import Callable, Iterator
 
 import pytest
+from tests.fixtures.export_items import ALL_ITEMS
 
-from quizgen.importers.registry import gc_paused
+from quizgen.domain import Item
+from quizgen.exporters.base import ExportOptions
+from quizgen.exporters.registry import exporter_names, get_exporter
+from quizgen.gc_pause import gc_paused
+from quizgen.generators.registry import generate_variants
 
 
 @pytest.fixture(autouse=True)
@@ -64,3 +72,42 @@ def test_decorator_form() -> None:
 
     assert read() is False and read() is False
     assert gc.isenabled()
+
+
+def _cyclic_garbage_of(run: Callable[[], object]) -> list[str]:
+    """Types of the objects only the cyclic collector could free after ``run()``."""
+    gc.collect()
+    was = gc.get_debug()
+    gc.disable()
+    gc.set_debug(gc.DEBUG_SAVEALL)
+    try:
+        run()
+        gc.collect()
+        found = sorted({type(o).__qualname__ for o in gc.garbage})
+    finally:
+        gc.set_debug(was)
+        gc.garbage.clear()
+        gc.enable()
+    return found
+
+
+@pytest.mark.parametrize("fmt", exporter_names())
+def test_exports_leave_no_cyclic_garbage(fmt: str) -> None:
+    """Exports pause the collector, so whatever they leave in reference cycles would pile up
+    until the export ends: they must leave none (recursive nested functions did, one cycle
+    per rendered text)."""
+    items = [*ALL_ITEMS, *generate_variants("atwood.acceleration", 3, 5, "numeric")]
+    exporter = get_exporter(fmt)
+    exporter.export(items, io.BytesIO(), ExportOptions())  # first use: lazy imports, caches
+    assert _cyclic_garbage_of(lambda: exporter.export(items, io.BytesIO(), ExportOptions())) == []
+
+
+def test_exports_pause_the_collector() -> None:
+    seen: list[bool] = []
+
+    def items() -> Iterator[Item]:
+        seen.append(gc.isenabled())
+        yield from ALL_ITEMS[:2]
+
+    get_exporter("moodle-xml").export(items(), io.BytesIO(), ExportOptions())
+    assert seen == [False] and gc.isenabled()

@@ -21,6 +21,7 @@ from quizgen.exporters.common import (
     with_option_texts,
 )
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 
 _OPTION_LIKE = re.compile(r"^[A-Z][.)]\s")
 _MAX_OPTIONS = 26
@@ -75,6 +76,7 @@ class AikenExporter:
     media_type = "text/plain"
     capabilities = CAPABILITIES
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         buf: list[str] = []

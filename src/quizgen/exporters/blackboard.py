@@ -33,6 +33,7 @@ from quizgen.exporters.common import (
     with_option_texts,
 )
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 from quizgen.symbolic.numeric import machine_text
 
 _MAX_FIB = 100
@@ -131,6 +132,7 @@ class BlackboardExporter:
     media_type = "text/tab-separated-values"
     capabilities = CAPABILITIES
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         buf: list[str] = []

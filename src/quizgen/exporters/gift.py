@@ -43,6 +43,7 @@ from quizgen.exporters.common import (
     with_option_texts,
 )
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 from quizgen.symbolic.numeric import machine_text
 
 _CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f]")
@@ -255,6 +256,7 @@ class GiftExporter:
     media_type = "text/plain"
     capabilities = CAPABILITIES
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         out.write(f"// {options.title} — written by quizgen\n\n".encode())

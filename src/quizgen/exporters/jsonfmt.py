@@ -14,6 +14,7 @@ from quizgen.domain import Item, item_to_json_dict
 from quizgen.exporters.base import ALL_TYPES, Capabilities, ExportOptions, ExportReport
 from quizgen.exporters.common import LossLog
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 
 SCHEMA = "quizgen-items/1"
 
@@ -49,6 +50,7 @@ class JsonExporter:
     media_type = "application/json"
     capabilities = CAPABILITIES
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         out.write(b'{"schema": "' + SCHEMA.encode() + b'", "items": [')

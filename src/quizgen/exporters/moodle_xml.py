@@ -41,6 +41,7 @@ from quizgen.exporters.common import (
     to_html,
 )
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 from quizgen.symbolic.numeric import machine_text
 
 _INVALID_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
@@ -370,6 +371,7 @@ class MoodleXmlExporter:
     media_type = "application/xml"
     capabilities = CAPABILITIES
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         log = LossLog(self.name, options)
         out.write(b'<?xml version="1.0" encoding="UTF-8"?>\n<quiz>\n')

@@ -56,6 +56,7 @@ from quizgen.exporters.qti_common import (
 )
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 from quizgen.markup import has_math, to_plain
 from quizgen.symbolic.numeric import machine_text
 
@@ -435,6 +436,7 @@ class Qti12Exporter:
             container="zip",
         )
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         report = ExportReport(format=self.name)
         losses = Losses(report, options)

@@ -54,6 +54,7 @@ from quizgen.exporters.qti_common import (
 )
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
+from quizgen.gc_pause import gc_paused
 from quizgen.render.mathml import convert_tex
 from quizgen.symbolic.numeric import machine_text
 
@@ -461,6 +462,7 @@ class QtiV2Exporter:
             container="zip",
         )
 
+    @gc_paused()
     def export(self, items: Iterable[Item], out: BinaryIO, options: ExportOptions) -> ExportReport:
         report = ExportReport(format=self.name)
         losses = Losses(report, options)

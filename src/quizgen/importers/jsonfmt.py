@@ -16,7 +16,8 @@ from quizgen.domain import ITEM_LIST_ADAPTER, Item, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import MediaImportResult, UsedIds, unique_id
-from quizgen.importers.registry import gc_paused, register
+from quizgen.gc_pause import gc_paused
+from quizgen.importers.registry import register
 from quizgen.importers.safexml import read_text
 
 SCHEMA = "quizgen-items/1"

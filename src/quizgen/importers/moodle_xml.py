@@ -33,7 +33,8 @@ from quizgen.exporters.common import (
     split_feedback_html,
     unique_id,
 )
-from quizgen.importers.registry import gc_paused, register
+from quizgen.gc_pause import gc_paused
+from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
 
 SUPPORTED = {"multichoice", "truefalse", "numerical", "shortanswer", "matching", "essay"}

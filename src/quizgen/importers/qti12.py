@@ -39,6 +39,7 @@ from quizgen.domain.items import (
 )
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import UsedIds, by_number_template
+from quizgen.gc_pause import gc_paused
 from quizgen.importers.qti_common import (
     MATHML_NAMESPACES,
     Image,
@@ -52,7 +53,7 @@ from quizgen.importers.qti_common import (
     line_of,
     parse_float,
 )
-from quizgen.importers.registry import gc_paused, register
+from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
 from quizgen.importers.safezip import (
     DEFAULT_LIMITS,

@@ -6,11 +6,9 @@ is skipped, so a format becomes available just by adding its module to ``_MODULE
 
 from __future__ import annotations
 
-import gc
 import importlib
 import threading
-from collections.abc import Iterable, Iterator
-from contextlib import contextmanager
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -95,42 +93,6 @@ class Importer(Protocol):
     description: str
 
     def read(self, data: bytes, *, filename: str) -> ImportResult: ...
-
-
-class _GcPause:
-    """Hold off the cyclic garbage collector while importers build their items.
-
-    An import creates a few hundred thousand long-lived objects (item models with their lists
-    and field sets). CPython answers every quarter's growth of the heap with a full collection
-    over all objects in the process: measured on 10,000 items, half of the JSON import's CPU
-    time and a tenth of Moodle XML's. The importers leave no cyclic garbage (a collection
-    after an import finds none; reference counting frees the rest): the pause delays only the
-    cycles other threads create meanwhile. Reference-counted across threads: the collector is
-    back on, if it was on, when the last of overlapping imports ends.
-    """
-
-    def __init__(self) -> None:
-        self._lock = threading.Lock()
-        self._holds = 0
-        self._restore = False
-
-    @contextmanager
-    def __call__(self) -> Iterator[None]:
-        with self._lock:
-            if self._holds == 0:
-                self._restore = gc.isenabled()
-                gc.disable()
-            self._holds += 1
-        try:
-            yield
-        finally:
-            with self._lock:
-                self._holds -= 1
-                if self._holds == 0 and self._restore:
-                    gc.enable()
-
-
-gc_paused = _GcPause()  # ``with gc_paused():`` or ``@gc_paused()``
 
 
 class _LetterCheck:

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from quizgen.domain.figure import Arc, Arrow, Circle, Figure, Label, Line, Polyline, Rect, Spring
+from quizgen.render.fonts import SERIF, SERIF_ITALIC
 from quizgen.render.texplain import Run, markup_runs
 
 LABEL_PT = 9.5  # a label's font size (× Label.size) in points in a figure printed at print_scale
@@ -73,8 +74,6 @@ def print_scale(fig: Figure) -> float:
 
 
 def run_font(run: Run) -> str:
-    from quizgen.render.pdf_text import SERIF, SERIF_ITALIC
-
     return SERIF_ITALIC if run.italic else SERIF
 
 
@@ -88,7 +87,7 @@ def run_width(run: Run, em: float) -> float:
 def _width_per_em(text: str, font: str) -> float:
     from reportlab.pdfbase import pdfmetrics
 
-    from quizgen.render.pdf_text import register_text_font
+    from quizgen.render.fonts import register_text_font
 
     register_text_font(font)  # only the two faces labels use: exports need no other font
     return float(pdfmetrics.stringWidth(text, font, 1000.0)) / 1000.0

@@ -19,7 +19,8 @@ from quizgen.render.figure_labels import (
     run_font,
     run_width,
 )
-from quizgen.render.pdf_text import SERIF_ITALIC, TextStyle, markup_flowables
+from quizgen.render.fonts import SERIF_ITALIC
+from quizgen.render.pdf_text import TextStyle, markup_flowables
 from quizgen.render.svg import arrow_head, spring_points
 
 _CAPTION = TextStyle(size=8.5, leading=10.5, font=SERIF_ITALIC, align="center", space_after=0)

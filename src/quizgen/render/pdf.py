@@ -48,14 +48,10 @@ from quizgen.domain import (
 from quizgen.domain.option_refs import with_quoted_texts
 from quizgen.errors import RenderError
 from quizgen.render.figure_pdf import FigureFlowable
+from quizgen.render.fonts import SANS, SANS_BOLD, SERIF, SERIF_BOLD, SERIF_ITALIC
 from quizgen.render.pdf_text import (
     BODY,
     OPTION,
-    SANS,
-    SANS_BOLD,
-    SERIF,
-    SERIF_BOLD,
-    SERIF_ITALIC,
     SMALL,
     TextStyle,
     esc,

@@ -25,32 +25,23 @@ from reportlab.platypus import Flowable, Preformatted, Spacer, Table, TableStyle
 
 from quizgen import markup
 from quizgen.errors import RenderError
+from quizgen.render.fonts import (
+    MONO,
+    SERIF,
+    SERIF_BOLD,
+    SERIF_BOLD_ITALIC,
+    SERIF_ITALIC,
+    TEXT_FONTS,
+    font_dir,
+    register_text_font,
+)
 from quizgen.render.mathtext import (
     MathBox,
     display_style,
-    font_dir,
     inline_style,
     layout,
     split_lines,
 )
-
-SERIF = "QZSerif"
-SERIF_BOLD = "QZSerif-Bold"
-SERIF_ITALIC = "QZSerif-Italic"
-SERIF_BOLD_ITALIC = "QZSerif-BoldItalic"
-MONO = "QZMono"
-SANS = "QZSans"
-SANS_BOLD = "QZSans-Bold"
-
-_TEXT_FONTS = {
-    SERIF: "DejaVuSerif.ttf",
-    SERIF_BOLD: "DejaVuSerif-Bold.ttf",
-    SERIF_ITALIC: "DejaVuSerif-Italic.ttf",
-    SERIF_BOLD_ITALIC: "DejaVuSerif-BoldItalic.ttf",
-    MONO: "DejaVuSansMono.ttf",
-    SANS: "DejaVuSans.ttf",
-    SANS_BOLD: "DejaVuSans-Bold.ttf",
-}
 
 
 def esc(text: str) -> str:
@@ -58,18 +49,12 @@ def esc(text: str) -> str:
     return escape(text, {'"': "&quot;"})
 
 
-def register_text_font(name: str) -> None:
-    """Register one of the DejaVu text fonts, once (parsing a TrueType file takes ~0.1 s)."""
-    if name not in pdfmetrics.getRegisteredFontNames():
-        pdfmetrics.registerFont(TTFont(name, str(font_dir() / _TEXT_FONTS[name])))
-
-
 @lru_cache(maxsize=1)
 def register_fonts() -> None:
     """Register the DejaVu text fonts (embedded, subset) and the serif family."""
     from reportlab.lib.fonts import addMapping
 
-    for name in _TEXT_FONTS:
+    for name in TEXT_FONTS:
         register_text_font(name)
     addMapping(SERIF, 0, 0, SERIF)
     addMapping(SERIF, 1, 0, SERIF_BOLD)

@@ -91,7 +91,25 @@ def figure_to_svg(fig: Figure, *, width_px: int = 320, label_scale: float = 1.0)
     ``width_px`` is the width of the figure's whole box; the picture is cropped to what is
     drawn (strokes and the placed labels), so it carries no empty margins. ``label_scale``
     draws the labels larger relative to the picture, as a PDF does for a figure it shrinks.
+    Figures are frozen and generated variants share them, so the text is memoised by the
+    figure's identity (as its label placement is).
     """
+    key = (id(fig), width_px, label_scale)
+    hit = _SVG_CACHE.get(key)
+    if hit is not None and hit[0] is fig:
+        return hit[1]
+    svg = _figure_to_svg(fig, width_px, label_scale)
+    if len(_SVG_CACHE) >= _SVG_CACHE_MAX:
+        _SVG_CACHE.clear()
+    _SVG_CACHE[key] = (fig, svg)
+    return svg
+
+
+_SVG_CACHE: dict[tuple[int, int, float], tuple[Figure, str]] = {}
+_SVG_CACHE_MAX = 4096  # about 1.2 kB of text each
+
+
+def _figure_to_svg(fig: Figure, width_px: int, label_scale: float) -> str:
     scale = width_px / fig.width
     labels = place_labels(fig, label_scale)
     cx0, cy0, cx1, cy1 = content_box(fig, labels)
