@@ -27,6 +27,8 @@ from quizgen import markup
 from quizgen.errors import RenderError
 from quizgen.render.fonts import (
     MONO,
+    SANS,
+    SANS_BOLD,
     SERIF,
     SERIF_BOLD,
     SERIF_BOLD_ITALIC,
@@ -660,3 +662,10 @@ def draw_atoms(canv: Canvas, atoms: list[tuple[float, Any]], x: float, baseline:
     for ax, atom in atoms:
         _draw_atom(out, atom, x + ax, baseline)
     out.finish()
+
+# the font names live in quizgen.render.fonts; renderers may import them from here too
+__all__ = [
+    "BODY", "MONO", "OPTION", "SANS", "SANS_BOLD", "SERIF", "SERIF_BOLD", "SERIF_BOLD_ITALIC",
+    "SERIF_ITALIC", "SMALL", "TextStyle", "esc", "inline_width", "markup_flowables",
+    "register_fonts",
+]
