@@ -24,8 +24,8 @@ from quizgen.api.limits import BodyLimitMiddleware, TokenBucket
 from quizgen.bank.repository import Repository
 from quizgen.settings import Settings, get_settings
 
-ROUTE_MODULES = ("health", "banks", "items", "generators", "papers", "exports", "imports",
-                 "public")
+ROUTE_MODULES = ("health", "banks", "items", "generators", "papers", "results", "exports",
+                 "imports", "public")
 
 DESCRIPTION = """\
 Question banks, parametric generators, exam papers and LMS exports.
