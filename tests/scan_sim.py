@@ -98,7 +98,7 @@ def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, ki
         else:  # an erasure's remains: grey, blotchy, with holes
             holes = (rng.uniform(0, 1, (size // 4 + 1, size // 4 + 1)) > 0.3).astype(np.float32)
             holes = cv2.resize(holes, (size, size), interpolation=cv2.INTER_LINEAR)
-            d = pen * rng.uniform(0.35, 0.55) * tex * holes
+            d = pen * rng.uniform(0.45, 0.6) * tex * holes
         _ink(img, mask, x0, y0, d)
         return
     width = max(1, int(round(rng.uniform(1.0, 1.6) * s)))
@@ -187,14 +187,12 @@ def degrade(img: np.ndarray, rng: np.random.Generator, *, upside_down: bool = Fa
     light = cv2.resize((field_small * 255).astype(np.uint8), (out_w, out_h),
                        interpolation=cv2.INTER_LINEAR)
     noise_sd = float(rng.uniform(2, 9))
-    if colour:
-        tint = rng.uniform(0.85, 1.0, 3)
-        base = cv2.cvtColor(cv2.multiply(warped, light, scale=1 / 255), cv2.COLOR_GRAY2BGR)
-        base = cv2.multiply(base, (float(tint[0]), float(tint[1]), float(tint[2]), 0.0))
-    else:
-        base = cv2.multiply(warped, light, scale=1 / 255)
+    base = cv2.multiply(warped, light, scale=1 / 255)
     noise = _noise(rng, base.shape)
     out = cv2.addWeighted(base, 1.0, noise, noise_sd / _NOISE_SD, -128 * noise_sd / _NOISE_SD)
+    if colour:  # a tinted colour scan: each channel its own gain (paper and light not white)
+        tint = rng.uniform(0.85, 1.0, 3)
+        out = cv2.merge([cv2.convertScaleAbs(out, alpha=float(t)) for t in tint])
     return out, {"angle": angle, "scale": scale, "blur": sigma, "noise": noise_sd}
 
 
@@ -204,8 +202,10 @@ _NOISE_SD = 32.0
 @lru_cache(maxsize=1)
 def _noise_bank() -> np.ndarray:
     """Gaussian noise (sd 32 around 128) for slicing: drawn once, reused at random offsets."""
-    g = np.random.default_rng(12345)
-    return np.clip(g.normal(128, _NOISE_SD, (4800, 4000)), 0, 255).astype(np.uint8)
+    bank = np.empty((4800, 4000), np.uint8)
+    cv2.setRNGSeed(12345)
+    cv2.randn(bank, 128, _NOISE_SD)
+    return bank
 
 
 def _noise(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:

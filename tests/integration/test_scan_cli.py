@@ -69,7 +69,10 @@ def scans(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, ExamManifest,
                                                   .image)[1].tobytes())
     (root / "blank.png").write_bytes(cv2.imencode(".png", np.full((800, 600), 250,
                                                                   np.uint8))[1].tobytes())
-    files += [root / "again.jpg", root / "other.png", root / "blank.png"]
+    torn = fill_page(layout_copy(m.paper_id, m.title, m.copies[1]), 1, 150, rng).image
+    (root / "torn.png").write_bytes(cv2.imencode(".png", torn[: torn.shape[0] // 2])[1]
+                                    .tobytes())
+    files += [root / "again.jpg", root / "other.png", root / "blank.png", root / "torn.png"]
     return root, m, {"files": files, "sheets": sheets}
 
 
@@ -81,13 +84,14 @@ def test_scan_reports_every_page_and_reads_the_marks(scans: tuple[Path, ExamMani
                                str(root / "manifest.json"), "--out", str(out), "--json")
     assert code == 0, stderr
     report = json.loads(stdout)
-    assert report["pages"] == 7 and report["pages_read"] == 4
+    assert report["pages"] == 8 and report["pages_read"] == 4
     assert [d["source"].endswith("again.jpg:1") and not d["differs"]
             for d in report["duplicates"]] == [True]
     assert [o["paper"] for o in report["other_paper"]] == ["another-paper"]
-    assert [u["source"].endswith("blank.png:1") for u in report["unreadable"]] == [True]
+    assert [u["source"].endswith("torn.png:1") for u in report["unreadable"]] == [True]
+    assert [s.endswith("blank.png:1") for s in report["not_sheets"]] == [True]
     assert {"copy": "long", "page": 2} in report["missing_pages"]
-    assert "blank.png:1: error:" in stderr and "other.png:1: error:" in stderr
+    assert "torn.png:1: error:" in stderr and "other.png:1: error:" in stderr
 
     responses = json.loads((out / "responses.json").read_text())
     review = list(csv.DictReader((out / "review.csv").open(encoding="utf-8")))
@@ -115,8 +119,9 @@ def test_scan_reports_every_page_and_reads_the_marks(scans: tuple[Path, ExamMani
                 checked += 1
     assert checked > 30
     for r in review:
-        if r["question"]:
-            assert (out / r["crop"]).is_file(), r
+        assert (out / r["crop"]).is_file(), r
+    assert [r["source"] for r in review if not r["question"]] == [report["unreadable"][0][
+        "source"]]
     assert by_copy["c0000"]["student_id"] == "S1000"
 
 

@@ -47,6 +47,9 @@ def scan(
                             progress=step, on_total=total)
     for u in report.unreadable:
         typer.echo(f"{u['source']}: error: {u['reason']}", err=True)
+    if report.not_sheets:
+        typer.echo(f"note: {len(report.not_sheets)} page(s) with no answer sheet skipped "
+                   f"(e.g. {report.not_sheets[0]})", err=True)
     for o in report.other_paper:
         typer.echo(f"{o['source']}: error: {o['reason']}", err=True)
     for d in report.duplicates:

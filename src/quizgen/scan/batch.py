@@ -70,6 +70,7 @@ class ScanReport:
     copies: int = 0
     review: list[ReviewRow] = field(default_factory=list)
     unreadable: list[dict[str, str]] = field(default_factory=list)
+    not_sheets: list[str] = field(default_factory=list)  # pages with no sheet (question pages)
     other_paper: list[dict[str, str]] = field(default_factory=list)
     duplicates: list[dict[str, Any]] = field(default_factory=list)
     missing_pages: list[dict[str, Any]] = field(default_factory=list)
@@ -319,6 +320,8 @@ def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
                                       "copy": key[0], "page": key[1], "differs": bool(differ)})
             if differ:
                 conflicts.setdefault(key, set()).update(differ)
+        elif r.status == "not-a-sheet":
+            report.not_sheets.append(r.source)
         elif r.status == "other-paper":
             report.other_paper.append({"source": r.source, "paper": r.paper_id or "",
                                        "reason": r.reason or ""})

@@ -32,6 +32,10 @@ Gray = npt.NDArray[np.uint8]
 class SheetNotFound(Exception):
     """The image holds no readable sheet (reason in the message)."""
 
+    def __init__(self, message: str, markers: int = 0) -> None:
+        super().__init__(message)
+        self.markers = markers
+
 
 @dataclass(frozen=True)
 class Located:
@@ -62,6 +66,20 @@ _TARGETS = {f.marker_id: np.array([to_canon(x, y) for x, y in f.corners()], np.f
             for f in fiducials()}
 
 
+def _shrink(gray: Gray, f: float) -> Gray:
+    """``gray`` scaled by ``f`` ≤ 1: halved by Gaussian pyramid steps, then bilinear (as good as
+    area averaging for marker detection, at a fraction of its cost)."""
+    if f == 1.0:
+        return gray
+    img = gray
+    while f <= 0.5:
+        img = cast(Gray, cv2.pyrDown(img))
+        f *= 2
+    if f == 1.0:
+        return img
+    return cast(Gray, cv2.resize(img, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR))
+
+
 def _markers(gray: Gray) -> dict[int, npt.NDArray[np.float32]]:
     """Marker id → its four corners in ``gray``'s pixels (only ids 0–3, each seen once)."""
     h, w = gray.shape[:2]
@@ -69,15 +87,15 @@ def _markers(gray: Gray) -> dict[int, npt.NDArray[np.float32]]:
     best: dict[int, npt.NDArray[np.float32]] = {}
     for side in DETECT_SIDES:
         f = min(1.0, side / long_side)
-        small = gray if f == 1.0 else cv2.resize(gray, None, fx=f, fy=f,
-                                                  interpolation=cv2.INTER_AREA)
+        small = _shrink(gray, f)
         corners, ids, _ = _DETECTOR.detectMarkers(small)
+        scale_back = np.float32(gray.shape[1] / small.shape[1])
         found: dict[int, list[npt.NDArray[np.float32]]] = {}
         if ids is not None:
             for c, i in zip(corners, ids.ravel().tolist(), strict=True):
                 if i in _TARGETS:
                     found.setdefault(int(i), []).append(
-                        np.asarray(c, np.float32).reshape(4, 2) / np.float32(f))
+                        np.asarray(c, np.float32).reshape(4, 2) * scale_back)
         got = {i: cs[0] for i, cs in found.items() if len(cs) == 1}
         if len(got) > len(best):
             best = got
@@ -97,16 +115,17 @@ def locate(gray: Gray) -> Located:
     """The sheet in ``gray``, warped upright onto the canonical raster."""
     found = _markers(gray)
     if len(found) < 3:
-        raise SheetNotFound(f"found {len(found)} of the 4 corner markers (need 3)")
+        raise SheetNotFound(f"found {len(found)} of the 4 corner markers (need 3)", len(found))
     src = np.concatenate([found[i] for i in sorted(found)]).astype(np.float32)
     dst = np.concatenate([_TARGETS[i] for i in sorted(found)]).astype(np.float32)
     hom, _ = cv2.findHomography(src, dst, 0)
     if hom is None:
-        raise SheetNotFound("the corner markers give no page transform")
+        raise SheetNotFound("the corner markers give no page transform", len(found))
     proj = cv2.perspectiveTransform(src.reshape(-1, 1, 2), hom).reshape(-1, 2)
     residual = float(np.sqrt(np.mean(np.sum((proj - dst) ** 2, axis=1))))
     if residual > 6.0:
-        raise SheetNotFound(f"the corner markers do not fit one page (error {residual:.1f} px)")
+        raise SheetNotFound(f"the corner markers do not fit one page (error {residual:.1f} px)",
+                            len(found))
     canon = cv2.warpPerspective(gray, hom, (CANON_W, CANON_H), flags=cv2.INTER_LINEAR,
                                 borderMode=cv2.BORDER_CONSTANT, borderValue=255)
     return Located(cast(Gray, canon), np.asarray(hom, np.float64), len(found), residual)
@@ -135,5 +154,11 @@ def read_qr(located: Located, gray: Gray) -> str | None:
     return text
 
 
+def read_qr_anywhere(gray: Gray) -> str | None:
+    """A QR code anywhere in the image (for telling a sheet from another page)."""
+    return _decode(gray)
+
+
 __all__ = ["CANON_H", "CANON_W", "SCALE", "Located", "SheetNotFound", "locate", "read_qr",
+           "read_qr_anywhere",
            "to_canon"]

@@ -22,8 +22,8 @@ BG_STEP = 8  # the paper estimate is computed on an image this many times smalle
 
 def paper_level(canon: Gray) -> npt.NDArray[np.float32]:
     """The paper's brightness around every point, on a grid BG_STEP times coarser."""
-    h, w = canon.shape
-    small = cv2.resize(canon, (w // BG_STEP, h // BG_STEP), interpolation=cv2.INTER_AREA)
+    h, w = (n // BG_STEP for n in canon.shape)
+    small = cv2.resize(canon[:h * BG_STEP, :w * BG_STEP], (w, h), interpolation=cv2.INTER_AREA)
     bg = cv2.dilate(small, np.ones((5, 5), np.uint8))
     bg = cv2.blur(bg, (3, 3))
     out: npt.NDArray[np.float32] = np.maximum(bg.astype(np.float32), np.float32(24.0))

@@ -11,12 +11,13 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from quizgen.exam.manifest import ExamCopy
-from quizgen.scan.locate import Gray, SheetNotFound, locate, read_qr
+from quizgen.scan.locate import Gray, SheetNotFound, locate, read_qr, read_qr_anywhere
 from quizgen.scan.marks import MarkState, classify
 from quizgen.scan.measure import inner_radius, page_bubbles, sample
 from quizgen.sheets.layout import SheetLayout, SheetPage, parse_qr_payload
 
-PageStatus = Literal["ok", "unreadable", "other-paper", "unknown-copy", "unknown-page"]
+PageStatus = Literal["ok", "unreadable", "not-a-sheet", "other-paper", "unknown-copy",
+                     "unknown-page"]
 
 
 @dataclass
@@ -68,6 +69,9 @@ def read_page(source: str, gray: Gray, paper_id: str,
     try:
         located = locate(gray)
     except SheetNotFound as exc:
+        if exc.markers == 0 and read_qr_anywhere(gray) is None:
+            return PageRead(source, "not-a-sheet", "no corner marker and no QR code: not an "
+                            "answer sheet page")
         return PageRead(source, "unreadable", f"no answer sheet found: {exc}")
     text = read_qr(located, gray)
     if text is None:

@@ -10,7 +10,7 @@ import hashlib
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import cv2
 import numpy as np
@@ -52,7 +52,8 @@ def to_gray(img: np.ndarray[Any, Any]) -> Gray:
         img = img[..., :3]
     if img.shape[2] == 1:
         return np.ascontiguousarray(img[..., 0])
-    return np.ascontiguousarray(img.min(axis=2))
+    low = cv2.min(img[..., 0], img[..., 1])
+    return cast(Gray, cv2.min(low, img[..., 2]))
 
 
 def decode_image(data: bytes) -> Gray | None:
