@@ -75,6 +75,43 @@ def test_import_and_export_past_their_time_box_are_killed(
     assert no_children_left()
 
 
+def hog(*args: Any) -> Any:
+    """Work that asks for more memory than the test lets a worker have, but less than the
+    default cap (so the setting is what stops it). A hostile export once grew the server
+    from 4.2 to 17.5 GB."""
+    return len(bytearray(768 * 1024**2))
+
+
+def test_import_and_export_past_their_memory_cap_are_stopped(
+        api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``QUIZGEN_WORKER_MEMORY_MB`` caps the worker: a clear 413, nothing stored, no worker
+    left, and the server process itself does not grow."""
+    import resource
+
+    import quizgen.api.routes.exports as exports
+    import quizgen.api.routes.imports as imports
+
+    monkeypatch.setattr(imports, "_read", hog)
+    monkeypatch.setattr(exports, "_write", hog)
+    api.settings.worker_memory_mb = 64
+    assert api.client.post("/v1/banks", json={"name": "mine", "title": "M"},
+                           headers=api.h("alice")).status_code == 201
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    r = api.client.post("/v1/imports", data={"format": "json", "bank": "mine"},
+                        files={"file": ("x.json", b"[]", "application/json")},
+                        headers=api.h("alice"))
+    assert_4xx(r, 413)
+    assert "memory" in r.json()["detail"], r.json()
+    r = api.client.post("/v1/exports", json={"bank": "classical-mechanics", "format": "gift"},
+                        headers=api.h("alice"))
+    assert_4xx(r, 413)
+    assert "memory" in r.json()["detail"], r.json()
+    assert api.client.get("/v1/banks/mine", headers=api.h("alice")).json()["items"] == 0
+    assert no_children_left()
+    grown_kib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - peak
+    assert grown_kib < 256 * 1024  # the 768 MiB were asked for in the worker, not here
+
+
 def test_hostile_generators_beside_ordinary_traffic(api: Api) -> None:
     """Bounded, untimed version of ``benchmarks/soak.py``: while hostile generators are
     evaluated (each until its worker is killed), every ordinary request succeeds and

@@ -55,6 +55,15 @@ def test_layout_one_item_per_file(package: bytes) -> None:
     assert get_exporter(FMT).capabilities.math == "mathml"
 
 
+def test_manifest_declares_the_xsi_namespace(package: bytes) -> None:
+    """The manifest's root declares ``xmlns:xsi`` itself (a QTI 2.1 → 3.0 converter copies
+    the root's declarations and wrote a broken manifest without it)."""
+    raw = members(package)["imsmanifest.xml"]
+    root_tag = raw[raw.index(b"<manifest"):raw.index(b">", raw.index(b"<manifest"))]
+    assert b'xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"' in root_tag
+    assert b"xsi:schemaLocation=" in root_tag
+
+
 def test_schema_valid(package: bytes) -> None:
     need_validator()
     statuses = assert_zip_valid(package)
