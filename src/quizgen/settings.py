@@ -39,6 +39,13 @@ class Settings(BaseSettings):
     session_secret: str = ""  # empty → a random secret kept in data_dir/web-secret
     session_cookie_secure: bool = False  # set when the pages are served over HTTPS
     signin_per_minute: int = 30  # sign-in attempts per client address (burst: the same)
+    # jobs (quizgen.jobs): empty broker → the embedded pool; redis://… or amqp://… → Celery
+    broker_url: str = ""
+    queue: str = "quizgen"  # Celery queue (and key prefix) name; several deployments can share a broker
+    file_store: Path | None = None  # shared path for built files; default DATA_DIR/files
+    job_wait_seconds: float = 10.0  # a request without ``Prefer: respond-async`` waits this long
+    job_workers: int = 0  # threads of the embedded pool, each running one limited process (0: cores)
+    broker_visibility_timeout: float = 300.0  # Redis: an unacknowledged task is redelivered after
 
     def sqlite_path(self) -> Path:
         return self.data_dir / "quizgen.sqlite3"

@@ -14,6 +14,7 @@ import secrets
 from collections.abc import Iterator
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 from urllib.parse import quote
 
 import pytest
@@ -159,7 +160,6 @@ class Api:
 
         from quizgen.api.app import create_app
         from quizgen.bank import service as svc
-        from quizgen.settings import Settings
 
         self.repo = SqlRepository.from_url(url)
         svc.load_shipped_banks(self.repo)
@@ -167,10 +167,17 @@ class Api:
         for name, role in (("admin", "admin"), ("alice", "instructor"), ("vic", "instructor"),
                            ("olga", "instructor")):
             _, self.keys[name] = svc.create_user(self.repo, name, role)
-        self.settings = Settings(data_dir=tmp, rate_limit_per_minute=10**7,
-                                 rate_limit_burst=10**6, max_body_bytes=1024 * 1024)
+        # job_wait_seconds: a build on a loaded machine still answers 201, as the tests expect
+        self.settings = self.make_settings(data_dir=tmp, job_wait_seconds=300,
+                                           rate_limit_per_minute=10**7, rate_limit_burst=10**6,
+                                           max_body_bytes=1024 * 1024)
         self.app = create_app(self.settings, self.repo)
         self.client = TestClient(self.app, raise_server_exceptions=False)
+
+    def make_settings(self, **kw: Any) -> Any:
+        from quizgen.settings import Settings
+
+        return Settings(**kw)
 
     def h(self, who: str | None) -> dict[str, str]:
         return {"Authorization": f"Bearer {self.keys[who]}"} if who else {}

@@ -40,6 +40,18 @@ class Ctx:
     export: str
     imported: str
     token: str
+    job: str = ""
+
+    def fresh_job(self, failed: bool = False) -> str:
+        """A new queued job of Alice's (recorded only: no runner picks it up), or a failed,
+        retryable one."""
+        store = self.api.app.state.jobs.ctx.jobs
+        alice = self.api.repo.user_by_name("alice")
+        assert alice is not None
+        job = store.create("export", alice.id, "embedded", "0" * 64, 1)
+        if failed:
+            store.fail(job.id, {"status": 503, "detail": "interrupted"}, retryable=True)
+        return job.id
 
     def fresh_bank(self) -> str:
         """A new private bank of Alice's with one item, viewer-shared with Vic and Sam."""
@@ -88,6 +100,7 @@ def make_ctx(api: Api) -> Ctx:
     r = c.post("/v1/papers", json=spec, headers=h)
     assert r.status_code == 201, r.text
     ctx.paper = r.json()["id"]
+    ctx.job = next(j.id for j in api.app.state.jobs.ctx.jobs.list_jobs(None) if j.kind == "paper")
     api.repo.set_doc_share(ctx.paper, vic.id, "viewer")
     r = c.post("/v1/exports", json={"bank": ctx.bank, "format": "json"}, headers=h)
     assert r.status_code == 201, r.text
@@ -113,7 +126,11 @@ def req(method: str, path: str, **kw: Any) -> Call:
             url = url.replace("{fresh}", ctx.fresh_bank())
         if "{fresh_gen}" in url:
             url = url.replace("{fresh_gen}", ctx.fresh_gen())
-        for k in ("bank", "gen", "paper", "export", "imported", "token"):
+        if "{fresh_job}" in url:
+            url = url.replace("{fresh_job}", ctx.fresh_job())
+        if "{failed_job}" in url:
+            url = url.replace("{failed_job}", ctx.fresh_job(failed=True))
+        for k in ("bank", "gen", "paper", "export", "imported", "token", "job"):
             url = url.replace("{" + k + "}", getattr(ctx, k))
         response: httpx.Response = ctx.api.client.request(method, url, headers=h, **fields)
         return response
@@ -184,6 +201,12 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
         files=lambda c: {"file": ("x.json", b"[]", "application/json")}), WRITE),
     (("GET", "/v1/imports/{import_id}"), req("GET", "/v1/imports/{imported}"), PRIVATE),
     (("GET", "/v1/public/papers/{token}"), req("GET", "/v1/public/papers/{token}"), OPEN),
+    (("GET", "/v1/jobs"), req("GET", "/v1/jobs"), ANY_USER),
+    (("GET", "/v1/jobs/{job_id}"), req("GET", "/v1/jobs/{job}"), PRIVATE),
+    (("DELETE", "/v1/jobs/{job_id}"), req("DELETE", "/v1/jobs/{fresh_job}"), PRIVATE),
+    (("POST", "/v1/jobs/{job_id}/retry"), req("POST", "/v1/jobs/{failed_job}/retry"), PRIVATE),
+    (("GET", "/v1/jobs/{job_id}/files/{name}"), req("GET", "/v1/jobs/{job}/files/key-A.pdf"),
+     PRIVATE),  # jobs are never shared: a viewer of the paper sees the paper, not the job
 ]
 
 

@@ -43,9 +43,9 @@ def forever(*args: Any) -> Any:
 
 def test_paper_build_past_its_time_box_is_killed_and_its_files_removed(
         api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
-    import quizgen.api.routes.papers as papers
+    import quizgen.jobs.kinds.paper as papers
 
-    monkeypatch.setattr(papers, "build", forever)
+    monkeypatch.setattr(papers, "build_part", forever)
     api.settings.request_timeout_seconds = 1.0
     r = api.client.post("/v1/papers", json={"title": "t", "sections": [
         {"bank": "classical-mechanics", "count": 1}]}, headers=api.h("alice"))
@@ -57,11 +57,11 @@ def test_paper_build_past_its_time_box_is_killed_and_its_files_removed(
 
 def test_import_and_export_past_their_time_box_are_killed(
         api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
-    import quizgen.api.routes.exports as exports
-    import quizgen.api.routes.imports as imports
+    import quizgen.jobs.kinds.export as exports
+    import quizgen.jobs.kinds.imports as imports
 
-    monkeypatch.setattr(imports, "_read", forever)
-    monkeypatch.setattr(exports, "_write", forever)
+    monkeypatch.setattr(imports, "read_import", forever)
+    monkeypatch.setattr(exports, "write_export", forever)
     api.settings.request_timeout_seconds = 1.0
     assert api.client.post("/v1/banks", json={"name": "mine", "title": "M"},
                            headers=api.h("alice")).status_code == 201

@@ -36,6 +36,8 @@ NOT_RUN = {
                                       "check runs the install; the serve test starts it)",
     "pip install -e '.[test]' && python -m pytest -q -n 2": "the test command itself",
     "python benchmarks/": "benchmarks take minutes; their figures are measured, not asserted",
+    "QUIZGEN_DATABASE_URL=": "a worker on another machine, forever (tests/integration/"
+                             "test_jobs.py starts real workers)",
 }
 
 

@@ -25,7 +25,7 @@ from quizgen.bank.repository import Repository
 from quizgen.settings import Settings, get_settings
 
 ROUTE_MODULES = ("health", "banks", "items", "generators", "papers", "results", "exports",
-                 "imports", "public")
+                 "imports", "jobs", "public")
 
 DESCRIPTION = """\
 Question banks, parametric generators, exam papers and LMS exports.
@@ -70,6 +70,9 @@ def create_app(settings: Settings | None = None, repo: Repository | None = None)
     app.state.repo = repo
     app.state.bucket = TokenBucket(settings.rate_limit_per_minute, settings.rate_limit_burst)
     app.state.key_cache = KeyCache()
+    from quizgen.jobs.service import JobService
+
+    app.state.jobs = JobService.for_repo(settings, repo)
     errors.install(app)
     install_docs(app)
     for name in ROUTE_MODULES:

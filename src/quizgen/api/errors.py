@@ -37,14 +37,19 @@ _TITLES = {
 }
 
 
-def problem(status: int, code: str, detail: str, **extra: Any) -> JSONResponse:
-    body: dict[str, Any] = {
+def problem_body(status: int, code: str, detail: str, **extra: Any) -> dict[str, Any]:
+    """The RFC 9457 document (also stored as a failed job's ``error``)."""
+    return {
         "type": PROBLEM_BASE + code,
         "title": _TITLES.get(code, code.replace("-", " ").capitalize()),
         "status": status,
         "detail": detail,
         **extra,
     }
+
+
+def problem(status: int, code: str, detail: str, **extra: Any) -> JSONResponse:
+    body = problem_body(status, code, detail, **extra)
     headers = {"WWW-Authenticate": "Bearer"} if status == 401 else None
     if code == "rate-limited":
         headers = {"Retry-After": str(int(extra.get("retry_after", 1)))}
@@ -59,7 +64,7 @@ def _field_errors(errors: Any) -> list[dict[str, Any]]:
     return out[:50]
 
 
-def quizgen_problem(exc: QuizgenError) -> JSONResponse:
+def quizgen_problem_body(exc: QuizgenError) -> dict[str, Any]:
     extra: dict[str, Any] = {}
     if exc.problems:
         extra["problems"] = [
@@ -70,9 +75,15 @@ def quizgen_problem(exc: QuizgenError) -> JSONResponse:
     if isinstance(exc, AmbiguousName):
         extra["candidates"] = exc.candidates
     status = exc.http_status if 400 <= exc.http_status < 600 else 400
-    if status >= 500 and exc.code != "timeout":
+    return problem_body(status, exc.code, exc.message, **extra)
+
+
+def quizgen_problem(exc: QuizgenError) -> JSONResponse:
+    body = quizgen_problem_body(exc)
+    if body["status"] >= 500 and exc.code != "timeout":
         log.warning("server-side error %s: %s", exc.code, exc.message)
-    return problem(status, exc.code, exc.message, **extra)
+    extra = {k: v for k, v in body.items() if k not in ("type", "title", "status", "detail")}
+    return problem(body["status"], exc.code, exc.message, **extra)
 
 
 def install(app: FastAPI) -> None:

@@ -255,3 +255,37 @@ class VersionInfo(_Out):
 
 
 __all__ = ["Bloom", "ItemType"]
+
+
+# ---------------------------------------------------------------- jobs
+
+JobState = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
+
+class JobProgress(_Out):
+    done: int = Field(description="Chunks finished (sets, students, files …).")
+    total: int
+    message: str = ""
+
+
+class JobPublic(_Out):
+    """A job: its state, progress, timing, and the result's links or a problem."""
+
+    id: str
+    kind: str
+    state: JobState
+    progress: JobProgress
+    created: datetime
+    started: datetime | None = None
+    finished: datetime | None = None
+    attempts: int = 1
+    retryable: bool = Field(default=False, description="A failed job that may be retried "
+                                                       "(POST /v1/jobs/{id}/retry).")
+    links: dict[str, str] = Field(default_factory=dict, description="self, and the records "
+                                  "and files a finished job made.")
+    error: dict[str, Any] | None = Field(default=None, description="Problem details "
+                                         "(RFC 9457) of a failed job.")
+
+
+class JobList(_Out):
+    jobs: list[JobPublic]

@@ -279,3 +279,11 @@ def _install_search_index() -> None:
 
 
 _install_search_index()
+
+
+def _install_other_tables() -> None:
+    """Tables of other packages that share this schema (and its migrations)."""
+    import quizgen.jobs.models  # noqa: F401
+
+
+_install_other_tables()

@@ -36,6 +36,7 @@ _COMMAND_MODULES = (
     "serve_cmd",
     "user_cmd",
     "scan_cmd",
+    "worker_cmd",
 )
 
 for _name in _COMMAND_MODULES:

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from quizgen.cli._common import cli_errors, emit_json, info, warn
+from quizgen.cli._common import cli_errors, emit_json, fail, info, warn
 from quizgen.errors import ValidationError
+
+if TYPE_CHECKING:
+    from quizgen.domain.items import Item
+    from quizgen.papers.spec import PaperSpec
 
 paper_app = typer.Typer(help="Build examination papers (sets, keys, solutions) from a spec.",
                         no_args_is_help=True)
@@ -41,6 +46,9 @@ def build(
                      "print.pdf — to reprint a lost paper."),
     ] = None,
     json_out: Annotated[bool, typer.Option("--json", help="Print a JSON summary on stdout.")] = False,
+    queue: Annotated[bool, typer.Option(
+        "--queue", help="Build as a job (on the QUIZGEN_BROKER_URL workers, or this machine's "
+                        "pool without one) and wait, showing the job's progress.")] = False,
 ) -> None:
     """Assemble the paper's sets and write PDFs, HTML previews, keys and the manifest.
 
@@ -71,6 +79,12 @@ def build(
         if not statistics:
             warn("the spec selects by measured statistics, but none are recorded "
                  "(quizgen analyse … --record)")
+    if queue:
+        if students:
+            raise ValidationError("--student reprints are built here, without --queue")
+        _build_queued(spec, candidates, asset_roots, out, answer_sheet=answer_sheet,
+                      html=not no_html, json_out=json_out, statistics=statistics)
+        return
     console = Console(stderr=True)
     if spec.individual:
         _build_individual(spec, out, candidates, asset_roots, workers, students, json_out,
@@ -138,6 +152,68 @@ def _build_individual(spec: Any, out: Path, candidates: Any, asset_roots: Any,
         copies = f"{result.copies} cop{'y' if result.copies == 1 else 'ies'}"
         info(f"wrote {len(result.files)} files to {out}: {copies}, {result.pages} pages in "
              "print.pdf")
+
+
+CLI_CHUNK_SECONDS = 3600.0  # the command line's own specs: a generous time box per chunk
+
+
+def _build_queued(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
+                  asset_roots: Mapping[str, Path], out: Path, *, answer_sheet: bool,
+                  html: bool, json_out: bool, statistics: Mapping[str, Any] | None = None
+                  ) -> None:
+    """Submit the build as a job, follow its progress, then write its files into ``out``."""
+    import time
+
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from quizgen.bank.service import system_user
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.jobs.kinds import paper as paper_job
+    from quizgen.jobs.service import JobService
+    from quizgen.settings import get_settings
+
+    settings = get_settings()
+    url = settings.effective_database_url()
+    upgrade(url)
+    repo = SqlRepository.from_url(url)
+    service = JobService.for_repo(settings, repo)
+    try:
+        job = service.submit(paper_job.KIND, system_user(repo).id, paper_job.input_document(
+            spec, candidates, answer_sheet=answer_sheet, html=html, asset_roots=asset_roots,
+            record=False, time_limit=CLI_CHUNK_SECONDS, statistics=statistics))
+        info(f"job {job.id}: {job.total} chunks on the {service.runner.name} runner")
+        with Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+                      TimeElapsedColumn(), console=Console(stderr=True),
+                      transient=json_out) as bar:
+            task = bar.add_task("queued", total=job.total)
+            while job.active:
+                time.sleep(0.1)
+                job = service.ctx.jobs.get(job.id) or job
+                bar.update(task, completed=job.done, description=job.message or job.state)
+        if job.state != "succeeded" or job.result is None:
+            detail = (job.error or {}).get("detail", job.state)
+            fail(f"job {job.id} {job.state}: {detail}")
+        out.mkdir(parents=True, exist_ok=True)
+        files: dict[str, str] = dict(job.result["files"])
+        for name, digest in files.items():
+            (out / name).write_bytes(service.ctx.files.get(digest))
+        manifest = service.ctx.get_json(files["manifest.json"])
+    finally:
+        service.close()
+        repo.engine.dispose()
+    if json_out:
+        summary: dict[str, Any] = {"out": str(out), "job": job.id,
+                                   "questions": spec.question_count, "files": list(files)}
+        if "copies" in manifest:
+            summary["copies"] = len(manifest["copies"])
+        else:
+            summary["sets"] = [s["letter"] for s in manifest["sets"]]
+            summary["total_marks"] = manifest["sets"][0]["total_marks"]
+        emit_json(summary)
+    else:
+        info(f"wrote {len(files)} files to {out}")
 
 
 @paper_app.command("example")

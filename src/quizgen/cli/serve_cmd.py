@@ -22,6 +22,11 @@ def prepare() -> None:
     try:
         for s in load_shipped_banks(repo):
             info(f"shipped bank {s.bank}: {s}")
+        from quizgen.jobs.service import JobService
+
+        lost = JobService.for_repo(get_settings(), repo).recover()
+        if lost:
+            info(f"{lost} jobs of the previous run were interrupted: failed, retryable")
     finally:
         repo.engine.dispose()
 

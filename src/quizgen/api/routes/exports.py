@@ -6,19 +6,19 @@ it later gives the same bytes even after the items are edited.
 
 from __future__ import annotations
 
-import io
+from typing import Any
 
 from fastapi import APIRouter, Response
 
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import run_stoppable
-from quizgen.api.schemas import ExportCreate, ExportPublic, FormatInfo, Formats
+from quizgen.api.jobs_http import Jobs, PreferHeader, answer
+from quizgen.api.schemas import ExportCreate, ExportPublic, FormatInfo, Formats, JobPublic
 from quizgen.bank import service as svc
 from quizgen.bank.catalog import BankCatalog
-from quizgen.bank.repository import DocRec, FileRec, Repository
-from quizgen.domain.items import Item
+from quizgen.bank.repository import DocRec, Repository
+from quizgen.domain.items import Item, item_to_json_dict
 from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
-from quizgen.exporters.base import ExportOptions, ExportReport
+from quizgen.jobs.kinds import export as export_job
 
 router = APIRouter(tags=["exports"])
 KIND = "export"
@@ -62,8 +62,11 @@ def _pinned(repo: Repository, caller: svc.Principal, body: ExportCreate) -> tupl
     return items, pins
 
 
-@router.post("/v1/exports", response_model=ExportPublic, status_code=201)
-def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config) -> ExportPublic:
+@router.post("/v1/exports", response_model=ExportPublic, status_code=201,
+             responses={202: {"model": JobPublic, "description": "Writing: follow Location"}})
+def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config, jobs: Jobs,
+                  prefer: PreferHeader = None) -> Any:
+    """Write the items in ``format`` (a job); 201 with the export, or 202 with the job."""
     from quizgen.exporters.registry import get_exporter
 
     try:
@@ -71,27 +74,14 @@ def create_export(body: ExportCreate, repo: Repo, user: User, cfg: Config) -> Ex
     except NotFoundError:
         exporter = get_exporter(body.format.replace("_", "-"))  # moodle_xml = moodle-xml
     items, pins = _pinned(repo, user, body)
-    opts = ExportOptions(strict=body.options.strict, category=body.options.category,
-                         title=body.options.title)
-    report, content = run_stoppable(cfg.request_timeout_seconds, _write, exporter.name, items,
-                                    opts, memory_mb=cfg.worker_memory_mb)
-    name = f"export{exporter.extension}"
-    doc = repo.add_doc(
-        KIND, svc.require_user(user), "",
-        {"format": exporter.name, "items": len(items), "filename": name,
-         "warnings": [str(w) for w in report.warnings]},
-        pins=pins, files=[FileRec(name, exporter.media_type, content)],
-    )
-    return _public(doc)
-
-
-def _write(format_name: str, items: list[Item], opts: ExportOptions) -> tuple[ExportReport, bytes]:
-    """In the export worker (killed at the time box, its memory capped)."""
-    from quizgen.exporters.registry import get_exporter
-
-    buf = io.BytesIO()
-    report = get_exporter(format_name).export(items, buf, opts)
-    return report, buf.getvalue()
+    job = jobs.submit(export_job.KIND, svc.require_user(user), {
+        "format": exporter.name, "items": [item_to_json_dict(it) for it in items],
+        "pins": pins, "options": {"strict": body.options.strict,
+                                  "category": body.options.category,
+                                  "title": body.options.title},
+    })
+    return answer(jobs, job, prefer, cfg.job_wait_seconds, lambda done: _public(
+        svc.doc_for_read(repo, user, KIND, str((done.result or {})["export"]))))
 
 
 @router.get("/v1/exports/{export_id}", response_model=ExportPublic)

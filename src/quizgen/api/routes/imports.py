@@ -3,20 +3,18 @@
 from __future__ import annotations
 
 import io
-import time
 import zipfile
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, File, Form, UploadFile
 
-from quizgen.api.checks import typesettable
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import run_stoppable
-from quizgen.api.schemas import ImportPublic, ProblemOut
+from quizgen.api.jobs_http import Jobs, PreferHeader, answer
+from quizgen.api.schemas import ImportPublic, JobPublic, ProblemOut
 from quizgen.bank import service as svc
 from quizgen.bank.repository import DocRec
 from quizgen.errors import LimitExceeded
-from quizgen.importers.registry import ImportResult
+from quizgen.jobs.kinds import imports as import_job
 
 router = APIRouter(prefix="/v1/imports", tags=["imports"])
 KIND = "import"
@@ -31,7 +29,8 @@ def _public(doc: DocRec) -> ImportPublic:
     )
 
 
-@router.post("", response_model=ImportPublic, status_code=201)
+@router.post("", response_model=ImportPublic, status_code=201,
+             responses={202: {"model": JobPublic, "description": "Importing: follow Location"}})
 def create_import(
     file: Annotated[UploadFile, File(description="The file to import")],
     format: Annotated[str, Form(min_length=1, max_length=50)],  # noqa: A002 - API field name
@@ -39,8 +38,11 @@ def create_import(
     repo: Repo,
     user: User,
     cfg: Config,
-) -> ImportPublic:
-    """Read the file with the importer for ``format`` and store the good items into ``bank``."""
+    jobs: Jobs,
+    prefer: PreferHeader = None,
+) -> Any:
+    """Read the file with the importer for ``format`` and store the good items into ``bank``
+    (a job: 201 with the report, or 202 with the job)."""
     from quizgen.importers.registry import get_importer
 
     target = svc.bank_for_write(repo, user, bank)
@@ -56,32 +58,12 @@ def create_import(
         if members > cfg.max_upload_members:
             raise LimitExceeded(f"archives are limited to {cfg.max_upload_members} members")
     name = (file.filename or "upload").replace("\\", "/").rsplit("/", 1)[-1][:200] or "upload"
-    start = time.monotonic()
-    result = run_stoppable(cfg.request_timeout_seconds, _read, importer.name, data, name,
-                           cfg.max_import_items, memory_mb=cfg.worker_memory_mb)
-    items, unset = typesettable(result.items, seconds=max(
-        1.0, cfg.request_timeout_seconds - (time.monotonic() - start)))
-    summary = svc.sync_items(repo, target, items, user.user_id)
-    problems = [
-        {"message": p.message, "file": p.location.file, "line": p.location.line,
-         "severity": p.severity}
-        for p in [*result.problems, *unset][:1000]
-    ]
-    doc = repo.add_doc(KIND, svc.require_user(user), "", {
-        "format": importer.name, "bank": target.name, "added": summary.added,
-        "changed": summary.changed, "unchanged": summary.unchanged,
-        "skipped": result.skipped + len(unset),
-        "problems": problems,
+    job = jobs.submit(import_job.KIND, svc.require_user(user), {
+        "format": importer.name, "bank": target.name, "upload": jobs.ctx.files.put(data),
+        "name": name, "cap": cfg.max_import_items,
     })
-    return _public(doc)
-
-
-def _read(format_name: str, data: bytes, name: str, cap: int) -> ImportResult:
-    """In the import worker: read the file, refusing it past ``cap`` items."""
-    from quizgen.importers.registry import cap_items, get_importer
-
-    cap_items(cap)
-    return get_importer(format_name).read(data, filename=name)
+    return answer(jobs, job, prefer, cfg.job_wait_seconds, lambda done: _public(
+        svc.doc_for_read(repo, user, KIND, str((done.result or {})["import"]))))
 
 
 @router.get("/{import_id}", response_model=ImportPublic)

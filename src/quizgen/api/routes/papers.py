@@ -8,24 +8,21 @@ a paper re-downloaded months later is byte-identical even after its items were e
 from __future__ import annotations
 
 import json
-import mimetypes
 import secrets
-import tempfile
 from datetime import timedelta
-from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, Body, Response
 
 from quizgen.api.deps import Config, Repo, User
-from quizgen.api.limits import run_stoppable, work_dir
-from quizgen.api.paperbuild import BuiltPaper, build
-from quizgen.api.schemas import PaperPublic, StudentLinkCreate, StudentLinkPublic
+from quizgen.api.jobs_http import Jobs, PreferHeader, answer
+from quizgen.api.schemas import JobPublic, PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
 from quizgen.bank.catalog import BankCatalog
-from quizgen.bank.repository import DocRec, FileRec, Repository, utcnow
+from quizgen.bank.repository import DocRec, Repository, utcnow
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
+from quizgen.jobs.kinds import paper as paper_job
 from quizgen.papers.spec import PaperSpec, example_spec
 
 router = APIRouter(prefix="/v1/papers", tags=["papers"])
@@ -46,13 +43,17 @@ def example(_: User) -> PaperSpec:
     return example_spec()
 
 
-@router.post("", response_model=PaperPublic, status_code=201)
-def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperPublic:
-    """Assemble and render a paper; 201 with its sets, manifest and file names.
+@router.post("", response_model=PaperPublic, status_code=201,
+             responses={202: {"model": JobPublic, "description": "Building: follow Location"}})
+def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config, jobs: Jobs,
+                 prefer: PreferHeader = None) -> Any:
+    """Assemble and render a paper (a job); 201 with its sets, manifest and file names, or
+    202 with the job (``Prefer: respond-async``, or a build longer than the wait).
 
     With a ``roster`` (inline: a list of ``{id, name, extra}``) or ``copies``, one individual
     paper per student: ``print.pdf`` (``sheets.pdf`` with ``answer_sheets: separate``),
-    ``students.csv`` and the exam manifest (``quizgen-exam/1``)."""
+    ``students.csv`` and the exam manifest (``quizgen-exam/1``); the students' papers are
+    built in chunks, on every worker, and joined."""
     owner = svc.require_user(user)
     if spec.question_count > cfg.max_paper_questions:
         raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
@@ -62,24 +63,17 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config) -> PaperP
     banks = BankCatalog(repo, shipped=False, principal=user).open_many(
         sec.bank for sec in spec.sections if sec.bank)
     candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
-    versions = {(name, item_id): vid for name, b in banks.items()
-                for item_id, vid in b.version_ids().items()}
+    versions = [(name, item_id, vid) for name, b in banks.items()
+                for item_id, vid in b.version_ids().items()]
     from quizgen.bank.statistics import statistics_for_spec, store_for
 
     statistics = statistics_for_spec(store_for(repo), spec, candidates)
-    # built in a worker that is killed at the time box; its files are removed either way
-    with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(cfg)) as tmp:
-        built: BuiltPaper = run_stoppable(cfg.request_timeout_seconds, build, spec, candidates,
-                                          Path(tmp), statistics, memory_mb=cfg.worker_memory_mb)
-    pins = [versions[key] for key in built.used if key in versions]
-    files = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", c)
-             for n, c in built.files.items()]
-    copies = len(built.manifest.get("copies", [])) if spec.individual else 0
-    doc = repo.add_doc(KIND, owner, "", {
-        "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
-        "questions": spec.question_count, "copies": copies, "manifest": built.manifest,
-    }, pins=pins, files=files)
-    return _public(repo, doc)
+    job = jobs.submit(paper_job.KIND, owner, paper_job.input_document(
+        spec, candidates, versions=versions, answer_sheet=True, html=True,
+        statistics=statistics))
+    return answer(jobs, job, prefer, cfg.job_wait_seconds,
+                  lambda done: _public(repo, svc.doc_for_read(
+                      repo, user, KIND, str((done.result or {})["paper"]))))
 
 
 @router.get("/{paper_id}", response_model=PaperPublic)

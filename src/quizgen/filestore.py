@@ -1,0 +1,81 @@
+"""The file store: built papers, exports, uploads and job inputs, content-addressed.
+
+A file is named by the SHA-256 of its bytes and kept at ``ROOT/ab/cd/<digest>``. It is
+written to a temporary file in the same directory tree, flushed to disk and renamed into
+place, so a reader never sees half a file and two writers of the same bytes (a job chunk run
+twice, by two workers) leave exactly one copy. The root is ``QUIZGEN_FILE_STORE`` — any path
+every machine shares, such as a network file system — or ``files/`` under the data dir.
+
+The store knows nothing about owners: the API serves a file only through the record (a job,
+a paper) that names it, after that record's owner checks.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import tempfile
+from pathlib import Path
+
+from quizgen.errors import NotFoundError, StorageError
+from quizgen.settings import Settings
+
+_DIGEST = re.compile(r"^[0-9a-f]{64}$")
+
+
+class FileStore:
+    """Content-addressed files under ``root`` (created on first write)."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+
+    def _path(self, digest: str) -> Path:
+        if not _DIGEST.match(digest):
+            raise NotFoundError(f"no stored file {digest[:80]!r}")
+        return self.root / digest[:2] / digest[2:4] / digest
+
+    def put(self, data: bytes) -> str:
+        """Store ``data``; its digest. Writing bytes already stored does nothing."""
+        digest = hashlib.sha256(data).hexdigest()
+        path = self._path(digest)
+        if path.is_file():
+            return digest
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
+            try:
+                with os.fdopen(fd, "wb") as f:
+                    f.write(data)
+                    f.flush()
+                    os.fsync(f.fileno())
+                os.chmod(tmp, 0o644)
+                os.replace(tmp, path)
+            except BaseException:
+                Path(tmp).unlink(missing_ok=True)
+                raise
+        except OSError as exc:
+            raise StorageError(f"the file store at {self.root} cannot be written: "
+                               f"{exc.strerror or exc}") from None
+        return digest
+
+    def get(self, digest: str) -> bytes:
+        try:
+            return self._path(digest).read_bytes()
+        except FileNotFoundError:
+            raise NotFoundError(f"no stored file {digest}") from None
+
+    def exists(self, digest: str) -> bool:
+        return self._path(digest).is_file()
+
+    def path(self, digest: str) -> Path:
+        """The file's path (for streaming it); it exists or :class:`NotFoundError`."""
+        path = self._path(digest)
+        if not path.is_file():
+            raise NotFoundError(f"no stored file {digest}")
+        return path
+
+
+def file_store(settings: Settings) -> FileStore:
+    """The store the settings name: ``file_store`` or ``DATA_DIR/files``."""
+    return FileStore(settings.file_store or settings.data_dir / "files")

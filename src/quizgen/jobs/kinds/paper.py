@@ -1,0 +1,239 @@
+"""Paper builds as jobs, split into chunks that run on any worker and are joined.
+
+**Individual papers** (a spec with a ``roster`` or ``copies``): one chunk per few students
+(``copies_per_chunk``), each building its students' parts with
+``quizgen.papers.individual.build_copies``; the join streams every part, in roster order,
+into ``print.pdf`` (``sheets.pdf``), ``students.csv`` and the exam manifest with
+``join_copies`` — the same bytes however the class was chunked.
+
+**Lettered sets**: one chunk per set, one for the files of the whole paper, joined.
+
+Every chunk assembles the same paper from the same spec and items (assembly is
+deterministic and cheap beside rendering) and renders its own part, so the joined files are
+byte for byte those of ``quizgen.papers.build.build_paper``: per set ``paper-X.pdf``,
+``paper-X.html``, ``key-X.pdf``; then ``solutions.pdf``, ``answer-sheet.pdf``, ``keys.csv``
+and ``manifest.json``. Rendering runs in a limited child killed at the time box
+(``request_timeout_seconds`` per chunk).
+
+The input document: ``spec`` (the spec as JSON), ``candidates`` (bank → items as JSON, read
+by the API from the database), ``versions`` ([bank, item id, version id], to pin what was
+used), ``answer_sheet``, ``html``, ``asset_roots`` (item id → bank folder; the CLI),
+``statistics`` (the measured statistics sections select by), ``copies_per_chunk``,
+``time_limit`` (seconds per chunk) and ``record`` (store a paper record, as
+``POST /v1/papers`` does).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import mimetypes
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from quizgen.domain.items import Item, item_to_json_dict, parse_item
+from quizgen.jobs.context import JobContext
+from quizgen.jobs.registry import Doc, JobKind, register
+from quizgen.jobs.store import JobRec
+from quizgen.papers.spec import PaperSpec
+
+KIND = "paper"
+COPIES_PER_CHUNK = 4  # students per chunk: enough to amortise a chunk's set-up, small enough
+#                       that a class of 60 spreads over every worker
+
+
+def input_document(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], *,
+                   versions: Sequence[tuple[str, str, int]] = (), answer_sheet: bool = True,
+                   html: bool = True, asset_roots: Mapping[str, Path] | None = None,
+                   record: bool = True, time_limit: float | None = None,
+                   statistics: Mapping[str, Any] | None = None,
+                   copies_per_chunk: int = COPIES_PER_CHUNK) -> Doc:
+    """``time_limit``: seconds per chunk (default: the worker's ``request_timeout_seconds``)."""
+    return {
+        "spec": spec.model_dump(mode="json"),
+        "candidates": {name: [item_to_json_dict(it) for it in items]
+                       for name, items in candidates.items()},
+        "versions": [list(v) for v in versions],
+        "answer_sheet": answer_sheet, "html": html,
+        "asset_roots": {k: str(v) for k, v in (asset_roots or {}).items()},
+        "record": record, "time_limit": time_limit,
+        "statistics": {k: dataclasses.asdict(v) for k, v in (statistics or {}).items()},
+        "copies_per_chunk": max(1, copies_per_chunk),
+    }
+
+
+def _statistics(doc: Doc) -> dict[str, Any] | None:
+    from quizgen.bank.statistics import StatSummary
+
+    stats = doc.get("statistics") or {}
+    return {k: StatSummary(**v) for k, v in stats.items()} or None
+
+
+def _copy_chunks(spec: PaperSpec, doc: Doc) -> list[list[str]]:
+    from quizgen.papers.individual import copy_ids
+
+    ids = copy_ids(spec)
+    n = int(doc.get("copies_per_chunk") or COPIES_PER_CHUNK)
+    return [ids[k:k + n] for k in range(0, len(ids), n)]
+
+
+def plan(doc: Doc) -> list[str]:
+    spec = PaperSpec.model_validate(doc["spec"])
+    if spec.individual:
+        return [f"copies {c[0]}…{c[-1]}" if len(c) > 1 else f"copy {c[0]}"
+                for c in _copy_chunks(spec, doc)]
+    return [f"set {letter}" for letter in spec.set_letters] + ["solutions, keys and manifest"]
+
+
+def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
+                     ids: list[str], out_dir: Path, roots: Mapping[str, Path],
+                     statistics: Mapping[str, Any] | None) -> dict[str, bytes]:
+    """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``."""
+    from quizgen.papers.individual import build_copies
+
+    build_copies(spec, ids, out_dir, candidates=candidates, asset_roots=roots or None,
+                 statistics=statistics)
+    return {p.name: p.read_bytes() for p in sorted(out_dir.iterdir()) if p.is_file()}
+
+
+def join_parts(spec: PaperSpec, parts: Path, out_dir: Path) -> list[str]:
+    """In the limited child: every copy's parts joined into the class's files."""
+    from quizgen.papers.individual import join_copies
+
+    return [p.name for p in join_copies(spec, parts, out_dir).files]
+
+
+def build_part(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], part: int,
+               out_dir: Path, answer_sheet: bool, html: bool, roots: Mapping[str, Path],
+               statistics: Mapping[str, Any] | None = None,
+               ) -> tuple[dict[str, bytes], list[tuple[str, str]]]:
+    """In the limited child: set ``part``'s files, or (past the last set) the paper's own
+    files and the (bank, item id) pairs it used."""
+    from quizgen.assemble import assemble
+    from quizgen.papers.build import build_manifest, keys_csv, planned_files, render_set_files
+    from quizgen.papers.variant_cache import default_generators
+    from quizgen.render import pdf
+    from quizgen.render.formula_cache import default_cache
+
+    out_dir.mkdir(parents=True, exist_ok=True)  # the child's scratch space (emptied by the caller)
+    cached = default_generators()
+    paper = assemble(spec, candidates, generators=cached, statistics=statistics)
+    cached.flush()
+    if part < len(paper.sets):
+        files = render_set_files(paper, paper.sets[part], roots, html)
+        default_cache().flush()  # the child ends with os._exit: no exit hook writes it
+        return files, []
+    files = {"solutions.pdf": pdf.solutions_pdf(paper)}
+    if answer_sheet:
+        files["answer-sheet.pdf"] = pdf.answer_sheet_pdf(paper)
+    files["keys.csv"] = keys_csv(paper).encode("utf-8")
+    bank_of = {it.id: name for name, items in candidates.items() for it in items}
+    manifest = build_manifest(paper, bank_of)
+    manifest["files"] = planned_files(spec, answer_sheet=answer_sheet, html=html)
+    files["manifest.json"] = (json.dumps(manifest, ensure_ascii=False, indent=2,
+                                         sort_keys=False) + "\n").encode("utf-8")
+    used: dict[tuple[str, str], None] = {}
+    for pset in paper.sets:
+        for q in pset.questions:
+            bank = spec.sections[q.section].bank
+            if bank is not None:
+                used[(bank, q.source.id)] = None
+    default_cache().flush()
+    return files, list(used)
+
+
+def _chunk_seconds(ctx: JobContext, doc: Doc) -> float:
+    return float(doc.get("time_limit") or ctx.settings.request_timeout_seconds)
+
+
+def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
+    from quizgen.api.limits import run_stoppable, work_dir
+
+    spec = PaperSpec.model_validate(doc["spec"])
+    candidates = {name: [parse_item(d) for d in items]
+                  for name, items in doc["candidates"].items()}
+    roots = {k: Path(v) for k, v in doc.get("asset_roots", {}).items()}
+    settings = ctx.settings
+    with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(settings)) as tmp:
+        if spec.individual:
+            parts = run_stoppable(_chunk_seconds(ctx, doc), build_copy_parts, spec, candidates,
+                                  _copy_chunks(spec, doc)[seq], Path(tmp), roots,
+                                  _statistics(doc), memory_mb=settings.worker_memory_mb)
+            return {"parts": {name: ctx.files.put(data) for name, data in parts.items()}}
+        files, used = run_stoppable(_chunk_seconds(ctx, doc), build_part, spec,
+                                    candidates, seq, Path(tmp), bool(doc["answer_sheet"]),
+                                    bool(doc["html"]), roots, _statistics(doc),
+                                    memory_mb=settings.worker_memory_mb)
+    return {"files": {name: ctx.files.put(data) for name, data in files.items()},
+            "used": [list(u) for u in used]}
+
+
+def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc,
+                     outputs: list[Doc]) -> tuple[dict[str, str], list[tuple[str, str]]]:
+    """The class's files from every chunk's parts (linked from the file store, not copied)."""
+    from quizgen.api.limits import run_stoppable, work_dir
+
+    with tempfile.TemporaryDirectory(prefix="join-", dir=work_dir(ctx.settings)) as tmp:
+        parts, out = Path(tmp) / "parts", Path(tmp) / "out"
+        parts.mkdir()
+        for output in outputs:
+            for name, digest in output["parts"].items():
+                (parts / name).symlink_to(ctx.files.path(digest))
+        names = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, parts, out,
+                              memory_mb=ctx.settings.worker_memory_mb)
+        files = {name: ctx.files.put((out / name).read_bytes()) for name in names}
+    manifest = json.loads(ctx.files.get(files["manifest.json"]))
+    used: dict[tuple[str, str], None] = {}
+    for copy in manifest["copies"]:
+        for q in copy["questions"]:
+            if q.get("bank"):
+                used[(q["bank"], q["item_id"])] = None
+    return files, list(used)
+
+
+def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
+    from quizgen.bank.repository import FileRec
+
+    spec = PaperSpec.model_validate(doc["spec"])
+    files: dict[str, str] = {}
+    used: list[tuple[str, str]] = []
+    if spec.individual:
+        files, used = _join_individual(ctx, spec, doc, outputs)
+    else:
+        for out in outputs:
+            files.update(out["files"])
+            used += [(b, i) for b, i in out.get("used", [])]
+    result: Doc = {"files": files}
+    if not doc.get("record", True):
+        return result
+    manifest = json.loads(ctx.files.get(files["manifest.json"]))
+    versions = {(b, i): vid for b, i, vid in doc.get("versions", [])}
+    pins = [versions[key] for key in used if key in versions]
+    recs = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream",
+                    ctx.files.get(d)) for n, d in files.items()]
+    paper = ctx.repo.add_doc(KIND, job.owner_id, "", {
+        "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
+        "questions": spec.question_count,
+        "copies": len(manifest.get("copies", [])) if spec.individual else 0,
+        "manifest": manifest, "job": job.id,
+    }, pins=pins, files=recs)
+    result["paper"] = paper.id
+    return result
+
+
+def undo(ctx: JobContext, result: Doc) -> None:
+    if "paper" in result:
+        ctx.repo.delete_doc(KIND, str(result["paper"]))
+
+
+def links(result: Doc) -> dict[str, str]:
+    return {"paper": f"/v1/papers/{result['paper']}"} if "paper" in result else {}
+
+
+register(JobKind(KIND, plan, run_chunk, join, undo, links, preload=(
+    "quizgen.assemble", "quizgen.papers.build", "quizgen.papers.variant_cache",
+    "quizgen.papers.individual", "quizgen.render.pdf_join", "quizgen.sheets.layout",
+    "quizgen.sheets.pdf", "quizgen.bank.statistics",
+    "quizgen.render.pdf", "quizgen.render.html", "quizgen.render.formula_cache")))

@@ -1,0 +1,340 @@
+"""The job contract, on every runner: the embedded pool, Celery on Redis, Celery on RabbitMQ.
+
+The Celery cases start two real ``quizgen worker`` processes on a queue of their own (Redis:
+a database number and queue name of this run; RabbitMQ: a queue name of this run), sharing
+the test's database and file store. Brokers that cannot be reached skip with the reason, or
+fail when ``CI=true``.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from quizgen.bank.sql import SqlRepository
+from quizgen.jobs.store import JobRec
+from tests.integration.conftest import _PG_REPO, Api, _truncate
+from tests.integration.jobs_support import Workers, broker_settings
+
+PROBLEM = "application/problem+json"
+SMALL = {"title": "Jobs", "sets": 2, "seed": 11,
+         "sections": [{"bank": "classical-mechanics", "count": 2}]}
+
+
+class JobsApi(Api):
+    """:class:`Api` whose jobs run on the given runner's broker (or the embedded pool)."""
+
+    def __init__(self, url: str, tmp: Path, extra: dict[str, Any]) -> None:
+        self._extra = extra
+        self.workers: Workers | None = None
+        super().__init__(url, tmp)
+
+    def make_settings(self, **kw: Any) -> Any:
+        return super().make_settings(**{**kw, **self._extra})
+
+    def job(self, who: str, job_id: str) -> dict[str, Any]:
+        r = self.client.get(f"/v1/jobs/{job_id}", headers=self.h(who))
+        assert r.status_code == 200, r.text
+        body: dict[str, Any] = r.json()
+        return body
+
+    def until_finished(self, who: str, job_id: str, seconds: float = 240) -> dict[str, Any]:
+        deadline = time.monotonic() + seconds
+        while True:
+            body = self.job(who, job_id)
+            if body["state"] in ("succeeded", "failed", "cancelled"):
+                return body
+            assert time.monotonic() < deadline, f"job still {body['state']}: {body}"
+            time.sleep(0.1)
+
+
+COMBOS = [("embedded", "sqlite"), ("embedded", "postgresql"), ("redis", "postgresql"),
+          ("amqp", "postgresql")]  # workers on other machines share a server database
+_WORKERS: dict[str, tuple[dict[str, Any], Workers]] = {}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _stop_workers() -> Iterator[None]:
+    yield
+    for _, workers in _WORKERS.values():
+        workers.stop()
+    _WORKERS.clear()
+
+
+def _workers(name: str, store: Path) -> tuple[dict[str, Any], Workers]:
+    if name not in _WORKERS:
+        extra = broker_settings(name, store)
+        _WORKERS[name] = (extra, Workers(extra))
+    return _WORKERS[name]
+
+
+def _url(request: pytest.FixtureRequest, db: str, tmp_path: Path) -> str:
+    if db == "sqlite":
+        from quizgen.db import upgrade
+
+        url = f"sqlite:///{tmp_path / 'quizgen.sqlite3'}"
+        upgrade(url)
+        return url
+    url = str(request.getfixturevalue("pg_session_url"))
+    _truncate(_PG_REPO.setdefault(url, SqlRepository.from_url(url)))
+    return url
+
+
+@pytest.fixture(params=COMBOS, ids=[f"{r}-{d}" for r, d in COMBOS])
+def japi(request: pytest.FixtureRequest, tmp_path: Path,
+         tmp_path_factory: pytest.TempPathFactory) -> Iterator[JobsApi]:
+    name, db = request.param
+    extra: dict[str, Any] = {}
+    workers = None
+    if name != "embedded":
+        extra, workers = _workers(name, tmp_path_factory.mktemp(f"store-{name}"))
+    url = _url(request, db, tmp_path)
+    a = JobsApi(url, tmp_path, extra)
+    a.workers = workers
+    if workers is not None:
+        workers.ensure(url, count=2)
+    with a.client:
+        yield a
+    a.app.state.jobs.close()
+    a.repo.engine.dispose()
+
+
+def test_respond_async_then_follow_the_job_to_its_paper(japi: JobsApi) -> None:
+    c, alice = japi.client, japi.h("alice")
+    r = c.post("/v1/papers", json=SMALL, headers={**alice, "Prefer": "respond-async"})
+    assert r.status_code == 202, r.text
+    body = r.json()
+    assert set(body) >= {"id", "kind", "state", "progress", "links"}
+    assert body["kind"] == "paper" and body["state"] in ("queued", "running")
+    assert r.headers["Location"] == f"/v1/jobs/{body['id']}" == body["links"]["self"]
+    assert r.headers["Preference-Applied"] == "respond-async"
+    assert body["progress"]["total"] == 3  # two sets and the paper's own files
+    done = japi.until_finished("alice", body["id"])
+    assert done["state"] == "succeeded", done
+    assert done["progress"]["done"] == done["progress"]["total"] == 3
+    assert done["started"] and done["finished"] and done["error"] is None
+    paper = c.get(done["links"]["paper"], headers=alice)
+    assert paper.status_code == 200 and paper.json()["sets"] == ["A", "B"]
+    for name in paper.json()["files"]:
+        via_job = c.get(f"/v1/jobs/{body['id']}/files/{name}", headers=alice)
+        via_paper = c.get(f"/v1/papers/{paper.json()['id']}/files/{name}", headers=alice)
+        assert via_job.status_code == 200 and via_job.content == via_paper.content, name
+    listed = c.get("/v1/jobs", headers=alice).json()["jobs"]
+    assert [j["id"] for j in listed] == [body["id"]]
+    # owned: another instructor sees nothing, anonymous callers need a key
+    vic = japi.h("vic")
+    for method, path in (("GET", f"/v1/jobs/{body['id']}"),
+                         ("DELETE", f"/v1/jobs/{body['id']}"),
+                         ("GET", f"/v1/jobs/{body['id']}/files/key-A.pdf"),
+                         ("POST", f"/v1/jobs/{body['id']}/retry")):
+        r = c.request(method, path, headers=vic)
+        assert r.status_code == 404 and r.headers["content-type"].startswith(PROBLEM), r.text
+        assert c.request(method, path).status_code == 401
+    assert c.get("/v1/jobs", headers=vic).json()["jobs"] == []
+    assert body["id"] in [j["id"] for j in c.get("/v1/jobs", params={"everyone": True},
+                                                  headers=japi.h("admin")).json()["jobs"]]
+    # a finished job cannot be cancelled
+    r = c.delete(f"/v1/jobs/{body['id']}", headers=alice)
+    assert r.status_code == 409, r.text
+
+
+def test_without_the_preference_the_request_waits_and_answers_as_before(
+        japi: JobsApi) -> None:
+    c, alice = japi.client, japi.h("alice")
+    r = c.post("/v1/papers", json=SMALL, headers=alice)  # the fixture waits long enough
+    assert r.status_code == 201, r.text
+    assert r.json()["sets"] == ["A", "B"]
+    japi.settings.job_wait_seconds = 0.0
+    r = c.post("/v1/papers", json={**SMALL, "seed": 12}, headers=alice)
+    assert r.status_code == 202 and "Preference-Applied" not in r.headers, r.text
+    assert japi.until_finished("alice", r.json()["id"])["state"] == "succeeded"
+    # an export and an import are jobs too, answered as before when they finish in time
+    japi.settings.job_wait_seconds = 300.0
+    r = c.post("/v1/exports", json={"bank": "classical-mechanics", "format": "json"},
+               headers=alice)
+    assert r.status_code == 201 and r.json()["items"] == 98, r.text
+    data = c.get(r.json()["download"], headers=alice).content
+    assert c.post("/v1/banks", json={"name": "mine", "title": "M"},
+                  headers=alice).status_code == 201
+    r = c.post("/v1/imports", data={"format": "json", "bank": "mine"},
+               files={"file": ("x.json", data, "application/json")}, headers=alice)
+    assert r.status_code == 201 and r.json()["added"] == 98, r.text
+    kinds = [j["kind"] for j in c.get("/v1/jobs", headers=alice).json()["jobs"]]
+    assert kinds == ["import", "export", "paper", "paper"]
+
+
+def test_a_failing_task_reports_problem_details(japi: JobsApi) -> None:
+    c, alice = japi.client, japi.h("alice")
+    impossible = {"title": "Too many", "sets": 1, "seed": 1,
+                  "sections": [{"bank": "classical-mechanics", "count": 5,
+                                "topic": "classical-mechanics/no-such-topic"}]}
+    r = c.post("/v1/papers", json=impossible, headers={**alice, "Prefer": "respond-async"})
+    assert r.status_code == 202, r.text
+    done = japi.until_finished("alice", r.json()["id"])
+    assert done["state"] == "failed" and not done["retryable"], done
+    err = done["error"]
+    assert err["status"] == 422 and err["type"].startswith("https://quizgen.invalid/problems/")
+    assert err["title"] and err["detail"]
+    assert "paper" not in done["links"]
+    # the same build, waited for: the problem itself, as before jobs
+    r = c.post("/v1/papers", json=impossible, headers=alice)
+    assert r.status_code == 422 and r.headers["content-type"].startswith(PROBLEM), r.text
+    assert r.json()["type"] == err["type"]
+
+
+def test_cancel_a_job(japi: JobsApi) -> None:
+    c, alice = japi.client, japi.h("alice")
+    spec = {**SMALL, "sets": 26}
+    r = c.post("/v1/papers", json=spec, headers={**alice, "Prefer": "respond-async"})
+    assert r.status_code == 202, r.text
+    job_id = r.json()["id"]
+    r = c.delete(f"/v1/jobs/{job_id}", headers=alice)
+    assert r.status_code == 200 and r.json()["state"] == "cancelled", r.text
+    assert c.delete(f"/v1/jobs/{job_id}", headers=alice).json()["state"] == "cancelled"
+    # chunks already running finish, but nothing more runs and no result is written
+    time.sleep(3)
+    after = japi.job("alice", job_id)
+    assert after["state"] == "cancelled" and "paper" not in after["links"]
+    assert after["progress"]["done"] < after["progress"]["total"]
+    assert japi.repo.list_docs("paper", _admin()) == []
+
+
+def _admin() -> Any:
+    from quizgen.bank.repository import Reader
+
+    return Reader(admin=True)
+
+
+def test_a_restart_marks_interrupted_jobs_failed_and_retryable(db_url: str,
+                                                              tmp_path: Path) -> None:
+    """Embedded work dies with its process: the next start says so, and a retry finishes.
+    (A broker keeps Celery jobs across restarts: nothing to mark there.)"""
+    from quizgen.jobs.service import JobService
+
+    class Lost:
+        name = "embedded"
+
+        def submit(self, job_id: str, chunks: int) -> None:
+            return None  # the process "died" before running anything
+
+        def close(self) -> None:
+            return None
+
+    a = JobsApi(db_url, tmp_path, {})
+    with a.client:
+        real = a.app.state.jobs
+        a.app.state.jobs = JobService(real.ctx, Lost())
+        r = a.client.post("/v1/papers", json=SMALL,
+                          headers={**a.h("alice"), "Prefer": "respond-async"})
+        job_id = r.json()["id"]
+        assert a.job("alice", job_id)["state"] == "queued"
+        assert JobService(real.ctx, Lost()).recover() == 1  # what `quizgen serve` runs first
+        failed = a.job("alice", job_id)
+        assert failed["state"] == "failed" and failed["retryable"], failed
+        assert failed["error"]["status"] == 503 and "retry" in failed["error"]["detail"]
+        a.app.state.jobs = real
+        r = a.client.post(f"/v1/jobs/{job_id}/retry", headers=a.h("alice"))
+        assert r.status_code == 202 and r.json()["attempts"] == 2, r.text
+        assert a.until_finished("alice", job_id)["state"] == "succeeded"
+        r = a.client.post(f"/v1/jobs/{job_id}/retry", headers=a.h("alice"))
+        assert r.status_code == 409
+    real.close()
+    a.repo.engine.dispose()
+
+
+def test_chunked_build_is_byte_identical_to_an_in_process_build(
+        japi: JobsApi, tmp_path: Path) -> None:
+    """Every set as its own chunk (on both workers, for Celery), joined: the same files,
+    byte for byte, as ``build_paper`` writes in one process."""
+    from quizgen.bank.catalog import BankCatalog
+    from quizgen.papers.build import build_paper
+    from quizgen.papers.spec import PaperSpec
+
+    spec = {**SMALL, "sets": 6, "seed": 99}
+    r = japi.client.post("/v1/papers", json=spec,
+                         headers={**japi.h("alice"), "Prefer": "respond-async"})
+    done = japi.until_finished("alice", r.json()["id"])
+    assert done["state"] == "succeeded", done
+    bank = BankCatalog(SqlRepository(japi.repo.engine), shipped=False).open(
+        "classical-mechanics")
+    local = build_paper(PaperSpec.model_validate(spec), tmp_path / "local", answer_sheet=True,
+                        candidates={"classical-mechanics": bank.items})
+    names = [p.name for p in local.files]
+    files = {k.removeprefix("file:"): v for k, v in done["links"].items()
+             if k.startswith("file:")}
+    assert list(files) == names
+    for p in local.files:
+        got = japi.client.get(files[p.name], headers=japi.h("alice")).content
+        assert got == p.read_bytes(), p.name
+    runs = japi.app.state.jobs.ctx.jobs.chunk_runs(done["id"])
+    assert len(runs) == 7 and all(n >= 1 for _, _, n in runs)
+
+
+def _job_rec(japi: JobsApi, job_id: str) -> JobRec:
+    rec = japi.app.state.jobs.ctx.jobs.get(job_id)
+    assert rec is not None
+    return rec
+
+
+@pytest.fixture(params=["redis", "amqp"])
+def capi(request: pytest.FixtureRequest, tmp_path: Path,
+         tmp_path_factory: pytest.TempPathFactory) -> Iterator[JobsApi]:
+    """The API on Celery with two live workers (PostgreSQL)."""
+    extra, workers = _workers(request.param, tmp_path_factory.mktemp(f"store-{request.param}"))
+    url = _url(request, "postgresql", tmp_path)
+    a = JobsApi(url, tmp_path, extra)
+    a.workers = workers
+    workers.ensure(url, count=2)
+    with a.client:
+        yield a
+    a.repo.engine.dispose()
+
+
+def test_a_worker_killed_mid_build_leaves_its_chunks_to_the_other(
+        capi: JobsApi, tmp_path: Path) -> None:
+    """A build split over two workers; one is SIGKILLed in the middle. The job completes,
+    every part is there exactly once (one paper record, one file per set) and every file is
+    byte-identical to an in-process build."""
+    from quizgen.bank.catalog import BankCatalog
+    from quizgen.papers.build import build_paper
+    from quizgen.papers.spec import PaperSpec
+
+    workers = capi.workers
+    assert workers is not None
+    victim, survivor = workers.procs[0], workers.procs[1]
+    spec = {"title": "Kill", "sets": 26, "seed": 5,
+            "sections": [{"bank": "classical-mechanics", "count": 1}]}
+    r = capi.client.post("/v1/papers", json=spec,
+                         headers={**capi.h("alice"), "Prefer": "respond-async"})
+    job_id = r.json()["id"]
+    store = capi.app.state.jobs.ctx.jobs
+    deadline = time.monotonic() + 300
+    while not any(w.endswith(f":{victim.pid}") for _, w, _ in store.chunk_runs(job_id)):
+        assert time.monotonic() < deadline, workers.tail()
+        time.sleep(0.05)
+    workers.kill(victim)  # while it holds a chunk (started, not acknowledged)
+    done = capi.until_finished("alice", job_id, seconds=600)
+    assert done["state"] == "succeeded", (done, workers.tail())
+    assert survivor.poll() is None
+    runs = store.chunk_runs(job_id)
+    ran_by = {w.rsplit(":", 1)[-1] for _, w, _ in runs}
+    assert str(survivor.pid) in ran_by, runs
+    assert any(n >= 2 for _, _, n in runs) or str(victim.pid) in ran_by, runs
+    bank = BankCatalog(SqlRepository(capi.repo.engine), shipped=False).open(
+        "classical-mechanics")
+    local = build_paper(PaperSpec.model_validate(spec), tmp_path / "local", answer_sheet=True,
+                        candidates={"classical-mechanics": bank.items})
+    files = {k.removeprefix("file:"): v for k, v in done["links"].items()
+             if k.startswith("file:")}
+    assert list(files) == [p.name for p in local.files]  # each set's files once, in order
+    for p in local.files:
+        assert capi.client.get(files[p.name], headers=capi.h("alice")).content == \
+            p.read_bytes(), p.name
+    from quizgen.bank.repository import Reader
+
+    assert len(capi.repo.list_docs("paper", Reader(admin=True))) == 1
+    workers.ensure(workers.db_url, count=2)
