@@ -88,11 +88,11 @@ def test_import_and_export_past_their_memory_cap_are_stopped(
     left, and the server process itself does not grow."""
     import resource
 
-    import quizgen.api.routes.exports as exports
-    import quizgen.api.routes.imports as imports
+    import quizgen.jobs.kinds.export as exports
+    import quizgen.jobs.kinds.imports as imports
 
-    monkeypatch.setattr(imports, "_read", hog)
-    monkeypatch.setattr(exports, "_write", hog)
+    monkeypatch.setattr(imports, "read_import", hog)
+    monkeypatch.setattr(exports, "write_export", hog)
     api.settings.worker_memory_mb = 64
     assert api.client.post("/v1/banks", json={"name": "mine", "title": "M"},
                            headers=api.h("alice")).status_code == 201
