@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -73,6 +74,44 @@ def test_import_and_export_past_their_time_box_are_killed(
                         headers=api.h("alice"))
     assert r.status_code == 503, r.text
     assert no_children_left()
+
+
+MARK = "quizgen-killed-worker-"
+
+
+def forever_with_a_temp_file(*args: Any) -> Any:
+    """Work that leaves a temporary file behind, then never ends."""
+    fd, _ = tempfile.mkstemp(prefix=MARK)
+    os.write(fd, b"half-written")
+    os.close(fd)
+    while True:
+        pass
+
+
+def _left_behind() -> list[Path]:
+    return [p for p in Path(tempfile.gettempdir()).rglob(f"{MARK}*")]
+
+
+def test_killed_import_and_export_workers_leave_no_temporary_files(
+        api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
+    import quizgen.api.routes.exports as exports
+    import quizgen.api.routes.imports as imports
+
+    monkeypatch.setattr(imports, "_read", forever_with_a_temp_file)
+    monkeypatch.setattr(exports, "_write", forever_with_a_temp_file)
+    api.settings.request_timeout_seconds = 1.5
+    before = _left_behind()
+    assert api.client.post("/v1/banks", json={"name": "mine", "title": "M"},
+                           headers=api.h("alice")).status_code == 201
+    r = api.client.post("/v1/imports", data={"format": "json", "bank": "mine"},
+                        files={"file": ("x.json", b"[]", "application/json")},
+                        headers=api.h("alice"))
+    assert r.status_code == 503, r.text
+    r = api.client.post("/v1/exports", json={"bank": "classical-mechanics", "format": "gift"},
+                        headers=api.h("alice"))
+    assert r.status_code == 503, r.text
+    assert no_children_left()
+    assert _left_behind() == before
 
 
 def hog(*args: Any) -> Any:

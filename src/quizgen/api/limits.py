@@ -143,13 +143,16 @@ def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: i
 
     For work on user input that needs no database: reading an import, writing an export,
     laying out a paper. A failure that is not a :class:`QuizgenError` is the input's fault
-    and reported as 422.
+    and reported as 422. The worker's temporary files go to a directory of its own (under
+    the process's temporary dir, the data dir's ``tmp`` in a server), removed when it ends,
+    killed or not.
     """
     from quizgen.symbolic.sandbox import WorkerTimeout, run_limited
 
     try:
-        result: T = run_limited(_reported, fn, *args, timeout_s=seconds, memory_mb=memory_mb,
-                                max_result_bytes=max_result_bytes)
+        with tempfile.TemporaryDirectory(prefix="worker-") as own_tmp:
+            result: T = run_limited(_reported, fn, own_tmp, *args, timeout_s=seconds,
+                                    memory_mb=memory_mb, max_result_bytes=max_result_bytes)
         return result
     except WorkerTimeout:
         raise Timeout(f"the operation took longer than {seconds:g} s and was stopped") from None
@@ -181,7 +184,11 @@ class WorkFailed(QuizgenError):
     http_status = 422
 
 
-def _reported(fn: Callable[..., T], *args: Any) -> T:
+def _reported(fn: Callable[..., T], own_tmp: str, *args: Any) -> T:
+    """In the worker: temporary files into ``own_tmp``; failures reported, never raised raw."""
+    os.environ["TMPDIR"] = own_tmp
+    os.environ["SQLITE_TMPDIR"] = own_tmp
+    tempfile.tempdir = own_tmp
     try:
         return fn(*args)
     except (QuizgenError, MemoryError, RecursionError):
