@@ -112,7 +112,9 @@ def test_facility_point_biserial_and_upper_lower_per_unit(
         x = np.array([per[u.key][s] for s in students])
         tot = np.array([totals[s] for s in students])
         assert u.n == len(students)
-        assert u.facility == pytest.approx(x.mean() / maxm[u.key])
+        credit = np.clip(x, 0, maxm[u.key])  # penalties count as no credit in p and D
+        assert u.facility == pytest.approx(credit.mean() / maxm[u.key])
+        assert 0 <= u.facility <= 1 and -1 <= u.discrimination_27 <= 1
         if np.ptp(x) > 0:
             want = stats.pointbiserialr((x >= maxm[u.key]).astype(int), tot - x).statistic \
                 if set(x) <= {0.0, maxm[u.key]} else stats.pearsonr(x, tot - x).statistic
@@ -122,8 +124,8 @@ def test_facility_point_biserial_and_upper_lower_per_unit(
         listed = [r.student_id for r in mark(manifest, rs).results if r.student_id in per[u.key]]
         order = sorted(range(len(listed)), key=lambda i: -totals[listed[i]])
         g = round(0.27 * len(listed))
-        top = np.mean([per[u.key][listed[i]] for i in order[:g]]) / maxm[u.key]
-        bottom = np.mean([per[u.key][listed[i]] for i in order[-g:]]) / maxm[u.key]
+        top = np.mean([max(0.0, per[u.key][listed[i]]) for i in order[:g]]) / maxm[u.key]
+        bottom = np.mean([max(0.0, per[u.key][listed[i]]) for i in order[-g:]]) / maxm[u.key]
         assert u.discrimination_27 == pytest.approx(top - bottom)
     assert checked >= 10
     # the students' abilities make most questions discriminate positively

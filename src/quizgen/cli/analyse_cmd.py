@@ -57,7 +57,9 @@ def analyse_command(
         fixes = [f for p in key_fix or [] for f in load_key_fixes(p)]
         report = mark(manifest, rs, fixes)
         if report.pending:
-            warn(f"{len(report.pending)} answers await review and are left out of the analysis")
+            n = len(report.pending)
+            warn(f"{n} answer{' awaits' if n == 1 else 's await'} review and "
+                 f"{'is' if n == 1 else 'are'} left out of the analysis")
         data = from_marking(manifest, report, rs)
     analysis = analyse(data)
     if record:

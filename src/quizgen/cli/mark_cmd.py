@@ -57,8 +57,9 @@ def mark_command(
         data["files"] = [str(f.relative_to(out)) for f in files]
         emit_json(data)
     else:
+        n = len(report.pending)
         info(f"marked {data['complete']} copies, {data['provisional']} provisional "
-             f"({len(report.pending)} answers to review), {data['absent']} absent; "
+             f"({n} answer{'' if n == 1 else 's'} to review), {data['absent']} absent; "
              f"wrote {len(files)} files to {out}")
 
 

@@ -10,9 +10,11 @@ statistics.
 Statistics per unit (over the students who answered it):
 
 * **facility** p — mean score as a share of the unit's marks (the proportion correct when
-  marks are all or nothing);
+  marks are all or nothing); a negative mark (a penalty) counts as 0 here and in D, so p
+  and D stay within [0, 1] and [−1, 1];
 * **corrected point-biserial** — Pearson's r between the unit's score and the *rest score*
-  (the student's total without this unit), so an item does not correlate with itself;
+  (the student's total without this unit, penalties included), so an item does not
+  correlate with itself;
 * **upper–lower discrimination** D — facility in the top 27 % of students by total minus
   facility in the bottom 27 % (groups of ``round(0.27·N)`` students; ties keep input order);
 * **option choice rates** — the share of students choosing each option, with its
@@ -24,7 +26,8 @@ every unit is scored all-or-nothing, the same formula) over the units every stud
 Flags: negative discrimination (r < 0); a distractor nobody chose (with at least
 ``MIN_FOR_FLAGS`` answers); a wrong option chosen more often than the key (a possible wrong
 key); a generator whose variants differ in facility by more than chance (χ² test of
-independence of variant and correct/incorrect, Fisher's exact test for two variants; p < 0.05).
+independence of variant and correct/incorrect, Fisher's exact test for two variants; p < 0.05; not tested
+when every variant was answered once).
 """
 
 from __future__ import annotations
@@ -202,7 +205,9 @@ def _variant_test(variants: list[str | None], correct: np.ndarray) -> VariantTes
     fac = {v: right[v] / counts[v] for v in names}
     table = np.array([[right[v], counts[v] - right[v]] for v in names])
     kind, stat, p = "", None, None
-    if table[:, 0].sum() and table[:, 1].sum():  # both outcomes occur
+    if max(counts.values()) < 2:
+        pass  # one answer per variant (every student their own): nothing to compare
+    elif table[:, 0].sum() and table[:, 1].sum():  # both outcomes occur
         if len(names) == 2:
             res = stats.fisher_exact(table)
             kind, stat, p = "fisher", float(res.statistic), float(res.pvalue)
@@ -226,10 +231,11 @@ def analyse(data: Responses) -> Analysis:
         seen = ~np.isnan(col)
         x, tot = col[seen], totals[seen]
         n = int(seen.sum())
-        fac = float(x.mean() / unit.max_marks) if n and unit.max_marks > 0 else None
+        credit = np.clip(x, 0.0, unit.max_marks)  # a penalty counts as no credit here
+        fac = float(credit.mean() / unit.max_marks) if n and unit.max_marks > 0 else None
         rest = tot - x
         rpb = _pearson(x, rest) if n else None
-        d27 = upper_lower(tot, x, unit.max_marks) if n else None
+        d27 = upper_lower(tot, credit, unit.max_marks) if n else None
         rows = [i for i in range(n_students) if seen[i]]
         picks = [data.choices[i][j] for i in rows]
         option_stats: list[OptionStat] = []

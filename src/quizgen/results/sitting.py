@@ -8,7 +8,7 @@ the key fixes whenever asked, so a key fix re-marks everything at once.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -152,10 +152,6 @@ def student_view(manifest: ExamManifest, report: MarkingReport, copy_id: str,
              **({"response": q.response} if show_responses else {})}
             for q in result.questions],
     }
-
-
-def result_links(docs: Iterable[DocRec], paper_id: str) -> list[DocRec]:
-    return [d for d in docs if d.body.get("paper") == paper_id]
 
 
 __all__ = ["KIND", "RESULT_KIND", "Sitting", "exam_manifest", "load", "marking", "merge",
