@@ -40,12 +40,25 @@ MAIN, MORE = "search_main", "search_more"
 _WORD = re.compile(r"[^\W_]+")
 
 
+class _DropMarks(dict[int, int | None]):
+    """``str.translate`` table that deletes combining marks, filled per code point on first
+    sight (one C pass over the text instead of a Python call per character)."""
+
+    def __missing__(self, code: int) -> int | None:
+        kept = None if unicodedata.combining(chr(code)) else code
+        self[code] = kept
+        return kept
+
+
+_DROP_MARKS = _DropMarks()
+
+
 def words(text: str) -> list[str]:
     """The searchable words of ``text``: letter/digit runs, diacritics and case folded."""
     if not text.isascii():
         folded = unicodedata.normalize("NFKD", text)
         if folded != text:  # only then are there marks to drop (a dash or θ has none)
-            text = "".join(c for c in folded if not unicodedata.combining(c))
+            text = folded.translate(_DROP_MARKS)
     return _WORD.findall(text.lower())
 
 

@@ -43,6 +43,7 @@ from quizgen.errors import (
     Problem,
     ValidationError,
 )
+from quizgen.gc_pause import gc_paused
 
 ROLES = ("admin", "instructor")
 KEY_PREFIX = 10  # "qz_" + 7 random characters: shown in listings, used to find the hash
@@ -370,6 +371,7 @@ class LoadSummary:
         return f"{self.added} added, {self.changed} changed, {self.unchanged} unchanged"
 
 
+@gc_paused()  # rows are long-lived and hold no cycles (see quizgen.gc_pause)
 def _prepared(items: Iterable[Item]) -> list[NewItem]:
     prepared: list[NewItem] = []
     seen: set[str] = set()

@@ -34,6 +34,7 @@ from quizgen.exporters.common import (
     split_feedback_html,
     unique_id,
 )
+from quizgen.gc_pause import gc_paused
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import is_zip, read_text, read_zip
 
@@ -381,6 +382,7 @@ class GiftImporter:
     name = "gift"
     description = "GIFT text format (Moodle)"
 
+    @gc_paused()
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
         result = MediaImportResult()
         if not is_zip(data):
