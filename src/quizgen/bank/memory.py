@@ -329,6 +329,14 @@ class MemoryRepository:
     def count_items(self, bank_id: int) -> int:
         return len(self.bank_items(bank_id))
 
+    def topic_counts(self, bank_id: int) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        with self._lock:
+            for it in self._items.values():
+                if it.bank_id == bank_id and not it.deleted:
+                    counts[it.new.topic] = counts.get(it.new.topic, 0) + 1
+        return counts
+
     def _matches(self, it: _Item, q: ItemQuery) -> bool:
         new = it.new
         if it.deleted or not self._visible(self._banks[it.bank_id], q.reader):

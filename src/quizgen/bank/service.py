@@ -22,6 +22,8 @@ from quizgen.bank.repository import (
     SYSTEM_USER,
     BankRec,
     DocRec,
+    ItemPage,
+    ItemQuery,
     NewItem,
     Reader,
     Repository,
@@ -225,11 +227,16 @@ def _deny(p: Principal, what: str) -> None:
     raise PermissionDenied(what)
 
 
+def may_write(repo: Repository, p: Principal, bank: BankRec) -> bool:
+    """Whether ``p`` may change the items of ``bank`` (owner, admin, or an editor share)."""
+    if p.admin or (p.user_id is not None and bank.owner_id == p.user_id):
+        return True
+    return p.user_id is not None and repo.share_role(bank.id, p.user_id) == "editor"
+
+
 def bank_for_write(repo: Repository, p: Principal, name: str) -> BankRec:
     bank = bank_for_read(repo, p, name)
-    if p.admin or bank.owner_id == p.user_id:
-        return bank
-    if p.user_id is not None and repo.share_role(bank.id, p.user_id) == "editor":
+    if may_write(repo, p, bank):
         return bank
     _deny(p, f"you may read bank {name!r} but not change it")
     raise AssertionError  # unreachable
@@ -346,6 +353,17 @@ def item_for_read(repo: Repository, p: Principal, ref: str) -> tuple[BankRec, St
     return bank, stored
 
 
+def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: str = "",
+                 topic: str = "", tags: Sequence[str] = (), type: str = "",  # noqa: A002
+                 difficulty: int | None = None, bloom: str = "", limit: int = 20,
+                 cursor: str | None = None) -> ItemPage:
+    """A keyset page of the items ``p`` can see (in one bank if named), oldest first."""
+    bank_id = bank_for_read(repo, p, bank).id if bank else None
+    return repo.search(ItemQuery(
+        reader=p.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tags), type=type,
+        difficulty=difficulty, bloom=bloom, limit=limit, cursor=cursor))
+
+
 def merge_item(current: Item, changes: dict[str, Any]) -> Item:
     data = item_to_json_dict(current)
     for key in _VOLATILE:
@@ -355,6 +373,75 @@ def merge_item(current: Item, changes: dict[str, Any]) -> Item:
     if data.get("type") != current.type and "type" in changes:
         pass  # a type change is allowed: the whole body is revalidated below
     return parse_item(data)
+
+
+def add_item(repo: Repository, p: Principal, bank_name: str, item: Item,
+             where: str = "body") -> StoredItem:
+    """Store a new item in a bank the caller may change (its id derived if empty); an id
+    the bank already has is a conflict, never an overwrite."""
+    from quizgen.bank.checks import require_typesettable
+
+    bank = bank_for_write(repo, p, bank_name)
+    require_typesettable(item, where)
+    ni = new_item(item)
+    if repo.get_item(bank.id, ni.item_id) is not None:
+        raise ConflictError(f"bank {bank_name!r} already has item {ni.item_id!r}; edit it "
+                            "instead")
+    return repo.put_item(bank.id, ni, author_id=p.user_id)
+
+
+def edited_item(repo: Repository, p: Principal, ref: str, changes: dict[str, Any],
+                where: str = "body.changes") -> tuple[BankRec, StoredItem, Item]:
+    """The item ``ref`` would become with ``changes`` (checked, not stored): for a preview
+    and for :func:`edit_item`."""
+    from quizgen.bank.checks import require_typesettable
+
+    bank_name, _ = split_ref(ref)
+    bank = bank_for_write(repo, p, bank_name)
+    _, stored = item_for_read(repo, p, ref)
+    merged = merge_item(item_of(stored), changes)
+    require_typesettable(merged, where)
+    return bank, stored, merged
+
+
+def edit_item(repo: Repository, p: Principal, ref: str, changes: dict[str, Any], *,
+              expected_version: int | None = None, where: str = "body.changes") -> StoredItem:
+    """Apply ``changes``: a changed body becomes a new version (the old one is kept)."""
+    bank, stored, merged = edited_item(repo, p, ref, changes, where)
+    return repo.update_item(bank.id, stored.item_id, new_item(merged), author_id=p.user_id,
+                            expected_version=expected_version)
+
+
+def delete_item(repo: Repository, p: Principal, ref: str) -> None:
+    """Soft delete: gone from searches; its versions stay for the papers that pinned them."""
+    bank_name, _ = split_ref(ref)
+    bank = bank_for_write(repo, p, bank_name)
+    _, stored = item_for_read(repo, p, ref)
+    repo.delete_item(bank.id, stored.item_id)
+
+
+def copy_item(repo: Repository, p: Principal, ref: str, target_bank: str, *,
+              move: bool = False) -> StoredItem:
+    """Copy (or move) an item into another bank the caller may change, under the same id.
+
+    A move also needs the right to change the source bank, and deletes the item there (a
+    soft delete: papers that pinned it keep their version)."""
+    source_name, _ = split_ref(ref)
+    if move:
+        bank_for_write(repo, p, source_name)
+    _, stored = item_for_read(repo, p, ref)
+    if target_bank == source_name:
+        raise ValidationError("choose another bank: the item is already in this one")
+    copied = add_item(repo, p, target_bank, item_of(stored))
+    if move:
+        delete_item(repo, p, ref)
+    return copied
+
+
+def topic_counts(repo: Repository, p: Principal, bank_name: str) -> dict[str, int]:
+    """Items per topic path in a bank the caller can see (topics without items omitted)."""
+    bank = bank_for_read(repo, p, bank_name)
+    return repo.topic_counts(bank.id)
 
 
 # ---------------------------------------------------------------- banks from files

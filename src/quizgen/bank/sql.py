@@ -822,6 +822,15 @@ class SqlRepository:
                 .where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
             ) or 0)
 
+    def topic_counts(self, bank_id: int) -> dict[str, int]:
+        with self._read() as s:
+            rows = s.execute(
+                select(ItemRow.topic, func.count()).select_from(ItemRow)
+                .where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
+                .group_by(ItemRow.topic)
+            ).all()
+            return {str(t or ""): int(n) for t, n in rows}
+
     def search(self, query: ItemQuery) -> ItemPage:
         """Filtered keyset page. The SQL of each filter *shape* is compiled once and run
         through the driver directly: building and compiling a Select costs more than the

@@ -6,7 +6,6 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Response
 
-from quizgen.api.checks import require_typesettable
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response
 from quizgen.api.schemas import (
@@ -97,15 +96,7 @@ def add_item(
     caller: User,
 ) -> Response:
     """Add an item (its id is derived from content if omitted); an existing id → 409."""
-    rec = svc.bank_for_write(repo, caller, bank)
-    require_typesettable(item)
-    ni = svc.new_item(item)
-    if repo.get_item(rec.id, ni.item_id) is not None:
-        from quizgen.errors import ConflictError
-
-        raise ConflictError(f"bank {bank!r} already has item {ni.item_id!r}; PATCH it instead")
-    stored = repo.put_item(rec.id, ni, author_id=caller.user_id)
-    return item_response(stored, 201)
+    return item_response(svc.add_item(repo, caller, bank, item), 201)
 
 
 @router.get("/{bank:path}", response_model=BankPublic)

@@ -7,12 +7,11 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response
 from starlette.concurrency import run_in_threadpool
 
-from quizgen.api.checks import require_typesettable
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response, page_response
 from quizgen.api.schemas import ItemPage, ItemPatch, ItemPublic, VersionList, VersionPublic
 from quizgen.bank import service as svc
-from quizgen.bank.repository import MAX_PAGE, ItemQuery
+from quizgen.bank.repository import MAX_PAGE
 from quizgen.domain.items import Bloom, ItemType
 
 router = APIRouter(prefix="/v1/items", tags=["items"])
@@ -35,12 +34,9 @@ async def search_items(
     """Items the caller can see, oldest first; pass ``next_cursor`` back as ``cursor``."""
 
     def run() -> Response:
-        bank_id = svc.bank_for_read(repo, caller, bank).id if bank else None
-        page = repo.search(ItemQuery(
-            reader=caller.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tag or ()),
-            type=type or "", difficulty=difficulty, bloom=bloom or "", limit=limit,
-            cursor=cursor,
-        ))
+        page = svc.search_items(repo, caller, bank=bank, q=q, topic=topic, tags=tag or (),
+                                type=type or "", difficulty=difficulty, bloom=bloom or "",
+                                limit=limit, cursor=cursor)
         return page_response(page.items, page.next_cursor)
 
     # In a worker thread even for SQLite: sqlite3 releases the GIL while a query runs, and
@@ -80,21 +76,12 @@ def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
 @router.patch("/{ref:path}", response_model=ItemPublic)
 def update_item(ref: str, body: ItemPatch, repo: Repo, caller: User) -> Response:
     """Edit an item: a changed body becomes a new version (the old one is kept)."""
-    bank_name, _ = svc.split_ref(ref)
-    bank = svc.bank_for_write(repo, caller, bank_name)
-    _, stored = svc.item_for_read(repo, caller, ref)
-    merged = svc.merge_item(svc.item_of(stored), body.changes)
-    require_typesettable(merged, "body.changes")
-    updated = repo.update_item(bank.id, stored.item_id, svc.new_item(merged),
-                               author_id=caller.user_id, expected_version=body.expected_version)
-    return item_response(updated)
+    return item_response(svc.edit_item(repo, caller, ref, body.changes,
+                                       expected_version=body.expected_version))
 
 
 @router.delete("/{ref:path}", status_code=204)
 def delete_item(ref: str, repo: Repo, caller: User) -> Response:
     """Soft delete: gone from searches; its versions stay for the papers that pinned them."""
-    bank_name, _ = svc.split_ref(ref)
-    bank = svc.bank_for_write(repo, caller, bank_name)
-    _, stored = svc.item_for_read(repo, caller, ref)
-    repo.delete_item(bank.id, stored.item_id)
+    svc.delete_item(repo, caller, ref)
     return Response(status_code=204)

@@ -1,0 +1,84 @@
+"""The bank browser: a bank's topic tree and the item search (across banks or in one)."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+from urllib.parse import urlencode
+
+from fastapi import APIRouter, Query, Request
+from fastapi.responses import HTMLResponse, Response
+
+from quizgen.bank import service as svc
+from quizgen.bank.repository import Repository
+from quizgen.errors import ValidationError
+from quizgen.web.forms import BLOOM, ITEM_TYPES
+from quizgen.web.pages import PageUser, render
+from quizgen.web.views import TYPE_NAMES, search_row, topic_tree
+
+router = APIRouter(include_in_schema=False)
+PAGE_SIZE = 50
+
+Text = Annotated[str, Query(max_length=500)]
+
+
+def _filters(q: str, topic: str, tag: str, type_: str, difficulty: str, bloom: str
+             ) -> dict[str, Any]:
+    """The search form's values, checked as the API checks its query parameters."""
+    if type_ and type_ not in ITEM_TYPES:
+        raise ValidationError(f"unknown item type {type_!r}")
+    if bloom and bloom not in BLOOM:
+        raise ValidationError(f"unknown Bloom level {bloom!r}")
+    level = None
+    if difficulty:
+        if not (difficulty.isdigit() and 1 <= int(difficulty) <= 5):
+            raise ValidationError("difficulty is 1 to 5")
+        level = int(difficulty)
+    tags = [t.strip() for t in tag.split(",") if t.strip()][:20]
+    return {"q": q.strip(), "topic": topic.strip(), "tags": tags, "type": type_,
+            "difficulty": level, "bloom": bloom}
+
+
+def _results(request: Request, user: Any, bank: str | None, form: dict[str, str],
+             cursor: str | None) -> dict[str, Any]:
+    repo: Repository = request.app.state.repo
+    filters = _filters(form["q"], form["topic"], form["tag"], form["type"], form["difficulty"],
+                       form["bloom"])
+    page = svc.search_items(repo, user, bank=bank, limit=PAGE_SIZE, cursor=cursor or None,
+                            **filters)
+    rows = [search_row(s, svc.item_of(s)) for s in page.items]
+    keep = {k: v for k, v in form.items() if v}
+    next_url = None
+    if page.next_cursor:
+        next_url = request.url.path + "?" + urlencode({**keep, "cursor": page.next_cursor})
+    return {"rows": rows, "next_url": next_url, "first_url": request.url.path + (
+        "?" + urlencode(keep) if keep else ""), "form": form, "paged": bool(cursor),
+        "types": TYPE_NAMES, "blooms": BLOOM}
+
+
+@router.get("/items", response_class=HTMLResponse)
+def search_all(request: Request, user: PageUser, q: Text = "", topic: Text = "",
+               tag: Text = "", type: Text = "", difficulty: Text = "",  # noqa: A002
+               bloom: Text = "", bank: Text = "", cursor: Text = "") -> Response:
+    """Items of every bank the user can see (or of the bank chosen in the form)."""
+    form = {"q": q, "topic": topic, "tag": tag, "type": type, "difficulty": difficulty,
+            "bloom": bloom, "bank": bank}
+    repo: Repository = request.app.state.repo
+    results = _results(request, user, bank or None, form, cursor)
+    return render(request, "search.html.j2", banks=svc.bank_summaries(repo, user),
+                  bank=None, **results)
+
+
+@router.get("/banks/{bank}", response_class=HTMLResponse)
+def bank_page(request: Request, bank: str, user: PageUser, q: Text = "", topic: Text = "",
+              tag: Text = "", type: Text = "", difficulty: Text = "",  # noqa: A002
+              bloom: Text = "", cursor: Text = "") -> Response:
+    """A bank: who owns and shares it, its topic tree, and a search within it."""
+    repo: Repository = request.app.state.repo
+    rec = svc.bank_for_read(repo, user, bank)
+    summary = svc.bank_summary(repo, user, rec)
+    form = {"q": q, "topic": topic, "tag": tag, "type": type, "difficulty": difficulty,
+            "bloom": bloom}
+    results = _results(request, user, bank, form, cursor)
+    tree = topic_tree(svc.topic_counts(repo, user, bank))
+    return render(request, "bank.html.j2", bank=summary, tree=tree,
+                  writable=svc.may_write(repo, user, rec), **results)
