@@ -2,7 +2,8 @@
 
 ``live`` is a server started as users start it (``quizgen serve`` in its own process, its own
 data dir), once per database kind — SQLite, and PostgreSQL in a fresh schema — for the whole
-session. It has two instructors, alice and bob (their API keys in ``keys``), and a private bank of
+session. It has two instructors, alice and bob (their API keys in ``keys``, their passwords
+in ``PASSWORDS``), and a private bank of
 alice's (``alice-private``, three items). ``page`` is a fresh browser context (no cookies) on
 that server; ``sign_in(page, user)`` signs in through the form.
 
@@ -92,11 +93,16 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
+PASSWORDS = {"alice": "correct horse battery", "bob": "staple tuna orbit"}
+
+
 def _seed(live: Live) -> None:
     for name in ("alice", "bob"):
-        made = json.loads(live.cli("user", "create", name, "--role", "instructor",
-                                   "--json").stdout)
-        live.keys[name] = made["key"]
+        made = subprocess.run(
+            [*_CLI, "user", "create", name, "--role", "instructor", "--json",
+             "--password-stdin"], input=PASSWORDS[name] + "\n", env=live.env, check=True,
+            capture_output=True, text=True, timeout=300)
+        live.keys[name] = json.loads(made.stdout)["key"]
     status, _ = live.api("POST", "/v1/banks", "alice",
                          {"name": "alice-private", "title": "Alice's drafts"})
     assert status == 201, status
@@ -222,16 +228,21 @@ def page(browser: Any, live: Live) -> Iterator[Any]:
     assert not problems, problems
 
 
-SignIn = Callable[[Any, str], None]
+SignIn = Callable[..., None]
 
 
 @pytest.fixture
 def sign_in(live: Live) -> SignIn:
-    """``sign_in(page, "alice")``: through the sign-in form with the user's API key."""
+    """``sign_in(page, "alice")``: through the sign-in form with the user's API key
+    (``with_password=True``: with the user name and password)."""
 
-    def do(pg: Any, user: str) -> None:
+    def do(pg: Any, user: str, with_password: bool = False) -> None:
         pg.goto("/signin")
-        pg.get_by_label("API key").fill(live.keys[user])
+        if with_password:
+            pg.get_by_label("User name").fill(user)
+            pg.get_by_label("Password").fill(PASSWORDS[user])
+        else:
+            pg.get_by_label("API key").fill(live.keys[user])
         pg.get_by_role("button", name="Sign in").click()
         pg.wait_for_url(live.url("/"))
 

@@ -19,6 +19,7 @@ from typer.testing import CliRunner
 from quizgen.bank import service as svc
 from quizgen.bank.sql import SqlRepository
 from quizgen.cli import app
+from quizgen.errors import AuthError
 from quizgen.settings import get_settings
 
 
@@ -64,6 +65,36 @@ def test_users_and_keys(cli_env: str) -> None:
         assert repo.user_by_key_hash(svc.hash_key(key)) is None
         stored = {k.prefix for k in repo.list_keys()}
         assert all(len(p) <= 12 for p in stored)
+    finally:
+        repo.engine.dispose()
+
+
+def test_passwords_for_the_web_sign_in(cli_env: str) -> None:
+    assert run("db", "upgrade")[0] == 0
+    r = CliRunner().invoke(app, ["user", "create", "cy", "--password-stdin", "--json"],
+                           input="tangerine dream\n")
+    assert r.exit_code == 0, r.stderr
+    assert set(json.loads(r.stdout)) == {"user", "role", "key"}  # still one document
+    repo = SqlRepository.from_url(cli_env)
+    try:
+        principal, stored = svc.authenticate_password(repo, "cy", "tangerine dream")
+        assert principal.name == "cy" and stored.startswith("$argon2id$")
+        assert "tangerine" not in stored
+        for name, password in (("cy", "tangerine dreams"), ("nobody", "tangerine dream")):
+            with pytest.raises(AuthError, match="wrong user name or password"):
+                svc.authenticate_password(repo, name, password)
+        r = CliRunner().invoke(app, ["user", "password", "cy", "--password-stdin"],
+                               input="short\n")
+        assert r.exit_code != 0 and "8 to 1000 characters" in r.stderr
+        r = CliRunner().invoke(app, ["user", "password", "cy", "--password-stdin"],
+                               input="a longer secret\n")
+        assert r.exit_code == 0, r.stderr
+        assert svc.authenticate_password(repo, "cy", "a longer secret")[1] != stored
+        with pytest.raises(AuthError):
+            svc.authenticate_password(repo, "cy", "tangerine dream")
+        assert run("user", "password", "cy", "--remove")[0] == 0
+        assert repo.password_hash(principal.user_id or 0) is None
+        assert run("user", "password", "nobody", "--remove")[0] != 0
     finally:
         repo.engine.dispose()
 

@@ -76,6 +76,9 @@ def form_on(page: str, action: str) -> dict[str, str]:
     raise AssertionError(f"no form posting to {action}")
 
 
+BROWSER_ACCEPT = "text/html,application/xhtml+xml,*/*;q=0.8"
+
+
 @pytest.fixture
 def site(tmp_path: Any) -> Any:
     repo = MemoryRepository()
@@ -92,7 +95,7 @@ def site(tmp_path: Any) -> Any:
 
 def client(site: Any, user: str | None) -> TestClient:
     app, _, keys = site
-    c = TestClient(app)
+    c = TestClient(app, headers={"Accept": BROWSER_ACCEPT})
     page = c.get("/signin").text
     if user is not None:
         fields = form_on(page, "/signin")
@@ -104,6 +107,10 @@ def client(site: Any, user: str | None) -> TestClient:
 
 def test_pages_need_a_session_and_carry_the_strict_policy(site: Any) -> None:
     c = client(site, None)
+    # a client that does not ask for HTML keeps the API's problem document everywhere
+    plain = TestClient(site[0]).get("/no/such/page")
+    assert plain.status_code == 404 and plain.headers["content-type"].startswith(
+        "application/problem+json")
     r = c.get("/banks/alice-private", follow_redirects=False)
     assert r.status_code == 303 and r.headers["location"].startswith("/signin?next=")
     page = c.get("/signin")
@@ -122,7 +129,7 @@ def test_pages_need_a_session_and_carry_the_strict_policy(site: Any) -> None:
 
 def test_session_cookie_is_signed_httponly_samesite_and_expires(site: Any) -> None:
     app, _, keys = site
-    c = TestClient(app)
+    c = TestClient(app, headers={"Accept": BROWSER_ACCEPT})
     fields = form_on(c.get("/signin").text, "/signin")
     r = c.post("/signin", data={**fields, "key": keys["alice"]}, follow_redirects=False)
     cookie = r.headers["set-cookie"]
@@ -131,6 +138,34 @@ def test_session_cookie_is_signed_httponly_samesite_and_expires(site: Any) -> No
     assert keys["alice"] not in cookie
     c.cookies.set("quizgen_session", value[:-2] + ("A" if value[-1] != "A" else "B") * 2)
     assert c.get("/", follow_redirects=False).status_code == 303  # forged: signed out
+
+
+def test_password_sign_in_and_a_new_password_ends_the_session(site: Any) -> None:
+    app, repo, _ = site
+    svc.set_password(repo, "alice", "first password")
+    c = TestClient(app, headers={"Accept": BROWSER_ACCEPT})
+    fields = form_on(c.get("/signin").text, "/signin")
+    wrong = c.post("/signin", data={**fields, "username": "alice", "password": "wrong one!"})
+    assert wrong.status_code == 401 and "wrong user name or password" in wrong.text
+    unknown = c.post("/signin", data={**fields, "username": "zed", "password": "wrong one!"})
+    assert unknown.status_code == 401 and "wrong user name or password" in unknown.text
+    r = c.post("/signin", data={**fields, "username": "alice", "password": "first password",
+                                "next": "/items?q=spring"}, follow_redirects=False)
+    assert r.status_code == 303 and r.headers["location"] == "/items?q=spring"
+    assert c.get("/").status_code == 200
+    svc.set_password(repo, "alice", "second password")
+    assert c.get("/", follow_redirects=False).status_code == 303
+
+
+def test_sign_in_goes_back_to_local_pages_only(site: Any) -> None:
+    app, _, keys = site
+    c = TestClient(app, headers={"Accept": BROWSER_ACCEPT})
+    fields = form_on(c.get("/signin").text, "/signin")
+    for target, expected in (("//evil.example/x", "/"), ("https://evil.example", "/"),
+                             ("/\\evil.example", "/"), ("/banks/alice-two", "/banks/alice-two")):
+        r = c.post("/signin", data={**fields, "key": keys["alice"], "next": target},
+                   follow_redirects=False)
+        assert r.headers["location"] == expected, target
 
 
 def test_a_revoked_key_ends_the_session(site: Any) -> None:

@@ -69,6 +69,7 @@ class MemoryRepository:
         self._deleted_banks: set[int] = set()
         self._shares: dict[tuple[int, int], str] = {}
         self._items: dict[int, _Item] = {}
+        self._passwords: dict[int, str] = {}
         self._by_id: dict[tuple[int, str], int] = {}
         self._versions: dict[int, tuple[int, VersionRec]] = {}  # id → (item pk, rec)
         self._docs: dict[str, DocRec] = {}
@@ -99,6 +100,16 @@ class MemoryRepository:
 
     def list_users(self) -> list[UserRec]:
         return sorted(self._users.values(), key=lambda u: u.id)
+
+    def set_password_hash(self, user_id: int, password_hash: str | None) -> None:
+        with self._lock:
+            if password_hash is None:
+                self._passwords.pop(user_id, None)
+            else:
+                self._passwords[user_id] = password_hash
+
+    def password_hash(self, user_id: int) -> str | None:
+        return self._passwords.get(user_id)
 
     def add_key(self, user_id: int, key_hash: str, prefix: str, label: str) -> KeyRec:
         with self._lock:

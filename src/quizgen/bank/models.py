@@ -65,6 +65,17 @@ class ApiKey(Base):
     revoked: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
 
 
+class UserPassword(Base):
+    """A user's password for the web sign-in (argon2id hash); users without one sign in
+    with an API key only."""
+
+    __tablename__ = "user_passwords"
+    user_id: Mapped[int] = mapped_column(ForeignKey("users.id", ondelete="CASCADE"),
+                                         primary_key=True)
+    password_hash: Mapped[str] = mapped_column(String(300))
+    updated: Mapped[datetime] = mapped_column(DateTime, default=utcnow)
+
+
 class BankRow(Base):
     """A bank; its name is unique per owner (``OWNER/NAME`` names it for everyone), and the
     key leads with the name, which is what a look-up by name reads."""

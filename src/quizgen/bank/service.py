@@ -129,6 +129,41 @@ def create_user(repo: Repository, name: str, role: str) -> tuple[UserRec, str]:
     return user, key
 
 
+def set_password(repo: Repository, name: str, password: str | None) -> UserRec:
+    """Give user ``name`` a password for the web sign-in (``None`` removes it)."""
+    from quizgen.bank import passwords
+
+    user = repo.user_by_name(name)
+    if user is None or user.name == SYSTEM_USER:
+        raise NotFoundError(f"no user {name!r}")
+    if password is None:
+        repo.set_password_hash(user.id, None)
+        return user
+    if not passwords.MIN_LENGTH <= len(password) <= passwords.MAX_LENGTH:
+        raise ValidationError(f"a password has {passwords.MIN_LENGTH} to "
+                              f"{passwords.MAX_LENGTH} characters")
+    repo.set_password_hash(user.id, passwords.hash_password(password))
+    return user
+
+
+def authenticate_password(repo: Repository, name: str, password: str) -> tuple[Principal, str]:
+    """The user whose name and password these are, and the stored hash the session rests on.
+
+    One message for an unknown user and a wrong password, and the same argon2 work for both,
+    so the form cannot be used to find out which user names exist."""
+    from quizgen.bank import passwords
+
+    user = repo.user_by_name(name) if 0 < len(name) <= 100 else None
+    stored = repo.password_hash(user.id) if user is not None else None
+    if len(password) > passwords.MAX_LENGTH or not passwords.verify(stored, password):
+        raise AuthError("wrong user name or password")
+    assert user is not None and stored is not None
+    if passwords.needs_rehash(stored):
+        stored = passwords.hash_password(password)
+        repo.set_password_hash(user.id, stored)
+    return Principal.of(user), stored
+
+
 def system_user(repo: Repository) -> UserRec:
     user = repo.user_by_name(SYSTEM_USER)
     if user is None:

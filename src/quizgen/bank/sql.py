@@ -61,6 +61,7 @@ from quizgen.bank.models import (
     StudentLink,
     TopicRow,
     User,
+    UserPassword,
 )
 from quizgen.bank.repository import (
     MAX_PAGE,
@@ -391,6 +392,24 @@ class SqlRepository:
     def list_users(self) -> list[UserRec]:
         with self._read() as s:
             return [_user(r) for r in s.scalars(select(User).order_by(User.id))]
+
+    def set_password_hash(self, user_id: int, password_hash: str | None) -> None:
+        with self._write() as s:
+            row = s.get(UserPassword, user_id)
+            if password_hash is None:
+                if row is not None:
+                    s.delete(row)
+            elif row is None:
+                s.add(UserPassword(user_id=user_id, password_hash=password_hash,
+                                   updated=utcnow()))
+            else:
+                row.password_hash = password_hash
+                row.updated = utcnow()
+
+    def password_hash(self, user_id: int) -> str | None:
+        with self._read() as s:
+            return s.scalar(select(UserPassword.password_hash)
+                            .where(UserPassword.user_id == user_id))
 
     def add_key(self, user_id: int, key_hash: str, prefix: str, label: str) -> KeyRec:
         with self._write() as s:

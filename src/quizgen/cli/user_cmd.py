@@ -1,10 +1,13 @@
-"""``quizgen user create|list`` and ``quizgen key list|create|revoke`` (API keys).
+"""``quizgen user create|list|password`` and ``quizgen key list|create|revoke`` (API keys).
 
-A key is printed once, when made; only its SHA-256 is stored.
+A key is printed once, when made; only its SHA-256 is stored. A password (for the web
+sign-in) is asked for twice without echo, or read from one line of stdin with
+``--password-stdin``; only its argon2id hash is stored.
 """
 
 from __future__ import annotations
 
+import sys
 from typing import TYPE_CHECKING, Annotated
 
 import typer
@@ -29,17 +32,64 @@ def _repo() -> Repository:
 def create(
     name: Annotated[str, typer.Argument(help="User name.")],
     role: Annotated[str, typer.Option(help="admin or instructor.")] = "instructor",
+    password: Annotated[bool, typer.Option(
+        "--password", help="Also set a password for the web sign-in (asked for).")] = False,
+    password_stdin: Annotated[bool, typer.Option(
+        "--password-stdin", help="Also set a password, read from one line of stdin.")] = False,
     json_out: Annotated[bool, typer.Option("--json", help="One JSON document.")] = False,
 ) -> None:
     """Create a user and print their first API key (shown only this once)."""
-    from quizgen.bank.service import create_user
+    from quizgen.bank.service import create_user, set_password
 
-    user, key = create_user(_repo(), name, role)
+    secret = _read_password(password_stdin) if password or password_stdin else None
+    repo = _repo()
+    if secret is not None:
+        _check_password(secret)
+    user, key = create_user(repo, name, role)
+    if secret is not None:
+        set_password(repo, name, secret)
     if json_out:
         emit_json({"user": user.name, "role": user.role, "key": key})
         return
     info(f"created {user.role} {user.name}; API key (shown once, keep it safe):")
     typer.echo(key)
+
+
+@user_app.command("password")
+@cli_errors
+def password(
+    name: Annotated[str, typer.Argument(help="User name.")],
+    password_stdin: Annotated[bool, typer.Option(
+        "--password-stdin", help="Read the password from one line of stdin.")] = False,
+    remove: Annotated[bool, typer.Option(
+        "--remove", help="Remove the password (API keys only from then on).")] = False,
+) -> None:
+    """Set or change a user's password for the web sign-in (ends their password sessions)."""
+    from quizgen.bank.service import set_password
+
+    if remove:
+        set_password(_repo(), name, None)
+        info(f"removed the password of {name}")
+        return
+    secret = _read_password(password_stdin)
+    _check_password(secret)
+    set_password(_repo(), name, secret)
+    info(f"set the password of {name}")
+
+
+def _read_password(from_stdin: bool) -> str:
+    if from_stdin:
+        return sys.stdin.readline().rstrip("\r\n")
+    value: str = typer.prompt("Password", hide_input=True, confirmation_prompt=True,
+                              err=True)
+    return value
+
+
+def _check_password(secret: str) -> None:
+    from quizgen.bank.passwords import MAX_LENGTH, MIN_LENGTH
+
+    if not MIN_LENGTH <= len(secret) <= MAX_LENGTH:
+        fail(f"a password has {MIN_LENGTH} to {MAX_LENGTH} characters")
 
 
 @user_app.command("list")

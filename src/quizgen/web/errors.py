@@ -4,6 +4,8 @@ Each exception handler the API installed is wrapped: outside the API's paths the
 document it produced becomes an HTML page with the same status, so a page and a route can
 never disagree about what an error means (another instructor's private bank is the same
 404 in both). A page that needs a signed-in user sends the browser to the sign-in page.
+Only a client that asks for HTML (``Accept: text/html``, as browsers and htmx do) gets a page:
+any other client keeps the problem document, also at paths outside ``/v1``.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ def install_error_pages(app: FastAPI) -> None:
 def _as_page(handler: Any) -> Handler:
     async def page_or_problem(request: Request, exc: Exception) -> Response:
         response: Response = await handler(request, exc)
-        if not is_page(request.url.path):
+        if not is_page(request.url.path) or "text/html" not in request.headers.get("accept", ""):
             return response
         try:
             problem = json.loads(bytes(response.body))

@@ -103,4 +103,9 @@ def principal_of(repo: Repository, data: SessionData | None) -> Principal:
         if user is None or user.id != data.user_id:
             return ANONYMOUS
         return Principal.of(user)
-    return ANONYMOUS  # password sign-in is checked by the password store
+    user = repo.get_user(data.user_id)
+    stored = repo.password_hash(data.user_id) if user is not None else None
+    if user is None or stored is None or data.password is None or not secrets.compare_digest(
+            password_fingerprint(stored), data.password):
+        return ANONYMOUS
+    return Principal.of(user)

@@ -1,4 +1,5 @@
-"""Sign-in and sign-out pages (API key now; a user name and password where one is set)."""
+"""Sign-in and sign-out: with an API key, or a user name and password (``quizgen user
+password``). Attempts are rate limited per client address."""
 
 from __future__ import annotations
 
@@ -13,37 +14,47 @@ from quizgen.bank import service as svc
 from quizgen.bank.repository import Repository
 from quizgen.errors import AuthError
 from quizgen.web.pages import PageCaller, codec, render, safe_next
-from quizgen.web.session import COOKIE, SessionData
+from quizgen.web.session import COOKIE, SessionData, password_fingerprint
 
 router = APIRouter(include_in_schema=False)
 
 
 @router.get("/signin", response_class=HTMLResponse)
 def signin_page(request: Request, caller: PageCaller, next: str = "/") -> Response:  # noqa: A002
-    return render(request, "signin.html.j2", next=safe_next(next), error="")
+    return render(request, "signin.html.j2", next=safe_next(next), error="", username="")
 
 
 @router.post("/signin", response_class=HTMLResponse)
 async def signin(
     request: Request,
     key: Annotated[str, Form(max_length=200)] = "",
+    username: Annotated[str, Form(max_length=100)] = "",
+    password: Annotated[str, Form(max_length=1000)] = "",
     next: Annotated[str, Form(max_length=2000)] = "/",  # noqa: A002
 ) -> Response:
     bucket: TokenBucket = request.app.state.signin_bucket
     bucket.take("signin:" + (request.client.host if request.client else "?"))
     repo: Repository = request.app.state.repo
-    key = key.strip()
+    key, username = key.strip(), username.strip()
     try:
-        if not key:
-            raise AuthError("enter an API key")
-        principal = await run_in_threadpool(svc.authenticate, repo, key)
+        data = await run_in_threadpool(_check, repo, key, username, password)
     except AuthError as exc:
         return await run_in_threadpool(
             render, request, "signin.html.j2", status_code=401, next=safe_next(next),
-            error=str(exc.message))
-    assert principal.user_id is not None
-    data = SessionData(principal.user_id, key_hash=svc.hash_key(key))
+            error=str(exc.message), username=username)
     return _signed_in(request, data, safe_next(next))
+
+
+def _check(repo: Repository, key: str, username: str, password: str) -> SessionData:
+    if key:
+        principal = svc.authenticate(repo, key)
+        assert principal.user_id is not None
+        return SessionData(principal.user_id, key_hash=svc.hash_key(key))
+    if username and password:
+        principal, stored = svc.authenticate_password(repo, username, password)
+        assert principal.user_id is not None
+        return SessionData(principal.user_id, password=password_fingerprint(stored))
+    raise AuthError("enter an API key, or your user name and password")
 
 
 def _signed_in(request: Request, data: SessionData, target: str) -> Response:
