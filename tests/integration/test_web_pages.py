@@ -362,9 +362,11 @@ def test_copy_move_and_soft_delete(site: Any) -> None:
 
 def test_bob_cannot_edit_a_bank_he_may_only_read(site: Any) -> None:
     _, repo, _ = site
-    bank = repo.get_bank("alice-private")
+    alice = repo.user_by_name("alice")
     bob = repo.user_by_name("bob")
-    assert bank is not None and bob is not None
+    assert alice is not None and bob is not None
+    bank = repo.get_bank("alice-private", alice.id)
+    assert bank is not None
     repo.set_share(bank.id, bob.id, "viewer")
     c = client(site, "bob")
     page = c.get("/items/alice-private:drafts-energy")
@@ -374,6 +376,26 @@ def test_bob_cannot_edit_a_bank_he_may_only_read(site: Any) -> None:
                data={"csrftoken": fields["csrftoken"]})
     assert r.status_code == 403
     assert ">alice-private</a>" in c.get("/").text  # a viewer sees the shared bank
+
+
+def test_banks_of_the_same_name_are_linked_by_owner(site: Any) -> None:
+    _, repo, _ = site
+    bob = repo.user_by_name("bob")
+    assert bob is not None
+    repo.create_bank("alice-two", "Bob's public bank", bob.id, visibility="public")
+    svc.add_item(repo, svc.Principal.of(bob), "alice-two", parse_item({
+        "id": "bobs-item", "type": "true_false", "answer": {"value": True},
+        "stem": "Bob's statement", "topic": "bob"}))
+    c = client(site, "alice")
+    home = c.get("/").text
+    assert 'href="/banks/alice-two"' in home and 'href="/banks/bob/alice-two"' in home
+    theirs = c.get("/banks/bob/alice-two").text
+    assert "Bob&#39;s public bank" in theirs and "bob/alice-two:bobs-item" in theirs
+    page = c.get("/items/bob/alice-two:bobs-item")
+    assert page.status_code == 200 and "s statement" in page.text
+    assert "/edit" not in page.text  # public to read, not hers to change
+    found = c.get("/items?q=statement").text
+    assert 'href="/items/bob/alice-two:bobs-item"' in found
 
 
 def test_item_text_is_escaped(site: Any) -> None:

@@ -38,6 +38,7 @@ from quizgen.domain.ops import ensure_id
 from quizgen.errors import (
     AmbiguousName,
     AuthError,
+    BankError,
     ConflictError,
     Location,
     NotFoundError,
@@ -224,6 +225,17 @@ def qualified_name(repo: Repository, bank: BankRec) -> str:
     """``OWNER/NAME``: the name of ``bank`` that no other bank shares."""
     owner = repo.get_user(bank.owner_id)
     return f"{owner.name if owner else bank.owner_id}/{bank.name}"
+
+
+def name_for(repo: Repository, p: Principal, bank: BankRec) -> str:
+    """The shortest name that :func:`resolve_bank` turns into ``bank`` for ``p``: the bare
+    name when it is unambiguous to ``p``, else ``OWNER/NAME`` (for links and refs)."""
+    try:
+        if resolve_bank(repo, p, bank.name).id == bank.id:
+            return bank.name
+    except BankError:
+        pass
+    return qualified_name(repo, bank)
 
 
 def bank_for_read(repo: Repository, p: Principal, name: str) -> BankRec:
@@ -464,8 +476,8 @@ def copy_item(repo: Repository, p: Principal, ref: str, target_bank: str, *,
     source_name, _ = split_ref(ref)
     if move:
         bank_for_write(repo, p, source_name)
-    _, stored = item_for_read(repo, p, ref)
-    if target_bank == source_name:
+    source, stored = item_for_read(repo, p, ref)
+    if bank_for_write(repo, p, target_bank).id == source.id:
         raise ValidationError("choose another bank: the item is already in this one")
     copied = add_item(repo, p, target_bank, item_of(stored))
     if move:

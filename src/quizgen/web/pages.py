@@ -82,7 +82,7 @@ def environment() -> jinja2.Environment:
         lstrip_blocks=True,
         undefined=jinja2.StrictUndefined,
     )
-    env.globals["quote"] = lambda s: quote(str(s), safe="")
+    env.filters["urlpath"] = lambda s: quote(str(s), safe=":/")  # bank names, item refs
     return env
 
 

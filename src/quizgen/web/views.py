@@ -140,9 +140,11 @@ class Row:
     version: int
 
 
-def search_row(stored: StoredItem, item: Item) -> Row:
-    return Row(stored.ref, stored.bank, stored.item_id, TYPE_NAMES.get(item.type, item.type),
-               item.topic, list(item.tags), text_html(item.stem), stored.version)
+def search_row(stored: StoredItem, item: Item, bank_ref: str) -> Row:
+    """``bank_ref``: the name that names the item's bank for the reader (bare or qualified)."""
+    return Row(f"{bank_ref}:{stored.item_id}", bank_ref, stored.item_id,
+               TYPE_NAMES.get(item.type, item.type), item.topic, list(item.tags),
+               text_html(item.stem), stored.version)
 
 
 def version_text(v: VersionRec) -> list[str]:

@@ -16,6 +16,11 @@ from quizgen.web.pages import PageUser, render
 from quizgen.web.views import TYPE_NAMES, search_row, topic_tree
 
 router = APIRouter(include_in_schema=False)
+
+
+def linked_banks(repo: Repository, user: Any) -> list[tuple[svc.BankSummary, str]]:
+    """The banks ``user`` can see, each with the name that links to it."""
+    return [(s, svc.name_for(repo, user, s.bank)) for s in svc.bank_summaries(repo, user)]
 PAGE_SIZE = 50
 
 Text = Annotated[str, Query(max_length=500)]
@@ -45,7 +50,15 @@ def _results(request: Request, user: Any, bank: str | None, form: dict[str, str]
                        form["bloom"])
     page = svc.search_items(repo, user, bank=bank, limit=PAGE_SIZE, cursor=cursor or None,
                             **filters)
-    rows = [search_row(s, svc.item_of(s)) for s in page.items]
+    names: dict[int, str] = {}
+
+    def name_of(bank_id: int) -> str:
+        if bank_id not in names:
+            rec = repo.get_bank_by_id(bank_id)
+            names[bank_id] = svc.name_for(repo, user, rec) if rec else "?"
+        return names[bank_id]
+
+    rows = [search_row(s, svc.item_of(s), name_of(s.bank_id)) for s in page.items]
     keep = {k: v for k, v in form.items() if v}
     next_url = None
     if page.next_cursor:
@@ -64,11 +77,11 @@ def search_all(request: Request, user: PageUser, q: Text = "", topic: Text = "",
             "bloom": bloom, "bank": bank}
     repo: Repository = request.app.state.repo
     results = _results(request, user, bank or None, form, cursor)
-    return render(request, "search.html.j2", banks=svc.bank_summaries(repo, user),
-                  bank=None, **results)
+    return render(request, "search.html.j2", banks=linked_banks(repo, user), bank=None,
+                  **results)
 
 
-@router.get("/banks/{bank}", response_class=HTMLResponse)
+@router.get("/banks/{bank:path}", response_class=HTMLResponse)
 def bank_page(request: Request, bank: str, user: PageUser, q: Text = "", topic: Text = "",
               tag: Text = "", type: Text = "", difficulty: Text = "",  # noqa: A002
               bloom: Text = "", cursor: Text = "") -> Response:
@@ -80,5 +93,5 @@ def bank_page(request: Request, bank: str, user: PageUser, q: Text = "", topic: 
             "bloom": bloom}
     results = _results(request, user, bank, form, cursor)
     tree = topic_tree(svc.topic_counts(repo, user, bank))
-    return render(request, "bank.html.j2", bank=summary, tree=tree,
+    return render(request, "bank.html.j2", bank=summary, bank_ref=bank, tree=tree,
                   writable=svc.may_write(repo, user, rec), **results)

@@ -5,8 +5,8 @@ from __future__ import annotations
 from fastapi import APIRouter, Request
 from fastapi.responses import HTMLResponse, Response
 
-from quizgen.bank import service as svc
 from quizgen.web.pages import PageUser, render
+from quizgen.web.routes.banks import linked_banks
 
 router = APIRouter(include_in_schema=False)
 
@@ -14,4 +14,4 @@ router = APIRouter(include_in_schema=False)
 @router.get("/", response_class=HTMLResponse)
 def home(request: Request, user: PageUser) -> Response:
     repo = request.app.state.repo
-    return render(request, "home.html.j2", banks=svc.bank_summaries(repo, user))
+    return render(request, "home.html.j2", banks=linked_banks(repo, user))

@@ -30,7 +30,7 @@ from quizgen.web.forms import (
     place_problem_fields,
     read_form,
 )
-from quizgen.web.pages import PageUser, render
+from quizgen.web.pages import PageUser, page_caller, render
 from quizgen.web.views import (
     TYPE_NAMES,
     instructor_view,
@@ -48,35 +48,19 @@ def _repo(request: Request) -> Repository:
 
 
 def item_url(ref: str, tail: str = "") -> str:
-    return "/items/" + quote(ref, safe=":") + tail
+    return "/items/" + quote(ref, safe=":/") + tail
 
 
-@router.get("/items/{ref}", response_class=HTMLResponse)
-def item_page(request: Request, ref: str, user: PageUser) -> Response:
-    repo = _repo(request)
-    bank, stored = svc.item_for_read(repo, user, ref)
-    item = svc.item_of(stored)
-    versions = repo.versions(bank.id, stored.item_id)
-    writable = svc.may_write(repo, user, bank)
-    targets = [s.bank.name for s in svc.bank_summaries(repo, user)
-               if s.bank.name != bank.name and svc.may_write(repo, user, s.bank)]
-    return render(request, "item.html.j2", ref=stored.ref, bank=bank, item=item,
-                  type_name=TYPE_NAMES.get(item.type, item.type), version=stored.version,
-                  student=student_view(item), instructor=instructor_view(item),
-                  versions=versions, writable=writable, targets=targets,
-                  item_url=item_url(stored.ref), updated=stored.updated)
-
-
-@router.get("/items/{ref}/student", response_class=HTMLResponse)
+@router.get("/items/{ref:path}/student", response_class=HTMLResponse)
 def student_page(request: Request, ref: str, user: PageUser) -> Response:
     """The item exactly as a student sees it, and nothing else."""
     _, stored = svc.item_for_read(_repo(request), user, ref)
     item = svc.item_of(stored)
-    return render(request, "student_item.html.j2", ref=stored.ref, student=student_view(item),
-                  item_url=item_url(stored.ref))
+    return render(request, "student_item.html.j2", ref=ref, student=student_view(item),
+                  item_url=item_url(ref))
 
 
-@router.get("/items/{ref}/versions", response_class=HTMLResponse)
+@router.get("/items/{ref:path}/versions", response_class=HTMLResponse)
 def versions_page(request: Request, ref: str, user: PageUser,
                   a: Annotated[int | None, Query(ge=1)] = None,
                   b: Annotated[int | None, Query(ge=1)] = None) -> Response:
@@ -91,8 +75,8 @@ def versions_page(request: Request, ref: str, user: PageUser,
     if old_v not in by_number or new_v not in by_number:
         raise NotFoundError(f"item {ref!r} has no version {old_v if old_v not in by_number else new_v}")
     diff = version_diff(by_number[old_v], by_number[new_v])
-    return render(request, "versions.html.j2", ref=stored.ref, versions=versions, a=old_v,
-                  b=new_v, diff=diff, item_url=item_url(stored.ref))
+    return render(request, "versions.html.j2", ref=ref, versions=versions, a=old_v,
+                  b=new_v, diff=diff, item_url=item_url(ref))
 
 
 # ---------------------------------------------------------------- editor
@@ -104,12 +88,13 @@ def _posted(raw: Any) -> dict[str, Any]:
 
 def _editor(request: Request, form: ItemForm, *, ref: str | None, bank: BankRec,
             status_code: int = 200, version: int | None = None) -> Response:
-    action = item_url(ref, "/edit") if ref else f"/banks/{quote(bank.name, safe='')}/new"
-    preview = item_url(ref, "/preview") if ref else f"/banks/{quote(bank.name, safe='')}/preview"
+    bank_ref = svc.name_for(_repo(request), page_caller(request), bank)
+    action = item_url(ref, "/edit") if ref else f"/banks/{quote(bank_ref, safe='/')}/new"
+    preview = item_url(ref, "/preview") if ref else f"/banks/{quote(bank_ref, safe='/')}/preview"
     return render(request, "editor.html.j2", status_code=status_code, form=form, ref=ref,
                   bank=bank, action=action, preview_url=preview, version=version,
                   types=TYPE_NAMES, blooms=BLOOM, choice=form.type in CHOICE,
-                  cancel=item_url(ref) if ref else f"/banks/{quote(bank.name, safe='')}")
+                  cancel=item_url(ref) if ref else f"/banks/{quote(bank_ref, safe='/')}")
 
 
 def _checked(form: ItemForm, build: Any) -> Item | None:
@@ -144,16 +129,16 @@ def _grow(form: ItemForm, action: str) -> bool:
     return False
 
 
-@router.get("/items/{ref}/edit", response_class=HTMLResponse)
+@router.get("/items/{ref:path}/edit", response_class=HTMLResponse)
 def edit_page(request: Request, ref: str, user: PageUser) -> Response:
     repo = _repo(request)
     bank, stored = svc.item_for_read(repo, user, ref)
     svc.bank_for_write(repo, user, bank.name)
-    return _editor(request, form_of(svc.item_of(stored)), ref=stored.ref, bank=bank,
+    return _editor(request, form_of(svc.item_of(stored)), ref=ref, bank=bank,
                    version=stored.version)
 
 
-@router.post("/items/{ref}/edit", response_class=HTMLResponse)
+@router.post("/items/{ref:path}/edit", response_class=HTMLResponse)
 async def save_edit(request: Request, ref: str, user: PageUser) -> Response:
     raw = _posted(await request.form())
     return await _run(_save_edit, request, ref, user, raw)
@@ -165,10 +150,10 @@ def _save_edit(request: Request, ref: str, user: Any, raw: dict[str, Any]) -> Re
     form = read_form(raw, raw.get("type", ""))
     expected = raw.get("expected_version", "")
     if _grow(form, raw.get("action", "")):
-        return _editor(request, form, ref=stored.ref, bank=bank, version=stored.version)
+        return _editor(request, form, ref=ref, bank=bank, version=stored.version)
     item = _checked(form, lambda changes: svc.edited_item(repo, user, ref, changes, WHERE)[2])
     if item is None:
-        return _editor(request, form, ref=stored.ref, bank=bank, status_code=422,
+        return _editor(request, form, ref=ref, bank=bank, status_code=422,
                        version=stored.version)
     try:
         svc.edit_item(repo, user, ref, changes_of(form), where=WHERE,
@@ -177,12 +162,12 @@ def _save_edit(request: Request, ref: str, user: Any, raw: dict[str, Any]) -> Re
         form.errors.setdefault("", []).append(
             f"{exc.message}: someone saved this item while you edited it; reload to see "
             "their version")
-        return _editor(request, form, ref=stored.ref, bank=bank, status_code=409,
+        return _editor(request, form, ref=ref, bank=bank, status_code=409,
                        version=stored.version)
-    return RedirectResponse(item_url(stored.ref), status_code=303)
+    return RedirectResponse(item_url(ref), status_code=303)
 
 
-@router.post("/items/{ref}/preview", response_class=HTMLResponse)
+@router.post("/items/{ref:path}/preview", response_class=HTMLResponse)
 async def preview_edit(request: Request, ref: str, user: PageUser) -> Response:
     raw = _posted(await request.form())
     return await _run(_preview_edit, request, ref, user, raw)
@@ -202,7 +187,7 @@ def _preview(request: Request, form: ItemForm, item: Item | None) -> Response:
                   names=form.names())
 
 
-@router.get("/banks/{bank}/new", response_class=HTMLResponse)
+@router.get("/banks/{bank:path}/new", response_class=HTMLResponse)
 def new_page(request: Request, bank: str, user: PageUser,
              type: Annotated[str, Query(max_length=30)] = "single_choice",  # noqa: A002
              ) -> Response:
@@ -219,7 +204,7 @@ def _new_item(changes: dict[str, Any], item_id: str) -> Item:
     return parse_item(data)
 
 
-@router.post("/banks/{bank}/new", response_class=HTMLResponse)
+@router.post("/banks/{bank:path}/new", response_class=HTMLResponse)
 async def create(request: Request, bank: str, user: PageUser) -> Response:
     raw = _posted(await request.form())
     return await _run(_create, request, bank, user, raw)
@@ -249,10 +234,10 @@ def _create(request: Request, bank: str, user: Any, raw: dict[str, Any]) -> Resp
         else:
             form.errors.setdefault("", []).append(exc.message)
         return _editor(request, form, ref=None, bank=rec, status_code=422)
-    return RedirectResponse(item_url(stored.ref), status_code=303)
+    return RedirectResponse(item_url(f"{bank}:{stored.item_id}"), status_code=303)
 
 
-@router.post("/banks/{bank}/preview", response_class=HTMLResponse)
+@router.post("/banks/{bank:path}/preview", response_class=HTMLResponse)
 async def preview_new(request: Request, bank: str, user: PageUser) -> Response:
     raw = _posted(await request.form())
     return await _run(_preview_new, request, bank, user, raw)
@@ -275,19 +260,40 @@ def _preview_new(request: Request, bank: str, user: Any, raw: dict[str, Any]) ->
 # ---------------------------------------------------------------- delete, copy, move
 
 
-@router.post("/items/{ref}/delete")
+@router.post("/items/{ref:path}/delete")
 def delete(request: Request, ref: str, user: PageUser) -> Response:
     bank_name, _ = svc.split_ref(ref)
     svc.delete_item(_repo(request), user, ref)
-    return RedirectResponse(f"/banks/{quote(bank_name, safe='')}", status_code=303)
+    return RedirectResponse(f"/banks/{quote(bank_name, safe='/')}", status_code=303)
 
 
-@router.post("/items/{ref}/copy")
+@router.post("/items/{ref:path}/copy")
 def copy(request: Request, ref: str, user: PageUser,
-         target: Annotated[str, Form(max_length=200)],
+         target: Annotated[str, Form(max_length=301)],
          mode: Annotated[str, Form(pattern="^(copy|move)$")] = "copy") -> Response:
     stored = svc.copy_item(_repo(request), user, ref, target, move=mode == "move")
-    return RedirectResponse(item_url(stored.ref), status_code=303)
+    return RedirectResponse(item_url(f"{target}:{stored.item_id}"), status_code=303)
+
+
+# registered last: its path would also match the pages above
+@router.get("/items/{ref:path}", response_class=HTMLResponse)
+def item_page(request: Request, ref: str, user: PageUser) -> Response:
+    repo = _repo(request)
+    bank, stored = svc.item_for_read(repo, user, ref)
+    item = svc.item_of(stored)
+    versions = repo.versions(bank.id, stored.item_id)
+    writable = svc.may_write(repo, user, bank)
+    bank_ref = svc.name_for(repo, user, bank)
+    targets = [svc.name_for(repo, user, s.bank) for s in svc.bank_summaries(repo, user)
+               if s.bank.id != bank.id and svc.may_write(repo, user, s.bank)]
+    canonical = f"{bank_ref}:{stored.item_id}"
+    return render(request, "item.html.j2", ref=canonical, bank=bank, bank_ref=bank_ref,
+                  item=item,
+                  type_name=TYPE_NAMES.get(item.type, item.type), version=stored.version,
+                  student=student_view(item), instructor=instructor_view(item),
+                  versions=versions, writable=writable, targets=targets,
+                  item_url=item_url(canonical), updated=stored.updated)
+
 
 
 async def _run(fn: Any, *args: Any) -> Response:
