@@ -4,8 +4,8 @@ One row per user who has a password (an argon2id hash, never the password), dele
 user. A table of its own rather than a column of ``users``: users without a password (every
 user before this revision) have no row, and SQLite needs no rebuild of ``users``.
 
-Revision ID: 0007
-Revises: 0006
+Revision ID: 0008
+Revises: 0007
 Create Date: 2026-12-20
 """
 
@@ -16,8 +16,8 @@ from collections.abc import Sequence
 import sqlalchemy as sa
 from alembic import op
 
-revision: str = "0007"
-down_revision: str | None = "0006"
+revision: str = "0008"
+down_revision: str | None = "0007"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
