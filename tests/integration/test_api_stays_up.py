@@ -94,11 +94,11 @@ def _left_behind() -> list[Path]:
 
 def test_killed_import_and_export_workers_leave_no_temporary_files(
         api: Api, monkeypatch: pytest.MonkeyPatch) -> None:
-    import quizgen.api.routes.exports as exports
-    import quizgen.api.routes.imports as imports
+    import quizgen.jobs.kinds.export as exports
+    import quizgen.jobs.kinds.imports as imports
 
-    monkeypatch.setattr(imports, "_read", forever_with_a_temp_file)
-    monkeypatch.setattr(exports, "_write", forever_with_a_temp_file)
+    monkeypatch.setattr(imports, "read_import", forever_with_a_temp_file)
+    monkeypatch.setattr(exports, "write_export", forever_with_a_temp_file)
     api.settings.request_timeout_seconds = 1.5
     before = _left_behind()
     assert api.client.post("/v1/banks", json={"name": "mine", "title": "M"},
