@@ -40,7 +40,8 @@ from quizgen.papers.spec import PaperSpec
 Progress = Callable[[str], None]
 PARTS_DIR = ".parts"
 OUTPUT_FILES = ("print.pdf", "sheets.pdf", "students.csv", "manifest.json")
-FORMULA_MEMORY = 20_000  # formula layouts a copy-building process keeps in memory
+FORMULA_MEMORY = 5_000  # formula layouts a copy-building process keeps in memory
+VARIANT_MEMORY = 1_000  # generated variants it keeps in memory
 
 
 @dataclass
@@ -109,7 +110,12 @@ def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     layout = layout_copy(ctx.pid, spec.title, record)
     record = record.model_copy(update={"sheet_pages": len(layout.pages)})
     sheet_pdf = sheets_pdf([layout], title=f"Answer sheet \u2014 {spec.title}")
-    default_cache().trim(FORMULA_MEMORY)  # memory stays flat however large the class
+    # memory stays flat however large the class: new numbers on every paper make new
+    # formulas and variants, which are written to the disk caches instead of kept
+    default_cache().trim(FORMULA_MEMORY)
+    trim = getattr(ctx.generators, "trim", None)
+    if callable(trim):
+        trim(VARIANT_MEMORY)
     names = part_names(copy_id)
     _atomic_write(parts / names[0], paper_pdf)
     _atomic_write(parts / names[1], sheet_pdf)

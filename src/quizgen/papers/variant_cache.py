@@ -199,6 +199,13 @@ class CachedGenerators:
     def flush(self) -> None:
         self.store.flush()
 
+    def trim(self, max_items: int) -> None:
+        """Keep memory bounded in a long build (a class where every paper draws new
+        variants): past ``max_items`` variants in memory, write them out and start over."""
+        if len(self.memory) > max_items:
+            self.flush()
+            self.memory.clear()
+
 
 _DEFAULT: CachedGenerators | None = None
 

@@ -9,11 +9,10 @@ project's embedded fonts (text is drawn with ``drawString``, never parsed as mar
 from __future__ import annotations
 
 import io
+import itertools
 from collections.abc import Iterable
 
-from reportlab.graphics import renderPDF
 from reportlab.graphics.barcode.qr import QrCodeWidget
-from reportlab.graphics.shapes import Drawing
 from reportlab.lib.pagesizes import A4
 from reportlab.pdfbase.pdfmetrics import stringWidth
 from reportlab.pdfgen.canvas import Canvas
@@ -75,14 +74,28 @@ def _draw_fiducial(c: Canvas, f: Fiducial) -> None:
     c.setFillGray(0)
 
 
+QR_QUIET = 2  # modules of white border inside the QR box
+
+
 def _draw_qr(c: Canvas, q: QrBox) -> None:
-    widget = QrCodeWidget(q.payload, barLevel="Q", barBorder=2)
-    x0, y0, x1, y1 = widget.getBounds()
-    w, h = x1 - x0, y1 - y0
-    d = Drawing(q.size, q.size, transform=[q.size / w, 0, 0, q.size / h, -x0 * q.size / w,
-                                           -y0 * q.size / h])
-    d.add(widget)
-    renderPDF.draw(d, c, q.x, q.y)
+    """The QR code filling its box (a quiet zone of :data:`QR_QUIET` modules inside), each
+    run of dark modules in a row one rectangle of a single path: encoded once and drawn in
+    one operation (a drawing of one shape per module took a third of a sheet's time)."""
+    widget = QrCodeWidget(q.payload, barLevel="Q", barBorder=QR_QUIET)
+    widget.qr.make()
+    n = widget.qr.getModuleCount()
+    cell = q.size / (n + 2 * QR_QUIET)
+    path = c.beginPath()
+    for r, row in enumerate(widget.qr.modules):
+        col = 0
+        for dark, run in itertools.groupby(bool(m) for m in row):
+            count = len(list(run))
+            if dark:
+                path.rect(q.x + (col + QR_QUIET) * cell, q.y + q.size - (r + QR_QUIET + 1) * cell,
+                          count * cell, cell)
+            col += count
+    c.setFillGray(0)
+    c.drawPath(path, stroke=0, fill=1)
 
 
 def draw_page(c: Canvas, page: SheetPage) -> None:
