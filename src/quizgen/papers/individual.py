@@ -40,7 +40,7 @@ from quizgen.papers.spec import PaperSpec
 Progress = Callable[[str], None]
 PARTS_DIR = ".parts"
 OUTPUT_FILES = ("print.pdf", "sheets.pdf", "students.csv", "manifest.json")
-FORMULA_MEMORY = 5_000  # formula layouts a copy-building process keeps in memory
+RELEASE_EVERY = 25  # copies a process builds between emptying its layout caches
 VARIANT_MEMORY = 1_000  # generated variants it keeps in memory
 
 
@@ -63,6 +63,7 @@ class _Context:
     bank_of: dict[str, str]
     asset_roots: Mapping[str, Path] | None
     pid: str
+    built: int = 0
 
 
 def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
@@ -91,7 +92,7 @@ def part_names(copy_id: str) -> tuple[str, str, str]:
 
 def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     from quizgen.render import pdf
-    from quizgen.render.formula_cache import default_cache
+    from quizgen.render.caches import release_layout_caches
     from quizgen.render.pdf_join import page_count
     from quizgen.sheets.layout import layout_copy
     from quizgen.sheets.pdf import sheets_pdf
@@ -111,8 +112,10 @@ def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     record = record.model_copy(update={"sheet_pages": len(layout.pages)})
     sheet_pdf = sheets_pdf([layout], title=f"Answer sheet \u2014 {spec.title}")
     # memory stays flat however large the class: new numbers on every paper make new
-    # formulas and variants, which are written to the disk caches instead of kept
-    default_cache().trim(FORMULA_MEMORY)
+    # formulas, texts and variants, which are written to the disk caches instead of kept
+    ctx.built += 1
+    if ctx.built % RELEASE_EVERY == 0:
+        release_layout_caches()
     trim = getattr(ctx.generators, "trim", None)
     if callable(trim):
         trim(VARIANT_MEMORY)

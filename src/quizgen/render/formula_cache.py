@@ -231,14 +231,6 @@ class FormulaCache:
             self._orders.clear()
             self._scaled.clear()
 
-    def trim(self, max_entries: int) -> None:
-        """Keep memory bounded in a long build: past ``max_entries`` layouts in memory, write
-        the new ones to disk and start the memory over (a new class's numbers make new
-        formulas on every paper; the shared ones come back from disk)."""
-        if len(self._memory) + len(self._scaled) > max_entries:
-            self.flush()
-            self.clear_memory()
-
     def missing(self, texs: list[str]) -> list[str]:
         """What a cold cache must lay out for ``texs`` (distinct, in order).
 
