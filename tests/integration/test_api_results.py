@@ -192,3 +192,33 @@ def test_scanned_images_go_through_the_scanner(api: Api) -> None:
                           files=[("files", ("notes.txt", b"hello", "text/plain"))])
     assert bad.status_code == 422
     assert json.loads(bad.text)["status"] == 422
+
+
+def test_a_paper_built_with_an_inline_roster_is_marked(api: Api) -> None:
+    """The whole loop through the API: build for a class, upload responses, read marks."""
+    c, alice = api.client, api.h("alice")
+    spec = c.get("/v1/papers/example", headers=alice).json()
+    spec.update(sets=1, roster=[{"id": "R-1", "name": "Rosa Parks"},
+                                {"id": "R-2", "name": "Ravi Shankar"}])
+    made = c.post("/v1/papers", json=spec, headers=alice)
+    assert made.status_code == 201, made.text
+    paper = made.json()
+    manifest = ExamManifest.model_validate(paper["manifest"])
+    copies = []
+    for c_ in manifest.copies:  # R-1 answers every key, R-2 the first option everywhere
+        qs = []
+        for q in c_.questions:
+            best = max(q.options, key=lambda o: o.fraction) if c_.student_id == "R-1" \
+                else q.options[0]
+            qs.append(QuestionResponse(number=q.number, status="read", labels=(best.label,)))
+        copies.append(CopyResponses(copy_id=c_.copy_id, questions=tuple(qs)))
+    rs = ResponseSet(paper_id=manifest.paper_id, copies=tuple(copies))
+    r = c.post(f"/v1/papers/{paper['id']}/scans", headers=alice,
+               files={"files": ("responses.json", rs.model_dump_json().encode(), "text/plain")})
+    assert r.status_code == 201, r.text
+    got = c.get(f"/v1/papers/{paper['id']}/results", headers=alice).json()
+    totals = {x["student_id"]: x["total"] for x in got["results"]}
+    assert totals["R-1"] == pytest.approx(sum(q.marks for q in manifest.copies[0].questions))
+    want = sum(q.marks if q.options[0].fraction == 100 else -q.penalty
+               for q in manifest.copies[1].questions)
+    assert totals["R-2"] == pytest.approx(want)
