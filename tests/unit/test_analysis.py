@@ -288,3 +288,46 @@ def test_cli_analyse_json_and_report(tmp_path: Path,
     assert "4101" in res2.stdout and "alpha" in res2.stdout
     res3 = CliRunner().invoke(app, ["analyse", str(tmp_path / "responses.json")])
     assert res3.exit_code == 1 and "needs the paper's manifest" in res3.stderr
+
+
+def test_lms_report_with_the_manifest_gets_option_ids_and_misconceptions(
+        sitting: tuple[ExamManifest, ResponseSet]) -> None:
+    """A Canvas report of the exported copy: choices matched to options by their text."""
+    import io as _io
+
+    manifest, _ = sitting
+    copy = manifest.copies[0]
+    singles = [q for q in copy.questions if q.kind == "single" and len(q.options) == 4]
+    # the LMS quiz holds the copy's questions in order; the test writes only single-answer ones
+    head = ["name", "id", "sis_id", "section", "section_id", "section_sis_id", "submitted",
+            "attempt"]
+    for k, q in enumerate(copy.questions):
+        head += [f"{700 + k}: {q.stem or ''}", f"{q.marks:.1f}"]
+    head += ["n correct", "n incorrect", "score"]
+    rng = np.random.default_rng(9)
+    rows, chosen = [], []
+    for s in range(30):
+        row = [f"S {s}", str(s), f"SIS{s}", "L1", "1", "L1", "2026-03-03", "1"]
+        picks = {}
+        for q in copy.questions:
+            if q in singles:
+                o = q.options[int(rng.integers(4))]
+                picks[q.number] = o
+                row += [f"<p>{o.text}</p>",
+                        f"{q.marks * o.fraction / 100 if o.fraction > 0 else 0.0:.1f}"]
+            else:
+                row += ["", "0.0"]
+        rows.append(row + ["", "", ""])
+        chosen.append(picks)
+    buf = _io.StringIO()
+    csv.writer(buf).writerows([head, *rows])
+    report = parse_lms_report(buf.getvalue(), "canvas.csv")
+    a = analyse(from_lms(report, manifest))
+    for q in singles:
+        u = a.units[q.number - 1]
+        assert u.item_id == q.item_id
+        for o, st_ in zip(q.options, u.options, strict=True):
+            assert st_.option_id == o.option_id and st_.misconception == o.misconception
+            assert st_.chosen == sum(p[q.number].option_id == o.option_id for p in chosen)
+        right = [p[q.number].fraction > 0 for p in chosen]
+        assert u.facility == pytest.approx(np.mean(right))

@@ -43,10 +43,14 @@ def _number(cell: str) -> float | None:
 
 
 def detect(text: str) -> str | None:
-    head = text.lstrip("\ufeff").split("\n", 1)[0]
+    """The report's kind, by its header record (question texts in it may span lines)."""
+    try:
+        head = [h.strip() for h in next(csv.reader(io.StringIO(text.lstrip("\ufeff"))), [])]
+    except csv.Error:
+        return None
     if "n correct" in head and "section_id" in head:
         return "canvas-student-analysis"
-    if re.search(r"\bResponse 1\b", head) and "State" in head:
+    if "Response 1" in head and "State" in head:
         return "moodle-responses"
     return None
 
