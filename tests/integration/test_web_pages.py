@@ -246,6 +246,27 @@ def test_student_view_has_no_key_feedback_or_solution(site: Any) -> None:
     assert "half-factor" in full and "Energy is conserved" in full and "<math" in full
 
 
+def test_item_page_shows_recorded_statistics(site: Any) -> None:
+    from datetime import datetime
+
+    from quizgen.bank.statistics import StatRecord, store_for
+
+    _, repo, _ = site
+    c = client(site, "alice")
+    assert "Statistics" not in c.get("/items/alice-private:drafts-energy").text
+    store = store_for(repo)
+    store.rows["adm-1"] = [StatRecord(  # type: ignore[attr-defined]
+        administration_id="adm-1", paper_id="p1", title="Mid-term 2026", n=118,
+        created=datetime(2026, 11, 3), subject="drafts-energy", bank="alice-private",
+        content_hash=None, facility=0.4237, point_biserial=0.31, discrimination_27=0.45,
+        flagged=True, flags=("unchosen-distractor",))]
+    page = c.get("/items/alice-private:drafts-energy").text
+    row = page.split('id="stats-heading"', 1)[1]
+    assert "Mid-term 2026" in row and ">118<" in row and ">0.42<" in row and ">0.31<" in row
+    assert "unchosen-distractor" in row
+    assert "Mid-term" not in c.get("/items/alice-private:drafts-energy/student").text
+
+
 def test_edit_saves_a_new_version_with_a_diff(site: Any) -> None:
     c = client(site, "alice")
     url = "/items/alice-private:drafts-energy"

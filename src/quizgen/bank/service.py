@@ -400,6 +400,14 @@ def item_for_read(repo: Repository, p: Principal, ref: str) -> tuple[BankRec, St
     return bank, stored
 
 
+def item_statistics(repo: Repository, bank: BankRec, stored: StoredItem) -> list[Any]:
+    """Every recorded administration of an item (newest first): ``StatRecord`` rows of
+    :mod:`quizgen.bank.statistics`; they belong to the item's versions, never change it."""
+    from quizgen.bank.statistics import store_for
+
+    return list(store_for(repo).for_item(stored.item_id, bank.name))
+
+
 def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: str = "",
                  topic: str = "", tags: Sequence[str] = (), type: str = "",  # noqa: A002
                  difficulty: int | None = None, bloom: str = "", limit: int = 20,

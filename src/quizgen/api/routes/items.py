@@ -60,11 +60,9 @@ def get_item(ref: str, repo: Repo, caller: Caller) -> Response:
     (newest first; they belong to the item's versions, never change it)."""
     import json
 
-    from quizgen.bank.statistics import store_for
-
     bank, stored = svc.item_for_read(repo, caller, ref)
     response = item_response(stored)
-    records = store_for(repo).for_item(stored.item_id, bank.name)
+    records = svc.item_statistics(repo, bank, stored)
     if records:
         extra = json.dumps([r.public() for r in records], ensure_ascii=False).encode()
         body = bytes(response.body)

@@ -292,7 +292,8 @@ def item_page(request: Request, ref: str, user: PageUser) -> Response:
                   type_name=TYPE_NAMES.get(item.type, item.type), version=stored.version,
                   student=student_view(item), instructor=instructor_view(item),
                   versions=versions, writable=writable, targets=targets,
-                  item_url=item_url(canonical), updated=stored.updated)
+                  item_url=item_url(canonical), updated=stored.updated,
+                  statistics=svc.item_statistics(repo, bank, stored))
 
 
 
