@@ -176,7 +176,8 @@ def test_scanned_images_go_through_the_scanner(api: Api) -> None:
     m = sample_manifest(2)
     pid = _paper(api, m)
     c = m.copies[0]
-    sheet = fill_page(layout_copy(m.paper_id, m.title, c), 1, 150, np.random.default_rng(4))
+    sheet = fill_page(layout_copy(m.paper_id, m.title, c), 1, 150, np.random.default_rng(4),
+                      unclear_rate=0.2)
     png = cv2.imencode(".png", sheet.image)[1].tobytes()
     r = api.client.post(f"/v1/papers/{pid}/scans", headers=api.h("alice"),
                         files=[("files", ("sheet-1.png", png, "image/png"))])
@@ -188,6 +189,16 @@ def test_scanned_images_go_through_the_scanner(api: Api) -> None:
     status = {x["copy_id"]: x["status"] for x in got["results"]}
     assert status[c.copy_id] in ("complete", "provisional") and status[m.copies[1].copy_id] == \
         "absent"
+    # every review row with an image serves it; nobody else sees it
+    with_crop = [x for x in body["review"] if x.get("crop")]
+    assert with_crop
+    for x in with_crop:
+        img = api.client.get(f"/v1/papers/{pid}/review/{x['crop']}", headers=api.h("alice"))
+        assert img.status_code == 200 and img.content[:8] == b"\x89PNG\r\n\x1a\n"
+        assert api.client.get(f"/v1/papers/{pid}/review/{x['crop']}",
+                              headers=api.h("vic")).status_code == 404
+    assert api.client.get(f"/v1/papers/{pid}/review/crops/none.png",
+                          headers=api.h("alice")).status_code == 404
     bad = api.client.post(f"/v1/papers/{pid}/scans", headers=api.h("alice"),
                           files=[("files", ("notes.txt", b"hello", "text/plain"))])
     assert bad.status_code == 422

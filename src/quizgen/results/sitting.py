@@ -55,11 +55,37 @@ def load(repo: Repository, paper: DocRec, manifest: ExamManifest) -> Sitting:
                    list(b.get("scans", [])))
 
 
-def save(repo: Repository, paper: DocRec, sitting: Sitting) -> None:
+MAX_CROPS = 2_000
+
+
+def save(repo: Repository, paper: DocRec, sitting: Sitting,
+         crops: dict[str, bytes] | None = None) -> None:
+    """Write the sitting; the review crops of open rows are kept, new ones added."""
+    from quizgen.bank.repository import FileRec
+
     old = repo.doc_by_name(KIND, paper.id)
+    wanted = {str(r.get("crop")) for r in sitting.review if r.get("crop")}
+    files: dict[str, bytes] = {}
+    if old is not None:
+        for name in repo.doc_file_names(old.id):
+            f = repo.doc_file(old.id, name) if name in wanted else None
+            if f is not None:
+                files[name] = f.content
+    for name, data in (crops or {}).items():
+        if name in wanted:
+            files[name] = data
     if old is not None:
         repo.delete_doc(KIND, old.id)
-    repo.add_doc(KIND, paper.owner_id, paper.id, sitting.body())
+    recs = [FileRec(n, "image/png", c) for n, c in sorted(files.items())[:MAX_CROPS]]
+    repo.add_doc(KIND, paper.owner_id, paper.id, sitting.body(), files=recs)
+
+
+def crop(repo: Repository, paper: DocRec, name: str) -> bytes:
+    doc = repo.doc_by_name(KIND, paper.id)
+    f = repo.doc_file(doc.id, name) if doc is not None else None
+    if f is None:
+        raise NotFoundError(f"paper {paper.id} has no review image {name!r}")
+    return f.content
 
 
 def merge(base: ResponseSet, new: ResponseSet) -> ResponseSet:
@@ -154,5 +180,5 @@ def student_view(manifest: ExamManifest, report: MarkingReport, copy_id: str,
     }
 
 
-__all__ = ["KIND", "RESULT_KIND", "Sitting", "exam_manifest", "load", "marking", "merge",
+__all__ = ["KIND", "RESULT_KIND", "Sitting", "crop", "exam_manifest", "load", "marking", "merge",
            "review_rows", "save", "settle_rows", "student_view"]

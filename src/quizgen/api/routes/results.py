@@ -82,7 +82,14 @@ def _scan_files(manifest_json: str, uploads: list[tuple[str, bytes]], out: str) 
         p.write_bytes(data)
         paths.append(p)
     report = scan_batch(paths, root / "manifest.json", root / "scan")
+    crops: dict[str, bytes] = {}
+    for r in report.review[:2_000]:
+        crop_path = root / "scan" / r.crop if r.crop else None
+        if (crop_path is not None and crop_path.is_file()
+                and crop_path.resolve().is_relative_to(root.resolve())):
+            crops[r.crop] = crop_path.read_bytes()
     return {"report": report.summary(), "review": [asdict(r) for r in report.review],
+            "crops": crops,
             "responses": (root / "scan" / "responses.json").read_text(encoding="utf-8")}
 
 
@@ -124,6 +131,7 @@ def upload_scans(
         else:
             raise ValidationError(f"{name}: upload PDF, PNG or JPEG scans or a responses.json")
     review: list[dict[str, Any]] = []
+    crops: dict[str, bytes] = {}
     if images:
         with tempfile.TemporaryDirectory(prefix="scan-", dir=work_dir(cfg)) as tmp:
             got = run_stoppable(cfg.request_timeout_seconds, _scan_files,
@@ -131,13 +139,14 @@ def upload_scans(
                                 memory_mb=cfg.worker_memory_mb)
         sitting.responses = st.merge(sitting.responses,
                                      ResponseSet.model_validate_json(got["responses"]))
-        review = [{k: v for k, v in r.items() if k != "crop"} for r in got["review"]]
+        review = list(got["review"])
+        crops = dict(got["crops"])
         reports.append({"kind": "scans", **got["report"]})
     scanned = {(str(r["copy"]), str(r["question"])) for r in review}
     sitting.review = [r for r in sitting.review
                       if (str(r.get("copy")), str(r.get("question"))) not in scanned] + review
     sitting.scans = (sitting.scans + reports)[-100:]
-    st.save(repo, paper, sitting)
+    st.save(repo, paper, sitting, crops)
     report = st.marking(manifest, sitting)
     return {"paper_id": paper.id, "uploads": reports,
             "copies": len(sitting.responses.copies),
@@ -146,11 +155,21 @@ def upload_scans(
 
 @router.get("/{paper_id}/review")
 def open_review(paper_id: str, repo: Repo, user: User) -> dict[str, Any]:
-    """Answers still to settle before the marks are final."""
+    """Answers still to settle before the marks are final; a row's ``crop`` is served at
+    ``/v1/papers/{id}/review/{crop}``."""
     paper = _paper(repo, user, paper_id)
     manifest = st.exam_manifest(paper)
     sitting = st.load(repo, paper, manifest)
     return {"review": st.review_rows(st.marking(manifest, sitting), sitting)}
+
+
+@router.get("/{paper_id}/review/{name:path}", response_class=Response,
+            responses={200: {"content": {"image/png": {}}}})
+def review_crop(paper_id: str, name: str, repo: Repo, user: User) -> Response:
+    """The cropped image of a review row (its ``crop``, e.g. ``crops/COPY/p1-q7.png``)."""
+    paper = _paper(repo, user, paper_id)
+    return Response(st.crop(repo, paper, name), media_type="image/png",
+                    headers={"Cache-Control": "private, no-store"})
 
 
 @router.post("/{paper_id}/review")
