@@ -118,7 +118,19 @@ def _accent_on_digit(tex: str) -> bool:
 
 
 def plan(tex: str) -> SlotPlan | None:
-    """The shared layouts ``tex`` can be made from, or None to lay it out as itself."""
+    """The shared layouts ``tex`` can be made from, or None to lay it out as itself.
+
+    Memoised for formulas of ordinary length: a paper build plans each formula when it
+    pre-warms the formula cache and again when it typesets it."""
+    if len(tex) > _MEMO_MAX_CHARS:
+        return _plan(tex)
+    return _plan_memo(tex)
+
+
+_MEMO_MAX_CHARS = 1000
+
+
+def _plan(tex: str) -> SlotPlan | None:
     if not _DIGIT.search(tex) or _accent_on_digit(tex):
         return None
     metrics = digit_metrics()
@@ -157,6 +169,9 @@ def plan(tex: str) -> SlotPlan | None:
     it = iter(chars)
     stand_in = re.sub("\x00", lambda _m: next(it), marked)
     return SlotPlan(stand_in, _DIGIT.sub("0", tex), "".join(_DIGIT.findall(tex)), spelled)
+
+
+_plan_memo = lru_cache(maxsize=8192)(_plan)
 
 
 class _NoStandIn(Exception):

@@ -346,9 +346,22 @@ def inline_style(tex: str) -> str:
 
 def split_lines(tex: str) -> list[str]:
     """Display math with ``\\\\`` line breaks (aligned environments) → one formula per line."""
+    if len(tex) > _MEMO_MAX_CHARS:
+        return list(_split_lines(tex))
+    return list(_split_lines_memo(tex))
+
+
+_MEMO_MAX_CHARS = 1000  # longer formulas are rare: not worth the memory of a cache entry
+
+
+def _split_lines(tex: str) -> tuple[str, ...]:
     norm = normalise(tex)
     parts = [p.strip() for p in re.split(r"\\\\(?:\[[^\]]*\])?", norm)]
-    return [p for p in parts if p]
+    return tuple(p for p in parts if p)
+
+
+# A paper build asks for every formula's lines twice (pre-warming the cache, then typesetting)
+_split_lines_memo = lru_cache(maxsize=8192)(_split_lines)
 
 
 # --- layout ---------------------------------------------------------------------------------
