@@ -95,6 +95,23 @@ def test_a_bare_name_several_banks_fit_is_a_409_listing_what_the_caller_may_see(
                           headers=api.h("vic")).json()["owner"] == "vic"
 
 
+def test_an_import_lands_in_the_bank_its_name_resolved_to(api: Api) -> None:
+    """``alice/x`` for vic, who has an ``x`` of his own: the import job stores into
+    alice's bank, not into the one a bare ``x`` means for vic."""
+    assert make(api, "alice", "x").status_code == 201
+    assert make(api, "vic", "x").status_code == 201
+    assert api.client.post("/v1/banks/x/shares", json={"user": "vic", "role": "editor"},
+                           headers=api.h("alice")).status_code == 201
+    aiken = b"Which?\nA. a\nB. b\nANSWER: A\n"
+    r = api.client.post("/v1/imports", data={"format": "aiken", "bank": "alice/x"},
+                        files={"file": ("q.txt", io.BytesIO(aiken))}, headers=api.h("vic"))
+    assert r.status_code == 201, r.text
+    assert r.json()["added"] == 1
+    owners = {b["owner"]: b["items"] for b in api.client.get(
+        "/v1/banks", headers=api.h("admin")).json()["banks"] if b["name"] == "x"}
+    assert owners == {"alice": 1, "vic": 0}
+
+
 def _requests(name: str) -> list[tuple[str, str, dict[str, Any]]]:
     """Every route that takes a bank name, as (method, path, httpx arguments)."""
     paper = {"title": "T", "sections": [{"bank": name, "count": 1}]}

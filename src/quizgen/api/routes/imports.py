@@ -59,7 +59,9 @@ def create_import(
             raise LimitExceeded(f"archives are limited to {cfg.max_upload_members} members")
     name = (file.filename or "upload").replace("\\", "/").rsplit("/", 1)[-1][:200] or "upload"
     job = jobs.submit(import_job.KIND, svc.require_user(user), {
-        "format": importer.name, "bank": target.name, "upload": jobs.ctx.files.put(data),
+        # the bank as resolved now, by the name only it has (the job resolves it again)
+        "format": importer.name, "bank": svc.qualified_name(repo, target),
+        "upload": jobs.ctx.files.put(data),
         "name": name, "cap": cfg.max_import_items,
     })
     return answer(jobs, job, prefer, cfg.job_wait_seconds, lambda done: _public(
