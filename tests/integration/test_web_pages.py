@@ -381,6 +381,28 @@ def test_copy_move_and_soft_delete(site: Any) -> None:
     assert "drafts-spring" not in c.get("/banks/alice-two").text
 
 
+def test_the_api_copies_and_moves_by_the_same_rule(site: Any) -> None:
+    c = TestClient(site[0])
+    alice = {"Authorization": "Bearer " + site[2]["alice"]}
+    bob = {"Authorization": "Bearer " + site[2]["bob"]}
+    r = c.post("/v1/items/alice-private:drafts-spring/copy", json={"bank": "alice-two"},
+               headers=alice)
+    assert r.status_code == 201 and r.json()["ref"] == "alice-two:drafts-spring"
+    again = c.post("/v1/items/alice-private:drafts-spring/copy", json={"bank": "alice-two"},
+                   headers=alice)
+    assert again.status_code == 409
+    same = c.post("/v1/items/alice-private:drafts-energy/copy",
+                  json={"bank": "alice-private"}, headers=alice)
+    assert same.status_code == 422
+    hidden = c.post("/v1/items/alice-private:drafts-energy/copy", json={"bank": "alice-two"},
+                    headers=bob)
+    assert hidden.status_code == 404
+    moved = c.post("/v1/items/alice-private:drafts-energy/copy",
+                   json={"bank": "alice-two", "move": True}, headers=alice)
+    assert moved.status_code == 201
+    assert c.get("/v1/items/alice-private:drafts-energy", headers=alice).status_code == 404
+
+
 def test_bob_cannot_edit_a_bank_he_may_only_read(site: Any) -> None:
     _, repo, _ = site
     alice = repo.user_by_name("alice")

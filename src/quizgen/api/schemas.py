@@ -111,6 +111,13 @@ class ItemPatch(_In):
     expected_version: int | None = Field(default=None, ge=1, description="Optimistic lock.")
 
 
+class ItemCopy(_In):
+    """Where to copy an item to; ``move`` also deletes it from its bank (a soft delete)."""
+
+    bank: str = Field(min_length=1, max_length=301, description="Target bank (NAME or OWNER/NAME).")
+    move: bool = False
+
+
 class VersionPublic(_Out):
     version: int
     content_hash: str

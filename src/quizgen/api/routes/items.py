@@ -9,7 +9,14 @@ from starlette.concurrency import run_in_threadpool
 
 from quizgen.api.deps import Caller, Repo, User
 from quizgen.api.routes._render import item_response, page_response
-from quizgen.api.schemas import ItemPage, ItemPatch, ItemPublic, VersionList, VersionPublic
+from quizgen.api.schemas import (
+    ItemCopy,
+    ItemPage,
+    ItemPatch,
+    ItemPublic,
+    VersionList,
+    VersionPublic,
+)
 from quizgen.bank import service as svc
 from quizgen.bank.repository import MAX_PAGE
 from quizgen.domain.items import Bloom, ItemType
@@ -42,6 +49,13 @@ async def search_items(
     # In a worker thread even for SQLite: sqlite3 releases the GIL while a query runs, and
     # measured with wrk this beats running the read on the event loop.
     return await run_in_threadpool(run)
+
+
+@router.post("/{ref:path}/copy", response_model=ItemPublic, status_code=201)
+def copy_item(ref: str, body: ItemCopy, repo: Repo, caller: User) -> Response:
+    """Copy an item into another bank you may change, under the same id (``move``: and
+    delete it here); the target bank having that id already is a 409."""
+    return item_response(svc.copy_item(repo, caller, ref, body.bank, move=body.move), 201)
 
 
 @router.get("/{ref:path}/versions", response_model=VersionList)
