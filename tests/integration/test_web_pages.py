@@ -441,6 +441,30 @@ def test_banks_of_the_same_name_are_linked_by_owner(site: Any) -> None:
     assert 'href="/items/bob/alice-two:bobs-item"' in found
 
 
+def test_a_generated_item_shows_its_figure_inline_and_keeps_its_seed_from_students(
+        site: Any) -> None:
+    from quizgen.generators.registry import generate_variants
+
+    _, repo, _ = site
+    alice = repo.user_by_name("alice")
+    assert alice is not None
+    item = generate_variants("atwood.acceleration", seed=7, count=1)[0]
+    assert item.figure is not None and item.variant is not None
+    stored = svc.add_item(repo, svc.Principal.of(alice), "alice-two", item)
+    c = client(site, "alice")
+    full = c.get(f"/items/alice-two:{stored.item_id}").text
+    student = c.get(f"/items/alice-two:{stored.item_id}/student").text
+    for page in (full, student):
+        assert "<svg" in page
+        assert not re.search(r"\sstyle=", page)  # the policy allows no inline style
+        assert not re.search(r"<script(?![^>]*nonce=)", page)
+    assert f"seed {item.variant.seed}" in full and "atwood.acceleration" in full
+    shown = student.split('class="student"', 1)[1]
+    assert "seed" not in shown and "atwood.acceleration" not in shown
+    assert not any(o.misconception and o.misconception in shown
+                   for o in getattr(item, "options", []))
+
+
 def test_item_text_is_escaped(site: Any) -> None:
     _, repo, _ = site
     alice = repo.user_by_name("alice")
