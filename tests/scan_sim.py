@@ -98,7 +98,7 @@ def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, ki
         else:  # an erasure's remains: grey, blotchy, with holes
             holes = (rng.uniform(0, 1, (size // 4 + 1, size // 4 + 1)) > 0.3).astype(np.float32)
             holes = cv2.resize(holes, (size, size), interpolation=cv2.INTER_LINEAR)
-            d = pen * rng.uniform(0.45, 0.6) * tex * holes
+            d = pen * rng.uniform(0.3, 0.45) * tex * holes
         _ink(img, mask, x0, y0, d)
         return
     width = max(1, int(round(rng.uniform(1.0, 1.6) * s)))

@@ -61,6 +61,36 @@ def decode_image(data: bytes) -> Gray | None:
     return None if img is None else to_gray(img)
 
 
+_REDUCED = ((8, cv2.IMREAD_REDUCED_GRAYSCALE_8), (4, cv2.IMREAD_REDUCED_GRAYSCALE_4),
+            (2, cv2.IMREAD_REDUCED_GRAYSCALE_2))
+
+
+def _pdf_page(pdfium: Any, page: Any, dpi: float) -> Gray:
+    """A PDF page as grey pixels at about ``dpi``. A scanner's page is one JPEG: it is decoded
+    directly (at 1/2, 1/4 or 1/8 size when the scan is that much finer than ``dpi``, which
+    JPEG decodes cheaply); any other page is rendered by PDFium."""
+    objs = list(page.get_objects(max_depth=1))
+    if len(objs) == 1 and objs[0].type == pdfium.raw.FPDF_PAGEOBJ_IMAGE:
+        img = objs[0]
+        try:
+            jpeg = img.get_filters() == ["DCTDecode"]
+        except pdfium.PdfiumError:
+            jpeg = False
+        if jpeg:
+            px_w, px_h = img.get_px_size()
+            inches = max(page.get_width(), page.get_height()) / 72.0
+            native = max(px_w, px_h) / inches if inches else dpi
+            flag = next((f for k, f in _REDUCED if native >= k * dpi * 0.95),
+                        cv2.IMREAD_GRAYSCALE)
+            data = np.frombuffer(bytes(img.get_data(decode_simple=False)), np.uint8)
+            arr = cv2.imdecode(data, flag)
+            if arr is not None:
+                return cast(Gray, arr)
+    # PDFium renders colour faster than grey; the darkest channel is taken as for images
+    bitmap = page.render(scale=dpi / 72.0)
+    return to_gray(np.ascontiguousarray(bitmap.to_numpy()))
+
+
 def page_count(path: Path) -> int:
     if path.suffix.lower() == ".pdf":
         import pypdfium2 as pdfium
@@ -87,9 +117,7 @@ def pages(path: Path, *, dpi: float = DEFAULT_DPI) -> Iterator[PageImage]:
         try:
             for k in range(len(doc)):
                 try:
-                    bitmap = doc[k].render(scale=dpi / 72.0, grayscale=True)
-                    arr = bitmap.to_numpy()
-                    yield PageImage(name, k, to_gray(np.ascontiguousarray(arr)))
+                    yield PageImage(name, k, _pdf_page(pdfium, doc[k], dpi))
                 except pdfium.PdfiumError as exc:
                     yield PageImage(name, k, None, f"page cannot be rasterised ({exc})")
         finally:
