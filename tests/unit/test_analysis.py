@@ -331,3 +331,22 @@ def test_lms_report_with_the_manifest_gets_option_ids_and_misconceptions(
             assert st_.chosen == sum(p[q.number].option_id == o.option_id for p in chosen)
         right = [p[q.number].fraction > 0 for p in chosen]
         assert u.facility == pytest.approx(np.mean(right))
+
+
+def test_report_shows_hostile_labels_as_text() -> None:
+    """Option texts from an LMS file are data: no HTML, and no mathtext in the plots."""
+    from quizgen.results.analysis_report import analysis_html
+
+    opts = (OptionInfo("a", "<script>x()</script>", False, "$\\frac{"),
+            OptionInfo("b", "$x^{$", True))
+    unit = UnitInfo(key="q$1<b>", item_id=None, generator=None, kind="single", max_marks=1.0,
+                    options=opts, label="q$1<b>")
+    n = 12
+    scores = np.array([[0.0] if i % 3 else [1.0] for i in range(n)])
+    choices: list[list[tuple[str, ...] | None]] = [[("b",) if s[0] else ("a",)] for s in scores]
+    a = analyse(Responses(students=[str(i) for i in range(n)], units=[unit], scores=scores,
+                          totals=scores[:, 0] + np.arange(n) / 10, choices=choices))
+    assert a.units[0].flags  # the wrong option beats the key: its bars are drawn
+    page = analysis_html(a, "<i>T</i> $x$")
+    assert "<script>" not in page and "&lt;script&gt;" in page and "<i>T</i>" not in page
+    assert page.count("<svg") == 3

@@ -25,6 +25,13 @@ def _svg(fig: object) -> str:
     return text[text.index("<svg"):]
 
 
+def _mpl(text: str, limit: int = 40) -> str:
+    """Text for a plot, shown as written: matplotlib would read ``$…$`` as mathtext."""
+    t = " ".join(text.split())
+    t = t if len(t) <= limit else t[: limit - 1] + "…"
+    return t.replace("$", r"\$")
+
+
 def _plots(analysis: Analysis) -> dict[str, str]:
     import matplotlib
 
@@ -49,7 +56,7 @@ def _plots(analysis: Analysis) -> dict[str, str]:
                    c=["tab:red" if p[2].flags else "tab:blue" for p in pts])
         for f, r, u in pts:
             if u.flags:
-                ax.annotate(u.label or u.key, (f, r), fontsize=7)
+                ax.annotate(_mpl(u.label or u.key), (f, r), fontsize=7)
         ax.axhline(0, color="grey", linewidth=0.8)
         ax.set_xlabel("facility p")
         ax.set_ylabel("corrected point-biserial")
@@ -59,12 +66,12 @@ def _plots(analysis: Analysis) -> dict[str, str]:
         if not u.options:
             continue
         fig, ax = plt.subplots(figsize=(5, 2.6))
-        labels = [o.label + (" *" if o.correct else "") for o in u.options]
+        labels = [_mpl(o.label, 20) + (" *" if o.correct else "") for o in u.options]
         ax.bar(labels, [o.rate for o in u.options],
                color=["tab:green" if o.correct else "tab:grey" for o in u.options])
         ax.set_ylim(0, 1)
         ax.set_ylabel("share choosing")
-        ax.set_title(f"{u.label or u.key} (* key)", fontsize=9)
+        ax.set_title(f"{_mpl(u.label or u.key)} (* key)", fontsize=9)
         ax.tick_params(axis="x", labelsize=7)
         out[f"options:{u.key}"] = _svg(fig)
     return out
