@@ -185,7 +185,11 @@ def _measured_ok(item: Item, sec: Section, stats: Mapping[str, MeasuredItem]) ->
     return True
 
 
-def _matches(item: Item, sec: Section) -> bool:
+def matches_section(item: Item, sec: Section,
+                    stats: Mapping[str, MeasuredItem] | None = None) -> bool:
+    """Whether a bank section's filters (topic prefix, tags, difficulty, Bloom, type, and the
+    measured facility and flags in ``stats``) admit ``item``: the one rule that selection and
+    the paper builder's counts both use."""
     if sec.topic:
         prefix = sec.topic.strip("/")
         if not (item.topic == prefix or item.topic.startswith(prefix + "/")):
@@ -196,7 +200,9 @@ def _matches(item: Item, sec: Section) -> bool:
         return False
     if sec.bloom and item.bloom not in sec.bloom:
         return False
-    return not (sec.types and item.type not in sec.types)
+    if sec.types and item.type not in sec.types:
+        return False
+    return _measured_ok(item, sec, stats or {})
 
 
 def _describe(sec: Section) -> str:
@@ -230,8 +236,7 @@ def _select_bank(
             raise AssemblyError(f"{sec.label(k)}: item {dup[0]!r} is already used in the paper")
         chosen = [by_id[i] for i in sec.ids]
     else:
-        matching = [it for it in pool if _matches(it, sec)
-                    and _measured_ok(it, sec, stats or {})]
+        matching = [it for it in pool if matches_section(it, sec, stats)]
         fresh = [it for it in matching if it.id not in used]
         if len(fresh) < sec.count:
             extra = f" ({len(matching) - len(fresh)} already used by earlier sections)" if len(

@@ -130,6 +130,11 @@ def test_full_workflow(api: Api) -> None:
         assert_student_safe(text, spec, manifest)
     assert "fixed sphere" in html.text  # it is the question paper …
     assert c.get(link.replace(link[-5:], "xxxxx")).status_code == 404  # … at an exact token
+    # revoked: the link answers 404 from then on, and revoking it again is a 404 too
+    token = link.rsplit("/", 1)[-1]
+    assert c.delete(f"/v1/papers/{paper['id']}/share/{token}", headers=alice).status_code == 204
+    assert c.get(link).status_code == 404
+    assert c.delete(f"/v1/papers/{paper['id']}/share/{token}", headers=alice).status_code == 404
 
 
 def assert_student_safe(text: str, spec: dict[str, Any], manifest: str) -> None:

@@ -471,6 +471,13 @@ def test_documents_pins_files_links(repo: Repository) -> None:
     link = repo.get_link("h" * 64)
     assert link is not None and link.doc_id == doc.id
     assert repo.get_link("g" * 64) is None
+    repo.add_link("f" * 64, doc.id, expires + timedelta(hours=1))
+    repo.add_link("e" * 64, gen.id, expires)
+    assert [x.token_hash for x in repo.doc_links(doc.id)] == ["h" * 64, "f" * 64]
+    assert repo.delete_link("h" * 64) and not repo.delete_link("h" * 64)
+    assert repo.get_link("h" * 64) is None
+    assert [x.token_hash for x in repo.doc_links(doc.id)] == ["f" * 64]
+    assert [x.token_hash for x in repo.doc_links(gen.id)] == ["e" * 64]
 
 
 def test_bank_names_are_unique_per_owner(repo: Repository) -> None:

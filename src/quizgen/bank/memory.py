@@ -463,3 +463,11 @@ class MemoryRepository:
 
     def get_link(self, token_hash: str) -> LinkRec | None:
         return self._links.get(token_hash)
+
+    def doc_links(self, doc_id: str) -> list[LinkRec]:
+        return sorted((rec for rec in self._links.values() if rec.doc_id == doc_id),
+                      key=lambda rec: (rec.expires, rec.token_hash))
+
+    def delete_link(self, token_hash: str) -> bool:
+        with self._lock:
+            return self._links.pop(token_hash, None) is not None

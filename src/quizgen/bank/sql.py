@@ -1170,3 +1170,17 @@ class SqlRepository:
         with self._read() as s:
             row = s.get(StudentLink, token_hash)
             return LinkRec(row.token_hash, row.doc_id, row.expires) if row else None
+
+    def doc_links(self, doc_id: str) -> list[LinkRec]:
+        with self._read() as s:
+            rows = s.scalars(select(StudentLink).where(StudentLink.doc_id == doc_id)
+                             .order_by(StudentLink.expires, StudentLink.token_hash))
+            return [LinkRec(r.token_hash, r.doc_id, r.expires) for r in rows]
+
+    def delete_link(self, token_hash: str) -> bool:
+        with self._write() as s:
+            row = s.get(StudentLink, token_hash)
+            if row is None:
+                return False
+            s.delete(row)
+            return True

@@ -170,6 +170,18 @@ def _context(paper: Paper, pset: PaperSet) -> Mapping[str, Any]:
     }
 
 
+@lru_cache(maxsize=1)
+def _body_template() -> Any:
+    return _env().get_template("paper_body.html.j2")
+
+
+def student_html_body(paper: Paper, letter: str) -> str:
+    """The same question paper as :func:`build_student_html`, without the page around it
+    (the web app's preview puts it into its own layout, beside ``paper.css``)."""
+    pset = paper.get_set(letter)
+    return str(_body_template().render(**_context(paper, pset)))
+
+
 def build_student_html(paper: Paper, letter: str) -> str:
     """The question paper of one set as one self-contained HTML page (student view)."""
     pset = paper.get_set(letter)

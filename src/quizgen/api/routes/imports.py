@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import io
-import zipfile
 from typing import Annotated, Any
 
 from fastapi import APIRouter, File, Form, UploadFile
@@ -13,8 +11,7 @@ from quizgen.api.jobs_http import Jobs, PreferHeader, answer
 from quizgen.api.schemas import ImportPublic, JobPublic, ProblemOut
 from quizgen.bank import service as svc
 from quizgen.bank.repository import DocRec
-from quizgen.errors import LimitExceeded
-from quizgen.jobs.kinds import imports as import_job
+from quizgen.services import imports as imp
 
 router = APIRouter(prefix="/v1/imports", tags=["imports"])
 KIND = "import"
@@ -43,27 +40,9 @@ def create_import(
 ) -> Any:
     """Read the file with the importer for ``format`` and store the good items into ``bank``
     (a job: 201 with the report, or 202 with the job)."""
-    from quizgen.importers.registry import get_importer
-
-    target = svc.bank_for_write(repo, user, bank)
-    importer = get_importer(format)
+    svc.bank_for_write(repo, user, bank)  # refused before the upload is read
     data = file.file.read(cfg.max_upload_bytes + 1)
-    if len(data) > cfg.max_upload_bytes:
-        raise LimitExceeded(f"uploads are limited to {cfg.max_upload_bytes} bytes")
-    if data[:4] == b"PK\x03\x04":
-        try:
-            members = len(zipfile.ZipFile(io.BytesIO(data)).infolist())
-        except (zipfile.BadZipFile, ValueError):
-            members = 0  # the importer reports the broken archive
-        if members > cfg.max_upload_members:
-            raise LimitExceeded(f"archives are limited to {cfg.max_upload_members} members")
-    name = (file.filename or "upload").replace("\\", "/").rsplit("/", 1)[-1][:200] or "upload"
-    job = jobs.submit(import_job.KIND, svc.require_user(user), {
-        # the bank as resolved now, by the name only it has (the job resolves it again)
-        "format": importer.name, "bank": svc.qualified_name(repo, target),
-        "upload": jobs.ctx.files.put(data),
-        "name": name, "cap": cfg.max_import_items,
-    })
+    job = imp.submit_import(repo, user, cfg, jobs, format, bank, data, file.filename or "")
     return answer(jobs, job, prefer, cfg.job_wait_seconds, lambda done: _public(
         svc.doc_for_read(repo, user, KIND, str((done.result or {})["import"]))))
 

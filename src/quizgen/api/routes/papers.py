@@ -18,12 +18,10 @@ from quizgen.api.deps import Config, Repo, User
 from quizgen.api.jobs_http import Jobs, PreferHeader, answer
 from quizgen.api.schemas import JobPublic, PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
-from quizgen.bank.catalog import BankCatalog
 from quizgen.bank.repository import DocRec, Repository, utcnow
-from quizgen.domain.items import Item
-from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
-from quizgen.jobs.kinds import paper as paper_job
+from quizgen.errors import NotFoundError
 from quizgen.papers.spec import PaperSpec, example_spec
+from quizgen.services import papers as pp
 
 router = APIRouter(prefix="/v1/papers", tags=["papers"])
 KIND = "paper"
@@ -54,23 +52,7 @@ def create_paper(spec: PaperSpec, repo: Repo, user: User, cfg: Config, jobs: Job
     paper per student: ``print.pdf`` (``sheets.pdf`` with ``answer_sheets: separate``),
     ``students.csv`` and the exam manifest (``quizgen-exam/1``); the students' papers are
     built in chunks, on every worker, and joined."""
-    owner = svc.require_user(user)
-    if spec.question_count > cfg.max_paper_questions:
-        raise LimitExceeded(f"a paper may have at most {cfg.max_paper_questions} questions")
-    if isinstance(spec.roster, str):  # never a path on the server's disk
-        raise ValidationError("the API takes the roster inline: 'roster' as a list of "
-                              "{id, name, extra} (a file path is for the command line)")
-    banks = BankCatalog(repo, shipped=False, principal=user).open_many(
-        sec.bank for sec in spec.sections if sec.bank)
-    candidates: dict[str, list[Item]] = {name: b.items for name, b in banks.items()}
-    versions = [(name, item_id, vid) for name, b in banks.items()
-                for item_id, vid in b.version_ids().items()]
-    from quizgen.bank.statistics import statistics_for_spec, store_for
-
-    statistics = statistics_for_spec(store_for(repo), spec, candidates)
-    job = jobs.submit(paper_job.KIND, owner, paper_job.input_document(
-        spec, candidates, versions=versions, answer_sheet=True, html=True,
-        statistics=statistics))
+    job = pp.submit_build(repo, user, cfg, jobs, spec)
     return answer(jobs, job, prefer, cfg.job_wait_seconds,
                   lambda done: _public(repo, svc.doc_for_read(
                       repo, user, KIND, str((done.result or {})["paper"]))))
@@ -108,3 +90,10 @@ def share_paper(paper_id: str, repo: Repo, user: User, cfg: Config,
     hours = min(body.hours, cfg.student_link_max_hours)
     link = repo.add_link(svc.hash_key(token), doc.id, utcnow() + timedelta(hours=hours))
     return StudentLinkPublic(url=f"/v1/public/papers/{token}", token=token, expires=link.expires)
+
+
+@router.delete("/{paper_id}/share/{token}", status_code=204)
+def revoke_share(paper_id: str, token: str, repo: Repo, user: User) -> Response:
+    """Revoke a student link (its owner or an admin): the link answers 404 from then on."""
+    pp.revoke(repo, user, paper_id, svc.hash_key(token))
+    return Response(status_code=204)

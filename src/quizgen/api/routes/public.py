@@ -14,9 +14,7 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query, Response
 
 from quizgen.api.deps import Caller, Repo
-from quizgen.bank import service as svc
-from quizgen.bank.repository import utcnow
-from quizgen.errors import NotFoundError
+from quizgen.services import papers as pp
 
 router = APIRouter(prefix="/v1/public", tags=["public"])
 
@@ -30,12 +28,7 @@ def student_paper(
     format: Annotated[Literal["html", "pdf"], Query()] = "html",  # noqa: A002
     set: Annotated[str, Query(pattern="^[A-Z]$")] = "A",  # noqa: A002
 ) -> Response:
-    link = repo.get_link(svc.hash_key(token)) if len(token) <= 100 else None
-    if link is None or link.expires < utcnow():
-        raise NotFoundError("no such paper link (or it has expired)")
-    f = repo.doc_file(link.doc_id, f"paper-{set}.{format}")
-    if f is None:
-        raise NotFoundError(f"the paper has no set {set}")
+    f = pp.student_file(repo, token, set, format)
     return Response(f.content, media_type=f.media_type,
                     headers={"Cache-Control": "private, no-store",
                              "X-Robots-Tag": "noindex"})

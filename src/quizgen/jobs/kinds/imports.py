@@ -8,12 +8,14 @@ name) and ``cap`` (most items to read).
 from __future__ import annotations
 
 import time
+from typing import Any
 
-from quizgen.domain.items import item_to_json_dict, parse_item
+from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.importers.registry import ImportResult
 from quizgen.jobs.context import JobContext
 from quizgen.jobs.registry import Doc, JobKind, register
 from quizgen.jobs.store import JobRec
+from quizgen.settings import Settings
 
 KIND = "import"
 
@@ -30,21 +32,31 @@ def read_import(format_name: str, data: bytes, name: str, cap: int) -> ImportRes
     return get_importer(format_name).read(data, filename=name)
 
 
-def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
+def read_checked(settings: Settings, format_name: str, data: bytes, name: str, cap: int
+                 ) -> tuple[list[Item], list[dict[str, Any]], int]:
+    """The good items of an upload (read in a limited child, formulas checked), its
+    problems and how many questions were skipped; what an import stores and what the web
+    app's import report shows before anything is stored."""
     from quizgen.api.checks import typesettable
     from quizgen.api.limits import run_stoppable
 
-    limit = ctx.settings.request_timeout_seconds
+    limit = settings.request_timeout_seconds
     start = time.monotonic()
-    result = run_stoppable(limit, read_import, doc["format"], ctx.files.get(doc["upload"]),
-                           doc["name"], int(doc["cap"]),
-                           memory_mb=ctx.settings.worker_memory_mb)
+    result = run_stoppable(limit, read_import, format_name, data, name, cap,
+                           memory_mb=settings.worker_memory_mb)
     items, unset = typesettable(result.items, seconds=max(
         1.0, limit - (time.monotonic() - start)))
     problems = [{"message": p.message, "file": p.location.file, "line": p.location.line,
                  "severity": p.severity} for p in [*result.problems, *unset][:1000]]
+    return items, problems, result.skipped + len(unset)
+
+
+def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
+    items, problems, skipped = read_checked(ctx.settings, doc["format"],
+                                            ctx.files.get(doc["upload"]), doc["name"],
+                                            int(doc["cap"]))
     return {"items": ctx.put_json([item_to_json_dict(it) for it in items]),
-            "problems": problems, "skipped": result.skipped + len(unset)}
+            "problems": problems, "skipped": skipped}
 
 
 def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:

@@ -217,7 +217,7 @@ def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
         "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
         "questions": spec.question_count,
         "copies": len(manifest.get("copies", [])) if spec.individual else 0,
-        "manifest": manifest, "job": job.id,
+        "manifest": manifest, "job": job.id, "spec": doc["spec"],
     }, pins=pins, files=recs)
     result["paper"] = paper.id
     return result
