@@ -14,6 +14,7 @@ from quizgen.domain.items import Item
 from quizgen.errors import QuizgenError
 from quizgen.services import generators as gens
 from quizgen.settings import Settings
+from quizgen.web.htmx import targets
 from quizgen.web.pages import PageUser, render
 from quizgen.web.variant_view import item_view
 
@@ -127,8 +128,8 @@ def generator_page(request: Request, gen_id: str, user: PageUser) -> Response:
                                   gen.id, seed, VARIANTS_SHOWN, form, fixed or None)
         except QuizgenError as exc:
             error = exc.message
-    template = "generator_variants.html.j2" if request.headers.get("hx-request") == "true" \
-        and request.headers.get("hx-target") == "variants" else "generator.html.j2"
+    template = "generator_variants.html.j2" if targets(request, "variants") \
+        else "generator.html.j2"
     return render(request, template, info=info, declared=declared, forms=forms, form=form,
                   seed=seed_text, raw=raw, field_errors=field_errors,
                   param_errors=param_errors, error=error,

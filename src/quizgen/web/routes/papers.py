@@ -18,6 +18,7 @@ from quizgen.services import generators as gens
 from quizgen.services import papers as pp
 from quizgen.settings import Settings
 from quizgen.web import paper_form as pf
+from quizgen.web.htmx import targets
 from quizgen.web.pages import PageUser, render
 
 router = APIRouter(include_in_schema=False)
@@ -78,7 +79,12 @@ def _form_page(request: Request, user: svc.Principal, fields: pf.PaperFields, *,
                errors: dict[str, list[str]] | None = None, preview: str | None = None,
                status_code: int = 200, build_error: str = "") -> Response:
     errors = errors or {}
-    return render(request, "paper_form.html.j2", status_code=status_code, f=fields,
+    headers = None
+    if status_code >= 400 and request.headers.get("hx-request") == "true":
+        # a preview or build asked by htmx failed: show the whole form with its messages
+        headers = {"HX-Retarget": "#main", "HX-Reswap": "outerHTML", "HX-Reselect": "#main"}
+    return render(request, "paper_form.html.j2", status_code=status_code, headers=headers,
+                  f=fields,
                   errors=errors, section_errors=[pf.section_errors(errors, k)
                                                  for k in range(len(fields.sections))],
                   counts=_counts(request, user, fields),
@@ -130,7 +136,7 @@ async def submit(request: Request, user: PageUser) -> Response:
     except QuizgenError as exc:
         return await run_in_threadpool(_form_page, request, user, fields, status_code=422,
                                        build_error=exc.message)
-    if request.headers.get("hx-request") == "true" and request.headers.get("hx-target") == "preview":
+    if targets(request, "preview"):
         return render(request, "paper_preview.html.j2", preview=Markup(html))
     return await run_in_threadpool(_form_page, request, user, fields, preview=html)
 
