@@ -14,6 +14,9 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Query, Response
 
 from quizgen.api.deps import Caller, Repo
+from quizgen.bank import service as svc
+from quizgen.bank.repository import utcnow
+from quizgen.errors import NotFoundError
 from quizgen.services import papers as pp
 
 router = APIRouter(prefix="/v1/public", tags=["public"])
