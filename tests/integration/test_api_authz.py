@@ -79,6 +79,14 @@ class Ctx:
         self.api.repo.set_doc_share(doc.id, vic.id, "viewer")
         return gen_id
 
+    def fresh_token(self) -> str:
+        """A new student link of Alice's paper."""
+        r = self.api.client.post(f"/v1/papers/{self.paper}/share", json={},
+                                 headers=self.api.h("alice"))
+        assert r.status_code == 201, r.text
+        token: str = r.json()["token"]
+        return token
+
 
 def make_ctx(api: Api) -> Ctx:
     c, h = api.client, api.h("alice")
@@ -126,6 +134,8 @@ def req(method: str, path: str, **kw: Any) -> Call:
             url = url.replace("{fresh}", ctx.fresh_bank())
         if "{fresh_gen}" in url:
             url = url.replace("{fresh_gen}", ctx.fresh_gen())
+        if "{fresh_token}" in url:
+            url = url.replace("{fresh_token}", ctx.fresh_token())
         if "{fresh_job}" in url:
             url = url.replace("{fresh_job}", ctx.fresh_job())
         if "{failed_job}" in url:
@@ -191,6 +201,8 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
      req("GET", "/v1/papers/{paper}/files/key-A.pdf"), READ_KEY),
     (("POST", "/v1/papers/{paper_id}/share"), req("POST", "/v1/papers/{paper}/share", json={}),
      OWNER),
+    (("DELETE", "/v1/papers/{paper_id}/share/{token}"),
+     req("DELETE", "/v1/papers/{paper}/share/{fresh_token}"), OWNER),
     (("POST", "/v1/exports"), req("POST", "/v1/exports",
                                   json=lambda c: {"bank": c.bank, "format": "json"}), READ_KEY),
     (("GET", "/v1/exports/{export_id}"), req("GET", "/v1/exports/{export}"), PRIVATE),

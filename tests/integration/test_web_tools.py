@@ -43,6 +43,22 @@ class Web:
     def get(self, path: str, **kw: Any) -> Any:
         return self.c.get(path, **kw)
 
+    def finished(self, r: Any, timeout: float = 300) -> str:
+        """Where a redirect to a job's page ends once the job is done."""
+        import time
+
+        assert r.status_code == 303, r.text[:500]
+        url = str(r.headers["location"])
+        deadline = time.monotonic() + timeout
+        while url.startswith("/jobs/") and time.monotonic() < deadline:
+            time.sleep(0.5)
+            page = self.c.get(url, follow_redirects=False)
+            if page.status_code == 303:
+                url = str(page.headers["location"])
+            else:
+                assert page.status_code == 200 and "failed" not in page.text, page.text[:800]
+        return url
+
     def post(self, path: str, data: dict[str, Any] | list[tuple[str, str]], *,
              page: str = "/", **kw: Any) -> Any:
         """POST a form as the page ``page`` would (with its CSRF token)."""
@@ -233,8 +249,7 @@ def test_preview_is_set_a_as_students_see_it(web: Web) -> None:
 
 def test_build_reopen_copy_rebuild_and_student_links(web: Web) -> None:
     r = web.post("/papers/new", [*example_form(), ("action", "build")], page="/papers/new")
-    assert r.status_code == 303, r.text[:500]
-    url = r.headers["location"]
+    url = web.finished(r)
     paper_id = url.rsplit("/", 1)[-1]
     page = web.get(url).text
     names = re.findall(r'download="([^"]+)"', page)
@@ -254,9 +269,9 @@ def test_build_reopen_copy_rebuild_and_student_links(web: Web) -> None:
     assert 'value="Classical Mechanics: Class Test 1"' in reopened
     assert 'value="Copy of Classical Mechanics: Class Test 1"' in web.get(
         f"/papers/new?copy={paper_id}").text
-    again = web.post(f"/papers/{paper_id}/rebuild", {}, page=url)
-    assert again.status_code == 303 and again.headers["location"] != url
-    new_id = again.headers["location"].rsplit("/", 1)[-1]
+    again = web.finished(web.post(f"/papers/{paper_id}/rebuild", {}, page=url))
+    assert again.startswith("/papers/") and again != url
+    new_id = again.rsplit("/", 1)[-1]
     key = "/v1/papers/{}/files/key-A.pdf"
     assert web.c.get(key.format(new_id), headers=web.api.h("alice")).content == \
         web.c.get(key.format(paper_id), headers=web.api.h("alice")).content  # same spec
@@ -279,7 +294,7 @@ def test_build_reopen_copy_rebuild_and_student_links(web: Web) -> None:
 
 def test_another_instructor_gets_404_for_the_paper_pages(web: Web) -> None:
     r = web.post("/papers/new", [*example_form(), ("action", "build")], page="/papers/new")
-    url = r.headers["location"]
+    url = web.finished(r)
     olga = Web(web.api, "olga", web.api.client.__class__(web.api.app))
     assert olga.get(url).status_code == 404
     assert olga.get(url.replace("/papers/", "/papers/new?copy=")).status_code == 404
@@ -302,8 +317,7 @@ def test_export_shows_the_capabilities_and_the_apis_warnings_before_the_download
 
     r = web.post("/exports", {"format": "moodle-xml", "source": "bank",
                               "bank": "classical-mechanics"}, page="/exports")
-    assert r.status_code == 303
-    page = web.get(r.headers["location"]).text
+    page = web.get(web.finished(r)).text
     shown = [re.sub(r"&#3[49];|&quot;", "'", w) for w in
              re.findall(r"<li>([^<]*)</li>", page[page.find('id="export-warnings"'):])]
     api = web.c.post("/v1/exports", json={"bank": "classical-mechanics",
@@ -332,9 +346,7 @@ def test_import_report_comes_before_the_commit(web: Web) -> None:
     assert c.get("/v1/banks/web-import", headers=h).json()["items"] == 0  # nothing yet
     commit = re.search(r'action="(/imports/drafts/[^"]+/commit)"', r.text)
     assert commit
-    done = web.post(commit.group(1), {}, page="/imports")
-    assert done.status_code == 303
-    assert "4 added, 0 changed, 0 unchanged; 1 skipped" in web.get(
-        done.headers["location"]).text
+    done = web.finished(web.post(commit.group(1), {}, page="/imports"))
+    assert "4 added, 0 changed, 0 unchanged; 1 skipped" in web.get(done).text
     assert c.get("/v1/banks/web-import", headers=h).json()["items"] == 4
     assert web.post(commit.group(1), {}, page="/imports").status_code == 404  # used once

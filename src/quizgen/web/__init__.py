@@ -26,7 +26,8 @@ from quizgen.web.session import SessionCodec, load_secret
 
 STATIC_DIR = Path(__file__).resolve().parent / "static"
 #: page route modules, in the order their routes are matched
-PAGE_MODULES = ["auth", "home", "items", "banks", "generators", "papers", "exports", "imports"]
+PAGE_MODULES = ["auth", "home", "items", "banks", "generators", "papers", "exports", "imports",
+                "jobs"]
 
 
 def install(app: FastAPI, settings: Settings) -> None:

@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Form, Request
-from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from fastapi.responses import HTMLResponse, Response
 
 from quizgen.bank import service as svc
 from quizgen.errors import QuizgenError
@@ -14,6 +14,7 @@ from quizgen.exporters.base import ExportOptions
 from quizgen.services import exports as ex
 from quizgen.services import papers as pp
 from quizgen.web.pages import PageUser, render
+from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
 
@@ -55,10 +56,10 @@ def create(request: Request, user: PageUser,
            paper: Annotated[str, Form()] = "",
            strict: Annotated[bool, Form()] = False) -> Response:
     """Write the file (kept with its warnings) and show the warnings before the download."""
+    cfg = request.app.state.settings
     try:
-        doc = ex.create_export(
-            _repo(request), user, request.app.state.settings, format,
-            ExportOptions(strict=strict),
+        job = ex.submit_export(
+            _repo(request), user, jobs_of(request), format, ExportOptions(strict=strict),
             bank=(bank or None) if source == "bank" else None,
             paper=(paper or None) if source == "paper" else None)
     except QuizgenError as exc:
@@ -68,7 +69,7 @@ def create(request: Request, user: PageUser,
             message = str(exc)
         return _page(request, user, chosen=format, source=source, bank=bank, paper=paper,
                      error=message, status_code=422)
-    return RedirectResponse(f"/exports/{doc.id}", status_code=303)
+    return follow(request, job, cfg.job_wait_seconds)
 
 
 @router.get("/exports/{export_id}", response_class=HTMLResponse)

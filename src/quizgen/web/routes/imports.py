@@ -15,6 +15,7 @@ from quizgen.errors import QuizgenError
 from quizgen.services import exports as ex
 from quizgen.services import imports as imp
 from quizgen.web.pages import PageUser, render
+from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
 PREVIEW_ITEMS = 100
@@ -73,8 +74,9 @@ async def upload(request: Request, user: PageUser,
 
 @router.post("/imports/drafts/{draft_id}/commit")
 def commit(request: Request, draft_id: str, user: PageUser) -> Response:
-    doc = imp.commit_draft(_repo(request), user, request.app.state.settings, draft_id)
-    return RedirectResponse(f"/imports/{doc.id}", status_code=303)
+    cfg = request.app.state.settings
+    job = imp.commit_draft(_repo(request), user, cfg, jobs_of(request), draft_id)
+    return follow(request, job, cfg.job_wait_seconds)
 
 
 @router.post("/imports/drafts/{draft_id}/discard")

@@ -20,6 +20,7 @@ from quizgen.settings import Settings
 from quizgen.web import paper_form as pf
 from quizgen.web.htmx import targets
 from quizgen.web.pages import PageUser, render
+from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
 
@@ -130,8 +131,9 @@ async def submit(request: Request, user: PageUser) -> Response:
     repo, cfg = _repo(request), _cfg(request)
     try:
         if action == "build":
-            doc = await run_in_threadpool(pp.build_paper, repo, user, cfg, spec)
-            return _built(request, doc.id)
+            job = await run_in_threadpool(pp.submit_build, repo, user, cfg, jobs_of(request),
+                                          spec)
+            return await run_in_threadpool(follow, request, job, cfg.job_wait_seconds)
         html = await run_in_threadpool(pp.preview, repo, user, cfg, spec, "A")
     except QuizgenError as exc:
         return await run_in_threadpool(_form_page, request, user, fields, status_code=422,
@@ -139,13 +141,6 @@ async def submit(request: Request, user: PageUser) -> Response:
     if targets(request, "preview"):
         return render(request, "paper_preview.html.j2", preview=Markup(html))
     return await run_in_threadpool(_form_page, request, user, fields, preview=html)
-
-
-def _built(request: Request, paper_id: str) -> Response:
-    url = f"/papers/{paper_id}"
-    if request.headers.get("hx-request") == "true":
-        return Response(status_code=204, headers={"HX-Redirect": url})
-    return RedirectResponse(url, status_code=303)
 
 
 def _detail(request: Request, user: svc.Principal, paper_id: str, *,
@@ -182,8 +177,9 @@ def rebuild(request: Request, paper_id: str, user: PageUser) -> Response:
     spec = pp.spec_of(pp.paper(_repo(request), user, paper_id))
     if spec is None:
         raise QuizgenError("this paper was built before specs were kept with papers")
-    doc = pp.build_paper(_repo(request), user, _cfg(request), spec)
-    return _built(request, doc.id)
+    cfg = _cfg(request)
+    job = pp.submit_build(_repo(request), user, cfg, jobs_of(request), spec)
+    return follow(request, job, cfg.job_wait_seconds)
 
 
 @router.post("/papers/{paper_id}/links", response_class=HTMLResponse)
