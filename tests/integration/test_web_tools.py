@@ -56,7 +56,8 @@ class Web:
             if page.status_code == 303:
                 url = str(page.headers["location"])
             else:
-                assert page.status_code == 200 and "failed" not in page.text, page.text[:800]
+                assert page.status_code == 200 and "failed" not in page.text, re.findall(
+                    r'role="alert">([^<]*)', page.text)
         return url
 
     def post(self, path: str, data: dict[str, Any] | list[tuple[str, str]], *,
