@@ -14,7 +14,9 @@ Two steps, so that a long build can be cut into chunks and spread over workers:
 
 So the chunks of a distributed build joined together give the same bytes as
 :func:`build_individual`, which does both in one call (on every core). Parts may lie in
-several folders (one per chunk); the first folder holding a copy's files is used.
+several folders (one per chunk); the first folder holding a copy's files is used. Every
+chunk must be given the same spec, candidate items and (for sections that select by measured
+facility) the same ``statistics`` as the others.
 """
 
 from __future__ import annotations
