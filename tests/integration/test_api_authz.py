@@ -19,6 +19,9 @@ import httpx
 
 from quizgen.api.app import create_app
 from quizgen.bank import service as svc
+from quizgen.exam.manifest import ExamManifest
+from quizgen.exam.responses import CopyResponses, QuestionResponse, ResponseSet
+from quizgen.results import sitting as st
 from tests.integration.conftest import Api
 
 PERSONAS = ("owner", "viewer", "other", "anon", "admin")
@@ -41,6 +44,10 @@ class Ctx:
     imported: str
     token: str
     job: str = ""
+    klass: str = ""  # a paper built for a class list, with responses and a review image
+    crop: str = ""
+    result_token: str = ""
+    responses: bytes = b""
 
     def fresh_job(self, failed: bool = False) -> str:
         """A new queued job of Alice's (recorded only: no runner picks it up), or a failed,
@@ -53,12 +60,14 @@ class Ctx:
             store.fail(job.id, {"status": 503, "detail": "interrupted"}, retryable=True)
         return job.id
 
-    def fresh_bank(self) -> str:
-        """A new private bank of Alice's with one item, viewer-shared with Vic and Sam."""
+    def fresh_bank(self, empty: bool = False) -> str:
+        """A new private bank of Alice's with one item (none if ``empty``), viewer-shared with
+        Vic and Sam."""
         c, h = self.api.client, self.api.h("alice")
         name = f"tmp-{next(_n)}"
         assert c.post("/v1/banks", json={"name": name, "title": "T"}, headers=h).status_code == 201
-        assert c.post(f"/v1/banks/{name}/items", json=ITEM, headers=h).status_code == 201
+        if not empty:
+            assert c.post(f"/v1/banks/{name}/items", json=ITEM, headers=h).status_code == 201
         for user in ("vic", "sam"):
             r = c.post(f"/v1/banks/{name}/shares", json={"user": user, "role": "viewer"},
                        headers=h)
@@ -120,7 +129,46 @@ def make_ctx(api: Api) -> Ctx:
     ctx.imported = r.json()["id"]
     r = c.post(f"/v1/papers/{ctx.paper}/share", json={}, headers=h)
     ctx.token = r.json()["token"]
+    make_class_paper(ctx)
     return ctx
+
+
+def responses_file(ctx: Ctx) -> dict[str, Any]:
+    return {"files": ("responses.json", ctx.responses, "application/json")}
+
+
+def make_class_paper(ctx: Ctx) -> None:
+    """Alice's paper for a class of two, viewer-shared with Vic: both answered, one review
+    row with its image, and a student's results link."""
+    c, h, api = ctx.api.client, ctx.api.h("alice"), ctx.api
+    spec = {"title": "Class paper", "sets": 1, "seed": 6,
+            "sections": [{"bank": ctx.bank, "ids": ["p1"], "count": 1}],
+            "roster": [{"id": "S-1", "name": "Sue"}, {"id": "S-2", "name": "Sid"}]}
+    r = c.post("/v1/papers", json=spec, headers=h)
+    assert r.status_code == 201, r.text
+    ctx.klass = r.json()["id"]
+    manifest = ExamManifest.model_validate(r.json()["manifest"])
+    rs = ResponseSet(paper_id=manifest.paper_id, copies=tuple(
+        CopyResponses(copy_id=cp.copy_id, questions=tuple(
+            QuestionResponse(number=q.number, status="read", value=str(k + 4))
+            for q in cp.questions))
+        for k, cp in enumerate(manifest.copies)))
+    ctx.responses = rs.model_dump_json().encode()
+    r = c.post(f"/v1/papers/{ctx.klass}/scans", files=responses_file(ctx), headers=h)
+    assert r.status_code == 201, r.text
+    paper = api.repo.get_doc("paper", ctx.klass)
+    assert paper is not None
+    sitting = st.load(api.repo, paper, manifest)
+    first = manifest.copies[0].copy_id
+    ctx.crop = f"crops/{first}/p1-q1.png"
+    sitting.review = [{"copy": first, "question": "1", "reason": "two marks", "crop": ctx.crop}]
+    st.save(api.repo, paper, sitting, {ctx.crop: b"\x89PNG\r\n\x1a\n"})
+    vic = api.repo.user_by_name("vic")
+    assert vic is not None
+    api.repo.set_doc_share(ctx.klass, vic.id, "viewer")
+    r = c.post(f"/v1/papers/{ctx.klass}/result-links", json={"copies": [first]}, headers=h)
+    assert r.status_code == 201, r.text
+    ctx.result_token = r.json()["links"][0]["token"]
 
 
 Call = Callable[[Ctx, dict[str, str]], httpx.Response]
@@ -140,7 +188,8 @@ def req(method: str, path: str, **kw: Any) -> Call:
             url = url.replace("{fresh_job}", ctx.fresh_job())
         if "{failed_job}" in url:
             url = url.replace("{failed_job}", ctx.fresh_job(failed=True))
-        for k in ("bank", "gen", "paper", "export", "imported", "token", "job"):
+        for k in ("bank", "gen", "paper", "export", "imported", "token", "job", "klass", "crop",
+                  "result_token"):
             url = url.replace("{" + k + "}", getattr(ctx, k))
         response: httpx.Response = ctx.api.client.request(method, url, headers=h, **fields)
         return response
@@ -182,6 +231,10 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
                                        json=lambda c: {"changes": {"stem": f"s {next(_n)}"}}),
      WRITE),
     (("DELETE", "/v1/items/{ref}"), req("DELETE", "/v1/items/{fresh}:p1"), WRITE),
+    # into an empty bank of Alice's that Vic may read: a viewer of both may not write there
+    (("POST", "/v1/items/{ref}/copy"), req("POST", "/v1/items/{fresh}:p1/copy",
+                                           json=lambda c: {"bank": c.fresh_bank(empty=True)}),
+     WRITE),
     (("GET", "/v1/items/{ref}/versions"), req("GET", "/v1/items/{bank}:p1/versions"), READ),
     (("GET", "/v1/generators"), req("GET", "/v1/generators"), ANY_USER),
     (("POST", "/v1/generators"), req("POST", "/v1/generators", json=lambda c: {
@@ -213,6 +266,26 @@ MATRIX: list[tuple[tuple[str, str], Call, tuple[Any, ...]]] = [
         files=lambda c: {"file": ("x.json", b"[]", "application/json")}), WRITE),
     (("GET", "/v1/imports/{import_id}"), req("GET", "/v1/imports/{imported}"), PRIVATE),
     (("GET", "/v1/public/papers/{token}"), req("GET", "/v1/public/papers/{token}"), OPEN),
+    # a sitting's responses and marks are student data: the paper's owner only (a viewer of
+    # the paper gets 403); a student sees their own marks through their results link
+    (("GET", "/v1/papers/{paper_id}/review/{name}"),
+     req("GET", "/v1/papers/{klass}/review/{crop}"), OWNER),
+    (("POST", "/v1/papers/{paper_id}/scans"),
+     req("POST", "/v1/papers/{klass}/scans", files=responses_file), OWNER),
+    (("GET", "/v1/papers/{paper_id}/review"), req("GET", "/v1/papers/{klass}/review"), OWNER),
+    (("POST", "/v1/papers/{paper_id}/review"),
+     req("POST", "/v1/papers/{klass}/review", json={"items": []}), OWNER),
+    (("PUT", "/v1/papers/{paper_id}/key-fixes"),
+     req("PUT", "/v1/papers/{klass}/key-fixes", json={"fixes": []}), OWNER),
+    (("GET", "/v1/papers/{paper_id}/results"), req("GET", "/v1/papers/{klass}/results"), OWNER),
+    (("GET", "/v1/papers/{paper_id}/analysis"), req("GET", "/v1/papers/{klass}/analysis"),
+     OWNER),
+    (("POST", "/v1/papers/{paper_id}/analysis"), req("POST", "/v1/papers/{klass}/analysis"),
+     OWNER),
+    (("POST", "/v1/papers/{paper_id}/result-links"),
+     req("POST", "/v1/papers/{klass}/result-links", json={}), OWNER),
+    (("GET", "/v1/public/results/{token}"), req("GET", "/v1/public/results/{result_token}"),
+     OPEN),
     (("GET", "/v1/jobs"), req("GET", "/v1/jobs"), ANY_USER),
     (("GET", "/v1/jobs/{job_id}"), req("GET", "/v1/jobs/{job}"), PRIVATE),
     (("DELETE", "/v1/jobs/{job_id}"), req("DELETE", "/v1/jobs/{fresh_job}"), PRIVATE),

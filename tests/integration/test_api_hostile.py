@@ -111,8 +111,10 @@ def test_path_traversal(api: Api, bank: str) -> None:
                  "/v1/exports/..%2F..%2Fetc/file", "/v1/items/..%2F..:x",
                  "/v1/public/papers/..%2F..%2Fetc%2Fpasswd", "/v1/banks/..%2F..%2Fetc"):
         r = api.client.get(path, headers=h)
-        assert_4xx(r, 404)
+        assert_4xx(r, 404)  # an API client keeps the problem document, also outside /v1
         assert "root:" not in r.text
+        page = api.client.get(path, headers={**h, "Accept": "text/html"})
+        assert page.status_code == 404 and "root:" not in page.text  # a browser: a 404 page
     r = api.client.post("/v1/imports", data={"format": "json", "bank": bank},
                         files={"file": ("../../../tmp/evil.json", b"[]", "application/json")},
                         headers=h)
