@@ -121,6 +121,11 @@ def test_pages_need_a_session_and_carry_the_strict_policy(site: Any) -> None:
     # every <script> carries the nonce; no inline handlers anywhere
     assert page.text.count("<script") == page.text.count(f'nonce="{nonce.group(1)}"')
     assert not re.search(r"\son[a-z]+=", page.text)
+    assert page.headers["cache-control"] == "no-store"
+    htmx = c.get("/static/htmx.min.js")
+    assert htmx.status_code == 200 and "no-store" not in htmx.headers.get("cache-control", "")
+    licence = c.get("/static/htmx.LICENSE")
+    assert licence.status_code == 200 and "Zero-Clause BSD" in licence.text
     # the API keeps its own answers (problem+json, no page policy)
     api = c.get("/v1/banks/alice-private")
     assert api.status_code == 404 and api.headers["content-type"].startswith(

@@ -65,6 +65,7 @@ class PageSecurityMiddleware:
             return
         nonce = secrets.token_urlsafe(18)
         scope[NONCE_KEY] = nonce
+        static = scope["path"].startswith("/static/")
 
         async def send_with_headers(message: Message) -> None:
             if message["type"] == "http.response.start":
@@ -73,7 +74,8 @@ class PageSecurityMiddleware:
                 headers["X-Content-Type-Options"] = "nosniff"
                 headers["Referrer-Policy"] = "same-origin"
                 headers["X-Frame-Options"] = "DENY"
-                headers.setdefault("Cache-Control", "no-store")
+                if not static:  # pages hold per-user data and tokens; static files do not
+                    headers.setdefault("Cache-Control", "no-store")
             await send(message)
 
         await self.app(scope, receive, send_with_headers)
