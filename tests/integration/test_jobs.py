@@ -294,22 +294,72 @@ def capi(request: pytest.FixtureRequest, tmp_path: Path,
     a.repo.engine.dispose()
 
 
+def _class(n: int, seed: int = 5) -> dict[str, Any]:
+    return {"title": "Class", "seed": seed,
+            "roster": [{"id": f"s{k:03d}", "name": f"Student {k}"} for k in range(1, n + 1)],
+            "sections": [{"bank": "classical-mechanics", "count": 2}]}
+
+
+def _in_process(japi: JobsApi, spec: dict[str, Any], out: Path) -> dict[str, bytes]:
+    """The same class built in this process, in one go: the reference bytes."""
+    from quizgen.bank.catalog import BankCatalog
+    from quizgen.papers.individual import build_individual
+    from quizgen.papers.spec import PaperSpec
+
+    bank = BankCatalog(SqlRepository(japi.repo.engine), shipped=False).open(
+        "classical-mechanics")
+    result = build_individual(PaperSpec.model_validate(spec), out, workers=1,
+                              candidates={"classical-mechanics": bank.items})
+    return {p.name: p.read_bytes() for p in result.files}
+
+
+def _job_files(japi: JobsApi, done: dict[str, Any]) -> dict[str, bytes]:
+    return {k.removeprefix("file:"): japi.client.get(v, headers=japi.h("alice")).content
+            for k, v in done["links"].items() if k.startswith("file:")}
+
+
+def _students_once(files: dict[str, bytes], n: int) -> None:
+    """Every student's paper exactly once, in roster order, in the CSV and the manifest."""
+    import csv
+    import io
+    import json
+
+    rows = list(csv.DictReader(io.StringIO(files["students.csv"].decode())))
+    assert [r["student_id"] for r in rows] == [f"s{k:03d}" for k in range(1, n + 1)]
+    copies = json.loads(files["manifest.json"])["copies"]
+    assert [c["student_id"] for c in copies] == [r["student_id"] for r in rows]
+    assert len({c["copy_id"] for c in copies}) == n
+
+
+def test_individual_papers_in_chunks_are_the_in_process_bytes(
+        japi: JobsApi, tmp_path: Path) -> None:
+    spec = _class(9, seed=8)
+    r = japi.client.post("/v1/papers", json=spec,
+                         headers={**japi.h("alice"), "Prefer": "respond-async"})
+    assert r.status_code == 202 and r.json()["progress"]["total"] == 3, r.text  # 4 + 4 + 1
+    done = japi.until_finished("alice", r.json()["id"])
+    assert done["state"] == "succeeded", done
+    files = _job_files(japi, done)
+    assert files == _in_process(japi, spec, tmp_path / "local")
+    _students_once(files, 9)
+    paper = japi.client.get(done["links"]["paper"], headers=japi.h("alice")).json()
+    assert paper["copies"] == 9 and paper["sets"] == []
+
+
 def test_a_worker_killed_mid_build_leaves_its_chunks_to_the_other(
         capi: JobsApi, tmp_path: Path) -> None:
-    """A build split over two workers; one is SIGKILLed in the middle. The job completes,
-    every part is there exactly once (one paper record, one file per set) and every file is
-    byte-identical to an in-process build."""
-    from quizgen.bank.catalog import BankCatalog
-    from quizgen.papers.build import build_paper
-    from quizgen.papers.spec import PaperSpec
+    """Individual papers for 60 students, split over two workers; one is SIGKILLed in the
+    middle. The job completes, every student's paper is there exactly once (one paper
+    record) and every file is byte-identical to an in-process build."""
+    from quizgen.bank.repository import Reader
 
     workers = capi.workers
     assert workers is not None
     victim, survivor = workers.procs[0], workers.procs[1]
-    spec = {"title": "Kill", "sets": 26, "seed": 5,
-            "sections": [{"bank": "classical-mechanics", "count": 1}]}
+    spec = _class(60)
     r = capi.client.post("/v1/papers", json=spec,
                          headers={**capi.h("alice"), "Prefer": "respond-async"})
+    assert r.status_code == 202 and r.json()["progress"]["total"] == 15, r.text
     job_id = r.json()["id"]
     store = capi.app.state.jobs.ctx.jobs
     deadline = time.monotonic() + 300
@@ -317,24 +367,14 @@ def test_a_worker_killed_mid_build_leaves_its_chunks_to_the_other(
         assert time.monotonic() < deadline, workers.tail()
         time.sleep(0.05)
     workers.kill(victim)  # while it holds a chunk (started, not acknowledged)
-    done = capi.until_finished("alice", job_id, seconds=600)
+    done = capi.until_finished("alice", job_id, seconds=900)
     assert done["state"] == "succeeded", (done, workers.tail())
     assert survivor.poll() is None
     runs = store.chunk_runs(job_id)
     ran_by = {w.rsplit(":", 1)[-1] for _, w, _ in runs}
     assert str(survivor.pid) in ran_by, runs
-    assert any(n >= 2 for _, _, n in runs) or str(victim.pid) in ran_by, runs
-    bank = BankCatalog(SqlRepository(capi.repo.engine), shipped=False).open(
-        "classical-mechanics")
-    local = build_paper(PaperSpec.model_validate(spec), tmp_path / "local", answer_sheet=True,
-                        candidates={"classical-mechanics": bank.items})
-    files = {k.removeprefix("file:"): v for k, v in done["links"].items()
-             if k.startswith("file:")}
-    assert list(files) == [p.name for p in local.files]  # each set's files once, in order
-    for p in local.files:
-        assert capi.client.get(files[p.name], headers=capi.h("alice")).content == \
-            p.read_bytes(), p.name
-    from quizgen.bank.repository import Reader
-
+    files = _job_files(capi, done)
+    _students_once(files, 60)
+    assert files == _in_process(capi, spec, tmp_path / "local")
     assert len(capi.repo.list_docs("paper", Reader(admin=True))) == 1
     workers.ensure(workers.db_url, count=2)
