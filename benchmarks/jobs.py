@@ -9,8 +9,9 @@ Run::
 Measured, in a fresh data dir and file store, with the class's banks read as the API reads
 them (the shipped bank through the database):
 
-* in-process — ``quizgen.papers.individual.build_individual(workers=1)`` in this process:
-               every copy, then the join; the reference time per paper;
+* in-process — ``quizgen.papers.individual.build_individual(workers=1)`` in one limited
+               child of this process (the workers' niceness): every copy, then the join;
+               the reference time per paper;
 * 1 worker / 2 workers — the same build as a job (``POST /v1/papers`` does exactly this:
                ``JobService.submit``), ``copies_per_chunk`` students per chunk, on one and
                then two ``quizgen worker --concurrency 1`` processes; from submit to the
@@ -19,6 +20,9 @@ them (the shipped bank through the database):
 * overhead   — (1-worker time − in-process time) / students, per paper, and as a share of
                the in-process time per paper (target < 5 %): what the queue, the database
                rows, the file store and the limited child per chunk add;
+* CPU        — the same three runs counted in CPU seconds (this process's limited child;
+               the workers and their children, from /proc, plus this process): on a shared
+               machine the wall-clock figures move with the others' load, these barely do;
 * tiny job   — submit → succeeded for a ``ping`` job (no work), ``--pings`` times in a row on
                the two workers: p50 and p99 (ms).
 
@@ -84,6 +88,30 @@ class Workers:
         self.procs = []
 
 
+def _cpu_of(pids: list[int]) -> float:
+    """CPU seconds (user + system, with reaped children) of live processes, from /proc."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for pid in pids:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        total += sum(int(x) for x in fields[11:15]) / tick  # utime stime cutime cstime
+    return total
+
+
+def _children_cpu() -> float:
+    import resource
+
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _reference(spec: Any, out: Path, candidates: Any) -> list[str]:
+    from quizgen.papers.individual import build_individual
+
+    return [p.name for p in build_individual(spec, out, workers=1, candidates=candidates).files]
+
+
 def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, Any]:
     t0 = time.perf_counter()
     job = service.submit("paper", owner, doc)
@@ -143,10 +171,14 @@ def main() -> None:
     build_individual(_spec(4, args.questions, seed=1), tmp / "warm", workers=1,
                      candidates=candidates)
 
-    t0 = time.perf_counter()
-    ref = build_individual(spec, tmp / "ref", workers=1, candidates=candidates)
-    t_ref = time.perf_counter() - t0
-    ref_files = {p.name: p.read_bytes() for p in ref.files}
+    # the reference runs where a chunk runs: in a limited child at the workers' niceness (on a
+    # shared machine the priority, not the queue, would otherwise decide the comparison)
+    from quizgen.api.limits import run_stoppable
+
+    t0, c0 = time.perf_counter(), _children_cpu()
+    names = run_stoppable(3600, _reference, spec, tmp / "ref", candidates)
+    t_ref, cpu_ref = time.perf_counter() - t0, _children_cpu() - c0
+    ref_files = {n: (tmp / "ref" / n).read_bytes() for n in names}
 
     settings = Settings(database_url=url, broker_url=args.broker, queue=queue,
                         file_store=tmp / "files", request_timeout_seconds=3600)
@@ -158,9 +190,13 @@ def main() -> None:
                            "load_average_before": os.getloadavg()}
     try:
         workers.start()
+        c0 = _cpu_of([p.pid for p in workers.procs]) + time.process_time()
         t_one, job1 = _run_job(service, owner, doc)
+        cpu_one = _cpu_of([p.pid for p in workers.procs]) + time.process_time() - c0
         workers.start()
+        c0 = _cpu_of([p.pid for p in workers.procs]) + time.process_time()
         t_two, job2 = _run_job(service, owner, doc)
+        cpu_two = _cpu_of([p.pid for p in workers.procs]) + time.process_time() - c0
         for job in (job1, job2):
             got = {n: service.ctx.files.get(d) for n, d in job.result["files"].items()}
             if got != ref_files:
@@ -183,6 +219,10 @@ def main() -> None:
         "two_workers_s": round(t_two, 2), "speedup": round(t_one / t_two, 2),
         "paper_ms": round(per_paper * 1000, 1), "overhead_per_paper_ms": round(overhead * 1000, 1),
         "overhead_share": round(overhead / per_paper, 4),
+        "cpu_in_process_s": round(cpu_ref, 2), "cpu_one_worker_s": round(cpu_one, 2),
+        "cpu_two_workers_s": round(cpu_two, 2),
+        "cpu_overhead_per_paper_ms": round((cpu_one - cpu_ref) / args.students * 1000, 1),
+        "cpu_overhead_share": round((cpu_one - cpu_ref) / cpu_ref, 4),
         "tiny_job_p50_ms": round(statistics.median(latencies), 1),
         "tiny_job_p99_ms": round(latencies[min(len(latencies) - 1,
                                                int(0.99 * len(latencies)))], 1),
@@ -199,6 +239,9 @@ def main() -> None:
     print(f"  1 worker     {t_one:8.1f} s   overhead {overhead * 1000:+.0f} ms/paper "
           f"({out['overhead_share']:+.1%} of a paper)")
     print(f"  2 workers    {t_two:8.1f} s   speed-up {out['speedup']:.2f}×")
+    print(f"  CPU          in-process {cpu_ref:.1f} s, 1 worker {cpu_one:.1f} s, 2 workers "
+          f"{cpu_two:.1f} s: overhead {out['cpu_overhead_per_paper_ms']:+.0f} ms/paper "
+          f"({out['cpu_overhead_share']:+.1%} of a paper)")
     print(f"  tiny job     p50 {out['tiny_job_p50_ms']:.0f} ms   p99 {out['tiny_job_p99_ms']:.0f} ms")
 
 

@@ -1,9 +1,11 @@
 """The file store: built papers, exports, uploads and job inputs, content-addressed.
 
 A file is named by the SHA-256 of its bytes and kept at ``ROOT/ab/cd/<digest>``. It is
-written to a temporary file in the same directory tree, flushed to disk and renamed into
-place, so a reader never sees half a file and two writers of the same bytes (a job chunk run
-twice, by two workers) leave exactly one copy. The root is ``QUIZGEN_FILE_STORE`` — any path
+written to a temporary file in the same directory and renamed into place, so a reader never
+sees half a file and two writers of the same bytes (a job chunk run twice, by two workers)
+leave exactly one copy. Files are not fsync'ed one by one (a class's parts would cost a disk
+flush each); instead every read checks the bytes against their name, so a file torn by a
+crash is never served — it reads as missing, and the next write of those bytes replaces it. The root is ``QUIZGEN_FILE_STORE`` — any path
 every machine shares, such as a network file system — or ``files/`` under the data dir.
 
 The store knows nothing about owners: the API serves a file only through the record (a job,
@@ -39,16 +41,17 @@ class FileStore:
         """Store ``data``; its digest. Writing bytes already stored does nothing."""
         digest = hashlib.sha256(data).hexdigest()
         path = self._path(digest)
-        if path.is_file():
-            return digest
+        try:
+            if path.stat().st_size == len(data) and self._intact(path, digest):
+                return digest
+        except FileNotFoundError:
+            pass
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
             try:
                 with os.fdopen(fd, "wb") as f:
                     f.write(data)
-                    f.flush()
-                    os.fsync(f.fileno())
                 os.chmod(tmp, 0o644)
                 os.replace(tmp, path)
             except BaseException:
@@ -59,19 +62,32 @@ class FileStore:
                                f"{exc.strerror or exc}") from None
         return digest
 
+    @staticmethod
+    def _intact(path: Path, digest: str) -> bool:
+        h = hashlib.sha256()
+        with open(path, "rb") as f:
+            while chunk := f.read(1 << 20):
+                h.update(chunk)
+        return h.hexdigest() == digest
+
     def get(self, digest: str) -> bytes:
         try:
-            return self._path(digest).read_bytes()
+            data = self._path(digest).read_bytes()
         except FileNotFoundError:
             raise NotFoundError(f"no stored file {digest}") from None
+        if hashlib.sha256(data).hexdigest() != digest:
+            raise NotFoundError(f"stored file {digest} is damaged")
+        return data
 
     def exists(self, digest: str) -> bool:
-        return self._path(digest).is_file()
+        path = self._path(digest)
+        return path.is_file() and self._intact(path, digest)
 
     def path(self, digest: str) -> Path:
-        """The file's path (for streaming it); it exists or :class:`NotFoundError`."""
+        """The file's path (for streaming it, or linking it into a join), after checking its
+        bytes; it exists or :class:`NotFoundError`."""
         path = self._path(digest)
-        if not path.is_file():
+        if not self.exists(digest):
             raise NotFoundError(f"no stored file {digest}")
         return path
 

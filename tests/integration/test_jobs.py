@@ -154,15 +154,15 @@ def test_without_the_preference_the_request_waits_and_answers_as_before(
     assert japi.until_finished("alice", r.json()["id"])["state"] == "succeeded"
     # an export and an import are jobs too, answered as before when they finish in time
     japi.settings.job_wait_seconds = 300.0
-    r = c.post("/v1/exports", json={"bank": "classical-mechanics", "format": "json"},
-               headers=alice)
-    assert r.status_code == 201 and r.json()["items"] == 98, r.text
+    refs = [f"classical-mechanics:cm-seed-0{k}" for k in (1, 2, 3)]
+    r = c.post("/v1/exports", json={"items": refs, "format": "json"}, headers=alice)
+    assert r.status_code == 201 and r.json()["items"] == 3, r.text
     data = c.get(r.json()["download"], headers=alice).content
     assert c.post("/v1/banks", json={"name": "mine", "title": "M"},
                   headers=alice).status_code == 201
     r = c.post("/v1/imports", data={"format": "json", "bank": "mine"},
                files={"file": ("x.json", data, "application/json")}, headers=alice)
-    assert r.status_code == 201 and r.json()["added"] == 98, r.text
+    assert r.status_code == 201 and r.json()["added"] == 3, r.text
     kinds = [j["kind"] for j in c.get("/v1/jobs", headers=alice).json()["jobs"]]
     assert kinds == ["import", "export", "paper", "paper"]
 
