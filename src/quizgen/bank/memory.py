@@ -397,7 +397,7 @@ class MemoryRepository:
         visibility: str = "private", pins: Sequence[int] = (), files: Sequence[FileRec] = (),
     ) -> DocRec:
         with self._lock:
-            if name and self.doc_by_name(kind, name) is not None:
+            if name and any(d.owner_id == owner_id for d in self.docs_named(kind, name)):
                 raise ConflictError(f"a {kind} named {name!r} already exists")
             doc_id = uuid.uuid4().hex
             rec = DocRec(id=doc_id, kind=kind, owner_id=owner_id, name=name or doc_id,
@@ -413,7 +413,10 @@ class MemoryRepository:
         return rec if rec is not None and rec.kind == kind else None
 
     def doc_by_name(self, kind: str, name: str) -> DocRec | None:
-        return next((d for d in self._docs.values() if d.kind == kind and d.name == name), None)
+        return next(iter(self.docs_named(kind, name)), None)
+
+    def docs_named(self, kind: str, name: str) -> list[DocRec]:
+        return [d for d in list(self._docs.values()) if d.kind == kind and d.name == name]
 
     def delete_doc(self, kind: str, doc_id: str) -> bool:
         with self._lock:

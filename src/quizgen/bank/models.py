@@ -172,7 +172,7 @@ class Document(Base):
 
     __tablename__ = "documents"
     __table_args__ = (
-        UniqueConstraint("kind", "name", name="uq_documents_kind_name"),
+        UniqueConstraint("kind", "name", "owner_id", name="uq_documents_kind_name_owner"),
         Index("ix_documents_kind_owner", "kind", "owner_id"),
     )
     id: Mapped[str] = mapped_column(String(40), primary_key=True)

@@ -1077,7 +1077,8 @@ class SqlRepository:
         doc_id = uuid.uuid4().hex
         with self._write() as s:
             if name and s.scalar(
-                select(Document.id).where(Document.kind == kind, Document.name == name)
+                select(Document.id).where(Document.kind == kind, Document.name == name,
+                                          Document.owner_id == owner_id)
             ):
                 raise ConflictError(f"a {kind} named {name!r} already exists")
             row = Document(id=doc_id, kind=kind, owner_id=owner_id, name=name or doc_id,
@@ -1103,8 +1104,15 @@ class SqlRepository:
 
     def doc_by_name(self, kind: str, name: str) -> DocRec | None:
         with self._read() as s:
-            row = s.scalar(select(Document).where(Document.kind == kind, Document.name == name))
+            row = s.scalar(select(Document).where(Document.kind == kind, Document.name == name)
+                           .order_by(Document.created).limit(1))
             return _doc(row) if row else None
+
+    def docs_named(self, kind: str, name: str) -> list[DocRec]:
+        with self._read() as s:
+            rows = s.scalars(select(Document).where(Document.kind == kind, Document.name == name)
+                             .order_by(Document.created))
+            return [_doc(r) for r in rows]
 
     def delete_doc(self, kind: str, doc_id: str) -> bool:
         with self._write() as s:

@@ -95,10 +95,24 @@ def resolve(repo: Repository, caller: svc.Principal, gen_id: str) -> tuple[Gener
     gen = builtin(gen_id)
     if gen is not None:
         return gen, None
-    doc = repo.doc_by_name(KIND, gen_id)
-    if doc is None or not svc.can_see_doc(repo, caller, doc):
+    doc = _uploaded(repo, caller, gen_id)
+    if doc is None:
         raise NotFoundError(f"no generator {gen_id!r}")
     return from_doc(doc), doc
+
+
+def _uploaded(repo: Repository, caller: svc.Principal, gen_id: str) -> DocRec | None:
+    """The bank names' rule for uploaded generator ids (unique per owner): among those the
+    caller can see, the caller's own; else the only one; several is a 409. One
+    the caller cannot see takes no part (it answers as an id nobody uses)."""
+    seen = [d for d in repo.docs_named(KIND, gen_id) if svc.can_see_doc(repo, caller, d)]
+    hits = [d for d in seen if d.owner_id == caller.user_id] or seen
+    if len(hits) > 1:
+        owners = sorted(u.name if (u := repo.get_user(d.owner_id)) else str(d.owner_id)
+                        for d in hits)
+        raise ConflictError(f"generator id {gen_id!r} is ambiguous: generators of "
+                            + ", ".join(owners) + " are shared with you under it")
+    return hits[0] if hits else None
 
 
 def listing(repo: Repository, caller: svc.Principal,
@@ -142,7 +156,7 @@ def upload(repo: Repository, caller: svc.Principal, cfg: Settings, source: str,
 
 def delete(repo: Repository, caller: svc.Principal, gen_id: str) -> None:
     """Remove an uploaded generator (its owner or an admin; anyone else gets 404)."""
-    doc = repo.doc_by_name(KIND, gen_id) if builtin(gen_id) is None else None
+    doc = _uploaded(repo, caller, gen_id) if builtin(gen_id) is None else None
     if doc is None or not (caller.admin or doc.owner_id == caller.user_id):
         raise NotFoundError(f"no uploaded generator {gen_id!r} of yours")
     repo.delete_doc(KIND, doc.id)
