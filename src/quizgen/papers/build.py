@@ -12,9 +12,7 @@ Nothing here is random or time-dependent, so a rebuild gives identical files.
 
 from __future__ import annotations
 
-import csv
 import hashlib
-import io
 import json
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -30,6 +28,7 @@ from quizgen.assemble import (
     assemble,
     generator_seed,
 )
+from quizgen.csv_cells import csv_text
 from quizgen.domain import Item, canonical_json, item_content_hash, item_to_json_dict
 from quizgen.errors import BankError
 from quizgen.papers.spec import PaperSpec
@@ -180,14 +179,12 @@ def keys_csv(paper: Paper) -> str:
     """``set,question,key,answer,marks,negative_marks`` — one row per question per set."""
     from quizgen.render.texplain import markup_to_unicode
 
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(["set", "question", "key", "answer", "marks", "negative_marks"])
+    rows: list[list[object]] = [["set", "question", "key", "answer", "marks", "negative_marks"]]
     for pset in paper.sets:
         for q in pset.questions:
-            w.writerow([pset.letter, q.number, q.key, markup_to_unicode(q.key_value),
-                        f"{q.marks:g}", f"{q.negative_marks:g}"])
-    return buf.getvalue()
+            rows.append([pset.letter, q.number, q.key, markup_to_unicode(q.key_value),
+                         f"{q.marks:g}", f"{q.negative_marks:g}"])
+    return csv_text(rows)
 
 
 def _write(path: Path, data: bytes | str, files: list[Path], progress: Progress | None) -> None:

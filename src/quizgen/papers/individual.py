@@ -21,8 +21,6 @@ facility) the same ``statistics`` as the others.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import os
 import shutil
@@ -33,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from quizgen.assemble import GeneratorSource, Paper, SharedSections, assemble_copy, select_shared
+from quizgen.csv_cells import csv_text
 from quizgen.domain import Item
 from quizgen.errors import AssemblyError, RenderError
 from quizgen.exam.copies import CopyPlan, exam_copy, paper_id, plan_copies
@@ -264,11 +263,8 @@ def join_copies(
     header = ["student_id", "name", "copy_id", "first_page", "pages"]
     if separate:
         header += ["sheet_first_page", "sheet_pages"]
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header + extras)
-    w.writerows(rows)
-    (out_dir / "students.csv.tmp").write_text(buf.getvalue(), encoding="utf-8")
+    (out_dir / "students.csv.tmp").write_text(csv_text([header + extras, *rows]),
+                                              encoding="utf-8")
     names = ["print.pdf"] + (["sheets.pdf"] if separate else []) + ["students.csv",
                                                                      "manifest.json"]
     for name in names:

@@ -20,43 +20,18 @@ empty grade: an import leaves those students' grades alone instead of writing a 
 
 from __future__ import annotations
 
-import csv
-import io
 from collections.abc import Sequence
 
+from quizgen.csv_cells import csv_text, safe_cell
 from quizgen.exam.marking import CopyResult, MarkingReport
 
 
 def _num(x: float) -> str:
-    return f"{x:.6f}".rstrip("0").rstrip(".") if x != int(x) else str(int(x))
+    return safe_cell(float(x))
 
 
 def _csv(rows: Sequence[Sequence[object]]) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\r\n")
-    for row in rows:
-        w.writerow([_cell(c) for c in row])
-    return buf.getvalue()
-
-
-def _cell(value: object) -> str:
-    """A CSV cell that a spreadsheet does not run as a formula (``=``, ``+``, ``-``, ``@``)."""
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return _num(value)
-    text = str(value)
-    if text[:1] in ("=", "+", "@", "\t", "\r") or (text[:1] == "-" and not _numeric(text)):
-        return "'" + text
-    return text
-
-
-def _numeric(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+    return csv_text(rows, lineterminator="\r\n")
 
 
 def results_csv(report: MarkingReport) -> str:

@@ -28,6 +28,7 @@ from typing import Any, cast
 
 import cv2
 
+from quizgen.csv_cells import csv_text
 from quizgen.errors import Location as Loc
 from quizgen.errors import ParseError, Problem, ValidationError
 from quizgen.exam.manifest import ExamCopy, ExamManifest
@@ -398,12 +399,9 @@ def _existing(out: Path, copy_id: str, page: int, what: str) -> str:
 
 
 def _write_review(out: Path, paper_id: str, rows: list[ReviewRow]) -> None:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(REVIEW_COLUMNS)
-    for r in rows:
-        w.writerow([getattr(r, c) for c in REVIEW_COLUMNS])
-    _atomic_write(out / "review.csv", buf.getvalue())
+    table: list[Sequence[object]] = [REVIEW_COLUMNS]
+    table += [[getattr(r, c) for c in REVIEW_COLUMNS] for r in rows]
+    _atomic_write(out / "review.csv", csv_text(table))
     _atomic_write(out / "review.json", json.dumps(
         {"format": REVIEW_FORMAT, "paper_id": paper_id, "items": [asdict(r) for r in rows]},
         ensure_ascii=False, indent=2) + "\n")
