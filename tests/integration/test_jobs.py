@@ -246,6 +246,38 @@ def test_a_restart_marks_interrupted_jobs_failed_and_retryable(db_url: str,
     a.repo.engine.dispose()
 
 
+def test_a_chunk_that_cannot_record_its_outcome_leaves_the_job_failed_not_running(
+        db_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A busy or vanished database while a chunk records its output: the job ends failed
+    and retryable instead of showing as running forever, and a retry then finishes it."""
+    from quizgen.jobs.store import JobStore
+
+    real_finish = JobStore.finish_chunk
+    calls = {"n": 0}
+
+    def flaky(self: JobStore, *args: Any, **kw: Any) -> bool:
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise RuntimeError("database is locked")
+        return real_finish(self, *args, **kw)
+
+    monkeypatch.setattr(JobStore, "finish_chunk", flaky)
+    a = JobsApi(db_url, tmp_path, {})
+    with a.client:
+        r = a.client.post("/v1/papers", json={**SMALL, "sets": 1},
+                          headers={**a.h("alice"), "Prefer": "respond-async"})
+        assert r.status_code == 202, r.text
+        job_id = r.json()["id"]
+        done = a.until_finished("alice", job_id, seconds=120)
+        assert done["state"] == "failed" and done["retryable"], done
+        assert done["error"]["status"] == 503 and "retry" in done["error"]["detail"]
+        r = a.client.post(f"/v1/jobs/{job_id}/retry", headers=a.h("alice"))
+        assert r.status_code == 202, r.text
+        assert a.until_finished("alice", job_id)["state"] == "succeeded"
+    a.app.state.jobs.close()
+    a.repo.engine.dispose()
+
+
 def test_chunked_build_is_byte_identical_to_an_in_process_build(
         japi: JobsApi, tmp_path: Path) -> None:
     """Every set as its own chunk (on both workers, for Celery), joined: the same files,

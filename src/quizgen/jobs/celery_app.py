@@ -65,14 +65,25 @@ def _make(settings: Settings) -> Celery:
         from quizgen.jobs import execute
 
         worker = f"{socket.gethostname()}:{_pid()}"
-        if execute.run_chunk(_ctx(), job_id, int(seq), worker):
+        ctx = _ctx()
+        try:
+            ready = execute.run_chunk(ctx, job_id, int(seq), worker)
+        except Exception:  # the job's rows could not be updated: never leave it running
+            execute.fail_lost(ctx, job_id)
+            raise
+        if ready:
             app.send_task(JOIN, args=(job_id,), queue=settings.queue)
 
     @app.task(name=JOIN, acks_late=True, reject_on_worker_lost=True)  # type: ignore[untyped-decorator]
     def join(job_id: str) -> None:
         from quizgen.jobs import execute
 
-        execute.join(_ctx(), job_id)
+        ctx = _ctx()
+        try:
+            execute.join(ctx, job_id)
+        except Exception:
+            execute.fail_lost(ctx, job_id)
+            raise
 
     return app
 

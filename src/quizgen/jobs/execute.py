@@ -78,6 +78,31 @@ def join(ctx: JobContext, job_id: str) -> None:
         kind.undo(ctx, result)  # another run of this join won, or the job was cancelled
 
 
+LOST = {
+    "type": "https://quizgen.invalid/problems/lost", "title": "Lost",
+    "status": 503,
+    "detail": "the job's progress could not be stored; retry it (POST /v1/jobs/{id}/retry)",
+}
+
+
+def fail_lost(ctx: JobContext, job_id: str, attempts: int = 8) -> bool:
+    """Mark a job failed and retryable after its task could not record its own outcome
+    (a busy or vanished database), so that it never shows as running forever; the storage
+    is tried again with a growing pause. False if it stayed unreachable."""
+    import time
+
+    pause = 0.05
+    for _ in range(attempts):
+        try:
+            ctx.jobs.fail(job_id, LOST, retryable=True)
+            return True
+        except Exception:
+            time.sleep(pause)
+            pause = min(pause * 2, 2.0)
+    log.error("job %s: could not be marked failed", job_id)
+    return False
+
+
 def run_all(ctx: JobContext, job_id: str) -> None:
     """Every chunk in turn, then the join, in this thread (tests, one-off commands)."""
     job = ctx.jobs.get(job_id)

@@ -81,8 +81,9 @@ class EmbeddedRunner:
         try:
             if execute.run_chunk(self.ctx, job_id, seq, f"{execute.WORKER}:embedded"):
                 execute.join(self.ctx, job_id)
-        except Exception:  # the job row could not even be updated (database gone)
+        except Exception:  # the job's rows could not be updated (database busy or gone)
             log.exception("job %s chunk %d", job_id, seq)
+            execute.fail_lost(self.ctx, job_id)
 
     def close(self) -> None:
         if self._pool is not None:
