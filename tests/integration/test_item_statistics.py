@@ -153,8 +153,9 @@ def test_api_item_shows_its_statistics_to_those_who_can_read_it(api: Api) -> Non
     body = before = r.json()
     # statistics recorded for bank "mini" are not this bank's
     assert "statistics" not in body
-    SqlStatistics(api.repo.engine).record(Sitting(paper_id="P9", title="Mid-term"),
-                                          _analysis_for_bank(items, "classical-mechanics"))
+    SqlStatistics(api.repo.engine).record(
+        Sitting(paper_id="P9", title="Mid-term"), _analysis_for_bank(items, "classical-mechanics"),
+        lambda name: svc.statistics_key(api.repo, svc.OPERATOR, name))  # as analyse --record
     body = api.client.get(f"/v1/items/{ref}", headers=api.h("alice")).json()
     assert body["statistics"][0]["administration"] == adm
     assert body["statistics"][0]["content_hash"] == item_content_hash(items[0])
@@ -180,7 +181,9 @@ def test_cli_record_then_bank_show_and_paper_build(db_url: str, tmp_path: Path,
         repo = SqlRepository.from_url(db_url)
         svc.import_into(BANK, items, repo=repo)
         SqlStatistics(repo.engine).record(Sitting(paper_id="P1", title="Quiz"),
-                                          _analysis(items, 6, wrong_key=items[2].id))
+                                          _analysis(items, 6, wrong_key=items[2].id),
+                                          lambda name: svc.statistics_key(repo, svc.OPERATOR,
+                                                                          name))
         repo.engine.dispose()
         r = CliRunner().invoke(app, ["bank", "show", BANK])
         assert r.exit_code == 0, r.output
@@ -202,3 +205,37 @@ def test_cli_record_then_bank_show_and_paper_build(db_url: str, tmp_path: Path,
         assert items[2].id not in used and len(used) == len(items) - 1
     finally:
         get_settings.cache_clear()
+
+
+def test_two_owners_banks_of_one_name_keep_their_statistics_apart(api: Api) -> None:
+    """Statistics are filed under OWNER/NAME: alice's class results never show on olga's
+    item of the same id in her bank of the same name, nor steer her paper selection."""
+    items = _items()
+    for who in ("alice", "olga"):
+        r = api.client.post("/v1/banks", json={"name": BANK, "title": f"{who}'s"},
+                            headers=api.h(who))
+        assert r.status_code == 201, r.text
+        for it in items:
+            r = api.client.post(f"/v1/banks/{BANK}/items", json=json.loads(it.model_dump_json()),
+                                headers=api.h(who))
+            assert r.status_code in (200, 201), r.text
+    alice = svc.Principal.of(api.repo.user_by_name("alice"))  # type: ignore[arg-type]
+    olga = svc.Principal.of(api.repo.user_by_name("olga"))  # type: ignore[arg-type]
+    store = SqlStatistics(api.repo.engine)
+    store.record(Sitting(paper_id="PA", title="Alice's test", owner_id=alice.user_id),
+                 _analysis(items, 3, wrong_key=items[0].id),
+                 lambda name: svc.statistics_key(api.repo, alice, name))
+    ref = f"{BANK}:{items[0].id}"
+    mine = api.client.get(f"/v1/items/{ref}", headers=api.h("alice")).json()
+    assert mine["statistics"][0]["paper_id"] == "PA"
+    theirs = api.client.get(f"/v1/items/{ref}", headers=api.h("olga")).json()
+    assert "statistics" not in theirs
+    spec = PaperSpec.model_validate({"title": "T", "sections": [
+        {"bank": BANK, "count": 2, "avoid_flagged": True}]})
+    cands = {BANK: items}
+    assert items[0].id in statistics_for_spec(
+        store, spec, cands, lambda name: svc.statistics_key(api.repo, alice, name),
+        alice.user_id)
+    assert statistics_for_spec(store, spec, cands,
+                               lambda name: svc.statistics_key(api.repo, olga, name),
+                               olga.user_id) == {}

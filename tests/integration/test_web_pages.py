@@ -262,7 +262,7 @@ def test_item_page_shows_recorded_statistics(site: Any) -> None:
     store = store_for(repo)
     store.rows["adm-1"] = [StatRecord(  # type: ignore[attr-defined]
         administration_id="adm-1", paper_id="p1", title="Mid-term 2026", n=118,
-        created=datetime(2026, 11, 3), subject="drafts-energy", bank="alice-private",
+        created=datetime(2026, 11, 3), subject="drafts-energy", bank="alice/alice-private",
         content_hash=None, facility=0.4237, point_biserial=0.31, discrimination_27=0.45,
         flagged=True, flags=("unchosen-distractor",))]
     page = c.get("/items/alice-private:drafts-energy").text

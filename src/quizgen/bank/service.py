@@ -227,6 +227,16 @@ def qualified_name(repo: Repository, bank: BankRec) -> str:
     return f"{owner.name if owner else bank.owner_id}/{bank.name}"
 
 
+def statistics_key(repo: Repository, p: Principal, name: str) -> str:
+    """The key item statistics are filed under for bank ``name`` as ``p`` names it: the
+    ``OWNER/NAME`` of the database bank it resolves to (so two owners' banks called ``x``
+    never share statistics), else ``name`` itself (a bank folder outside the database)."""
+    try:
+        return qualified_name(repo, resolve_bank(repo, p, name))
+    except BankError:
+        return name
+
+
 def name_for(repo: Repository, p: Principal, bank: BankRec) -> str:
     """The shortest name that :func:`resolve_bank` turns into ``bank`` for ``p``: the bare
     name when it is unambiguous to ``p``, else ``OWNER/NAME`` (for links and refs)."""
@@ -405,7 +415,8 @@ def item_statistics(repo: Repository, bank: BankRec, stored: StoredItem) -> list
     :mod:`quizgen.bank.statistics`; they belong to the item's versions, never change it."""
     from quizgen.bank.statistics import store_for
 
-    return list(store_for(repo).for_item(stored.item_id, bank.name))
+    return list(store_for(repo).for_item(stored.item_id, qualified_name(repo, bank),
+                                         bank.owner_id))
 
 
 def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: str = "",

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from datetime import datetime
 from typing import TYPE_CHECKING, Any, Protocol
 
-from sqlalchemy import delete, select
+from sqlalchemy import ColumnElement, delete, select
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session
 
@@ -86,21 +86,34 @@ def _detail(u: UnitStat) -> str:
         for o in u.options]}, ensure_ascii=False)
 
 
-class StatisticsStore(Protocol):
-    def record(self, sitting: Sitting, analysis: Analysis) -> str: ...
+Qualify = Callable[[str], str]
+"""Bank name as a manifest or spec writes it → the key statistics are filed under
+(``OWNER/NAME`` of the bank it names; :func:`quizgen.bank.service.statistics_key`)."""
 
-    def for_item(self, item_id: str, bank: str | None = None) -> list[StatRecord]: ...
+
+def _key(bank: str | None, qualify: Qualify | None) -> str | None:
+    return qualify(bank) if (bank and qualify is not None) else bank
+
+
+class StatisticsStore(Protocol):
+    def record(self, sitting: Sitting, analysis: Analysis,
+               qualify: Qualify | None = None) -> str: ...
+
+    def for_item(self, item_id: str, bank: str | None = None,
+                 owner_id: int | None = None) -> list[StatRecord]:
+        """Newest first. With ``bank`` (a key): that bank's rows, and rows recorded without
+        a bank by ``owner_id`` or by the machine's operator (no owner)."""
 
     def for_generator(self, generator: str) -> list[StatRecord]: ...
 
 
 def summaries(store: StatisticsStore, current: Mapping[str, str | None],
-              bank: str | None = None) -> dict[str, StatSummary]:
+              bank: str | None = None, owner_id: int | None = None) -> dict[str, StatSummary]:
     """Item id → summary of its latest administration, counting only statistics of the
     item's current version (``current``: item id → content hash; None accepts any)."""
     out: dict[str, StatSummary] = {}
     for item_id, digest in current.items():
-        rows = [r for r in store.for_item(item_id, bank)
+        rows = [r for r in store.for_item(item_id, bank, owner_id)
                 if digest is None or r.content_hash in (None, digest)]
         if rows:
             last = rows[0]
@@ -124,7 +137,8 @@ class SqlStatistics:
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
 
-    def record(self, sitting: Sitting, analysis: Analysis) -> str:
+    def record(self, sitting: Sitting, analysis: Analysis,
+               qualify: Qualify | None = None) -> str:
         from quizgen.bank.models import Administration, GeneratorStatistic, ItemStatistic
 
         adm = administration_id(sitting)
@@ -150,20 +164,24 @@ class SqlStatistics:
                         detail=_detail(u), created=now))
                 elif u.item_id is not None:
                     s.add(ItemStatistic(
-                        administration_id=adm, bank=u.bank, item_id=u.item_id,
+                        administration_id=adm, bank=_key(u.bank, qualify), item_id=u.item_id,
                         content_hash=u.version, n=u.n, facility=u.facility,
                         point_biserial=u.point_biserial, discrimination_27=u.discrimination_27,
                         flagged=bool(u.flags), detail=_detail(u), created=now))
         return adm
 
-    def for_item(self, item_id: str, bank: str | None = None) -> list[StatRecord]:
+    def for_item(self, item_id: str, bank: str | None = None,
+                 owner_id: int | None = None) -> list[StatRecord]:
         from quizgen.bank.models import Administration, ItemStatistic
 
         q = (select(ItemStatistic, Administration)
              .join(Administration, Administration.id == ItemStatistic.administration_id)
              .where(ItemStatistic.item_id == item_id))
         if bank is not None:
-            q = q.where((ItemStatistic.bank == bank) | ItemStatistic.bank.is_(None))
+            mine: ColumnElement[bool] = Administration.owner_id.is_(None)
+            if owner_id is not None:
+                mine = mine | (Administration.owner_id == owner_id)
+            q = q.where((ItemStatistic.bank == bank) | (ItemStatistic.bank.is_(None) & mine))
         q = q.order_by(ItemStatistic.created.desc(), ItemStatistic.id.desc())
         with Session(self.engine) as s:
             return [_record(st, adm, st.item_id, st.bank, st.content_hash)
@@ -198,9 +216,11 @@ class MemoryStatistics:
 
     rows: dict[str, list[StatRecord]] = field(default_factory=dict)  # administration → rows
     gens: dict[str, list[StatRecord]] = field(default_factory=dict)
+    owners: dict[str, int | None] = field(default_factory=dict)  # administration → owner
     clock: int = 0
 
-    def record(self, sitting: Sitting, analysis: Analysis) -> str:
+    def record(self, sitting: Sitting, analysis: Analysis,
+               qualify: Qualify | None = None) -> str:
         from datetime import timedelta
 
         adm = administration_id(sitting)
@@ -213,7 +233,8 @@ class MemoryStatistics:
             rec = StatRecord(
                 administration_id=adm, paper_id=sitting.paper_id, title=sitting.title,
                 created=now, subject=u.generator if u.item_id is None and u.generator
-                else (u.item_id or ""), bank=u.bank, content_hash=u.version, n=u.n,
+                else (u.item_id or ""), bank=_key(u.bank, qualify), content_hash=u.version,
+                n=u.n,
                 facility=u.facility, point_biserial=u.point_biserial,
                 discrimination_27=u.discrimination_27, flagged=bool(u.flags),
                 flags=tuple(u.flags), options=tuple(detail["options"]),
@@ -222,14 +243,21 @@ class MemoryStatistics:
             (gens if u.item_id is None and u.generator else items).append(rec)
         self.rows[adm] = items
         self.gens[adm] = gens
+        self.owners[adm] = sitting.owner_id
         return adm
 
     def _newest(self, rows: Iterable[StatRecord]) -> list[StatRecord]:
         return sorted(rows, key=lambda r: r.created, reverse=True)
 
-    def for_item(self, item_id: str, bank: str | None = None) -> list[StatRecord]:
+    def for_item(self, item_id: str, bank: str | None = None,
+                 owner_id: int | None = None) -> list[StatRecord]:
+        def fits(r: StatRecord) -> bool:
+            if bank is None or r.bank == bank:
+                return True
+            return r.bank is None and self.owners.get(r.administration_id) in (None, owner_id)
+
         return self._newest(r for rows in self.rows.values() for r in rows
-                            if r.subject == item_id and (bank is None or r.bank in (None, bank)))
+                            if r.subject == item_id and fits(r))
 
     def for_generator(self, generator: str) -> list[StatRecord]:
         return self._newest(r for rows in self.gens.values() for r in rows
@@ -237,9 +265,11 @@ class MemoryStatistics:
 
 
 def statistics_for_spec(store: StatisticsStore | None, spec: PaperSpec,
-                        candidates: Mapping[str, Sequence[Item]]) -> dict[str, StatSummary]:
+                        candidates: Mapping[str, Sequence[Item]], qualify: Qualify | None = None,
+                        owner_id: int | None = None) -> dict[str, StatSummary]:
     """The measured statistics a spec's ``facility``/``avoid_flagged`` sections read (none
-    when no section asks, or there is no database)."""
+    when no section asks, or there is no database); ``qualify`` files a section's bank name
+    under its owner's key, as recording did."""
     from quizgen.domain import item_content_hash
 
     out: dict[str, StatSummary] = {}
@@ -249,7 +279,7 @@ def statistics_for_spec(store: StatisticsStore | None, spec: PaperSpec,
         if sec.bank is None or not (sec.facility or sec.avoid_flagged):
             continue
         current = {it.id: item_content_hash(it) for it in candidates.get(sec.bank, ())}
-        out.update(summaries(store, current, sec.bank))
+        out.update(summaries(store, current, _key(sec.bank, qualify), owner_id))
     return out
 
 
@@ -265,6 +295,6 @@ def store_for(repo: object) -> StatisticsStore:
     return store
 
 
-__all__ = ["MemoryStatistics", "Sitting", "SqlStatistics", "StatRecord", "StatSummary",
+__all__ = ["MemoryStatistics", "Qualify", "Sitting", "SqlStatistics", "StatRecord", "StatSummary",
            "StatisticsStore", "administration_id", "generator_summaries", "statistics_for_spec",
            "store_for", "summaries"]

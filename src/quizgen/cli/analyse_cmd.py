@@ -63,14 +63,15 @@ def analyse_command(
         data = from_marking(manifest, report, rs)
     analysis = analyse(data)
     if record:
-        from quizgen.bank.service import default_repository
+        from quizgen.bank.service import OPERATOR, default_repository, statistics_key
         from quizgen.bank.statistics import Sitting, store_for
 
         paper_id = manifest.paper_id if manifest else responses.stem
-        adm = store_for(default_repository()).record(Sitting(
+        repo = default_repository()
+        adm = store_for(repo).record(Sitting(
             paper_id=paper_id, title=title, label=sitting,
             source="responses" if responses.suffix.lower() != ".csv" else "lms-report"),
-            analysis)
+            analysis, lambda name: statistics_key(repo, OPERATOR, name))
         info(f"recorded the statistics of {len(analysis.units)} questions as {adm}")
     files: list[Path] = []
     if out is not None:

@@ -116,7 +116,7 @@ def show_bank(
 
     catalog = _catalog(paths)
     loaded = catalog.open(bank)
-    stats = _item_stats(catalog.repo, loaded.name, [i.id for i in loaded.items])
+    stats = _item_stats(catalog, bank, [i.id for i in loaded.items])
     if json_out:
         docs = [item_to_json_dict(i) for i in loaded.items]
         if with_stats:
@@ -139,16 +139,19 @@ def show_bank(
                        + (f" (+{len(records) - 1} earlier)" if len(records) > 1 else ""))
 
 
-def _item_stats(repo: Any, bank: str, item_ids: list[str]) -> dict[str, list[Any]]:
+def _item_stats(catalog: Any, bank: str, item_ids: list[str]) -> dict[str, list[Any]]:
     """Item id → its statistics, newest first (none without a database)."""
+    repo = catalog.repo
     if repo is None:
         return {}
+    from quizgen.bank.service import statistics_key
     from quizgen.bank.statistics import store_for
 
     store = store_for(repo)
+    key = statistics_key(repo, catalog.principal, bank)
     out = {}
     for item_id in item_ids:
-        rows = store.for_item(item_id, bank)
+        rows = store.for_item(item_id, key)
         if rows:
             out[item_id] = rows
     return out

@@ -71,11 +71,13 @@ def build(
     asset_roots = {it.id: b.folder for b in banks.values() if b.folder for it in b.items}
     statistics = None
     if any(s.facility or s.avoid_flagged for s in spec.sections):
+        from quizgen.bank.service import statistics_key
         from quizgen.bank.statistics import statistics_for_spec, store_for
 
         repo = catalog.repo
-        statistics = statistics_for_spec(store_for(repo) if repo is not None else None, spec,
-                                         candidates)
+        statistics = statistics_for_spec(
+            store_for(repo) if repo is not None else None, spec, candidates,
+            None if repo is None else lambda name: statistics_key(repo, catalog.principal, name))
         if not statistics:
             warn("the spec selects by measured statistics, but none are recorded "
                  "(quizgen analyse … --record)")

@@ -65,7 +65,7 @@ def submit_build(repo: Repository, caller: svc.Principal, cfg: Settings, jobs: J
     versions = [(bank, item_id, vid) for (bank, item_id), vid in cands.versions.items()]
     return jobs.submit(paper_job.KIND, owner, paper_job.input_document(
         spec, cands.items, versions=versions, answer_sheet=True, html=True,
-        statistics=statistics(repo, spec, cands)))
+        statistics=statistics(repo, caller, spec, cands)))
 
 
 def built_paper(jobs: JobService, job: JobRec) -> str | None:
@@ -75,11 +75,15 @@ def built_paper(jobs: JobService, job: JobRec) -> str | None:
     return str(job.result.get("paper")) if job.result.get("paper") else None
 
 
-def statistics(repo: Repository, spec: PaperSpec, cands: Candidates) -> dict[str, Any]:
-    """The measured statistics the spec's sections select by (facility, flags)."""
+def statistics(repo: Repository, caller: svc.Principal, spec: PaperSpec,
+               cands: Candidates) -> dict[str, Any]:
+    """The measured statistics the spec's sections select by (facility, flags), of the
+    banks the spec's names resolve to for ``caller``."""
     from quizgen.bank.statistics import statistics_for_spec, store_for
 
-    return dict(statistics_for_spec(store_for(repo), spec, cands.items))
+    return dict(statistics_for_spec(store_for(repo), spec, cands.items,
+                                    lambda name: svc.statistics_key(repo, caller, name),
+                                    caller.user_id))
 
 
 def paper(repo: Repository, caller: svc.Principal, paper_id: str) -> DocRec:
@@ -134,7 +138,7 @@ def preview(repo: Repository, caller: svc.Principal, cfg: Settings, spec: PaperS
         spec = spec.model_copy(update={"roster": None, "copies": None, "sets": 1})
     cands = candidates(repo, caller, spec)
     html: str = run_stoppable(cfg.request_timeout_seconds, _preview, spec, cands.items, letter,
-                              statistics(repo, spec, cands), memory_mb=cfg.worker_memory_mb)
+                              statistics(repo, caller, spec, cands), memory_mb=cfg.worker_memory_mb)
     return html
 
 
@@ -146,7 +150,7 @@ def section_counts(repo: Repository, caller: svc.Principal,
 
     spec = PaperSpec(title="counts", sections=sections)
     cands = candidates(repo, caller, spec)
-    stats = statistics(repo, spec, cands)
+    stats = statistics(repo, caller, spec, cands)
     return [None if sec.bank is None else
             sum(1 for it in cands.items[sec.bank] if matches_section(it, sec, stats))
             for sec in sections]

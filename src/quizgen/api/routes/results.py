@@ -248,8 +248,11 @@ def record_analysis(paper_id: str, repo: Repo, user: User) -> dict[str, Any]:
 
     paper = _paper(repo, user, paper_id)
     manifest, result = _analysis(repo, paper)
-    adm = store_for(repo).record(Sitting(paper_id=manifest.paper_id, title=manifest.title,
-                                         owner_id=paper.owner_id), result)
+    owner_rec = repo.get_user(paper.owner_id) if paper.owner_id is not None else None
+    owner = svc.Principal.of(owner_rec) if owner_rec is not None else user  # names as built
+    adm = store_for(repo).record(
+        Sitting(paper_id=manifest.paper_id, title=manifest.title, owner_id=paper.owner_id),
+        result, lambda name: svc.statistics_key(repo, owner, name))
     out: dict[str, Any] = result.to_dict()
     out["administration"] = adm
     return out
