@@ -246,6 +246,39 @@ def test_a_restart_marks_interrupted_jobs_failed_and_retryable(db_url: str,
     a.repo.engine.dispose()
 
 
+def test_chunks_finishing_together_make_exactly_one_ready_to_join(db_url: str) -> None:
+    """Two chunks recording their outputs at the same moment: exactly one of them sees the
+    job complete (and joins it), on SQLite and on PostgreSQL's READ COMMITTED."""
+    import threading
+
+    from quizgen.bank import service as svc
+    from quizgen.jobs.store import JobStore
+
+    repo = SqlRepository.from_url(db_url)
+    owner, _ = svc.create_user(repo, "racer", "instructor")
+    store = JobStore(repo.engine)
+    for _ in range(25):
+        job = store.create("ping", owner.id, "embedded", "0" * 64, 2)
+        for seq in (0, 1):
+            assert store.start_chunk(job.id, seq, "test")
+        gate = threading.Barrier(2)
+        ready: list[bool] = []
+
+        def finish(seq: int, job_id: str = job.id, gate: threading.Barrier = gate) -> None:
+            gate.wait()
+            ready.append(store.finish_chunk(job_id, seq, {"seq": seq}))
+
+        threads = [threading.Thread(target=finish, args=(seq,)) for seq in (0, 1)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert sorted(ready) == [False, True], ready
+        got = store.get(job.id)
+        assert got is not None and got.done == 2
+    repo.engine.dispose()
+
+
 def test_a_chunk_that_cannot_record_its_outcome_leaves_the_job_failed_not_running(
         db_url: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A busy or vanished database while a chunk records its output: the job ends failed

@@ -118,8 +118,14 @@ class JobStore:
     def finish_chunk(self, job_id: str, seq: int, output: dict[str, Any],
                      message: str = "") -> bool:
         """Record a chunk's output (once: a later run of the same chunk changes nothing);
-        True when every chunk of the job is done, i.e. the job is ready to be joined."""
+        True when every chunk of the job is done, i.e. the job is ready to be joined.
+
+        The job's row is written first (a no-op update: PostgreSQL's row lock, SQLite's
+        write lock), so chunks finishing at the same moment count in turn: each sees the
+        others' committed rows, and exactly the last one reports ready. (Under READ
+        COMMITTED two unlocked counts could each miss the other and leave the job unjoined.)"""
         with self._session() as s, s.begin():
+            s.execute(update(JobRow).where(JobRow.id == job_id).values(done=JobRow.done))
             s.execute(update(JobChunkRow).where(
                 JobChunkRow.job_id == job_id, JobChunkRow.seq == seq,
                 JobChunkRow.state != "done").values(
