@@ -264,7 +264,8 @@ def test_chunks_finishing_together_make_exactly_one_ready_to_join(db_url: str) -
         gate = threading.Barrier(2)
         ready: list[bool] = []
 
-        def finish(seq: int, job_id: str = job.id, gate: threading.Barrier = gate) -> None:
+        def finish(seq: int, job_id: str = job.id, gate: threading.Barrier = gate,
+                   ready: list[bool] = ready) -> None:
             gate.wait()
             ready.append(store.finish_chunk(job_id, seq, {"seq": seq}))
 
