@@ -149,9 +149,10 @@ def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: i
     """
     from quizgen.symbolic.sandbox import WorkerTimeout, run_limited
 
+    threaded = threading.active_count() > 1
     try:
         with tempfile.TemporaryDirectory(prefix="worker-") as own_tmp:
-            result: T = run_limited(_reported, fn, own_tmp, *args, timeout_s=seconds,
+            result: T = run_limited(_reported, fn, own_tmp, threaded, *args, timeout_s=seconds,
                                     memory_mb=memory_mb, max_result_bytes=max_result_bytes)
         return result
     except WorkerTimeout:
@@ -184,8 +185,16 @@ class WorkFailed(QuizgenError):
     http_status = 422
 
 
-def _reported(fn: Callable[..., T], own_tmp: str, *args: Any) -> T:
-    """In the worker: temporary files into ``own_tmp``; failures reported, never raised raw."""
+def _reported(fn: Callable[..., T], own_tmp: str, threaded: bool, *args: Any) -> T:
+    """In the worker: temporary files into ``own_tmp``; failures reported, never raised raw.
+    Forked from a process with other threads (a server, a job runner), the worker keeps off
+    SQLite: its caches work from the memory it inherited."""
+    if threaded:
+        from quizgen.papers import variant_cache
+        from quizgen.render import formula_cache
+
+        formula_cache.memory_only()
+        variant_cache.memory_only()
     os.environ["TMPDIR"] = own_tmp
     os.environ["SQLITE_TMPDIR"] = own_tmp
     tempfile.tempdir = own_tmp

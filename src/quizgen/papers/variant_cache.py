@@ -208,6 +208,18 @@ class CachedGenerators:
 
 
 _DEFAULT: CachedGenerators | None = None
+_INHERITED: list[object] = []  # the parent's stores in a forked child: never closed
+
+
+def memory_only() -> None:
+    """In a child forked from a process with other threads: variants from memory only, no
+    SQLite (see :func:`quizgen.render.formula_cache.memory_only`)."""
+    import os
+
+    os.environ["QUIZGEN_FORMULA_CACHE"] = "off"
+    if _DEFAULT is not None:
+        _INHERITED.append(_DEFAULT.store)
+        _DEFAULT.store = _Store(None)
 
 
 def default_generators() -> CachedGenerators:

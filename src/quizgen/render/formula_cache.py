@@ -301,14 +301,32 @@ def default_cache() -> FormulaCache:
     return _DEFAULT
 
 
-def _after_fork_in_child() -> None:
-    """A forked worker (a limited build) opens its own database connection: SQLite
-    connections must not cross a fork. The parent's object is dropped, not closed."""
+_INHERITED: list[FormulaCache] = []  # the parent's caches in a forked child: never closed
+
+
+def _replace_default(path: Path | None) -> None:
     global _DEFAULT
     if _DEFAULT is not None:
-        old, _DEFAULT = _DEFAULT, FormulaCache(_DEFAULT.path)
+        old = _DEFAULT
+        _INHERITED.append(old)  # closing its connection here would touch the parent's SQLite
+        _DEFAULT = FormulaCache(path)
         _DEFAULT._memory = dict(old._memory)
         _DEFAULT._scaled = dict(old._scaled)
+
+
+def _after_fork_in_child() -> None:
+    """A forked worker (a limited build) opens its own database connection: SQLite
+    connections must not cross a fork. The parent's object is kept, never closed."""
+    if _DEFAULT is not None:
+        _replace_default(_DEFAULT.path)
+
+
+def memory_only() -> None:
+    """In a child forked from a process with other threads: no SQLite at all (one of those
+    threads may have held one of SQLite's process-wide locks at the fork, and the child would
+    wait on it for ever); the layouts inherited in memory are kept."""
+    os.environ["QUIZGEN_FORMULA_CACHE"] = "off"
+    _replace_default(None)
 
 
 os.register_at_fork(after_in_child=_after_fork_in_child)
