@@ -28,12 +28,20 @@ def _warm() -> None:
     warm_mechanics()
 
 
-def _no_children_left() -> bool:
-    try:
-        pid, _ = os.waitpid(-1, os.WNOHANG)
-    except ChildProcessError:
-        return True
-    return pid == 0 and not Path(f"/proc/{os.getpid()}/task").exists()  # pragma: no cover
+def _children() -> set[int]:
+    """PIDs of this process's living children (zombies included: not yet reaped)."""
+    pids: set[int] = set()
+    for task in Path(f"/proc/{os.getpid()}/task").iterdir():
+        try:
+            pids.update(int(p) for p in (task / "children").read_text().split())
+        except OSError:
+            continue
+    return pids
+
+
+def _no_children_left(before: set[int]) -> bool:
+    """No child started since ``before`` is still there (a session's own servers may be)."""
+    return not (_children() - before)
 
 
 HOSTILE = [
@@ -53,6 +61,7 @@ def test_hostile_generator_fails_fast(
     name: str, exc_type: type[QuizgenError], fragment: str, line: int
 ) -> None:
     source = (FIXTURES / name).read_text()
+    before = _children()
     start = time.monotonic()
     with pytest.raises(exc_type) as info:
         load_yaml_generator(source, filename=name)  # untrusted: the default
@@ -61,7 +70,7 @@ def test_hostile_generator_fails_fast(
     msg = str(info.value)
     assert fragment in msg
     assert msg.startswith(f"{name}:{line}: " if line else f"{name}: "), msg
-    assert _no_children_left()
+    assert _no_children_left(before)
 
 
 def test_process_is_unharmed_afterwards() -> None:
@@ -107,11 +116,12 @@ def _spin() -> object:
 
 @pytest.mark.parametrize("fn", [_power_tower, _factorial, _allocate, _spin])
 def test_run_limited_stops_runaway_work(fn: object) -> None:
+    before = _children()
     start = time.monotonic()
     with pytest.raises(LimitExceeded):
         run_limited(fn, timeout_s=1.0, memory_mb=256)  # type: ignore[arg-type]
     assert time.monotonic() - start < 1.0 + 0.5
-    assert _no_children_left()
+    assert _no_children_left(before)
 
 
 def test_run_limited_stops_a_runaway_template_render() -> None:
@@ -225,4 +235,4 @@ def test_user_authored_lagrangian_is_parsed_and_derived_in_the_worker() -> None:
         with pytest.raises(exc_type):
             derive_text(["theta"], text, "-m*g*l*cos(theta)^50", parameters=["m", "g", "l"],
                         timeout_s=1.5)
-        assert time.monotonic() - start < BUDGET_S
+        assert time.monotonic() - start < 1.5 + 3.0  # stopped at its time box, not after

@@ -104,7 +104,8 @@ def test_printed_references_name_the_option_meant_in_every_set(spec_path: Path) 
                         f"({ABC[j]}) for the option printed as ({ABC[want]})"
                     )
                     checked += 1
-    assert checked >= 8  # the shipped papers do cite options in their solutions
+    assert checked >= 3  # every shipped paper cites options in its solutions (the short
+    # class paper three times; the lettered papers many more)
 
 
 def _export_text(fmt: str, items: list[Item]) -> str:
