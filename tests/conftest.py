@@ -7,6 +7,8 @@ import tempfile
 
 _DATA_DIR = tempfile.mkdtemp(prefix="quizgen-test-data-")
 os.environ.setdefault("QUIZGEN_DATA_DIR", _DATA_DIR)
+# a limited worker that runs out of time prints where it was (shown with a failing test)
+os.environ.setdefault("QUIZGEN_WORKER_TRACEBACK", "1")
 
 # CI runs property tests with a fixed derivation of examples, so a red run is reproducible
 # and never depends on luck; locally the random search keeps looking for new failures.

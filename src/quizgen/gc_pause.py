@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import gc
-import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+
+from quizgen import forksafe
 
 
 class _GcPause:
@@ -25,7 +26,7 @@ class _GcPause:
     """
 
     def __init__(self) -> None:
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
         self._holds = 0
         self._restore = False
 

@@ -200,17 +200,17 @@ def test_paper_size_limit(api: Api) -> None:
 
 
 def test_expensive_calls_are_time_boxed(api: Api) -> None:
-    import asyncio
     import time
 
     from quizgen.api.limits import Timeout, time_boxed, time_boxed_async
+    from tests.support import run_async
 
     with pytest.raises(Timeout):
         time_boxed(0.05, time.sleep, 2)
     assert time_boxed(5, sum, [1, 2]) == 3
     with pytest.raises(Timeout):
-        asyncio.run(time_boxed_async(0.05, time.sleep, 2))
-    assert asyncio.run(time_boxed_async(5, sum, [1, 2])) == 3
+        run_async(time_boxed_async(0.05, time.sleep, 2))
+    assert run_async(time_boxed_async(5, sum, [1, 2])) == 3
     api.settings.request_timeout_seconds = 1e-6
     r = api.client.post("/v1/generators/atwood.acceleration/variants",
                         json={"seed": 3, "count": 100}, headers=api.h("alice"))

@@ -9,6 +9,7 @@ import pytest
 from quizgen.api.deps import KeyCache
 from quizgen.bank.service import Principal
 from quizgen.errors import AuthError
+from tests.support import run_async
 
 
 class Clock:
@@ -53,7 +54,7 @@ def test_concurrent_misses_verify_once() -> None:
         assert load.calls == 1
         assert await cache.principal("d", load) == ALICE and load.calls == 1
 
-    asyncio.run(run())
+    run_async(run())
 
 
 def test_refresh_ahead_keeps_serving_the_valid_entry() -> None:
@@ -76,7 +77,7 @@ def test_refresh_ahead_keeps_serving_the_valid_entry() -> None:
         clock.now += 0.7
         assert cache.get("d") is None  # expired: the next caller verifies again
 
-    asyncio.run(run())
+    run_async(run())
 
 
 def test_revoked_key_fails_every_waiter_and_leaves_the_cache() -> None:
@@ -98,4 +99,4 @@ def test_revoked_key_fails_every_waiter_and_leaves_the_cache() -> None:
             await cache.principal("d", bad)
         assert bad.calls == 2  # a failure is not cached
 
-    asyncio.run(run())
+    run_async(run())

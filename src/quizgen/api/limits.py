@@ -15,6 +15,7 @@ from typing import Any, TypeVar
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
+from quizgen import forksafe
 from quizgen.db import fastjson
 from quizgen.errors import LimitExceeded, QuizgenError
 from quizgen.settings import Settings
@@ -214,7 +215,7 @@ class TokenBucket:
         self.rate = per_minute / 60.0
         self.burst = float(max(1, burst))
         self._state: dict[str, tuple[float, float]] = {}
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
 
     def take(self, key: str) -> None:
         if self.rate <= 0:

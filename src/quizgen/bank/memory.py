@@ -7,13 +7,13 @@ and passes the same contract tests; a lock makes it safe for threaded use.
 from __future__ import annotations
 
 import copy
-import threading
 import uuid
 from collections.abc import Sequence
 from dataclasses import replace
 from datetime import datetime
 from typing import Any
 
+from quizgen import forksafe
 from quizgen.bank.fulltext import parse_query, tier_of
 from quizgen.bank.itemdoc import stored_item_json
 from quizgen.bank.repository import (
@@ -62,7 +62,7 @@ class MemoryRepository:
     local_reads = True
 
     def __init__(self) -> None:
-        self._lock = threading.RLock()
+        self._lock = forksafe.rlock()
         self._users: dict[int, UserRec] = {}
         self._keys: dict[int, tuple[KeyRec, str]] = {}
         self._banks: dict[int, BankRec] = {}

@@ -38,6 +38,8 @@ from typing import Any
 from sqlalchemy import DDL, Engine, Table, event
 from sqlalchemy.engine import Connection
 
+from quizgen import forksafe
+
 log = logging.getLogger(__name__)
 
 FTS_TABLE = "items_fts"
@@ -174,7 +176,7 @@ class SearchIndexer:
     def __init__(self, write_engine: Engine, then: Callable[[], None] = lambda: None) -> None:
         self._engine = write_engine
         self._then = then  # after a background pass (the WAL checkpoint)
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
         self._wanted = False
         self._thread: threading.Thread | None = None
 

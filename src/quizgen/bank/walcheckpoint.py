@@ -17,6 +17,8 @@ from pathlib import Path
 
 from sqlalchemy import Engine
 
+from quizgen import forksafe
+
 log = logging.getLogger(__name__)
 
 
@@ -29,7 +31,7 @@ class WalCheckpointer:
         database = engine.url.database or ""
         self._path = (Path(database) if engine.dialect.name == "sqlite" and database
                       and database != ":memory:" else None)
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
         self._wanted = False
         self._thread: threading.Thread | None = None
 

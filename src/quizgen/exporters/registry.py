@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import importlib
-import threading
 
+from quizgen import forksafe
 from quizgen.errors import NotFoundError
 from quizgen.exporters.base import Exporter
 
@@ -21,7 +21,7 @@ _MODULES = (
 )
 _LOADED = False
 _LOADING = False
-_LOCK = threading.RLock()
+_LOCK = forksafe.rlock()
 
 
 def register(exporter: Exporter) -> Exporter:

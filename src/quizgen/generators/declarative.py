@@ -41,6 +41,7 @@ import pydantic
 import sympy
 from pydantic import BaseModel, ConfigDict, Field
 
+from quizgen import forksafe
 from quizgen.bank.yaml_safe import YamlDoc, load_yaml
 from quizgen.domain import Figure, Item, NumericAnswer, NumericItem, SingleChoiceItem
 from quizgen.domain.limits import text_problem
@@ -1197,7 +1198,7 @@ def _solve_in_worker(compiled: CompiledSpec, params: Mapping[str, ParamValue]) -
     return DeclarativeGenerator(compiled).solve(params)
 
 
-_WARM = threading.Lock()
+_WARM = forksafe.lock()
 _warmed = False
 
 

@@ -12,9 +12,9 @@ Public contract used by papers, exporters, API and CLI:
 
 from __future__ import annotations
 
-import threading
 from collections.abc import Mapping
 
+from quizgen import forksafe
 from quizgen.domain import Item
 from quizgen.errors import GenerationError, NotFoundError
 from quizgen.generators.base import Form, Generator, ParamValue
@@ -23,7 +23,7 @@ _REGISTRY: dict[str, Generator] = {}
 _ALIASES: dict[str, str] = {}  # former id -> current id
 _LOADED = False
 _LOADING = False
-_LOCK = threading.RLock()
+_LOCK = forksafe.rlock()
 
 MAX_VARIANTS_PER_CALL = 10_000
 

@@ -7,11 +7,11 @@ is skipped, so a format becomes available just by adding its module to ``_MODULE
 from __future__ import annotations
 
 import importlib
-import threading
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
+from quizgen import forksafe
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError, Problem
 
@@ -30,7 +30,7 @@ _MODULES = (
 _REGISTRY: dict[str, Importer] = {}
 _LOADED = False
 _LOADING = False
-_LOCK = threading.RLock()
+_LOCK = forksafe.rlock()
 _item_cap: int | None = None  # set by a server's import worker (a process of its own)
 
 

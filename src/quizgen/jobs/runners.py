@@ -16,9 +16,9 @@ import concurrent.futures
 import functools
 import logging
 import os
-import threading
 from typing import Protocol
 
+from quizgen import forksafe
 from quizgen.jobs import execute
 from quizgen.jobs.context import JobContext
 
@@ -43,7 +43,7 @@ class EmbeddedRunner:
         self.workers = workers or os.cpu_count() or 1
         self._pool: concurrent.futures.ThreadPoolExecutor | None = None
         self._running: dict[str, list[concurrent.futures.Future[None]]] = {}
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
 
     def _executor(self) -> concurrent.futures.ThreadPoolExecutor:
         if self._pool is None:

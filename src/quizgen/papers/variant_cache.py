@@ -12,12 +12,12 @@ import hashlib
 import inspect
 import json
 import sqlite3
-import threading
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+from quizgen import forksafe
 from quizgen.assemble import GeneratorSource, VariantMaker
 from quizgen.domain import Item, canonical_json, parse_item
 from quizgen.generators.base import Form, ParamValue
@@ -51,7 +51,7 @@ class _Store:
     def __init__(self, path: Path | None) -> None:
         self.path = path
         self.db: sqlite3.Connection | None = None
-        self.lock = threading.Lock()
+        self.lock = forksafe.lock()
         self.pending: dict[str, str] = {}
         self.hits = 0
         self.misses = 0

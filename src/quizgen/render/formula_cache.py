@@ -19,6 +19,7 @@ import threading
 from dataclasses import dataclass
 from pathlib import Path
 
+from quizgen import forksafe
 from quizgen.errors import RenderError
 from quizgen.render.digit_slots import (
     EmissionOrder,
@@ -92,7 +93,7 @@ class FormulaCache:
         self._orders: dict[str, EmissionOrder | None] = {}
         self._scaled: dict[tuple[str, float], MathBox] = {}
         self._pending: dict[str, str] = {}
-        self._lock = threading.Lock()
+        self._lock = forksafe.lock()
         self._db: sqlite3.Connection | None = None
 
     def _conn(self) -> sqlite3.Connection | None:
@@ -368,7 +369,6 @@ def prewarm(texs: list[str], *, workers: int | None = None, min_parallel: int = 
     todo = cache.missing(texs)
     if not todo:
         return 0
-    import threading
 
     n_workers = workers if workers is not None else min(os.cpu_count() or 1, 4)
     # fork is cheap but unsafe once other threads exist (a lock held elsewhere would be

@@ -11,16 +11,17 @@ the ``srepr`` of the pair.
 from __future__ import annotations
 
 import hashlib
-import threading
 from collections.abc import Sequence
 
 import numpy as np
 import sympy
 from sympy.core.function import AppliedUndef
 
+from quizgen import forksafe
+
 LOW, HIGH = 0.3, 3.0
 _CACHE: dict[tuple[str, str, int, float, int, str], bool] = {}
-_LOCK = threading.Lock()
+_LOCK = forksafe.lock()
 _CACHE_MAX = 20_000
 
 

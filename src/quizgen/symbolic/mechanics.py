@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 import sympy
 
+from quizgen import forksafe
 from quizgen.errors import GenerationError
 
 CACHE_SIZE = 256
@@ -197,7 +198,7 @@ def _key(*parts: Any) -> tuple[Any, ...]:
 
 
 _DERIVE_CACHE: OrderedDict[tuple[Any, ...], Derivation] = OrderedDict()
-_LOCK = threading.Lock()
+_LOCK = forksafe.lock()
 
 
 def derive(
@@ -338,7 +339,7 @@ def generalised_force(
 # -- compiled evaluation ------------------------------------------------------------------------
 
 _COMPILE_CACHE: dict[tuple[str, tuple[str, ...], str], Callable[..., Any]] = {}
-_COMPILE_LOCK = threading.Lock()
+_COMPILE_LOCK = forksafe.lock()
 
 
 def compile_expr(

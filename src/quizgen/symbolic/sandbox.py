@@ -12,6 +12,7 @@ POSIX only (``os.fork``). Trusted, shipped generators do not go through here.
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import os
 import pickle
@@ -57,6 +58,9 @@ def _child(
     try:
         # long or hostile work yields the CPU to the server's short requests
         os.nice(WORKER_NICENESS)
+        if os.environ.get("QUIZGEN_WORKER_TRACEBACK"):
+            # where a worker was when its time box ran out, for whoever reads stderr
+            faulthandler.dump_traceback_later(max(0.2, timeout_s - 0.2), file=sys.stderr)
         limit = _address_space_bytes() + memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         cpu = max(1, math.ceil(timeout_s))

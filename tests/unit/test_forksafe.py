@@ -1,0 +1,68 @@
+"""A limited worker forked while another thread holds a lock finds quizgen's locks released."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from quizgen import forksafe
+from quizgen.errors import LimitExceeded
+from quizgen.symbolic.sandbox import run_limited
+
+SHARED = {"lock": forksafe.lock(), "rlock": forksafe.rlock(), "plain": threading.Lock()}
+
+
+def _take(name: str) -> str:
+    with SHARED[name]:
+        return name
+
+
+def _held_elsewhere(name: str) -> tuple[threading.Thread, threading.Event]:
+    taken, done = threading.Event(), threading.Event()
+
+    def hold() -> None:
+        with SHARED[name]:
+            taken.set()
+            done.wait(10)
+
+    t = threading.Thread(target=hold)
+    t.start()
+    assert taken.wait(5)
+    return t, done
+
+
+@pytest.mark.parametrize("name", ["lock", "rlock"])
+def test_worker_forked_while_a_thread_holds_a_lock_can_take_it(name: str) -> None:
+    t, done = _held_elsewhere(name)
+    try:
+        assert run_limited(_take, name, timeout_s=5) == name
+    finally:
+        done.set()
+        t.join()
+
+
+def test_a_plain_lock_held_at_the_fork_would_hang_the_worker() -> None:
+    t, done = _held_elsewhere("plain")
+    try:
+        with pytest.raises(LimitExceeded):
+            run_limited(_take, "plain", timeout_s=0.5)
+    finally:
+        done.set()
+        t.join()
+
+
+def test_every_lock_in_the_package_is_fork_safe() -> None:
+    """quizgen's own code makes its locks through :mod:`quizgen.forksafe` (mathtext's parser
+    lock is taken around every fork instead)."""
+    from pathlib import Path
+
+    import quizgen
+
+    root = Path(quizgen.__file__).parent
+    offenders = [
+        str(p.relative_to(root)) for p in root.rglob("*.py")
+        if p.name not in ("forksafe.py", "mathtext.py")
+        and ("threading.Lock()" in p.read_text() or "threading.RLock()" in p.read_text())
+    ]
+    assert offenders == []
