@@ -37,45 +37,61 @@ MIN_PREFIX = 2
 TIERS = (0, 1, 2)
 MAIN, MORE = "search_main", "search_more"
 
-_WORD = re.compile(r"[^\W_]+")
-
-
-class _DropMarks(dict[int, int | None]):
-    """``str.translate`` table that deletes combining marks, filled per code point on first
-    sight (one C pass over the text instead of a Python call per character)."""
-
-    def __missing__(self, code: int) -> int | None:
-        kept = None if unicodedata.combining(chr(code)) else code
-        self[code] = kept
-        return kept
-
-
-_DROP_MARKS = _DropMarks()
+# An ASCII letter or digit stays (lower-cased); any other ASCII character separates words.
+# Applied to UTF-8 bytes (one table lookup per byte), bytes of other characters pass unchanged.
+_ASCII_FOLD = bytes(c + 32 if 65 <= c <= 90 else c if c >= 128 or chr(c).isalnum() else 32
+                    for c in range(256))
+_NON_ASCII = re.compile(r"[^\x00-\x7f]")
 
 
 def words(text: str) -> list[str]:
-    """The searchable words of ``text``: letter/digit runs, diacritics and case folded."""
+    """The searchable words of ``text``: letter/digit runs, diacritics and case folded.
+
+    The definition: decompose (NFKD) and drop the combining marks if the text has anything
+    to decompose, lower-case, and take the runs of letters and digits. Computed without a
+    pass in Python over the characters (this runs for every stored item): the few distinct
+    non-ASCII characters of a text are each dropped or made a separator in one ``replace``,
+    and the ASCII ones are sorted out bytewise."""
     if not text.isascii():
-        folded = unicodedata.normalize("NFKD", text)
-        if folded != text:  # only then are there marks to drop (a dash or θ has none)
-            text = folded.translate(_DROP_MARKS)
-    return _WORD.findall(text.lower())
+        if not unicodedata.is_normalized("NFKD", text):  # else there are no marks to drop
+            text = unicodedata.normalize("NFKD", text)
+            for ch in set(_NON_ASCII.findall(text)):
+                if unicodedata.combining(ch):
+                    text = text.replace(ch, "")
+        text = text.lower()  # the whole text: a capital sigma's lower case depends on context
+        for ch in set(_NON_ASCII.findall(text)):
+            if not ch.isalnum():
+                text = text.replace(ch, " ")
+    return text.encode("utf-8", "surrogatepass").translate(_ASCII_FOLD).decode(
+        "utf-8", "surrogatepass").split()
 
 
 def field_text(parts: Iterable[str]) -> str:
     """The indexed column: the words of ``parts``, space-separated (one pass over them all:
-    this runs for every stored item)."""
-    return " ".join(words(" ".join(p for p in parts if p)))
+    this runs for every stored item; an empty part adds only a separator)."""
+    return " ".join(words(" ".join(parts)))
+
+
+_SHAPES: dict[type, tuple[bool, bool]] = {}
+
+
+def _shape(cls: type) -> tuple[bool, bool]:
+    """(has options, has true/false feedback) of an item class, looked up once per class."""
+    shape = _SHAPES.get(cls)
+    if shape is None:
+        declared = cls.model_fields  # type: ignore[attr-defined]
+        shape = _SHAPES[cls] = ("options" in declared, "feedback_true" in declared)
+    return shape
 
 
 def search_fields(item: Any) -> tuple[str, str]:
     """(stem and options, the rest) of an item: the two ranked columns. Fields are looked up
     by the item's declared fields, not ``getattr`` with a default: a missing attribute of a
     pydantic model raises inside, and cost more than the words themselves."""
-    declared = type(item).model_fields
+    has_options, has_tf = _shape(type(item))
     main = [item.stem]
     more = [item.explanation, item.general_feedback, item.topic, *item.tags]
-    if "options" in declared:
+    if has_options:
         for option in item.options:
             main.append(option.text)
             more.append(option.feedback)
@@ -83,7 +99,7 @@ def search_fields(item: Any) -> tuple[str, str]:
         for pair in item.answer.pairs:
             main.append(pair.prompt)
             main.append(pair.match)
-    if "feedback_true" in declared:
+    if has_tf:
         more.append(item.feedback_true)
         more.append(item.feedback_false)
     return field_text(main), field_text(more)

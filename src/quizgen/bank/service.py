@@ -339,13 +339,20 @@ def doc_for_owner(repo: Repository, p: Principal, kind: str, doc_id: str) -> Doc
 
 
 def new_item(item: Item) -> NewItem:
-    """Precompute what the store keeps for ``item``: JSON text, hash and search columns."""
-    item = ensure_id(item)
+    """Precompute what the store keeps for ``item``: JSON text, hash and search columns.
+
+    Every stored item passes here (imports, bulk loads, edits): the item is serialised once
+    (:func:`item_to_json_dict`), and that one mapping gives both the stored JSON and the
+    content hash (:func:`content_hash`)."""
+    if not item.id:
+        item = ensure_id(item)
     _check_columns(item)
     data = item_to_json_dict(item)
-    main, more = search_fields(item)
     for key in _VOLATILE:
-        data.pop(key, None)
+        if key in data:
+            del data[key]
+    main, more = search_fields(item)
+    tags = item.tags
     return NewItem(
         item_id=item.id,
         data=fastjson.dumps(data).decode(),
@@ -354,7 +361,7 @@ def new_item(item: Item) -> NewItem:
         topic=item.topic,
         difficulty=item.difficulty,
         bloom=item.bloom,
-        tags=tuple(item.tags),
+        tags=tuple(tags),
         search_main=main,
         search_more=more,
     )
@@ -362,16 +369,26 @@ def new_item(item: Item) -> NewItem:
 
 def _check_columns(item: Item) -> None:
     """The indexed columns' limits, checked alike on every database."""
+    iid, topic, tags = item.id, item.topic, item.tags
+    if (len(iid) <= MAX_ID and _ID_OK(iid) and len(topic) <= MAX_TOPIC and "\x00" not in topic
+            and len(tags) <= MAX_TAGS and _tags_ok(tags)):
+        return
     problems = []
-    if len(item.id) > MAX_ID or not _ID_OK(item.id):
+    if len(iid) > MAX_ID or not _ID_OK(iid):
         problems.append(f"id must be 1-{MAX_ID} characters without control characters, "
                         "':' or '/'")
-    if len(item.topic) > MAX_TOPIC or "\x00" in item.topic:
+    if len(topic) > MAX_TOPIC or "\x00" in topic:
         problems.append(f"topic must be at most {MAX_TOPIC} characters")
-    if len(item.tags) > MAX_TAGS or any(len(t) > MAX_TAG or "\x00" in t for t in item.tags):
+    if len(tags) > MAX_TAGS or not _tags_ok(tags):
         problems.append(f"at most {MAX_TAGS} tags of at most {MAX_TAG} characters each")
-    if problems:
-        raise ValidationError("item cannot be stored: " + "; ".join(problems))
+    raise ValidationError("item cannot be stored: " + "; ".join(problems))
+
+
+def _tags_ok(tags: Sequence[str]) -> bool:
+    for t in tags:
+        if len(t) > MAX_TAG or "\x00" in t:
+            return False
+    return True
 
 
 _ID_CHARS = re.compile(r"[^:/\x00-\x1f\x7f]+")  # no control characters, ':' or '/'

@@ -397,7 +397,8 @@ def item_to_json_dict(item: Item) -> dict[str, Any]:
     """
     data: dict[str, Any]
     try:
-        data = orjson.loads(item.model_dump_json(exclude_defaults=True))
+        # The serializer itself: model_dump_json's own Python work was a fifth of the call.
+        data = orjson.loads(item.__pydantic_serializer__.to_json(item, exclude_defaults=True))
     except ValueError:  # e.g. an integer past 64 bits, which orjson does not read
         data = item.model_dump(mode="json", exclude_defaults=True)
     data = {"id": item.id, "type": item.type, **data}

@@ -1,0 +1,149 @@
+"""The rows every stored item is turned into are the same as their definitions give.
+
+Content hashes are defined over ``json.dumps(sort_keys=True, separators=(",", ":"),
+ensure_ascii=False)`` (quizgen.domain.identity); the search columns over NFKD, dropped
+combining marks, lower case and letter/digit runs (quizgen.bank.fulltext). The store computes
+both by faster routes; these tests recompute them from the definitions, independently.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import random
+import re
+import struct
+import unicodedata
+from enum import Enum, StrEnum
+from typing import Any
+
+import pytest
+
+from quizgen.bank import service as svc
+from quizgen.bank.files import load_bank, shipped_banks
+from quizgen.bank.fulltext import search_fields, words
+from quizgen.domain.identity import canonical_json, canonical_json_bytes, content_hash
+from quizgen.domain.items import item_to_json_dict
+from quizgen.generators.registry import generate_variants, list_generators
+
+
+def reference_json(data: Any) -> str:
+    return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+
+
+def reference_words(text: str) -> list[str]:
+    if not text.isascii():
+        folded = unicodedata.normalize("NFKD", text)
+        if folded != text:
+            text = "".join(c for c in folded if not unicodedata.combining(c))
+    return re.findall(r"[^\W_]+", text.lower())
+
+
+def random_floats(n: int, seed: int) -> list[float]:
+    rng = random.Random(seed)
+    out = [1e-5, -1e-5, 1e-7, 0.0001, 0.00012, 1e15, 1e16, 1e22, 5e-324, -0.0, 0.1, 100.0,
+           9999999999999998.0, 1.7976931348623157e308, float("nan"), float("inf"),
+           float("-inf")]
+    for e in range(-323, 308):
+        out += [10.0 ** e, -1.5 * 10.0 ** e, 9.99 * 10.0 ** e]
+    while len(out) < n:
+        out.append(struct.unpack("d", struct.pack("Q", rng.getrandbits(64)))[0])
+        out.append(round(rng.uniform(-1e3, 1e3), rng.randrange(8)))
+    return out
+
+
+def test_canonical_json_equals_its_definition_for_floats() -> None:
+    for x in random_floats(60_000, 1):
+        for data in ({"a": x}, [x, "q-5e0f", None], {"id": "q-1e05", "v": {"p": [x], "n": None}},
+                     {"s": "a,1e5", "t": "x: 0.00001", "x": [1, x]}):
+            assert canonical_json_bytes(data) == reference_json(data).encode(), data
+
+
+def test_canonical_json_equals_its_definition_for_every_character() -> None:
+    chars = [chr(c) for c in range(0x110000) if not 0xD800 <= c <= 0xDFFF]
+    for k in range(0, len(chars), 512):
+        data = {"t": "".join(chars[k:k + 512]), "k": chars[k:k + 8]}
+        assert canonical_json_bytes(data) == reference_json(data).encode()
+
+
+class Colour(Enum):
+    RED = "red"
+
+
+class Level(StrEnum):
+    HIGH = "high"
+
+
+@pytest.mark.parametrize("data", [
+    {"big": 2 ** 70}, {"neg": -(2 ** 64)}, {1: "int key"}, {"t": (1, 2.5)}, {"e": Level.HIGH},
+    {"nested": [[[{"z": 1, "a": None, "m": True}]]]}, {"u": "é\u2028\x7f\x1f\"\\"},
+])
+def test_canonical_json_edge_values(data: Any) -> None:
+    assert canonical_json_bytes(data) == reference_json(data).encode()
+    assert canonical_json(data) == reference_json(data)
+
+
+def test_canonical_json_refuses_what_json_refuses() -> None:
+    with pytest.raises(TypeError):
+        canonical_json({"c": Colour.RED, "s": {1, 2}})
+    lone = {"s": "\ud800"}
+    assert canonical_json(lone) == reference_json(lone)  # text, as before; bytes cannot hold it
+    with pytest.raises(UnicodeEncodeError):
+        canonical_json_bytes(lone)
+
+
+def test_words_equal_their_definition() -> None:
+    alphabet = [chr(c) for c in range(128)] + list(
+        "éÉ\u0301\u0308\u0327θΣσςΑΩ–—’\u00a0\u2003\u3000\u0085ﬁ①㎏…İıẞßǅ\u212a\u2126Åñ中"
+        "ǰ\u0345\ud800\U0001d400²½\u2160\u0903\u1100\uac00\u0f73ẛſ₁−√∂πω")
+    rng = random.Random(3)
+    for _ in range(60_000):
+        text = "".join(rng.choice(alphabet) for _ in range(rng.randrange(1, 25)))
+        assert words(text) == reference_words(text), repr(text)
+    for c in range(0x80, 0x110000, 7):
+        ch = chr(c)
+        for text in (f"a{ch}b", f"x {ch}Y.", f"é{ch}\u0301x", f"AΣ{ch}", f"\u0301{ch}"):
+            assert words(text) == reference_words(text), hex(c)
+
+
+def sample_items() -> list[Any]:
+    items: list[Any] = []
+    for folder in shipped_banks():
+        items.extend(load_bank(folder).items)
+    for gen in list_generators():
+        for form in gen.forms:
+            items.extend(generate_variants(gen.id, 7, 1, form))
+    return items
+
+
+def test_stored_rows_equal_their_definitions() -> None:
+    """Every shipped item and generated variant: the stored JSON, content hash and search
+    columns computed from the definitions."""
+    items = sample_items()
+    assert len(items) > 100 and any(i.variant for i in items) and any(i.figure for i in items)
+    for item in items:
+        row = svc.new_item(item)
+        data = item_to_json_dict(item)
+        for key in ("version", "created", "updated"):
+            data.pop(key, None)
+        assert json.loads(row.data) == data
+        body = {k: v for k, v in data.items() if k != "id"}
+        assert row.content_hash == hashlib.sha256(reference_json(body).encode()).hexdigest()
+        assert row.content_hash == content_hash(data)
+        main, more = search_fields(item)
+        assert (row.search_main, row.search_more) == (main, more)
+        assert main.split() == reference_words(" ".join(
+            [item.stem, *[o.text for o in getattr(item, "options", [])]]
+            + ([t for p in item.answer.pairs for t in (p.prompt, p.match)]
+               if item.type == "matching" else [])))
+
+
+def test_item_json_is_model_dump() -> None:
+    for item in sample_items():
+        expected = {"id": item.id, "type": item.type,
+                    **item.model_dump(mode="json", exclude_defaults=True)}
+        if item.figure is not None:
+            expected["figure"] = item.figure.model_dump(mode="json")
+        if item.variant is not None:
+            expected["variant"] = item.variant.model_dump(mode="json")
+        assert item_to_json_dict(item) == expected
