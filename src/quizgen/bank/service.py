@@ -554,6 +554,7 @@ def _prepared(items: Iterable[Item]) -> list[NewItem]:
     return prepared
 
 
+@gc_paused()  # the rows, and the items behind them, outlive every collection meanwhile
 def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
                author_id: int | None) -> LoadSummary:
     """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
@@ -604,6 +605,7 @@ def default_repository() -> Repository:
     return SqlRepository.from_url(url)
 
 
+@gc_paused()  # see sync_items
 def import_into(bank: str, items: list[Item], *, repo: Repository | None = None) -> LoadSummary:
     """Store imported ``items`` into database bank ``bank`` (the CLI's ``import --into``).
 

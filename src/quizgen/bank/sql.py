@@ -98,6 +98,7 @@ from quizgen.bank.searchindex import (
 )
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
+from quizgen.gc_pause import gc_paused
 
 SQLITE_BUSY_MS = 60_000
 SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits) of 4 KiB
@@ -464,6 +465,7 @@ class SqlRepository:
             s.flush()
             return _bank(row)
 
+    @gc_paused()  # see add_items
     def create_bank_with_items(
         self, name: str, title: str, owner_id: int, items: Sequence[NewItem], *,
         author_id: int | None, visibility: str = "private", description: str = "",
@@ -581,6 +583,7 @@ class SqlRepository:
             )
 
     # ------------------------------------------------------------------ items
+    @gc_paused()  # a full collection walks every row and item the caller holds, for nothing
     def add_items(self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None) -> int:
         """Bulk insert of new items: ids reserved up front, rows passed column by column to
         COPY (PostgreSQL) or to multi-row INSERTs (SQLite), no ORM and no per-row SQLAlchemy
