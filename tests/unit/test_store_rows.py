@@ -24,6 +24,7 @@ from quizgen.bank.files import load_bank, shipped_banks
 from quizgen.bank.fulltext import search_fields, words
 from quizgen.domain.identity import canonical_json, canonical_json_bytes, content_hash
 from quizgen.domain.items import item_to_json_dict
+from quizgen.domain.limits import MAX_INT, MAX_TEXT_CHARS, check_texts, text_problem
 from quizgen.generators.registry import generate_variants, list_generators
 
 
@@ -147,3 +148,62 @@ def test_item_json_is_model_dump() -> None:
         if item.variant is not None:
             expected["variant"] = item.variant.model_dump(mode="json")
         assert item_to_json_dict(item) == expected
+
+
+def reference_check(data: dict[str, Any]) -> str | None:
+    """What check_texts must report: text_problem of each top-level text and list entry,
+    and of each param name and value (the definition, one text at a time)."""
+    for key, value in data.items():
+        texts = ([(key, value)] if isinstance(value, str) else
+                 [(f"{key}[{i}]", e) for i, e in enumerate(value) if isinstance(e, str)]
+                 if isinstance(value, list) else [])
+        for where, text in texts:
+            why = text_problem(text)
+            if why:
+                return f"{where} {why}"
+        if key == "params" and isinstance(value, dict):
+            for name, entry in value.items():
+                for text in (name, entry):
+                    why = text_problem(text) if isinstance(text, str) else None
+                    if isinstance(text, int) and abs(text) > MAX_INT:
+                        why = "is an integer too large to store"
+                    if why:
+                        return f"params[{repr(name)[:40]}] {why}"
+    return None
+
+
+def test_check_texts_reports_what_text_problem_finds() -> None:
+    rng = random.Random(5)
+    alphabet = [chr(c) for c in range(128)] + list("\\\\bfu0é\ud800\udfff\ufffe\uffff\ufffd中😀")
+
+    def text() -> str:
+        return "".join(rng.choice(alphabet) for _ in range(rng.randrange(7)))
+
+    def value(depth: int = 0) -> Any:
+        r = rng.random()
+        if r < 0.45:
+            return text()
+        if r < 0.65:
+            return [text(), 3, text()]
+        if r < 0.8 and depth < 2:
+            return {text(): value(depth + 1) for _ in range(rng.randrange(3))}
+        return rng.choice([2 ** 70, -5, 1.5, True, None, float("nan")])
+
+    cases: list[dict[str, Any]] = [
+        {"a": "x" * MAX_TEXT_CHARS}, {"a": "x" * (MAX_TEXT_CHARS + 1)},
+        {"a": "\\" * MAX_TEXT_CHARS}, {"a": ["é" * (MAX_TEXT_CHARS + 1)]},
+        {"a": "x" * (MAX_TEXT_CHARS // 2), "b": "y" * (MAX_TEXT_CHARS // 2 + 5)},
+        {"a": "\\beta \\frac"}, {"a": "\\\\\x08"}, {"a": "ok", "n": {"deep": "\x01"}},
+    ]
+    for _ in range(60_000):
+        data = {f"k{k}": value() for k in range(rng.randrange(4))}
+        if rng.random() < 0.1:
+            data["params"] = {text(): rng.choice([text(), 2 ** 70, -(2 ** 64), 5, 1.5])}
+        cases.append(data)
+    for data in cases:
+        try:
+            check_texts(data)
+            found = None
+        except ValueError as exc:
+            found = str(exc)
+        assert found == reference_check(data), repr(data)[:200]

@@ -11,6 +11,8 @@ from __future__ import annotations
 import re
 from typing import Any
 
+import orjson
+
 MAX_TEXT_CHARS = 100_000  # one text field (stem, option, explanation, feedback, …)
 MAX_OPTIONS = 100
 MAX_MATCH_PAIRS = 200
@@ -37,10 +39,72 @@ def text_problem(text: str) -> str | None:
             "1.0 (and so Moodle XML and QTI) cannot carry")
 
 
+# Bytes of UTF-8 text that are fine: tab, newline, carriage return, and everything from space
+# up (bytes from 0x80 belong to other characters, checked apart).
+_GOOD_BYTES = bytes([9, 10, 13, *range(32, 256)])
+
+
+def _all_storable(texts: list[str]) -> bool:
+    """Whether every one of ``texts`` is storable (:func:`text_problem` finds nothing), found
+    at once: one UTF-8 encoding (a lone surrogate cannot be encoded) and one bytes scan
+    for control characters instead of a regular expression per text."""
+    if not texts:
+        return True
+    joined = "\n".join(texts)
+    if len(joined) > MAX_TEXT_CHARS and any(len(t) > MAX_TEXT_CHARS for t in texts):
+        return False
+    try:
+        raw = joined.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    if raw.translate(None, _GOOD_BYTES):
+        return False
+    return joined.isascii() or (b"\xef\xbf\xbe" not in raw and b"\xef\xbf\xbf" not in raw)
+
+
+def _json_storable(data: dict[str, Any]) -> bool:
+    """A quick certificate that every text in ``data``, nested ones too, is storable: its
+    JSON by orjson (which refuses lone surrogates) holds no escape of a control character
+    other than tab, newline and carriage return (``\\b``, ``\\f``, ``\\u00XX``; escaped
+    backslashes taken out first), no U+FFFE or U+FFFF, and is shorter than one text may be.
+    False says nothing: the caller looks text by text."""
+    try:
+        out = orjson.dumps(data)
+    except TypeError:  # a lone surrogate, a value orjson does not write, ...
+        return False
+    if len(out) > MAX_TEXT_CHARS:
+        return False
+    if b"\\" in out:
+        bare = out.replace(b"\\\\", b"")
+        if b"\\b" in bare or b"\\f" in bare or b"\\u" in bare:
+            return False
+    return b"\xef\xbf" not in out or (b"\xef\xbf\xbe" not in out and b"\xef\xbf\xbf" not in out)
+
+
 def check_texts(data: Any) -> Any:
     """Before-validator of the domain models: every string field and list entry is
-    storable (the nested models check their own fields)."""
+    storable (the nested models check their own fields). Every model of every item passes
+    here: all of a model's texts are checked at once, and only a model with a problem is
+    gone through text by text for the message."""
     if not isinstance(data, dict):
+        return data
+    if "params" not in data and _json_storable(data):
+        return data
+    texts: list[str] = []
+    fine = True
+    for key, value in data.items():
+        if isinstance(value, str):
+            texts.append(value)
+        elif isinstance(value, list | tuple):
+            texts.extend([entry for entry in value if isinstance(entry, str)])
+        elif isinstance(value, dict) and key == "params":
+            for pair in value.items():
+                for text in pair:
+                    if isinstance(text, str):
+                        texts.append(text)
+                    elif isinstance(text, int) and abs(text) > MAX_INT:
+                        fine = False
+    if fine and _all_storable(texts):
         return data
     for key, value in data.items():
         if isinstance(value, str):
