@@ -212,26 +212,32 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         _, key = svc.create_user(repo, "bench", "instructor")
         owner = svc.system_user(repo)
         bank = repo.create_bank("bench", "Bench", owner.id, visibility="public")
-        t0 = time.perf_counter()
-        prepared = [svc.new_item(i) for i in items]
-        t1 = time.perf_counter()
+        # Wall and CPU time (every thread of this process: the background checkpoint and
+        # text index too); the machine may be shared, and CPU time is what it cannot inflate.
+        t0, c0 = time.perf_counter(), time.process_time()
+        prepared = svc.prepare_rows(items)  # rows from domain items: JSON, hashes, words
+        t1, c1 = time.perf_counter(), time.process_time()
         chunk = 20_000
         for k in range(0, len(prepared), chunk):
             repo.add_items(bank.id, prepared[k:k + chunk], author_id=owner.id)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
         repo.wait_for_checkpoint()  # SQLite: the log copied into the database file
-        t3 = time.perf_counter()
+        t3, c3 = time.perf_counter(), time.process_time()
         repo.wait_for_search_index()  # SQLite: the text index, built after the load
         repo.wait_for_checkpoint()
-        t4 = time.perf_counter()
+        t4, c4 = time.perf_counter(), time.process_time()
+        n = len(items)
         result["bulk_load"] = {
             "prepare_s": round(t1 - t0, 3), "insert_s": round(t2 - t1, 3),
-            "insert_items_per_s": round(len(items) / (t2 - t1)),
+            "insert_items_per_s": round(n / (t2 - t1)),
             "checkpoint_wait_s": round(t3 - t2, 3),
-            "insert_and_checkpoint_items_per_s": round(len(items) / (t3 - t1)),
-            "end_to_end_items_per_s": round(len(items) / (t3 - t0)),
+            "insert_and_checkpoint_items_per_s": round(n / (t3 - t1)),
+            "end_to_end_items_per_s": round(n / (t3 - t0)),
             "text_index_after_load_s": round(t4 - t3, 3),
-            "insert_and_text_index_items_per_s": round(len(items) / (t4 - t1)),
+            "insert_and_text_index_items_per_s": round(n / (t4 - t1)),
+            "prepare_cpu_s": round(c1 - c0, 3), "insert_cpu_s": round(c2 - c1, 3),
+            "end_to_end_items_per_cpu_s": round(n / (c3 - c0)),
+            "end_to_end_with_text_index_items_per_cpu_s": round(n / (c4 - c0)),
         }
         repo.engine.dispose()
         env = {**os.environ, "QUIZGEN_DATABASE_URL": url, "QUIZGEN_DATA_DIR": str(tmp),
@@ -313,18 +319,21 @@ def sync_load(url: str, items: list[Any]) -> dict[str, Any]:
     try:
         owner = svc.system_user(repo)
         bank = repo.create_bank("bench-sync", "Bench sync", owner.id, visibility="public")
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         first = svc.sync_items(repo, bank, items, owner.id)
         repo.wait_for_checkpoint()
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         again = svc.sync_items(repo, bank, items, owner.id)
-        t2 = time.perf_counter()
+        t2, c2 = time.perf_counter(), time.process_time()
     finally:
         repo.engine.dispose()
     assert first.added == len(items) and again.unchanged == len(items), (first, again)
-    return {"new_s": round(t1 - t0, 3), "new_items_per_s": round(len(items) / (t1 - t0)),
+    n = len(items)
+    return {"new_s": round(t1 - t0, 3), "new_items_per_s": round(n / (t1 - t0)),
+            "new_items_per_cpu_s": round(n / (c1 - c0)),
             "unchanged_s": round(t2 - t1, 3),
-            "unchanged_items_per_s": round(len(items) / (t2 - t1))}
+            "unchanged_items_per_s": round(n / (t2 - t1)),
+            "unchanged_items_per_cpu_s": round(n / (c2 - c1))}
 
 
 def main() -> None:

@@ -542,7 +542,9 @@ class LoadSummary:
 
 
 @gc_paused()  # rows are long-lived and hold no cycles (see quizgen.gc_pause)
-def _prepared(items: Iterable[Item]) -> list[NewItem]:
+def prepare_rows(items: Iterable[Item]) -> list[NewItem]:
+    """The rows of ``items`` (:func:`new_item`), their ids distinct (else ``ConflictError``):
+    what every bulk store does before it inserts."""
     prepared: list[NewItem] = []
     seen: set[str] = set()
     for item in items:
@@ -558,7 +560,7 @@ def _prepared(items: Iterable[Item]) -> list[NewItem]:
 def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
                author_id: int | None) -> LoadSummary:
     """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
-    prepared = _prepared(items)
+    prepared = prepare_rows(items)
     stored = repo.item_hashes(bank.id, [ni.item_id for ni in prepared])
     fresh: list[NewItem] = []
     changed = unchanged = 0
@@ -626,7 +628,7 @@ def import_into(bank: str, items: list[Item], *, repo: Repository | None = None)
             if named is None:
                 raise NotFoundError(f"no user {owner_name!r} to own bank {name!r}")
             owner = named
-        prepared = _prepared(items)
+        prepared = prepare_rows(items)
         repo.create_bank_with_items(name, name, owner.id, prepared, author_id=owner.id)
         return LoadSummary(bank, len(prepared), 0, 0)
     return sync_items(repo, rec, items, owner.id)
