@@ -5,11 +5,11 @@ from __future__ import annotations
 import asyncio
 
 import pytest
+from tests.support import run_async
 
 from quizgen.api.deps import KeyCache
 from quizgen.bank.service import Principal
 from quizgen.errors import AuthError
-from tests.support import run_async
 
 
 class Clock:
