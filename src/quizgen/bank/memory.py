@@ -21,6 +21,7 @@ from quizgen.bank.repository import (
     BankRec,
     DocRec,
     FileRec,
+    ItemFilter,
     ItemPage,
     ItemQuery,
     JsonPage,
@@ -35,6 +36,7 @@ from quizgen.bank.repository import (
     decode_cursor,
     decode_ranked_cursor,
     encode_cursor,
+    filter_admits,
     utcnow,
 )
 from quizgen.errors import ConflictError, NotFoundError
@@ -347,6 +349,20 @@ class MemoryRepository:
                 if it.bank_id == bank_id and not it.deleted:
                     counts[it.new.topic] = counts.get(it.new.topic, 0) + 1
         return counts
+
+    def _admitted(self, bank_id: int, f: ItemFilter) -> list[StoredItem]:
+        with self._lock:
+            rows = [it for _, it in sorted(self._items.items())
+                    if it.bank_id == bank_id and not it.deleted and filter_admits(
+                        f, it.new.topic, it.new.tags, it.new.difficulty, it.new.bloom,
+                        it.new.type)]
+        return [self._stored(it) for it in rows]
+
+    def count_matching(self, bank_id: int, f: ItemFilter) -> int:
+        return len(self._admitted(bank_id, f))
+
+    def measured_matching(self, bank_id: int, f: ItemFilter) -> list[StoredItem]:
+        return self._admitted(bank_id, f)  # more than the measured ones: allowed
 
     def _matches(self, it: _Item, q: ItemQuery) -> bool:
         new = it.new

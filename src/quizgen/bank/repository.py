@@ -148,6 +148,38 @@ class ItemQuery:
     bloom: str = ""
     limit: int = 20
     cursor: str | None = None
+    # Only items with recorded statistics (a narrowing for the service's facility and flag
+    # filters, which read the summaries themselves; a store may ignore it).
+    measured: bool = False
+
+
+@dataclass(frozen=True)
+class ItemFilter:
+    """A paper section's item filters (:class:`quizgen.papers.spec.Section`), as the store
+    counts them: topic prefix, all of ``tags``, and one of each non-empty list. The rule is
+    :func:`quizgen.assemble.matches_section`'s; the measured filters stay with the service."""
+
+    topic: str | None = None
+    tags: tuple[str, ...] = ()
+    difficulty: tuple[int, ...] = ()
+    bloom: tuple[str, ...] = ()
+    types: tuple[str, ...] = ()
+
+
+def filter_admits(f: ItemFilter, topic: str, tags: Sequence[str], difficulty: int | None,
+                  bloom: str | None, type_: str) -> bool:
+    """Whether ``f`` admits an item with these columns (the in-memory store's rule)."""
+    if f.topic:
+        prefix = f.topic.strip("/")
+        if not (topic == prefix or topic.startswith(prefix + "/")):
+            return False
+    if f.tags and not set(f.tags) <= set(tags):
+        return False
+    if f.difficulty and difficulty not in f.difficulty:
+        return False
+    if f.bloom and bloom not in f.bloom:
+        return False
+    return not (f.types and type_ not in f.types)
 
 
 @dataclass(frozen=True)
@@ -306,6 +338,11 @@ class Repository(Protocol):
     def search_json(self, query: ItemQuery) -> JsonPage: ...
     def count_items(self, bank_id: int) -> int: ...
     def topic_counts(self, bank_id: int) -> dict[str, int]: ...
+    def count_matching(self, bank_id: int, f: ItemFilter) -> int:
+        """Live items of the bank that ``f`` admits."""
+    def measured_matching(self, bank_id: int, f: ItemFilter) -> list[StoredItem]:
+        """Live items of the bank that ``f`` admits and that have any statistics row (by
+        item id; a store may return more, never fewer)."""
 
     # documents (generators, papers, exports, imports), their files, pins and links
     def add_doc(

@@ -13,7 +13,7 @@ import hmac
 import re
 import secrets
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -439,12 +439,65 @@ def item_statistics(repo: Repository, bank: BankRec, stored: StoredItem) -> list
 def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: str = "",
                  topic: str = "", tags: Sequence[str] = (), type: str = "",  # noqa: A002
                  difficulty: int | None = None, bloom: str = "", limit: int = 20,
-                 cursor: str | None = None) -> ItemPage:
-    """A keyset page of the items ``p`` can see (in one bank if named), oldest first."""
+                 cursor: str | None = None, facility: tuple[float, float] | None = None,
+                 flagged: bool | None = None) -> ItemPage:
+    """A keyset page of the items ``p`` can see (in one bank if named), oldest first.
+
+    ``facility`` (``(low, high)``) keeps the items whose measured facility lies in the
+    range, ``flagged`` those flagged (True) or not flagged (False) in their latest
+    administration — read as paper selection reads them (:func:`item_summary`): the latest
+    statistics of the item's current version, filed under its bank or recorded without a
+    bank by ``p`` or the operator. Unmeasured items have no facility and are not flagged."""
+    if facility is not None:
+        lo, hi = facility
+        if not 0 <= lo <= hi <= 1:
+            raise ValidationError("facility is a range low..high with 0 <= low <= high <= 1")
     bank_id = bank_for_read(repo, p, bank).id if bank else None
-    return repo.search(ItemQuery(
+    query = ItemQuery(
         reader=p.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tags), type=type,
-        difficulty=difficulty, bloom=bloom, limit=limit, cursor=cursor))
+        difficulty=difficulty, bloom=bloom, limit=limit, cursor=cursor,
+        measured=facility is not None or flagged is True)
+    if facility is None and flagged is None:
+        return repo.search(query)
+    return _measured_search(repo, p, query, facility, flagged)
+
+
+def item_summary(repo: Repository, p: Principal, stored: StoredItem,
+                 keys: dict[int, str] | None = None) -> Any:
+    """The statistics summary paper selection reads for ``stored`` (``None``: unmeasured):
+    :func:`quizgen.bank.statistics.summaries` of its current version under its bank's key."""
+    from quizgen.bank.statistics import store_for, summaries
+    from quizgen.domain import item_content_hash
+
+    keys = {} if keys is None else keys
+    if stored.bank_id not in keys:
+        rec = repo.get_bank_by_id(stored.bank_id)
+        keys[stored.bank_id] = qualified_name(repo, rec) if rec else stored.bank
+    current = {stored.item_id: item_content_hash(item_of(stored))}
+    return summaries(store_for(repo), current, keys[stored.bank_id], p.user_id).get(
+        stored.item_id)
+
+
+def _measured_search(repo: Repository, p: Principal, query: ItemQuery,
+                     facility: tuple[float, float] | None, flagged: bool | None) -> ItemPage:
+    """Pages of the other filters, read on until ``query.limit`` items pass the measured
+    ones (each page asks for no more than is missing, so the store's cursor stays exact)."""
+    keys: dict[int, str] = {}
+    found: list[StoredItem] = []
+    cursor = query.cursor
+    while True:
+        page = repo.search(replace(query, limit=query.limit - len(found), cursor=cursor))
+        for stored in page.items:
+            m = item_summary(repo, p, stored, keys)
+            if facility is not None and (m is None or m.facility is None
+                                         or not facility[0] <= m.facility <= facility[1]):
+                continue
+            if flagged is not None and bool(m is not None and m.flagged) != flagged:
+                continue
+            found.append(stored)
+        cursor = page.next_cursor
+        if cursor is None or len(found) >= query.limit:
+            return ItemPage(items=found, next_cursor=cursor)
 
 
 def merge_item(current: Item, changes: dict[str, Any]) -> Item:

@@ -56,6 +56,7 @@ from quizgen.bank.models import (
     DocumentPin,
     DocumentShare,
     ItemRow,
+    ItemStatistic,
     ItemTag,
     ItemVersion,
     StudentLink,
@@ -68,6 +69,7 @@ from quizgen.bank.repository import (
     BankRec,
     DocRec,
     FileRec,
+    ItemFilter,
     ItemPage,
     ItemQuery,
     JsonPage,
@@ -853,6 +855,53 @@ class SqlRepository:
             ).all()
             return {str(t or ""): int(n) for t, n in rows}
 
+    def _filtered(self, stmt: Any, bank_id: int, f: ItemFilter) -> Any:
+        """``stmt`` (on ``items``) narrowed to the bank's live items that ``f`` admits: the
+        rule of :func:`quizgen.assemble.matches_section`, as SQL expressions (every value a
+        bound parameter). With tags, the first one drives the query through item_tags' key."""
+        sqlite = self.engine.dialect.name == "sqlite"
+        tags = list(dict.fromkeys(f.tags))
+        if tags:
+            t0 = aliased(ItemTag, name="t0")
+            stmt = stmt.select_from(t0).join(ItemRow, ItemRow.pk == t0.item_pk).where(
+                t0.tag == tags[0], t0.bank_id == bank_id)
+        stmt = stmt.where(ItemRow.bank_id == bank_id, ItemRow.deleted.is_(False))
+        for tag in tags[1:]:
+            stmt = stmt.where(exists().where(ItemTag.item_pk == ItemRow.pk, ItemTag.tag == tag))
+        if f.topic:
+            prefix = f.topic.strip("/")
+            if sqlite:  # binary collation: exactly the strings that start with "prefix/"
+                under: Any = and_(ItemRow.topic >= prefix + "/", ItemRow.topic < prefix + "0")
+            else:  # a collation orders text its own way: LIKE stays exact
+                under = ItemRow.topic.like(like_escape(prefix) + "/%", escape="\\")
+            stmt = stmt.where(or_(ItemRow.topic == prefix, under))
+        if f.difficulty:
+            stmt = stmt.where(ItemRow.difficulty.in_(sorted(set(f.difficulty))))
+        if f.bloom:
+            stmt = stmt.where(ItemRow.bloom.in_(sorted(set(f.bloom))))
+        if f.types:
+            stmt = stmt.where(ItemRow.type.in_(sorted(set(f.types))))
+        return stmt
+
+    def count_matching(self, bank_id: int, f: ItemFilter) -> int:
+        """Live items of the bank that ``f`` admits, counted by the database."""
+        stmt = self._filtered(select(func.count()), bank_id, f)
+        if not f.tags:
+            stmt = stmt.select_from(ItemRow)
+        with self._query_engine.connect() as conn:
+            n = conn.execute(stmt).scalar()
+            conn.rollback()
+        return int(n or 0)
+
+    def measured_matching(self, bank_id: int, f: ItemFilter) -> list[StoredItem]:
+        """The items :meth:`count_matching` counts that have a statistics row (by item id;
+        whose rows apply to the item's version is the service's rule)."""
+        stmt = self._filtered(select(*_ITEM_COLS), bank_id, f)
+        stmt = stmt.join(BankRow, BankRow.id == ItemRow.bank_id).join(_CURRENT, _ON_CURRENT).where(
+            exists().where(ItemStatistic.item_id == ItemRow.item_id)).order_by(ItemRow.pk)
+        with self._read() as s:
+            return [_stored(r) for r in s.execute(stmt)]
+
     def search(self, query: ItemQuery) -> ItemPage:
         """Filtered keyset page. The SQL of each filter *shape* is compiled once and run
         through the driver directly: building and compiling a Select costs more than the
@@ -918,7 +967,8 @@ class SqlRepository:
         reader = query.reader
         rkind = "admin" if reader.admin else "anon" if reader.user_id is None else "user"
         shape = (rkind, query.bank_id is not None, bool(query.topic), bool(query.type),
-                 query.difficulty is not None, bool(query.bloom), len(tags), text, rendered)
+                 query.difficulty is not None, bool(query.bloom), len(tags), text, rendered,
+                 query.measured)
         if rkind == "user":
             values["uid"] = reader.user_id
         if query.bank_id is not None:
@@ -998,7 +1048,8 @@ class SqlRepository:
         cached = self._sql_cache.get(shape)
         if cached is not None:
             return cached
-        rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, after, tier = shape
+        (rkind, bank, topic, typ, diff, bloom, ntags, text_search, rendered, measured, after,
+         tier) = shape
         sqlite = conn.dialect.name == "sqlite"
         reader = (Reader(admin=True) if rkind == "admin" else Reader() if rkind == "anon"
                   else Reader(user_id=-1))
@@ -1063,6 +1114,8 @@ class SqlRepository:
         for i in range(0 if t0 is None else 1, ntags):
             stmt = stmt.where(exists().where(ItemTag.item_pk == ItemRow.pk,
                                              ItemTag.tag == bindparam(f"tag{i}", "")))
+        if measured:  # items with statistics rows (the service reads which apply)
+            stmt = stmt.where(exists().where(ItemStatistic.item_id == ItemRow.item_id))
         stmt = stmt.order_by(order).limit(bindparam("lim", 0))
         compiled = stmt.compile(dialect=conn.dialect, compile_kwargs={"render_postcompile": True})
         consts = {k: v for k, v in compiled.params.items() if v is not None}

@@ -17,7 +17,14 @@ from typing import Any
 from quizgen.api.limits import run_stoppable
 from quizgen.bank import service as svc
 from quizgen.bank.catalog import BankCatalog
-from quizgen.bank.repository import DocRec, FileRec, LinkRec, Repository, utcnow
+from quizgen.bank.repository import (
+    DocRec,
+    FileRec,
+    ItemFilter,
+    LinkRec,
+    Repository,
+    utcnow,
+)
 from quizgen.domain.items import Item
 from quizgen.errors import LimitExceeded, NotFoundError, ValidationError
 from quizgen.jobs.service import JobService
@@ -142,18 +149,43 @@ def preview(repo: Repository, caller: svc.Principal, cfg: Settings, spec: PaperS
     return html
 
 
+def item_filter(sec: Section) -> ItemFilter:
+    """A bank section's item filters, as the store counts them."""
+    return ItemFilter(topic=sec.topic, tags=tuple(sec.tags), difficulty=tuple(sec.difficulty),
+                      bloom=tuple(sec.bloom), types=tuple(sec.types))
+
+
+def section_count(repo: Repository, caller: svc.Principal, sec: Section) -> int:
+    """Items of a bank section's bank that :func:`quizgen.assemble.matches_section` admits,
+    counted by the database: the item filters in SQL, and, when the section selects by
+    measured facility or flags, the rule read from the statistics of only the matching items
+    that have any (a facility range admits no unmeasured item; ``avoid_flagged`` leaves out
+    only measured ones)."""
+    from quizgen.assemble import matches_section
+
+    assert sec.bank is not None
+    entry = BankCatalog(repo, shipped=False, principal=caller).find(sec.bank)
+    spec = PaperSpec(title="counts", sections=[sec])
+    if entry.record is None:  # a bank folder: its items are in memory anyway
+        cands = candidates(repo, caller, spec)
+        stats = statistics(repo, caller, spec, cands)
+        return sum(1 for it in cands.items[sec.bank] if matches_section(it, sec, stats))
+    f = item_filter(sec)
+    n = repo.count_matching(entry.record.id, f)
+    if not (sec.facility or sec.avoid_flagged):
+        return n
+    measured = [svc.item_of(s) for s in repo.measured_matching(entry.record.id, f)]
+    stats = statistics(repo, caller, spec, Candidates({sec.bank: measured}, {}))
+    if sec.facility:
+        return sum(1 for it in measured if matches_section(it, sec, stats))
+    return n - sum(1 for it in measured if not matches_section(it, sec, stats))
+
+
 def section_counts(repo: Repository, caller: svc.Principal,
                    sections: list[Section]) -> list[int | None]:
     """Items available to each section as it is filtered now (``None`` for a generator
     section: variants are drawn as needed). Earlier sections' picks are not subtracted."""
-    from quizgen.assemble import matches_section
-
-    spec = PaperSpec(title="counts", sections=sections)
-    cands = candidates(repo, caller, spec)
-    stats = statistics(repo, caller, spec, cands)
-    return [None if sec.bank is None else
-            sum(1 for it in cands.items[sec.bank] if matches_section(it, sec, stats))
-            for sec in sections]
+    return [None if sec.bank is None else section_count(repo, caller, sec) for sec in sections]
 
 
 def share(repo: Repository, caller: svc.Principal, cfg: Settings, paper_id: str,

@@ -37,13 +37,25 @@ async def search_items(
     bloom: Annotated[Bloom | None, Query()] = None,
     limit: Annotated[int, Query(ge=1, le=MAX_PAGE)] = 20,
     cursor: Annotated[str | None, Query(max_length=100)] = None,
+    facility_min: Annotated[float | None, Query(ge=0, le=1, description=(
+        "Measured facility at least this (latest sitting of the current version; "
+        "unmeasured items are left out)"))] = None,
+    facility_max: Annotated[float | None, Query(ge=0, le=1, description=(
+        "Measured facility at most this"))] = None,
+    flagged: Annotated[bool | None, Query(description=(
+        "Flagged (true) or not flagged (false) in the latest sitting"))] = None,
 ) -> Response:
     """Items the caller can see, oldest first; pass ``next_cursor`` back as ``cursor``."""
+    facility = None
+    if facility_min is not None or facility_max is not None:
+        facility = (0.0 if facility_min is None else facility_min,
+                    1.0 if facility_max is None else facility_max)
 
     def run() -> Response:
         page = svc.search_items(repo, caller, bank=bank, q=q, topic=topic, tags=tag or (),
                                 type=type or "", difficulty=difficulty, bloom=bloom or "",
-                                limit=limit, cursor=cursor)
+                                limit=limit, cursor=cursor, facility=facility,
+                                flagged=flagged)
         return page_response(page.items, page.next_cursor)
 
     # In a worker thread even for SQLite: sqlite3 releases the GIL while a query runs, and
