@@ -108,7 +108,10 @@ class ItemRow(Base):
     __tablename__ = "items"
     __table_args__ = (
         UniqueConstraint("bank_id", "item_id", name="uq_items_bank_item"),
-        Index("ix_items_bank_topic", "bank_id", "topic"),
+        # A bank's topic tree and topic filter, and its live items in key order (its first
+        # search page and its count), read from the indexes alone (migration 0010).
+        Index("ix_items_bank_topic", "bank_id", "topic", "deleted"),
+        Index("ix_items_bank_live", "bank_id", "deleted", "pk"),
     )
     pk: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
     bank_id: Mapped[int] = mapped_column(ForeignKey("banks.id", ondelete="CASCADE"))

@@ -462,20 +462,30 @@ def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: 
     return _measured_search(repo, p, query, facility, flagged)
 
 
-def item_summary(repo: Repository, p: Principal, stored: StoredItem,
-                 keys: dict[int, str] | None = None) -> Any:
-    """The statistics summary paper selection reads for ``stored`` (``None``: unmeasured):
-    :func:`quizgen.bank.statistics.summaries` of its current version under its bank's key."""
+def item_summaries(repo: Repository, p: Principal, rows: Sequence[StoredItem],
+                   keys: dict[int, str] | None = None) -> dict[int, Any]:
+    """Item pk → the statistics summary paper selection reads for it (unmeasured items left
+    out): :func:`quizgen.bank.statistics.summaries` of its current version under its bank's
+    key, read in one query per bank."""
     from quizgen.bank.statistics import store_for, summaries
     from quizgen.domain import item_content_hash
 
     keys = {} if keys is None else keys
-    if stored.bank_id not in keys:
-        rec = repo.get_bank_by_id(stored.bank_id)
-        keys[stored.bank_id] = qualified_name(repo, rec) if rec else stored.bank
-    current = {stored.item_id: item_content_hash(item_of(stored))}
-    return summaries(store_for(repo), current, keys[stored.bank_id], p.user_id).get(
-        stored.item_id)
+    store = store_for(repo)
+    out: dict[int, Any] = {}
+    by_bank: dict[int, list[StoredItem]] = {}
+    for stored in rows:
+        by_bank.setdefault(stored.bank_id, []).append(stored)
+    for bank_id, group in by_bank.items():
+        if bank_id not in keys:
+            rec = repo.get_bank_by_id(bank_id)
+            keys[bank_id] = qualified_name(repo, rec) if rec else group[0].bank
+        measured = set(store.for_items([s.item_id for s in group], keys[bank_id], p.user_id))
+        current = {s.item_id: item_content_hash(item_of(s)) for s in group
+                   if s.item_id in measured}
+        found = summaries(store, current, keys[bank_id], p.user_id)
+        out.update({s.pk: found[s.item_id] for s in group if s.item_id in found})
+    return out
 
 
 def _measured_search(repo: Repository, p: Principal, query: ItemQuery,
@@ -487,8 +497,9 @@ def _measured_search(repo: Repository, p: Principal, query: ItemQuery,
     cursor = query.cursor
     while True:
         page = repo.search(replace(query, limit=query.limit - len(found), cursor=cursor))
+        measured = item_summaries(repo, p, page.items, keys)
         for stored in page.items:
-            m = item_summary(repo, p, stored, keys)
+            m = measured.get(stored.pk)
             if facility is not None and (m is None or m.facility is None
                                          or not facility[0] <= m.facility <= facility[1]):
                 continue

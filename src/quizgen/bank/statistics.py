@@ -106,14 +106,22 @@ class StatisticsStore(Protocol):
 
     def for_generator(self, generator: str) -> list[StatRecord]: ...
 
+    def for_items(self, item_ids: Sequence[str], bank: str | None = None,
+                  owner_id: int | None = None) -> dict[str, list[StatRecord]]:
+        """:meth:`for_item` of many items at once (items without rows are left out)."""
+
+
+IDS_PER_QUERY = 500
+
 
 def summaries(store: StatisticsStore, current: Mapping[str, str | None],
               bank: str | None = None, owner_id: int | None = None) -> dict[str, StatSummary]:
     """Item id → summary of its latest administration, counting only statistics of the
     item's current version (``current``: item id → content hash; None accepts any)."""
     out: dict[str, StatSummary] = {}
+    found = store.for_items(list(current), bank, owner_id)
     for item_id, digest in current.items():
-        rows = [r for r in store.for_item(item_id, bank, owner_id)
+        rows = [r for r in found.get(item_id, ())
                 if digest is None or r.content_hash in (None, digest)]
         if rows:
             last = rows[0]
@@ -172,20 +180,33 @@ class SqlStatistics:
 
     def for_item(self, item_id: str, bank: str | None = None,
                  owner_id: int | None = None) -> list[StatRecord]:
+        return self.for_items([item_id], bank, owner_id).get(item_id, [])
+
+    def for_items(self, item_ids: Sequence[str], bank: str | None = None,
+                  owner_id: int | None = None) -> dict[str, list[StatRecord]]:
         from quizgen.bank.models import Administration, ItemStatistic
 
-        q = (select(ItemStatistic, Administration)
-             .join(Administration, Administration.id == ItemStatistic.administration_id)
-             .where(ItemStatistic.item_id == item_id))
-        if bank is not None:
-            mine: ColumnElement[bool] = Administration.owner_id.is_(None)
-            if owner_id is not None:
-                mine = mine | (Administration.owner_id == owner_id)
-            q = q.where((ItemStatistic.bank == bank) | (ItemStatistic.bank.is_(None) & mine))
-        q = q.order_by(ItemStatistic.created.desc(), ItemStatistic.id.desc())
+        out: dict[str, list[StatRecord]] = {}
+        ids = list(dict.fromkeys(item_ids))
+        if not ids:
+            return out
         with Session(self.engine) as s:
-            return [_record(st, adm, st.item_id, st.bank, st.content_hash)
-                    for st, adm in s.execute(q).all()]
+            for k in range(0, len(ids), IDS_PER_QUERY):
+                q = (select(ItemStatistic, Administration)
+                     .join(Administration,
+                           Administration.id == ItemStatistic.administration_id)
+                     .where(ItemStatistic.item_id.in_(ids[k:k + IDS_PER_QUERY])))
+                if bank is not None:
+                    mine: ColumnElement[bool] = Administration.owner_id.is_(None)
+                    if owner_id is not None:
+                        mine = mine | (Administration.owner_id == owner_id)
+                    q = q.where((ItemStatistic.bank == bank)
+                                | (ItemStatistic.bank.is_(None) & mine))
+                q = q.order_by(ItemStatistic.created.desc(), ItemStatistic.id.desc())
+                for st, adm in s.execute(q).all():
+                    out.setdefault(st.item_id, []).append(
+                        _record(st, adm, st.item_id, st.bank, st.content_hash))
+        return out
 
     def for_generator(self, generator: str) -> list[StatRecord]:
         from quizgen.bank.models import Administration, GeneratorStatistic
@@ -262,6 +283,15 @@ class MemoryStatistics:
     def for_generator(self, generator: str) -> list[StatRecord]:
         return self._newest(r for rows in self.gens.values() for r in rows
                             if r.subject == generator)
+
+    def for_items(self, item_ids: Sequence[str], bank: str | None = None,
+                  owner_id: int | None = None) -> dict[str, list[StatRecord]]:
+        out: dict[str, list[StatRecord]] = {}
+        for item_id in dict.fromkeys(item_ids):
+            rows = self.for_item(item_id, bank, owner_id)
+            if rows:
+                out[item_id] = rows
+        return out
 
 
 def statistics_for_spec(store: StatisticsStore | None, spec: PaperSpec,
