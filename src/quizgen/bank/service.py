@@ -267,10 +267,14 @@ def may_manage(p: Principal, bank: BankRec) -> bool:
     return p.admin or (p.user_id is not None and bank.owner_id == p.user_id)
 
 
-def bank_summary(repo: Repository, p: Principal, bank: BankRec) -> BankSummary:
+def bank_summary(repo: Repository, p: Principal, bank: BankRec,
+                 items: int | None = None) -> BankSummary:
+    """``bank`` as listings show it (``items``: its live items, when the caller has counted
+    them already)."""
     owner = repo.get_user(bank.owner_id)
     shares = tuple(repo.shares(bank.id)) if may_manage(p, bank) else None
-    return BankSummary(bank, owner.name if owner else "?", repo.count_items(bank.id), shares)
+    return BankSummary(bank, owner.name if owner else "?",
+                       repo.count_items(bank.id) if items is None else items, shares)
 
 
 def bank_summaries(repo: Repository, p: Principal) -> list[BankSummary]:

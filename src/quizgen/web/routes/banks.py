@@ -9,7 +9,7 @@ from fastapi import APIRouter, Query, Request
 from fastapi.responses import HTMLResponse, Response
 
 from quizgen.bank import service as svc
-from quizgen.bank.repository import Repository
+from quizgen.bank.repository import BankRec, Repository
 from quizgen.errors import ValidationError
 from quizgen.web.forms import BLOOM, ITEM_TYPES
 from quizgen.web.pages import PageUser, render
@@ -21,6 +21,11 @@ router = APIRouter(include_in_schema=False)
 def linked_banks(repo: Repository, user: Any) -> list[tuple[svc.BankSummary, str]]:
     """The banks ``user`` can see, each with the name that links to it."""
     return [(s, svc.name_for(repo, user, s.bank)) for s in svc.bank_summaries(repo, user)]
+
+
+def bank_links(repo: Repository, user: Any) -> list[tuple[BankRec, str]]:
+    """:func:`linked_banks` without the summaries (their item counts read whole banks)."""
+    return [(b, svc.name_for(repo, user, b)) for b in repo.list_banks(user.reader)]
 PAGE_SIZE = 50
 # The search form's "flagged" choice → the service's filter.
 FLAGGED: dict[str, bool | None] = {"": None, "yes": True, "no": False}
@@ -105,7 +110,7 @@ def search_all(request: Request, user: PageUser, q: Text = "", topic: Text = "",
             "facility_max": facility_max, "flagged": flagged}
     repo: Repository = request.app.state.repo
     results = _results(request, user, bank or None, form, cursor)
-    return render(request, "search.html.j2", banks=linked_banks(repo, user), bank=None,
+    return render(request, "search.html.j2", banks=bank_links(repo, user), bank=None,
                   **results)
 
 
@@ -117,11 +122,12 @@ def bank_page(request: Request, bank: str, user: PageUser, q: Text = "", topic: 
     """A bank: who owns and shares it, its topic tree, and a search within it."""
     repo: Repository = request.app.state.repo
     rec = svc.bank_for_read(repo, user, bank)
-    summary = svc.bank_summary(repo, user, rec)
+    topics = svc.topic_counts(repo, user, bank)
+    summary = svc.bank_summary(repo, user, rec, items=sum(topics.values()))
     form = {"q": q, "topic": topic, "tag": tag, "type": type, "difficulty": difficulty,
             "bloom": bloom, "facility_min": facility_min, "facility_max": facility_max,
             "flagged": flagged}
     results = _results(request, user, bank, form, cursor)
-    tree = topic_tree(svc.topic_counts(repo, user, bank))
+    tree = topic_tree(topics)
     return render(request, "bank.html.j2", bank=summary, bank_ref=bank, tree=tree,
                   writable=svc.may_write(repo, user, rec), **results)

@@ -284,8 +284,8 @@ def item_page(request: Request, ref: str, user: PageUser) -> Response:
     versions = repo.versions(bank.id, stored.item_id)
     writable = svc.may_write(repo, user, bank)
     bank_ref = svc.name_for(repo, user, bank)
-    targets = [svc.name_for(repo, user, s.bank) for s in svc.bank_summaries(repo, user)
-               if s.bank.id != bank.id and svc.may_write(repo, user, s.bank)]
+    targets = [svc.name_for(repo, user, b) for b in repo.list_banks(user.reader)
+               if b.id != bank.id and svc.may_write(repo, user, b)]
     canonical = f"{bank_ref}:{stored.item_id}"
     return render(request, "item.html.j2", ref=canonical, bank=bank, bank_ref=bank_ref,
                   item=item,
