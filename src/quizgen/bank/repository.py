@@ -148,9 +148,13 @@ class ItemQuery:
     bloom: str = ""
     limit: int = 20
     cursor: str | None = None
-    # Only items with recorded statistics (a narrowing for the service's facility and flag
-    # filters, which read the summaries themselves; a store may ignore it).
+    # Only items with recorded statistics: any (``measured``), a flagged row
+    # (``measured_flagged``), a row whose facility lies in ``measured_facility``. Narrowings
+    # for the service's facility and flag filters, which read the summaries themselves
+    # (every item they admit has such a row); a store may ignore them.
     measured: bool = False
+    measured_flagged: bool = False
+    measured_facility: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)

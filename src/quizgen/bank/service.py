@@ -460,7 +460,8 @@ def search_items(repo: Repository, p: Principal, *, bank: str | None = None, q: 
     query = ItemQuery(
         reader=p.reader, bank_id=bank_id, q=q, topic=topic, tags=tuple(tags), type=type,
         difficulty=difficulty, bloom=bloom, limit=limit, cursor=cursor,
-        measured=facility is not None or flagged is True)
+        measured=facility is not None or flagged is True, measured_flagged=flagged is True,
+        measured_facility=facility)
     if facility is None and flagged is None:
         return repo.search(query)
     return _measured_search(repo, p, query, facility, flagged)

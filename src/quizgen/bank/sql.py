@@ -968,7 +968,7 @@ class SqlRepository:
         rkind = "admin" if reader.admin else "anon" if reader.user_id is None else "user"
         shape = (rkind, query.bank_id is not None, bool(query.topic), bool(query.type),
                  query.difficulty is not None, bool(query.bloom), len(tags), text, rendered,
-                 query.measured)
+                 (query.measured, query.measured_flagged, query.measured_facility is not None))
         if rkind == "user":
             values["uid"] = reader.user_id
         if query.bank_id is not None:
@@ -988,6 +988,8 @@ class SqlRepository:
             values["bloom"] = query.bloom
         for i, tag in enumerate(tags):
             values[f"tag{i}"] = tag
+        if query.measured_facility is not None:
+            values["fac_lo"], values["fac_hi"] = query.measured_facility
         return shape, values
 
     def _run_search(self, shape: tuple[Any, ...], values: dict[str, Any]) -> Sequence[Any]:
@@ -1114,8 +1116,16 @@ class SqlRepository:
         for i in range(0 if t0 is None else 1, ntags):
             stmt = stmt.where(exists().where(ItemTag.item_pk == ItemRow.pk,
                                              ItemTag.tag == bindparam(f"tag{i}", "")))
-        if measured:  # items with statistics rows (the service reads which apply)
-            stmt = stmt.where(exists().where(ItemStatistic.item_id == ItemRow.item_id))
+        if measured[0]:  # items with such statistics rows (the service reads which apply)
+            # IN, not EXISTS: the planner reads the (few) ids there and looks the items up,
+            # instead of probing the statistics for every item of the bank.
+            rows = select(ItemStatistic.item_id)
+            if measured[1]:
+                rows = rows.where(ItemStatistic.flagged.is_(True))
+            if measured[2]:
+                rows = rows.where(ItemStatistic.facility >= bindparam("fac_lo", 0.0),
+                                  ItemStatistic.facility <= bindparam("fac_hi", 1.0))
+            stmt = stmt.where(ItemRow.item_id.in_(rows))
         stmt = stmt.order_by(order).limit(bindparam("lim", 0))
         compiled = stmt.compile(dialect=conn.dialect, compile_kwargs={"render_postcompile": True})
         consts = {k: v for k, v in compiled.params.items() if v is not None}
