@@ -22,6 +22,7 @@ import importlib.util
 import json
 import os
 import re
+import shutil
 import statistics
 import sys
 import tempfile
@@ -128,6 +129,7 @@ def main() -> None:
     out["slowest"] = {"page": slowest, **timed[slowest]}
     out["load_average_after"] = [round(x, 2) for x in os.getloadavg()]
     repo.engine.dispose()
+    shutil.rmtree(tmp, ignore_errors=True)  # a 100k-item database is 300 MB
     json.dump(out, sys.stdout, indent=2)
     print()
 

@@ -485,10 +485,10 @@ def item_summaries(repo: Repository, p: Principal, rows: Sequence[StoredItem],
         if bank_id not in keys:
             rec = repo.get_bank_by_id(bank_id)
             keys[bank_id] = qualified_name(repo, rec) if rec else group[0].bank
-        measured = set(store.for_items([s.item_id for s in group], keys[bank_id], p.user_id))
+        recorded = store.for_items([s.item_id for s in group], keys[bank_id], p.user_id)
         current = {s.item_id: item_content_hash(item_of(s)) for s in group
-                   if s.item_id in measured}
-        found = summaries(store, current, keys[bank_id], p.user_id)
+                   if s.item_id in recorded}
+        found = summaries(store, current, keys[bank_id], p.user_id, found=recorded)
         out.update({s.pk: found[s.item_id] for s in group if s.item_id in found})
     return out
 

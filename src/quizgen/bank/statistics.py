@@ -115,11 +115,13 @@ IDS_PER_QUERY = 500
 
 
 def summaries(store: StatisticsStore, current: Mapping[str, str | None],
-              bank: str | None = None, owner_id: int | None = None) -> dict[str, StatSummary]:
+              bank: str | None = None, owner_id: int | None = None,
+              found: Mapping[str, Sequence[StatRecord]] | None = None) -> dict[str, StatSummary]:
     """Item id → summary of its latest administration, counting only statistics of the
     item's current version (``current``: item id → content hash; None accepts any)."""
     out: dict[str, StatSummary] = {}
-    found = store.for_items(list(current), bank, owner_id)
+    if found is None:
+        found = store.for_items(list(current), bank, owner_id)
     for item_id, digest in current.items():
         rows = [r for r in found.get(item_id, ())
                 if digest is None or r.content_hash in (None, digest)]
