@@ -108,9 +108,11 @@ class ItemRow(Base):
     __tablename__ = "items"
     __table_args__ = (
         UniqueConstraint("bank_id", "item_id", name="uq_items_bank_item"),
-        # A bank's topic tree and topic filter, and its live items in key order (its first
-        # search page and its count), read from the indexes alone (migration 0010).
-        Index("ix_items_bank_topic", "bank_id", "topic", "deleted"),
+        # A bank's topic tree, topic filter and section counts, and its live items in key
+        # order (its first search page and its count), read from the indexes alone
+        # (migration 0010).
+        Index("ix_items_bank_topic", "bank_id", "topic", "deleted", "type", "difficulty",
+              "bloom"),
         Index("ix_items_bank_live", "bank_id", "deleted", "pk"),
     )
     pk: Mapped[int] = mapped_column(Id, primary_key=True, autoincrement=True)
