@@ -4,14 +4,15 @@ The clean page is rendered once per layout (pypdfium2, at the simulated dpi); ea
 sheet draws its marks on a copy, then goes through one perspective warp (rotation, scale, a
 phone's tilt), blur, uneven light, noise and JPEG compression. The truth of every bubble is
 kept: ``filled``, ``empty`` or ``unclear`` (a light mark, an erasure's remains, a tick, a
-cross — marks a reader must flag, never read).
+cross — marks a reader must flag, never read). Marks are grey, or in colour: black or blue
+ballpoint, or pencil; scans grey or colour.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Literal
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -22,6 +23,13 @@ from quizgen.sheets.pdf import sheets_pdf
 
 Truth = Literal["filled", "empty", "unclear"]
 MarkKind = Literal["fill", "light", "erased", "tick", "cross"]
+Ink = Literal["grey", "black", "blue", "pencil"]
+INKS: tuple[Ink, ...] = ("grey", "black", "blue", "pencil")
+# the share of the light each ink takes from the blue, green and red channels (BGR) at full
+# darkness: black ballpoint a little bluish; blue ballpoint lets the blue through and takes
+# the red; pencil graphite grey. "grey" draws on a grey page (the ink of a grey scan).
+ABSORB: dict[str, tuple[float, float, float]] = {
+    "black": (0.86, 0.9, 0.92), "blue": (0.42, 0.78, 0.9), "pencil": (0.8, 0.8, 0.8)}
 
 
 @lru_cache(maxsize=16)
@@ -53,7 +61,7 @@ class Sheet:
     truth: dict[str, list[Truth]]  # row key → per bubble
     kinds: dict[tuple[str, int], MarkKind] = field(default_factory=dict)
     dpi: int = 150
-    params: dict[str, float] = field(default_factory=dict)
+    params: dict[str, Any] = field(default_factory=dict)
 
 
 def _blob(rng: np.random.Generator, cx: float, cy: float, r: float, scale: float) -> np.ndarray:
@@ -66,17 +74,23 @@ def _blob(rng: np.random.Generator, cx: float, cy: float, r: float, scale: float
     return np.rint(pts).astype(np.int32)
 
 
-def _ink(img: np.ndarray, mask: np.ndarray, x0: int, y0: int, darkness: np.ndarray) -> None:
+def _ink(img: np.ndarray, mask: np.ndarray, x0: int, y0: int, darkness: np.ndarray,
+         ink: Ink = "grey") -> None:
+    """Ink over the mask: on a grey page it takes ``darkness`` of the light; on a colour
+    page (BGR, see :func:`fill_page`'s ``ink``) each channel its ink's share of it."""
     h, w = mask.shape
     roi = img[y0:y0 + h, x0:x0 + w].astype(np.float32)
     a = (mask.astype(np.float32) / 255.0) * darkness
+    if roi.ndim == 3:
+        a = a[..., None] * np.asarray(ABSORB.get(ink, ABSORB["black"]), np.float32)
     roi *= 1.0 - a
     img[y0:y0 + h, x0:x0 + w] = np.clip(roi, 0, 255).astype(np.uint8)
 
 
 def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, kind: MarkKind,
-              pen: float) -> None:
-    """Draws a pen mark of ``kind`` on bubble ``b`` (pen darkness 0–1)."""
+              pen: float, ink: Ink = "grey") -> None:
+    """Draws a pen mark of ``kind`` on bubble ``b`` (pen darkness 0–1) in ``ink`` (a colour
+    ink on a BGR page)."""
     s = dpi / 72.0
     cx, cy = b.x * s, (PAGE_H - b.y) * s
     r = b.r * s
@@ -89,7 +103,8 @@ def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, ki
         pts = _blob(rng, lx, ly, r, rng.uniform(1.0, 1.25))
         cv2.fillPoly(mask, [pts], 255, lineType=cv2.LINE_AA)
         # pen strokes leave uneven ink: a soft random texture
-        tex = rng.uniform(0.8, 1.0, (size // 3 + 1, size // 3 + 1)).astype(np.float32)
+        grain = 0.65 if ink == "pencil" else 0.8  # graphite leaves paper showing through
+        tex = rng.uniform(grain, 1.0, (size // 3 + 1, size // 3 + 1)).astype(np.float32)
         tex = cv2.resize(tex, (size, size), interpolation=cv2.INTER_LINEAR)
         if kind == "fill":
             d = pen * rng.uniform(0.88, 1.0) * tex
@@ -99,7 +114,7 @@ def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, ki
             holes = (rng.uniform(0, 1, (size // 4 + 1, size // 4 + 1)) > 0.3).astype(np.float32)
             holes = cv2.resize(holes, (size, size), interpolation=cv2.INTER_LINEAR)
             d = pen * rng.uniform(0.3, 0.45) * tex * holes
-        _ink(img, mask, x0, y0, d)
+        _ink(img, mask, x0, y0, d, ink)
         return
     width = max(1, int(round(rng.uniform(1.0, 1.6) * s)))
     if kind == "tick":
@@ -113,16 +128,25 @@ def draw_mark(img: np.ndarray, rng: np.random.Generator, b: Bubble, dpi: int, ki
                 rng.normal(0, 0.05 * r, (2, 2))
             cv2.line(mask, tuple(np.rint(p[0]).astype(int)), tuple(np.rint(p[1]).astype(int)),
                      255, width, cv2.LINE_AA)
-    _ink(img, mask, x0, y0, np.full(mask.shape, pen * rng.uniform(0.85, 1.0), np.float32))
+    _ink(img, mask, x0, y0, np.full(mask.shape, pen * rng.uniform(0.85, 1.0), np.float32), ink)
 
 
 def fill_page(layout: SheetLayout, page: int, dpi: int, rng: np.random.Generator, *,
               unclear_rate: float = 0.03, double_rate: float = 0.02,
-              blank_rate: float = 0.08) -> Sheet:
+              blank_rate: float = 0.08, ink: Ink = "grey") -> Sheet:
     """A clean page with marks: mostly one clear fill per one-answer row, some blanks, some
-    doubles, several fills on any-answer rows, and a few unclear marks."""
+    doubles, several fills on any-answer rows, and a few unclear marks.
+
+    ``ink``: ``grey`` marks a grey page; ``black`` or ``blue`` ballpoint and ``pencil`` mark a
+    colour page (BGR) with that ink's colour — pencil lighter and grainier than a pen. A
+    colour page goes to :func:`degrade` as it is: a colour scan keeps it, a grey scan turns
+    it grey as a scanner does (luma), not by the reader's rule."""
     img = clean_page(layout, page, dpi)
-    pen = rng.uniform(0.6, 0.95)
+    if ink == "grey":
+        pen = rng.uniform(0.6, 0.95)
+    else:
+        img = cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
+        pen = rng.uniform(0.6, 0.85) if ink == "pencil" else rng.uniform(0.75, 1.0)
     truth: dict[str, list[Truth]] = {}
     kinds: dict[tuple[str, int], MarkKind] = {}
     sp = layout.pages[page - 1]
@@ -148,19 +172,22 @@ def fill_page(layout: SheetLayout, page: int, dpi: int, rng: np.random.Generator
                     t[i] = "unclear"
             for i, (b, ti) in enumerate(zip(row.bubbles, t, strict=True)):
                 if ti == "filled":
-                    draw_mark(img, rng, b, dpi, "fill", pen)
+                    draw_mark(img, rng, b, dpi, "fill", pen, ink)
                 elif ti == "unclear":
                     kind: MarkKind = ("light", "erased", "tick", "cross")[int(rng.integers(4))]
                     kinds[(row.key, i)] = kind
-                    draw_mark(img, rng, b, dpi, kind, pen)
+                    draw_mark(img, rng, b, dpi, kind, pen, ink)
             truth[row.key] = t
-    return Sheet(img, truth, kinds, dpi, {"pen": pen})
+    return Sheet(img, truth, kinds, dpi, {"pen": pen, "ink": ink})
 
 
 def degrade(img: np.ndarray, rng: np.random.Generator, *, upside_down: bool = False,
             colour: bool = False, phone: bool = False) -> tuple[np.ndarray, dict[str, float]]:
     """Rotation ±10° (plus 180°), scale 0.9–1.1, a perspective tilt, blur, uneven light, noise;
-    returns the image (grey, or BGR when ``colour``) before JPEG compression."""
+    returns the image (grey, or BGR when ``colour``) before JPEG compression. A colour page
+    (BGR) scanned in grey becomes grey by luma first, as a scanner's grey mode does."""
+    if img.ndim == 3 and not colour:
+        img = cv2.cvtColor(img, cv2.COLOR_BGR2GRAY)
     h, w = img.shape[:2]
     angle = rng.uniform(-10, 10) + (180 if upside_down else 0)
     scale = rng.uniform(0.9, 1.1)
@@ -178,7 +205,8 @@ def degrade(img: np.ndarray, rng: np.random.Generator, *, upside_down: bool = Fa
     m = np.array([[1, 0, -lo[0]], [0, 1, -lo[1]], [0, 0, 1]]) @ m
     bg = int(rng.uniform(170, 240))
     warped = cv2.warpPerspective(img, m, (out_w, out_h), flags=cv2.INTER_LINEAR,
-                                 borderMode=cv2.BORDER_CONSTANT, borderValue=bg)
+                                 borderMode=cv2.BORDER_CONSTANT,
+                                 borderValue=(bg, bg, bg) if img.ndim == 3 else bg)
     sigma = rng.uniform(0.3, 1.3)
     warped = cv2.GaussianBlur(warped, (0, 0), sigma)
     # uneven light: a smooth field between 0.6 (phone) or 0.8 and 1.0 of full brightness
@@ -186,13 +214,17 @@ def degrade(img: np.ndarray, rng: np.random.Generator, *, upside_down: bool = Fa
     field_small *= rng.uniform(0.85, 1.0)
     light = cv2.resize((field_small * 255).astype(np.uint8), (out_w, out_h),
                        interpolation=cv2.INTER_LINEAR)
+    if warped.ndim == 3:
+        light = cv2.merge([light] * 3)
     noise_sd = float(rng.uniform(2, 9))
     base = cv2.multiply(warped, light, scale=1 / 255)
     noise = _noise(rng, base.shape)
     out = cv2.addWeighted(base, 1.0, noise, noise_sd / _NOISE_SD, -128 * noise_sd / _NOISE_SD)
     if colour:  # a tinted colour scan: each channel its own gain (paper and light not white)
         tint = rng.uniform(0.85, 1.0, 3)
-        out = cv2.merge([cv2.convertScaleAbs(out, alpha=float(t)) for t in tint])
+        planes = cv2.split(out) if out.ndim == 3 else [out] * 3
+        out = cv2.merge([cv2.convertScaleAbs(p, alpha=float(t))
+                         for p, t in zip(planes, tint, strict=True)])
     return out, {"angle": angle, "scale": scale, "blur": sigma, "noise": noise_sd}
 
 

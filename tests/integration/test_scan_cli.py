@@ -161,3 +161,91 @@ def test_scan_needs_an_exam_manifest(tmp_path: Path) -> None:
     code, _, stderr = run("scan", "--paper", str(tmp_path / "m.json"), "--out",
                           str(tmp_path / "r"))
     assert code == 1 and "not an exam manifest" in stderr and "Traceback" not in stderr
+
+
+def test_unreadable_pages_are_placed_or_settled_from_the_review_file(tmp_path: Path) -> None:
+    """A page whose QR code is gone is placed on its copy by the review file and read again;
+    a torn page placed the same way lists its questions for review; a copy with no readable
+    page at all is settled in one row — no rescanning."""
+    from tests.integration.test_scan_jobs import answer_for, without_qr
+
+    m = sample_manifest(3)
+    manifest = tmp_path / "manifest.json"
+    manifest.write_text(m.model_dump_json(), encoding="utf-8")
+    rng = np.random.default_rng(5)
+    lay0 = layout_copy(m.paper_id, m.title, m.copies[0])
+    sheet = fill_page(lay0, 1, 150, rng)
+    (tmp_path / "clean.png").write_bytes(cv2.imencode(".png", sheet.image)[1].tobytes())
+    (tmp_path / "noqr.png").write_bytes(
+        cv2.imencode(".png", without_qr(sheet.image, lay0, 150))[1].tobytes())
+    torn = fill_page(layout_copy(m.paper_id, m.title, m.copies[1]), 1, 150, rng).image
+    (tmp_path / "torn.png").write_bytes(cv2.imencode(".png", torn[: torn.shape[0] // 2])[1]
+                                        .tobytes())
+    out, ref = tmp_path / "out", tmp_path / "ref"
+    scans = [str(tmp_path / "noqr.png"), str(tmp_path / "torn.png")]
+    code, stdout, stderr = run("scan", *scans, "--paper", str(manifest), "--out", str(out),
+                               "--json")
+    assert code == 0, stderr
+    assert sorted(u["source"] for u in json.loads(stdout)["unreadable"]) == sorted(
+        f"{s}:1" for s in scans)
+    rows = list(csv.DictReader((out / "review.csv").open(encoding="utf-8")))
+    page_rows = {r["source"]: r for r in rows if not r["question"]}
+    assert set(page_rows) == {f"{s}:1" for s in scans}
+    # the instructor says whose pages they are, and answers the unscanned copy by hand
+    page_rows[f"{scans[0]}:1"].update(copy="c0000", answer="page 1")
+    page_rows[f"{scans[1]}:1"].update(copy="c0001", answer="page 1")
+    absent = m.copies[2]
+    by_hand = "; ".join(f"{q.number}={answer_for(q)}" for q in absent.questions)
+    table = [*page_rows.values(), {"copy": absent.copy_id, "question": "*", "answer": by_hand}]
+    review = tmp_path / "review.csv"
+    with review.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=["copy", "question", "source", "answer"],
+                           extrasaction="ignore")
+        w.writeheader()
+        w.writerows(table)
+    code, stdout, stderr = run("scan", "--paper", str(manifest), "--out", str(out),
+                               "--review", str(review), "--json")
+    assert code == 0, stderr
+    report = json.loads(stdout)
+    assert report["unreadable"] == [] and report["absent_copies"] == []
+    got = {c["copy_id"]: c for c in json.loads((out / "responses.json").read_text())["copies"]}
+    # the page without its QR code reads exactly as the same sheet scanned whole
+    assert run("scan", str(tmp_path / "clean.png"), "--paper", str(manifest), "--out",
+               str(ref))[0] == 0
+    want = {c["copy_id"]: c for c in json.loads((ref / "responses.json").read_text())["copies"]}
+    assert got["c0000"]["questions"] == want["c0000"]["questions"]
+    # the torn page: its questions wait for the instructor, none is guessed
+    lay1 = layout_copy(m.paper_id, m.title, m.copies[1])
+    on_page = {q.number for q in m.copies[1].questions
+               if {p for p, _ in lay1.blocks_of(q.number)} == {1}}
+    torn_q = {q["number"]: q for q in got["c0001"]["questions"]}
+    assert on_page and all(torn_q[n]["status"] == "review" for n in on_page)
+    assert "could not be read" in torn_q[min(on_page)]["reason"]
+    listed = {int(r["question"]) for r in csv.DictReader((out / "review.csv").open())
+              if r["copy"] == "c0001"}
+    assert on_page <= listed
+    # the unscanned copy: every answer settled as written
+    assert [q["status"] for q in got[absent.copy_id]["questions"]] == [
+        "settled"] * len(absent.questions)
+    first = absent.questions[0]
+    if first.kind in ("single", "multiple"):
+        assert got[absent.copy_id]["questions"][0]["labels"] == [first.options[-1].label]
+    # and the torn copy settled in one row too: nothing left to review
+    both = [*table, {"copy": "c0001", "question": "*", "answer": "; ".join(
+        f"{q.number}={answer_for(q)}" for q in m.copies[1].questions if q.number in on_page)}]
+    with review.open("w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=["copy", "question", "source", "answer"],
+                           extrasaction="ignore")
+        w.writeheader()
+        w.writerows(both)
+    code, stdout, stderr = run("scan", "--paper", str(manifest), "--out", str(out),
+                               "--review", str(review), "--json")
+    assert code == 0, stderr
+    assert [r for r in csv.DictReader((out / "review.csv").open()) if r["copy"] == "c0001"
+            and int(r["question"] or 0) in on_page] == []
+    # a page placed on a sheet page the copy does not have is refused at its line
+    bad = tmp_path / "bad.csv"
+    bad.write_text(f"copy,question,source,answer\nc0000,,{scans[0]}:1,page 7\n")
+    code, _, stderr = run("scan", "--paper", str(manifest), "--out", str(out), "--review",
+                          str(bad))
+    assert code != 0 and f"{bad}:2:" in stderr and "not page 7" in stderr

@@ -2,7 +2,8 @@
 
 Sheets are drawn from four copies (named and anonymous, every kind of answer), rendered once per
 dpi, filled as a pen would (blobs of varied size and darkness; light marks, erasures, ticks and
-crosses that must be flagged; two fills in some one-answer rows) and degraded (rotation ±10°, a
+crosses that must be flagged; two fills in some one-answer rows) in grey, black or blue
+ballpoint or pencil, and degraded (rotation ±10°, a
 fifth upside down, scale 0.9–1.1, phone perspective, blur, uneven light, noise, grey or colour,
 JPEG quality 40–90, 150–300 dpi). The run is split in chunks so both CI cores share it.
 
@@ -19,7 +20,7 @@ from decimal import Decimal
 import cv2
 import numpy as np
 import pytest
-from tests.scan_sim import Sheet, degrade, fill_page, jpeg
+from tests.scan_sim import INKS, Sheet, degrade, fill_page, jpeg
 from tests.sheet_fixtures import PAPER_ID, TITLE, sample_copy
 
 from quizgen.exam.manifest import CopyQuestion
@@ -81,6 +82,8 @@ def test_simulated_scans(chunk: int) -> None:
     by_copy = {lay.copy_id: lay for lay, _ in layouts}
     rng = np.random.default_rng(2026 + chunk)
     states = Counter[tuple[str, str]]()
+    combos = Counter[tuple[str, bool]]()
+    ink_errors = Counter[str]()
     kinds_missed: list[str] = []
     wrong_unflagged = 0
     questions_checked = 0
@@ -88,9 +91,13 @@ def test_simulated_scans(chunk: int) -> None:
     for k in range(n):
         lay, qs = layouts[k % len(layouts)]
         dpi = DPIS[int(rng.integers(len(DPIS)))]
-        sheet: Sheet = fill_page(lay, 1, dpi, rng)
+        ink = INKS[int(rng.integers(len(INKS)))]
+        sheet: Sheet = fill_page(lay, 1, dpi, rng, ink=ink)
+        colour = rng.uniform() < 0.4
         img, params = degrade(sheet.image, rng, upside_down=rng.uniform() < 0.2,
-                              colour=rng.uniform() < 0.25, phone=rng.uniform() < 0.2)
+                              colour=colour, phone=rng.uniform() < 0.2)
+        params = {**params, "ink": ink, "colour": colour}
+        combos[(ink, colour)] += 1
         data = jpeg(img, int(rng.integers(40, 91)))
         read = read_page(f"sim{chunk}-{k}.jpg:1", decode_image(data), PAPER_ID, by_copy.get)
         assert read.status == "ok", (read.reason, params)
@@ -101,6 +108,7 @@ def test_simulated_scans(chunk: int) -> None:
                 states[(t, s)] += 1
                 if t != s:
                     sheet_ok = False
+                    ink_errors[ink] += 1
                 if t == "unclear" and s != "unclear":
                     kinds_missed.append(f"{sheet.kinds[(key, i)]} read {s} ({key}, {params})")
         flagged = False
@@ -129,7 +137,9 @@ def test_simulated_scans(chunk: int) -> None:
     marks = sum(v for (t, _), v in states.items() if t != "empty")
     errors = sum(v for (t, s), v in states.items() if t != s)
     print(f"chunk {chunk}: {n} sheets, {marks} marks, {errors} misread, "
-          f"{questions_checked} answers checked, states {dict(states)}")
+          f"{questions_checked} answers checked, states {dict(states)}, misread by ink "
+          f"{dict(ink_errors)}, sheets by (ink, colour scan) {dict(combos)}")
+    assert len(combos) == 2 * len(INKS)  # every ink in grey and in colour scans
     assert not kinds_missed, kinds_missed[:5]
     assert wrong_unflagged == 0
     assert errors <= 0.001 * marks, dict(states)

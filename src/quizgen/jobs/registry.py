@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from quizgen.jobs.store import JobRec
 
 Doc = dict[str, Any]
-BUILTIN = ("paper", "export", "imports", "ping")
+BUILTIN = ("paper", "export", "imports", "scan", "ping")
 
 
 def _no_undo(ctx: JobContext, result: Doc) -> None:

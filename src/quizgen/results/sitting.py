@@ -8,9 +8,9 @@ the key fixes whenever asked, so a key fix re-marks everything at once.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from quizgen.bank.repository import DocRec, Repository
 from quizgen.errors import NotFoundError, ValidationError
@@ -18,7 +18,13 @@ from quizgen.exam.manifest import ExamManifest
 from quizgen.exam.marking import KeyFix, MarkingReport, mark
 from quizgen.exam.responses import CopyResponses, QuestionResponse, ResponseSet
 
+if TYPE_CHECKING:
+    from quizgen.scan.marks import MarkState
+
 KIND = "sitting"
+#: reads an unreadable page again as (copy id, sheet page): its bubble states by row key, or
+#: None when it still cannot be read (the page's review row names its scan)
+Reread = Callable[[dict[str, Any], str, int], "dict[str, list[MarkState]] | None"]
 RESULT_KIND = "result"
 
 
@@ -98,52 +104,104 @@ def merge(base: ResponseSet, new: ResponseSet) -> ResponseSet:
     return ResponseSet(paper_id=base.paper_id, copies=(*kept, *new.copies))
 
 
-def settle_rows(manifest: ExamManifest, sitting: Sitting,
-                rows: Sequence[dict[str, str]]) -> int:
-    """Apply the instructor's answers to review rows (``copy``, ``question``, ``answer``)."""
-    from quizgen.errors import Location, Problem
-    from quizgen.scan.settle import SettleError, settle
+def review_key(row: dict[str, Any]) -> tuple[str, str]:
+    """What a review row is about: (copy, question or ``roll``), or an unreadable page's
+    source."""
+    q = str(row.get("question") or "")
+    if q:
+        return str(row.get("copy") or ""), q
+    return "", "page " + str(row.get("source") or "")
 
-    by_id = {c.copy_id: c for c in manifest.copies}
+
+def settle_rows(manifest: ExamManifest, sitting: Sitting,
+                rows: Sequence[dict[str, str]], reread: Reread | None = None) -> int:
+    """Apply the instructor's answers to review rows (``copy``, ``question``, ``answer``,
+    and ``source`` for an unreadable page's row; see :mod:`quizgen.scan.settle`); how many
+    rows they settle. An unreadable page placed on a copy's sheet page is read again with
+    ``reread(row, copy id, page)`` (its scan kept in the file store); the questions it could
+    not read are listed for review."""
+    from quizgen.errors import Location, Problem
+    from quizgen.scan.settle import review_settlements
+
     problems: list[Problem] = []
-    answers: dict[tuple[str, int], QuestionResponse] = {}
+    located = []
     for k, row in enumerate(rows):
         where = Location(f"items[{k}]")
-        copy = by_id.get(str(row.get("copy", "")))
-        q = None
-        if copy is not None and str(row.get("question", "")).isdigit():
-            q = next((q for q in copy.questions if q.number == int(row["question"])), None)
-        if copy is None or q is None:
-            problems.append(Problem(f"no question {row.get('question')!r} on copy "
-                                    f"{row.get('copy')!r}", where))
-            continue
-        try:
-            answers[(copy.copy_id, q.number)] = settle(q, str(row.get("answer", "")))
-        except SettleError as exc:
-            problems.append(Problem(str(exc), where))
+        if not str(row.get("answer") or "").strip():
+            problems.append(Problem("an empty answer: write blank for no answer", where))
+        located.append((where, {a: "" if b is None else str(b) for a, b in row.items()}))
+    settled, more = review_settlements(manifest, located)
+    problems += more
     if problems:
         raise ValidationError(f"{len(problems)} review answer(s) cannot be used",
                               problems=problems)
+    by_id = {c.copy_id: c for c in manifest.copies}
     copies = {c.copy_id: c for c in sitting.responses.copies}
-    for (cid, number), resp in answers.items():
-        cr = copies.get(cid) or CopyResponses(copy_id=cid, student_id=by_id[cid].student_id,
-                                              questions=())
+
+    def copy_responses(cid: str) -> CopyResponses:
+        return copies.get(cid) or CopyResponses(copy_id=cid, student_id=by_id[cid].student_id,
+                                                questions=())
+
+    opened = _placed_rows(manifest, sitting, settled.pages, reread, copies)
+    for (cid, number), resp in settled.answers.items():
+        cr = copy_responses(cid)
         qs = [r for r in cr.questions if r.number != number] + [resp]
         copies[cid] = cr.model_copy(update={"questions": tuple(sorted(qs,
                                                                       key=lambda r: r.number))})
+    for cid, student in settled.rolls.items():
+        copies[cid] = copy_responses(cid).model_copy(update={"student_id": student})
     sitting.responses = ResponseSet(paper_id=sitting.responses.paper_id,
                                     copies=tuple(copies.values()))
-    settled = set(answers)
-    sitting.review = [r for r in sitting.review
-                      if (str(r.get("copy")), _number(r.get("question"))) not in settled]
-    return len(answers)
+    done = {(cid, str(n)) for cid, n in settled.answers} | {
+        (cid, "roll") for cid in settled.rolls} | {("", "page " + s) for s in settled.closed}
+    sitting.review = [r for r in sitting.review if review_key(r) not in done] + [
+        r for r in opened if review_key(r) not in done]
+    return len(settled.answers) + len(settled.rolls) + len(settled.closed)
 
 
-def _number(x: object) -> int:
-    try:
-        return int(str(x))
-    except ValueError:
-        return -1
+def _placed_rows(manifest: ExamManifest, sitting: Sitting, pages: dict[str, tuple[str, int]],
+                 reread: Reread | None, copies: dict[str, CopyResponses]
+                 ) -> list[dict[str, Any]]:
+    """Unreadable pages placed on a copy's sheet page: read again (``reread``) where it can,
+    the answers it reads put into ``copies``; a review row for every other question of the
+    page not answered yet."""
+    from quizgen.scan.answers import read_question
+    from quizgen.sheets.layout import layout_copy
+
+    by_id = {c.copy_id: c for c in manifest.copies}
+    rows: list[dict[str, Any]] = []
+    for source, (cid, page) in pages.items():
+        copy = by_id[cid]
+        answered = {q.number for q in (copies[cid].questions if cid in copies else ())
+                    if q.status in ("read", "blank", "settled")}
+        row = next((r for r in sitting.review if review_key(r) == ("", "page " + source)), {})
+        read = reread(row, cid, page) if reread is not None and row else None
+        layout = layout_copy(manifest.paper_id, manifest.title, copy)
+        got: dict[int, QuestionResponse] = {}
+        for q in copy.questions:
+            placed = layout.blocks_of(q.number)
+            on = {p for p, _ in placed}
+            if page not in on or q.number in answered:
+                continue
+            reason = f"sheet page {page} ({source}) could not be read: settle this answer " \
+                     "from the paper"
+            if read is not None and on == {page}:
+                resp = read_question(q, [b for _, b in placed], read)
+                if resp.status != "review":
+                    got[q.number] = resp
+                    continue
+                reason = resp.reason or reason
+            rows.append({"copy": cid, "student": copy.student_name or copy.student_id or "",
+                         "question": str(q.number), "kind": q.kind, "source": source,
+                         "reason": reason})
+        if got:
+            cr = copies.get(cid) or CopyResponses(copy_id=cid, student_id=copy.student_id,
+                                                  questions=())
+            qs = [r for r in cr.questions if r.number not in got] + list(got.values())
+            copies[cid] = cr.model_copy(update={
+                "sources": (*cr.sources, source) if source not in cr.sources else cr.sources,
+                "questions": tuple(sorted(qs, key=lambda r: r.number))})
+    return rows
 
 
 def marking(manifest: ExamManifest, sitting: Sitting) -> MarkingReport:
@@ -152,9 +210,9 @@ def marking(manifest: ExamManifest, sitting: Sitting) -> MarkingReport:
 
 def review_rows(report: MarkingReport, sitting: Sitting) -> list[dict[str, Any]]:
     """Open review rows: the scanner's, and every answer marking could not mark."""
-    rows = {(str(r.get("copy")), _number(r.get("question"))): r for r in sitting.review}
+    rows = {review_key(r): r for r in sitting.review}
     for p in report.pending:
-        rows.setdefault((p.copy_id, p.number), {
+        rows.setdefault((p.copy_id, str(p.number)), {
             "copy": p.copy_id, "student": p.student_id or "", "question": str(p.number),
             "reason": p.reason})
     return list(rows.values())
@@ -181,4 +239,4 @@ def student_view(manifest: ExamManifest, report: MarkingReport, copy_id: str,
 
 
 __all__ = ["KIND", "RESULT_KIND", "Sitting", "crop", "exam_manifest", "load", "marking", "merge",
-           "review_rows", "save", "settle_rows", "student_view"]
+           "review_key", "review_rows", "save", "settle_rows", "student_view"]

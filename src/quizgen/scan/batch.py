@@ -30,14 +30,14 @@ import cv2
 
 from quizgen.csv_cells import csv_text
 from quizgen.errors import Location as Loc
-from quizgen.errors import ParseError, Problem, ValidationError
+from quizgen.errors import ParseError, ValidationError
 from quizgen.exam.manifest import ExamCopy, ExamManifest
 from quizgen.exam.responses import CopyResponses, QuestionResponse, ResponseSet
 from quizgen.scan.answers import describe, read_question, roll_number
 from quizgen.scan.locate import Gray
 from quizgen.scan.measure import crop
 from quizgen.scan.page import PageRead, copy_layouts, read_page
-from quizgen.scan.settle import SettleError, settle, settle_roll
+from quizgen.scan.settle import Settlements, review_settlements
 from quizgen.scan.sources import DEFAULT_DPI, file_digest, page_count, pages
 from quizgen.sheets.layout import SheetLayout, SheetPage
 
@@ -195,36 +195,79 @@ def _read_review_file(path: Path) -> list[tuple[int, dict[str, str]]]:
     return [(line, r) for line, r in rows if r.get("answer", "").strip()]
 
 
-def _settlements(path: Path, manifest: ExamManifest
-                 ) -> tuple[dict[tuple[str, int], QuestionResponse], dict[str, str | None]]:
-    answers: dict[tuple[str, int], QuestionResponse] = {}
-    rolls: dict[str, str | None] = {}
-    problems: list[Problem] = []
-    by_id = {c.copy_id: c for c in manifest.copies}
-    for line, row in _read_review_file(path):
-        where = Loc(str(path), line)
-        copy = by_id.get(row.get("copy", "").strip())
-        if copy is None:
-            problems.append(Problem(f"no copy {row.get('copy', '')!r} in the paper", where))
-            continue
-        qtext = row.get("question", "").strip()
-        try:
-            if qtext == "roll":
-                rolls[copy.copy_id] = settle_roll(row["answer"])
-                continue
-            if not qtext.isdigit():
-                raise SettleError("a whole unreadable page cannot be settled here: rescan it"
-                                  if not qtext else f"no question {qtext!r}")
-            q = next((q for q in copy.questions if q.number == int(qtext)), None)
-            if q is None:
-                raise SettleError(f"copy {copy.copy_id} has no question {qtext}")
-            answers[(copy.copy_id, q.number)] = settle(q, row["answer"])
-        except SettleError as exc:
-            problems.append(Problem(str(exc), where))
+def _settlements(path: Path, manifest: ExamManifest) -> Settlements:
+    rows = [(Loc(str(path), line), row) for line, row in _read_review_file(path)]
+    settled, problems = review_settlements(manifest, rows)
     if problems:
         raise ValidationError(f"{path}: {len(problems)} review answer(s) cannot be used",
                               problems=problems)
-    return answers, rolls
+    return settled
+
+
+def _assigned(f: FileReads, settlements: Settlements, manifest: ExamManifest, out: Path,
+              dpi: float, layout_of: Callable[[str], SheetLayout | None]) -> list[PageRead]:
+    """The file's reads with every unreadable page the review placed on a copy's sheet page
+    read again as that page (when the scan is at hand and its corner marks are found), or
+    else kept as the copy's page with its bubbles unknown (its questions go to review)."""
+    placed = {k: settlements.pages[r.source] for k, r in enumerate(f.reads)
+              if r.status == "unreadable" and r.source in settlements.pages}
+    if not placed:
+        return f.reads
+    reads = list(f.reads)
+    copies = {c.copy_id: c for c in manifest.copies}
+    path = Path(f.name)
+    again: dict[int, PageRead] = {}
+    if path.is_file():
+        cropper = _Cropper(out, copies)
+        for img in pages(path, dpi=dpi, only=set(placed)):
+            if img.image is not None and img.index in placed:
+                again[img.index] = read_page(reads[img.index].source, img.image,
+                                             manifest.paper_id, layout_of, cropper,
+                                             assume=placed[img.index])
+    for k, (cid, page) in placed.items():
+        r = again.get(k)
+        if r is None or r.status != "ok" or (r.copy_id, r.page) != (cid, page):
+            layout = layout_of(cid)
+            r = PageRead(reads[k].source, "ok", reads[k].reason, manifest.paper_id, cid, page,
+                         len(layout.pages) if layout else None, placed="by hand, not read")
+        reads[k] = r
+    return reads
+
+
+def read_scan_file(path: Path, manifest: ExamManifest, out: Path, *,
+                   dpi: float = DEFAULT_DPI, name: str | None = None,
+                   layout_of: Callable[[str], SheetLayout | None] | None = None,
+                   progress: Callable[[str], None] | None = None) -> list[PageRead]:
+    """Every page of one scan file read against the manifest (pages named ``NAME:PAGE``,
+    ``NAME`` the path unless given); the crops of rows that need review, and a thumbnail of
+    every unreadable page, are written under ``out/crops``. A job's chunk calls this."""
+    copies = {c.copy_id: c for c in manifest.copies}
+    if layout_of is None:
+        layout_of = copy_layouts(manifest.paper_id, manifest.title, copies)
+    cropper = _Cropper(out, copies)
+    page_reads: list[PageRead] = []
+    for img in pages(path, dpi=dpi, name=name):
+        if img.image is None:
+            r = PageRead(img.source, "unreadable", img.error)
+        else:
+            r = read_page(img.source, img.image, manifest.paper_id, layout_of, cropper)
+            if r.status == "unreadable":
+                _write_png(out / "crops" / "unreadable" / f"{_safe(img.source)}.png",
+                           _thumbnail(img.image))
+        page_reads.append(r)
+        if progress:
+            progress(r.source)
+    return page_reads
+
+
+@dataclass
+class FileReads:
+    """The page reads of one scan file: its name (as in the report) and SHA-256."""
+
+    name: str
+    digest: str
+    reads: list[PageRead]
+    scanned: int = 0  # pages read from the image in this run (the rest came from a cache)
 
 
 def scan_batch(
@@ -243,8 +286,7 @@ def scan_batch(
     layout_of = copy_layouts(manifest.paper_id, manifest.title, copies)
     out.mkdir(parents=True, exist_ok=True)
     cache = _load_cache(out, manifest.paper_id)
-    report = ScanReport(manifest.paper_id, str(out))
-    settlements = _settlements(review_file, manifest) if review_file else ({}, {})
+    settlements = _settlements(review_file, manifest) if review_file else Settlements()
 
     if scans:
         digests = [(p, file_digest(p)) for p in scans]
@@ -255,37 +297,44 @@ def scan_batch(
     if on_total:
         on_total(sum(len(cache[d]["pages"]) if d in cache else page_count(p)
                      for p, d in digests))
-    cropper = _Cropper(out, copies)
-    files: dict[str, dict[str, Any]] = {}
-    reads: list[PageRead] = []
+    files: list[FileReads] = []
     for path, digest in digests:
         if digest in cache:
-            entry = cache[digest]
-            page_reads = [PageRead.from_json(r) for r in entry["pages"]]
+            page_reads = [PageRead.from_json(r) for r in cache[digest]["pages"]]
             for r in page_reads:
                 if progress:
                     progress(r.source)
+            files.append(FileReads(str(path), digest, page_reads))
         else:
-            page_reads = []
-            for img in pages(path, dpi=dpi):
-                if img.image is None:
-                    r = PageRead(img.source, "unreadable", img.error)
-                else:
-                    r = read_page(img.source, img.image, manifest.paper_id, layout_of, cropper)
-                    if r.status == "unreadable":
-                        _write_png(out / "crops" / "unreadable" / f"{_safe(img.source)}.png",
-                                   _thumbnail(img.image))
-                page_reads.append(r)
-                report.pages_scanned += 1
-                if progress:
-                    progress(r.source)
-        files[digest] = {"name": str(path), "pages": [r.to_json() for r in page_reads]}
-        reads.extend(page_reads)
-    report.files = len(files)
+            page_reads = read_scan_file(path, manifest, out, dpi=dpi, layout_of=layout_of,
+                                        progress=progress)
+            files.append(FileReads(str(path), digest, page_reads, scanned=len(page_reads)))
+    return finish_batch(manifest, files, out, settlements, dpi=dpi, layout_of=layout_of)
+
+
+def finish_batch(manifest: ExamManifest, files: Sequence[FileReads], out: Path,
+                 settlements: Settlements | None = None, *, dpi: float = DEFAULT_DPI,
+                 layout_of: Callable[[str], SheetLayout | None] | None = None) -> ScanReport:
+    """The page reads of every file (in order) → ``responses.json``, the review list and
+    ``report.json`` in ``out`` (and the reads cached there). The crops the reads made must
+    already be under ``out/crops``."""
+    if layout_of is None:
+        layout_of = copy_layouts(manifest.paper_id, manifest.title,
+                                 {c.copy_id: c for c in manifest.copies})
+    settlements = settlements or Settlements()
+    out.mkdir(parents=True, exist_ok=True)
+    report = ScanReport(manifest.paper_id, str(out))
+    cache: dict[str, dict[str, Any]] = {}
+    reads: list[PageRead] = []
+    for f in files:
+        cache[f.digest] = {"name": f.name, "pages": [r.to_json() for r in f.reads]}
+        reads.extend(_assigned(f, settlements, manifest, out, dpi, layout_of))
+        report.pages_scanned += f.scanned
+    report.files = len(cache)
     report.pages = len(reads)
     _atomic_write(out / "cache" / "pages.json",
                   json.dumps({"format": CACHE_FORMAT, "paper_id": manifest.paper_id,
-                              "files": files}, ensure_ascii=False))
+                              "files": cache}, ensure_ascii=False))
     responses = _assemble(manifest, reads, report, layout_of, settlements, out)
     _atomic_write(out / "responses.json", responses.model_dump_json(indent=2) + "\n")
     _write_review(out, manifest.paper_id, report.review)
@@ -304,9 +353,8 @@ def _thumbnail(img: Gray) -> Gray:
 
 def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
               layout_of: Callable[[str], SheetLayout | None],
-              settlements: tuple[dict[tuple[str, int], QuestionResponse], dict[str, str | None]],
-              out: Path) -> ResponseSet:
-    answers, rolls = settlements
+              settlements: Settlements, out: Path) -> ResponseSet:
+    answers, rolls = settlements.answers, settlements.rolls
     primary: dict[tuple[str, int], PageRead] = {}
     conflicts: dict[tuple[str, int], set[str]] = {}
     for r in reads:
@@ -328,6 +376,9 @@ def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
                                        "reason": r.reason or ""})
         else:
             report.unreadable.append({"source": r.source, "reason": r.reason or ""})
+            if r.source in settlements.closed:
+                report.settled += 1
+                continue
             report.review.append(ReviewRow("", "", "", "page", r.source, r.reason or "",
                                            crop=f"crops/unreadable/{_safe(r.source)}.png"
                                            if (out / "crops" / "unreadable" /
@@ -339,8 +390,17 @@ def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
         assert layout is not None
         seen = {p: primary[(copy.copy_id, p)] for p in range(1, len(layout.pages) + 1)
                 if (copy.copy_id, p) in primary}
-        if not seen:
+        settled_here = [n for (cid, n) in answers if cid == copy.copy_id]
+        if not seen and not settled_here:
             report.absent_copies.append(copy.copy_id)
+            continue
+        if not seen:  # no page read, but answers settled from the paper
+            report.settled += len(settled_here)
+            copies_out.append(CopyResponses(
+                copy_id=copy.copy_id, student_id=rolls.get(copy.copy_id, copy.student_id),
+                questions=tuple(answers.get((copy.copy_id, q.number))
+                                or read_question(q, [], {}, missing=True)
+                                for q in copy.questions)))
             continue
         missing = [p for p in range(1, len(layout.pages) + 1) if p not in seen]
         for p in missing:
@@ -349,6 +409,7 @@ def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
         for r in seen.values():
             states.update(r.states)
         source_of = {p: r.source for p, r in seen.items()}
+        blind = {p for p, r in seen.items() if r.placed and not r.states}
         student = copy.student_id
         who = copy.student_name or copy.student_id or ""
         if layout.anonymous:
@@ -369,7 +430,13 @@ def _assemble(manifest: ExamManifest, reads: list[PageRead], report: ScanReport,
             pages_of = sorted({p for p, _ in placed})
             blocks = [b for _, b in placed]
             absent = any(p not in seen for p in pages_of)
-            resp = read_question(q, blocks, states, missing=absent)
+            unseen = [p for p in pages_of if p in blind]
+            if unseen and not absent:
+                resp = QuestionResponse(number=q.number, status="review", reason=(
+                    f"sheet page {unseen[0]} ({source_of[unseen[0]]}) could not be read: "
+                    "settle this answer from the paper"))
+            else:
+                resp = read_question(q, blocks, states, missing=absent)
             clash = [p for p in pages_of if any(r.key in conflicts.get((copy.copy_id, p), ())
                                                for b in blocks for r in b.rows)]
             if clash and resp.status != "missing":
@@ -407,4 +474,5 @@ def _write_review(out: Path, paper_id: str, rows: list[ReviewRow]) -> None:
         ensure_ascii=False, indent=2) + "\n")
 
 
-__all__ = ["REVIEW_COLUMNS", "ReviewRow", "ScanReport", "load_manifest", "scan_batch"]
+__all__ = ["REVIEW_COLUMNS", "FileReads", "ReviewRow", "ScanReport", "finish_batch", "load_manifest",
+           "read_scan_file", "scan_batch"]

@@ -14,7 +14,7 @@ from quizgen.exam.manifest import ExamCopy
 from quizgen.scan.locate import Gray, SheetNotFound, locate, read_qr, read_qr_anywhere
 from quizgen.scan.marks import MarkState, classify
 from quizgen.scan.measure import inner_radius, page_bubbles, sample
-from quizgen.sheets.layout import SheetLayout, SheetPage, parse_qr_payload
+from quizgen.sheets.layout import SheetId, SheetLayout, SheetPage, parse_qr_payload
 
 PageStatus = Literal["ok", "unreadable", "not-a-sheet", "other-paper", "unknown-copy",
                      "unknown-page"]
@@ -32,6 +32,7 @@ class PageRead:
     states: dict[str, list[MarkState]] = field(default_factory=dict)
     darkness: dict[str, list[float]] = field(default_factory=dict)
     calibration: tuple[float, float, int] | None = None
+    placed: str | None = None  # identified by the review file, not by the page's QR code
 
     def to_json(self) -> dict[str, Any]:
         return {k: v for k, v in self.__dict__.items()}
@@ -47,7 +48,8 @@ def read_marks(canon: Gray, page: SheetPage) -> tuple[dict[str, list[MarkState]]
                                                        tuple[float, float, int]]:
     """Bubble states of a located page, by row key."""
     bubbles = page_bubbles(page)
-    marks = classify(sample(canon, bubbles), inner_radius(bubbles))
+    marks = classify(sample(canon, bubbles), inner_radius(bubbles),
+                     [b.label for b in bubbles])
     states: dict[str, list[MarkState]] = {}
     dark: dict[str, list[float]] = {}
     k = 0
@@ -63,9 +65,12 @@ def read_marks(canon: Gray, page: SheetPage) -> tuple[dict[str, list[MarkState]]
 
 def read_page(source: str, gray: Gray, paper_id: str,
               layout_of: Callable[[str], SheetLayout | None],
-              on_canon: Callable[[PageRead, Gray, SheetPage], None] | None = None) -> PageRead:
+              on_canon: Callable[[PageRead, Gray, SheetPage], None] | None = None,
+              assume: tuple[str, int] | None = None) -> PageRead:
     """Locate, identify and read one page image. ``layout_of(copy_id)`` is None for a copy the
-    paper does not have; ``on_canon`` sees the upright page (crops for review)."""
+    paper does not have; ``on_canon`` sees the upright page (crops for review). ``assume``
+    (copy id, sheet page): the page an instructor said this is, used when its QR code cannot
+    be read."""
     try:
         located = locate(gray)
     except SheetNotFound as exc:
@@ -74,9 +79,15 @@ def read_page(source: str, gray: Gray, paper_id: str,
                             "answer sheet page")
         return PageRead(source, "unreadable", f"no answer sheet found: {exc}")
     text = read_qr(located, gray)
-    if text is None:
+    sid = parse_qr_payload(text) if text is not None else None
+    placed = None
+    if sid is None and assume is not None and layout_of(assume[0]) is not None:
+        layout = layout_of(assume[0])
+        assert layout is not None
+        sid = SheetId(paper_id, assume[0], assume[1], len(layout.pages))
+        placed = "by hand"
+    if text is None and sid is None:
         return PageRead(source, "unreadable", "the page's QR code cannot be read")
-    sid = parse_qr_payload(text)
     if sid is None:
         return PageRead(source, "unreadable", "the QR code is not a quizgen answer sheet's")
 
@@ -95,6 +106,7 @@ def read_page(source: str, gray: Gray, paper_id: str,
     states, dark, cal = read_marks(located.canon, sheet_page)
     read = found("ok", None)
     read.states, read.darkness, read.calibration = states, dark, cal
+    read.placed = placed
     if on_canon is not None:
         on_canon(read, located.canon, sheet_page)
     return read

@@ -1,7 +1,12 @@
 """Scan files to page images: multi-page PDFs (pypdfium2) and PNG/JPEG/TIFF images (OpenCV).
 
-A colour image becomes grey by its darkest channel, so blue or red ink reads as dark as black
-on white paper. Every page is named ``FILE:PAGE`` (1-based) in reports.
+A colour image becomes grey by its luma (ITU-R BT.601, what a scanner's grey mode and a JPEG's
+own grey plane give), not by its darkest channel: the darkest of three noisy channels makes
+white paper look darker and noisier everywhere, while under blue ink one channel (red) is the
+darkest throughout, so faint blue marks lost contrast against the paper and were missed. Blue
+and black ballpoint and pencil read alike under luma; red ink reads lighter (about two thirds
+of black), which the per-sheet calibration absorbs. Every page is named ``FILE:PAGE``
+(1-based) in reports.
 """
 
 from __future__ import annotations
@@ -43,7 +48,7 @@ def file_digest(path: Path) -> str:
 
 
 def to_gray(img: np.ndarray[Any, Any]) -> Gray:
-    """A decoded image as 8-bit grey: colour by its darkest channel, alpha dropped."""
+    """A decoded image as 8-bit grey: colour by its luma, alpha dropped."""
     if img.dtype != np.uint8:
         img = (img / (256 if img.dtype == np.uint16 else 1)).astype(np.uint8)
     if img.ndim == 2:
@@ -52,8 +57,7 @@ def to_gray(img: np.ndarray[Any, Any]) -> Gray:
         img = img[..., :3]
     if img.shape[2] == 1:
         return np.ascontiguousarray(img[..., 0])
-    low = cv2.min(img[..., 0], img[..., 1])
-    return cast(Gray, cv2.min(low, img[..., 2]))
+    return cast(Gray, cv2.cvtColor(np.ascontiguousarray(img), cv2.COLOR_BGR2GRAY))
 
 
 def decode_image(data: bytes) -> Gray | None:
@@ -86,7 +90,7 @@ def _pdf_page(pdfium: Any, page: Any, dpi: float) -> Gray:
             arr = cv2.imdecode(data, flag)
             if arr is not None:
                 return cast(Gray, arr)
-    # PDFium renders colour faster than grey; the darkest channel is taken as for images
+    # PDFium renders colour faster than grey; its luma is taken as for images
     bitmap = page.render(scale=dpi / 72.0)
     return to_gray(np.ascontiguousarray(bitmap.to_numpy()))
 
@@ -102,9 +106,11 @@ def page_count(path: Path) -> int:
     return 1
 
 
-def pages(path: Path, *, dpi: float = DEFAULT_DPI) -> Iterator[PageImage]:
-    """Every page image of a scan file; a page that cannot be read carries its error."""
-    name = str(path)
+def pages(path: Path, *, dpi: float = DEFAULT_DPI, name: str | None = None,
+          only: set[int] | None = None) -> Iterator[PageImage]:
+    """Every page image of a scan file (or the 0-based pages in ``only``), named ``name``
+    (default: the path); a page that cannot be read carries its error."""
+    name = name or str(path)
     suffix = path.suffix.lower()
     if suffix == ".pdf":
         import pypdfium2 as pdfium
@@ -116,6 +122,8 @@ def pages(path: Path, *, dpi: float = DEFAULT_DPI) -> Iterator[PageImage]:
             return
         try:
             for k in range(len(doc)):
+                if only is not None and k not in only:
+                    continue
                 try:
                     yield PageImage(name, k, _pdf_page(pdfium, doc[k], dpi))
                 except pdfium.PdfiumError as exc:

@@ -60,7 +60,11 @@ def _child(
         os.nice(WORKER_NICENESS)
         if os.environ.get("QUIZGEN_WORKER_TRACEBACK"):
             # where a worker was when its time box ran out, for whoever reads stderr
-            faulthandler.dump_traceback_later(max(0.2, timeout_s - 0.2), file=sys.stderr)
+            try:  # to the process's own stderr (a Celery worker replaces sys.stderr)
+                faulthandler.dump_traceback_later(max(0.2, timeout_s - 0.2),
+                                                  file=sys.__stderr__ or sys.stderr)
+            except (AttributeError, OSError, ValueError):
+                pass
         limit = _address_space_bytes() + memory_mb * 1024 * 1024
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
         cpu = max(1, math.ceil(timeout_s))

@@ -13,19 +13,24 @@ import secrets
 import tempfile
 from datetime import timedelta
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from fastapi import APIRouter, File, Query, Response, UploadFile
 from pydantic import BaseModel, ConfigDict, Field
 
 from quizgen.api.deps import Config, Repo, User
+from quizgen.api.jobs_http import Jobs, PreferHeader, answer
 from quizgen.api.limits import run_stoppable, work_dir
+from quizgen.api.schemas import JobPublic
 from quizgen.bank import service as svc
 from quizgen.bank.repository import DocRec, utcnow
 from quizgen.errors import LimitExceeded, ValidationError
 from quizgen.exam.marking import KeyFix
 from quizgen.exam.responses import ResponseSet
 from quizgen.results import sitting as st
+
+if TYPE_CHECKING:
+    from quizgen.scan.marks import MarkState
 
 router = APIRouter(prefix="/v1/papers", tags=["results"])
 PAPER = "paper"
@@ -37,10 +42,18 @@ class _In(BaseModel):
 
 
 class ReviewAnswer(_In):
-    copy_id: str = Field(alias="copy", max_length=200)
-    question: int = Field(ge=1)
-    answer: str = Field(max_length=200, description="Letters (\"B\", \"A,C\"), a number, a "
-                        "score, row letters, or \"blank\".")
+    copy_id: str = Field(alias="copy", max_length=200, description="The copy the answer is "
+                         "for (for an unreadable page's row: whose page it is).")
+    question: Annotated[int, Field(ge=1)] | Literal["roll", "*", "all", ""] = Field(
+        default="", description="A question number; \"roll\" (an anonymous copy's roll "
+        "number); \"*\" (several answers: \"1=B; 2=A,C; 5=blank\"); or empty for an "
+        "unreadable page's row (with its source).")
+    source: str = Field(default="", max_length=500, description="An unreadable page's row: its "
+                        "source (FILE:PAGE), as the review list shows it.")
+    answer: str = Field(max_length=20_000, description="Letters (\"B\", \"A,C\"), a number, a "
+                        "score, row letters, or \"blank\"; for \"*\" or a page's row "
+                        "\"1=B; 2=A,C\"; for a page's row also \"page N\" (the scan is "
+                        "sheet page N of the copy: its questions are listed for review).")
 
     model_config = ConfigDict(extra="forbid", populate_by_name=True)
 
@@ -67,52 +80,43 @@ def _paper(repo: Repo, user: User, paper_id: str) -> DocRec:
     return svc.doc_for_owner(repo, user, PAPER, paper_id)
 
 
-def _scan_files(manifest_json: str, uploads: list[tuple[str, bytes]], out: str) -> dict[str, Any]:
-    """In a worker: the scanner over the uploaded files; its report, review and responses."""
-    from dataclasses import asdict
-
-    from quizgen.scan.batch import scan_batch
-
-    root = Path(out)
-    (root / "in").mkdir(parents=True, exist_ok=True)
-    (root / "manifest.json").write_text(manifest_json, encoding="utf-8")
-    paths = []
-    for k, (name, data) in enumerate(uploads):
-        p = root / "in" / f"{k:04d}-{name}"
-        p.write_bytes(data)
-        paths.append(p)
-    report = scan_batch(paths, root / "manifest.json", root / "scan")
-    crops: dict[str, bytes] = {}
-    for r in report.review[:2_000]:
-        crop_path = root / "scan" / r.crop if r.crop else None
-        if (crop_path is not None and crop_path.is_file()
-                and crop_path.resolve().is_relative_to(root.resolve())):
-            crops[r.crop] = crop_path.read_bytes()
-    return {"report": report.summary(), "review": [asdict(r) for r in report.review],
-            "crops": crops,
-            "responses": (root / "scan" / "responses.json").read_text(encoding="utf-8")}
-
-
 def _clean_name(name: str | None) -> str:
     base = (name or "upload").replace("\\", "/").rsplit("/", 1)[-1]
     return "".join(c if c.isalnum() or c in "._-" else "_" for c in base)[:100] or "upload"
 
 
-@router.post("/{paper_id}/scans", status_code=201)
-def upload_scans(
-    paper_id: str, repo: Repo, user: User, cfg: Config,
-    files: Annotated[list[UploadFile], File(description="Scanned sheets (PDF, PNG, JPEG) or a "
-                                            "responses.json (quizgen-responses/1).")],
-) -> dict[str, Any]:
-    """Read uploaded scans (or responses) into the paper's sitting: the scan report, and every
-    answer that needs review (ambiguous marks, unreadable rows) — none is guessed."""
+def _scans_answer(repo: Repo, user: User, paper_id: str, result: dict[str, Any]
+                  ) -> dict[str, Any]:
+    """What the route answers once the scan job is done: the uploads' reports, the copies
+    with responses and every review row still open."""
     paper = _paper(repo, user, paper_id)
     manifest = st.exam_manifest(paper)
     sitting = st.load(repo, paper, manifest)
+    return {"paper_id": paper.id, "uploads": list(result.get("uploads", [])),
+            "copies": len(sitting.responses.copies),
+            "review": st.review_rows(st.marking(manifest, sitting), sitting)}
+
+
+@router.post("/{paper_id}/scans", status_code=201,
+             responses={202: {"model": JobPublic, "description": "Scanning: follow Location"}})
+def upload_scans(
+    paper_id: str, repo: Repo, user: User, cfg: Config, jobs: Jobs,
+    files: Annotated[list[UploadFile], File(description="Scanned sheets (PDF, PNG, JPEG) or a "
+                                            "responses.json (quizgen-responses/1).")],
+    prefer: PreferHeader = None,
+) -> Any:
+    """Read uploaded scans (or responses) into the paper's sitting (a ``scan`` job, one chunk
+    per scan file): 201 with the scan report and every answer that needs review (ambiguous
+    marks, unreadable rows and pages) — none is guessed — or 202 with the job."""
+    from quizgen.jobs.kinds import scan as scan_job
+
+    paper = _paper(repo, user, paper_id)
+    manifest = st.exam_manifest(paper)
     total = 0
-    images: list[tuple[str, bytes]] = []
-    reports: list[dict[str, Any]] = []
-    for f in files:
+    scans: list[tuple[str, str]] = []
+    answers: list[tuple[str, str]] = []
+    store = jobs.ctx.files
+    for k, f in enumerate(files):
         data = f.file.read(cfg.max_upload_bytes + 1)
         total += len(data)
         if len(data) > cfg.max_upload_bytes or total > cfg.max_upload_bytes:
@@ -124,33 +128,19 @@ def upload_scans(
             except ValueError as exc:
                 raise ValidationError(f"{name}: not a responses file (quizgen-responses/1): "
                                       f"{str(exc).splitlines()[0]}") from None
-            sitting.responses = st.merge(sitting.responses, rs)
-            reports.append({"file": name, "kind": "responses", "copies": len(rs.copies)})
+            if rs.paper_id != manifest.paper_id:
+                raise ValidationError(f"the responses are for paper {rs.paper_id!r}, not "
+                                      f"{manifest.paper_id!r}")
+            answers.append((name, store.put(data)))
         elif name.lower().endswith(SCAN_SUFFIXES):
-            images.append((name, data))
+            scans.append((f"{k:04d}-{name}", store.put(data)))
         else:
             raise ValidationError(f"{name}: upload PDF, PNG or JPEG scans or a responses.json")
-    review: list[dict[str, Any]] = []
-    crops: dict[str, bytes] = {}
-    if images:
-        with tempfile.TemporaryDirectory(prefix="scan-", dir=work_dir(cfg)) as tmp:
-            got = run_stoppable(cfg.request_timeout_seconds, _scan_files,
-                                manifest.model_dump_json(), images, tmp,
-                                memory_mb=cfg.worker_memory_mb)
-        sitting.responses = st.merge(sitting.responses,
-                                     ResponseSet.model_validate_json(got["responses"]))
-        review = list(got["review"])
-        crops = dict(got["crops"])
-        reports.append({"kind": "scans", **got["report"]})
-    scanned = {(str(r["copy"]), str(r["question"])) for r in review}
-    sitting.review = [r for r in sitting.review
-                      if (str(r.get("copy")), str(r.get("question"))) not in scanned] + review
-    sitting.scans = (sitting.scans + reports)[-100:]
-    st.save(repo, paper, sitting, crops)
-    report = st.marking(manifest, sitting)
-    return {"paper_id": paper.id, "uploads": reports,
-            "copies": len(sitting.responses.copies),
-            "review": st.review_rows(report, sitting)}
+    doc = scan_job.input_document(paper.id, store.put(manifest.model_dump_json().encode()),
+                                  scans, answers)
+    job = jobs.submit(scan_job.KIND, svc.require_user(user), doc)
+    return answer(jobs, job, prefer, cfg.job_wait_seconds,
+                  lambda done: _scans_answer(repo, user, paper_id, done.result or {}))
 
 
 @router.get("/{paper_id}/review")
@@ -172,14 +162,54 @@ def review_crop(paper_id: str, name: str, repo: Repo, user: User) -> Response:
                     headers={"Cache-Control": "private, no-store"})
 
 
+def _reread_page(manifest_json: str, source: str, data: bytes, copy_id: str, page: int,
+                 tmp: str) -> dict[str, list[MarkState]] | None:
+    """In a limited child: an unreadable scanned page read again as ``copy_id``'s sheet page
+    ``page`` (its bubble states), or None when its corner markers still cannot be found."""
+    from quizgen.exam.manifest import ExamManifest
+    from quizgen.scan.page import copy_layouts, read_page
+    from quizgen.scan.sources import pages
+
+    manifest = ExamManifest.model_validate_json(manifest_json)
+    name, _, number = source.rpartition(":")
+    suffix = Path(name).suffix.lower()
+    path = Path(tmp) / f"scan{suffix if suffix in SCAN_SUFFIXES else '.png'}"
+    path.write_bytes(data)
+    index = int(number) - 1 if number.isdigit() else 0
+    layout_of = copy_layouts(manifest.paper_id, manifest.title,
+                             {c.copy_id: c for c in manifest.copies})
+    for img in pages(path, only={index}, name=name):
+        if img.image is not None and img.index == index:
+            read = read_page(source, img.image, manifest.paper_id, layout_of,
+                             assume=(copy_id, page))
+            if read.status == "ok" and (read.copy_id, read.page) == (copy_id, page):
+                return {k: list(v) for k, v in read.states.items()}
+    return None
+
+
 @router.post("/{paper_id}/review")
-def settle_review(paper_id: str, body: ReviewIn, repo: Repo, user: User) -> dict[str, Any]:
-    """Settle review rows with the instructor's reading; returns what is still open."""
+def settle_review(paper_id: str, body: ReviewIn, repo: Repo, user: User, cfg: Config,
+                  jobs: Jobs) -> dict[str, Any]:
+    """Settle review rows with the instructor's reading; returns what is still open. An
+    unreadable page placed on a copy (``"answer": "page N"``) is read again from its upload."""
     paper = _paper(repo, user, paper_id)
     manifest = st.exam_manifest(paper)
     sitting = st.load(repo, paper, manifest)
+
+    def reread(row: dict[str, Any], copy_id: str, page: int) -> dict[str, list[MarkState]] | None:
+        digest = str(row.get("upload") or "")
+        if not digest or not jobs.ctx.files.exists(digest):
+            return None
+        with tempfile.TemporaryDirectory(prefix="reread-", dir=work_dir(cfg)) as tmp:
+            states: dict[str, list[MarkState]] | None = run_stoppable(
+                cfg.request_timeout_seconds, _reread_page, manifest.model_dump_json(),
+                str(row.get("source") or ""), jobs.ctx.files.get(digest), copy_id, page, tmp,
+                memory_mb=cfg.worker_memory_mb)
+        return states
+
     n = st.settle_rows(manifest, sitting, [
-        {"copy": a.copy_id, "question": str(a.question), "answer": a.answer} for a in body.items])
+        {"copy": a.copy_id, "question": str(a.question), "answer": a.answer,
+         "source": a.source} for a in body.items], reread)
     st.save(repo, paper, sitting)
     return {"settled": n, "review": st.review_rows(st.marking(manifest, sitting), sitting)}
 
