@@ -112,6 +112,10 @@ def _reference(spec: Any, out: Path, candidates: Any) -> list[str]:
     return [p.name for p in build_individual(spec, out, workers=1, candidates=candidates).files]
 
 
+POLL_SECONDS = 0.1  # a build's finish is seen within this; polling more often costs this
+#                    process CPU (counted in the figures) that no real client spends
+
+
 def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, Any]:
     t0 = time.perf_counter()
     job = service.submit("paper", owner, doc)
@@ -119,7 +123,7 @@ def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, Any]
         job = service.ctx.jobs.get(job.id)
         if not job.active:
             break
-        time.sleep(0.02)
+        time.sleep(POLL_SECONDS)
     elapsed = time.perf_counter() - t0
     if job.state != "succeeded":
         raise SystemExit(f"job {job.id} {job.state}: {job.error}")

@@ -153,11 +153,30 @@ def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: i
     threaded = threading.active_count() > 1
     try:
         with tempfile.TemporaryDirectory(prefix="worker-") as own_tmp:
-            result: T = run_limited(_reported, fn, own_tmp, threaded, *args, timeout_s=seconds,
-                                    memory_mb=memory_mb, max_result_bytes=max_result_bytes)
-        return result
+            returned = run_limited(_reported, fn, own_tmp, threaded, *args, timeout_s=seconds,
+                                   memory_mb=memory_mb, max_result_bytes=max_result_bytes)
     except WorkerTimeout:
         raise Timeout(f"the operation took longer than {seconds:g} s and was stopped") from None
+    result: T = returned[0]
+    if returned[1] is not None:
+        _keep_layouts(returned[1])
+    return result
+
+
+def _keep_layouts(fresh: Any) -> None:
+    """The formulas a memory-only worker laid out, kept in this process (its next workers
+    inherit them) and written to the disk cache."""
+    from quizgen.render import formula_cache
+    from quizgen.render.digit_slots import EmissionOrder
+    from quizgen.render.mathtext import MathBox
+
+    if not isinstance(fresh, formula_cache.FreshEntries) or not len(fresh):
+        return
+    boxes = {k: v for k, v in fresh.boxes.items()
+             if isinstance(k, str) and len(k) == 64 and isinstance(v, MathBox)}
+    orders = {k: v for k, v in fresh.orders.items()
+              if isinstance(k, str) and len(k) == 64 and (v is None or isinstance(v, EmissionOrder))}
+    formula_cache.default_cache().absorb(formula_cache.FreshEntries(boxes, orders))
 
 
 def work_dir(settings: Settings) -> Path:
@@ -186,13 +205,16 @@ class WorkFailed(QuizgenError):
     http_status = 422
 
 
-def _reported(fn: Callable[..., T], own_tmp: str, threaded: bool, *args: Any) -> T:
+def _reported(fn: Callable[..., T], own_tmp: str, threaded: bool,
+              *args: Any) -> tuple[T, Any]:
     """In the worker: temporary files into ``own_tmp``; failures reported, never raised raw.
     Forked from a process with other threads (a server, a job runner), the worker keeps off
-    SQLite: its caches work from the memory it inherited."""
+    SQLite: its caches work from the memory it inherited, and the formulas it lays out go
+    back with its result, for the parent to keep (its next workers start with them)."""
+    from quizgen.render import formula_cache
+
     if threaded:
         from quizgen.papers import variant_cache
-        from quizgen.render import formula_cache
 
         formula_cache.memory_only()
         variant_cache.memory_only()
@@ -200,7 +222,7 @@ def _reported(fn: Callable[..., T], own_tmp: str, threaded: bool, *args: Any) ->
     os.environ["SQLITE_TMPDIR"] = own_tmp
     tempfile.tempdir = own_tmp
     try:
-        return fn(*args)
+        return fn(*args), formula_cache.take_fresh() if threaded else None
     except (QuizgenError, MemoryError, RecursionError):
         raise
     except Exception as exc:  # in the worker: any other failure comes from the input

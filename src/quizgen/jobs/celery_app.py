@@ -108,7 +108,7 @@ def run_worker(settings: Settings, concurrency: int, loglevel: str = "INFO") -> 
 
     from quizgen.jobs.registry import preload
 
-    preload()  # before the pool's threads start forking chunk processes
+    preload(warm=True)  # before the pool's threads start forking chunk processes
     app = celery_app(settings)
     app.worker_main(argv=[
         "worker", f"--concurrency={concurrency}", "--pool=threads",

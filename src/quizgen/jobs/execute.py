@@ -33,6 +33,21 @@ def problem_of(exc: BaseException) -> tuple[dict[str, Any], bool]:
                         f"the job failed: {type(exc).__name__}; it has been logged"), True
 
 
+_INPUTS: list[tuple[tuple[str, str], Any]] = []
+
+
+def _input(ctx: JobContext, digest: str) -> Any:
+    """A job's input document, read once per process for all its chunks (the file store is
+    content-addressed: the same digest is the same document). Kinds must not modify it."""
+    key = (str(ctx.files.root), digest)
+    for known, doc in list(_INPUTS):
+        if known == key:
+            return doc
+    doc = ctx.get_json(digest)
+    _INPUTS[:] = [(key, doc), *_INPUTS[:1]]
+    return doc
+
+
 def run_chunk(ctx: JobContext, job_id: str, seq: int, worker: str = "") -> bool:
     """Run chunk ``seq`` of the job; True when the job is now ready to be joined."""
     worker = worker or f"{WORKER}"
@@ -44,7 +59,7 @@ def run_chunk(ctx: JobContext, job_id: str, seq: int, worker: str = "") -> bool:
         return ctx.jobs.all_done(job_id) and _active(ctx, job_id)
     try:
         kind = get_kind(job.kind)
-        doc = ctx.get_json(job.input_digest)
+        doc = _input(ctx, job.input_digest)
         labels = kind.plan(doc)
         output = kind.run_chunk(ctx, doc, seq)
     except Exception as exc:

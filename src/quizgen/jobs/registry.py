@@ -51,6 +51,9 @@ class JobKind:
     #: modules a worker imports before its first chunk: a forked child then starts warm,
     #: and no child forks while a thread of its parent is half-way through an import
     preload: tuple[str, ...] = ()
+    #: what a worker process makes once, before it forks its chunks' children, for them to
+    #: inherit (it must not read any job's input: that is worked on in the children only)
+    warm: Callable[[], None] | None = None
 
 
 _KINDS: dict[str, JobKind] = {}
@@ -83,22 +86,27 @@ def kind_names() -> list[str]:
     return sorted(_KINDS)
 
 
-_warm = False
+_preloaded = False
 
 
-def preload() -> None:
-    """Import every kind and the modules its chunks use (once per process)."""
-    global _warm
-    if _warm:
-        return
-    for name in kind_names():
-        for module in _KINDS[name].preload:
-            importlib.import_module(module)
-    from quizgen.exporters.registry import exporter_names
-    from quizgen.generators.registry import list_generators
-    from quizgen.importers.registry import importer_names
+def preload(warm: bool = False) -> None:
+    """Import every kind and the modules its chunks use (once per process); with ``warm``,
+    also make what the kinds' chunks share (a worker, before it takes its first task)."""
+    global _preloaded
+    if not _preloaded:
+        for name in kind_names():
+            for module in _KINDS[name].preload:
+                importlib.import_module(module)
+        from quizgen.exporters.registry import exporter_names
+        from quizgen.generators.registry import list_generators
+        from quizgen.importers.registry import importer_names
 
-    list_generators()
-    exporter_names()
-    importer_names()
-    _warm = True
+        list_generators()
+        exporter_names()
+        importer_names()
+        _preloaded = True
+    if warm:
+        for name in kind_names():
+            make = _KINDS[name].warm
+            if make is not None:
+                make()

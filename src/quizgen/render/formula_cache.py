@@ -38,6 +38,20 @@ from quizgen.render.mathtext import (
 )
 
 _NO_ORDER = "null"  # stored for a structure whose digit glyphs cannot be mapped
+MAX_FRESH = 20_000  # entries a memory-only child keeps to hand back to its parent
+MAX_ABSORBED = 50_000  # layouts a parent keeps in memory from its children before starting over
+
+
+@dataclass
+class FreshEntries:
+    """What a cache computed since it began collecting: laid-out formulas and digit orders
+    by key, for the process that forked it to keep (:meth:`FormulaCache.absorb`)."""
+
+    boxes: dict[str, MathBox]
+    orders: dict[str, EmissionOrder | None]
+
+    def __len__(self) -> int:
+        return len(self.boxes) + len(self.orders)
 
 
 @dataclass
@@ -95,6 +109,7 @@ class FormulaCache:
         self._pending: dict[str, str] = {}
         self._lock = forksafe.lock()
         self._db: sqlite3.Connection | None = None
+        self._fresh: FreshEntries | None = None  # collected for the parent (memory-only child)
 
     def _conn(self) -> sqlite3.Connection | None:
         if self.path is None:
@@ -165,6 +180,9 @@ class FormulaCache:
     def _store_order(self, key: str, order: EmissionOrder | None) -> None:
         with self._lock:
             self._orders[key] = order
+            fresh = self._fresh
+            if fresh is not None and len(fresh) < MAX_FRESH:
+                fresh.orders[key] = order
             if self.path is not None:
                 self._pending[key] = (
                     _NO_ORDER if order is None
@@ -204,6 +222,7 @@ class FormulaCache:
         with self._lock:
             self.stats.misses += 1
             self._memory[key] = box
+            self._keep_fresh(key, box)
             if self.path is not None:
                 self._pending[key] = json.dumps(box.to_data(), separators=(",", ":"))
         return box
@@ -226,11 +245,75 @@ class FormulaCache:
                 pass
             self._pending.clear()
 
+    def _keep_fresh(self, key: str, box: MathBox) -> None:
+        fresh = self._fresh
+        if fresh is not None and len(fresh) < MAX_FRESH:
+            fresh.boxes[key] = box
+
     def clear_memory(self) -> None:
         with self._lock:
+            self._scaled.clear()
+            if self.path is None and self._fresh is not None:
+                return  # a memory-only child: emptying it would only lay everything out again
             self._memory.clear()
             self._orders.clear()
-            self._scaled.clear()
+
+    def collect_fresh(self) -> None:
+        """From now on keep what is computed here, for :meth:`take_fresh`."""
+        with self._lock:
+            self._fresh = FreshEntries({}, {})
+
+    def take_fresh(self) -> FreshEntries | None:
+        """What was computed since :meth:`collect_fresh` (and collecting starts over)."""
+        with self._lock:
+            fresh = self._fresh
+            if fresh is not None:
+                self._fresh = FreshEntries({}, {})
+            return fresh
+
+    def absorb(self, fresh: FreshEntries) -> None:
+        """Keep what a child computed: in memory, where the next child forked inherits it,
+        and on disk. Past ``MAX_ABSORBED`` layouts in memory, memory starts over."""
+        with self._lock:
+            if len(self._memory) + len(fresh.boxes) > MAX_ABSORBED:
+                self._memory.clear()
+                self._orders.clear()
+                self._scaled.clear()
+            self._memory.update(fresh.boxes)
+            self._orders.update(fresh.orders)
+            if self.path is not None:
+                for key, box in fresh.boxes.items():
+                    self._pending[key] = json.dumps(box.to_data(), separators=(",", ":"))
+                for key, order in fresh.orders.items():
+                    self._pending[key] = (
+                        _NO_ORDER if order is None
+                        else json.dumps(order.to_data(), separators=(",", ":")))
+        self.flush()
+
+    def load_stored(self, limit: int) -> int:
+        """Read up to ``limit`` stored entries into memory (a process about to fork children
+        that cannot read the disk themselves); how many were read."""
+        with self._lock:
+            db = self._conn()
+            if db is None:
+                return 0
+            try:
+                rows = db.execute("SELECT k, v FROM formula LIMIT ?", (limit,)).fetchall()
+            except sqlite3.Error:
+                return 0
+            read = 0
+            for key, value in rows:
+                if key in self._memory or key in self._orders:
+                    continue
+                data = json.loads(value)
+                if data is None:
+                    self._orders[key] = None
+                elif "pos" in data:
+                    self._orders[key] = EmissionOrder.from_data(data)
+                else:
+                    self._memory[key] = MathBox.from_data(data)
+                read += 1
+            return read
 
     def missing(self, texs: list[str]) -> list[str]:
         """What a cold cache must lay out for ``texs`` (distinct, in order).
@@ -276,6 +359,7 @@ class FormulaCache:
             for tex, box in boxes.items():
                 key = _key(tex)
                 self._memory[key] = box
+                self._keep_fresh(key, box)
                 if self.path is not None:
                     self._pending[key] = json.dumps(box.to_data(), separators=(",", ":"))
 
@@ -312,6 +396,7 @@ def _replace_default(path: Path | None) -> None:
         _INHERITED.append(old)  # closing its connection here would touch the parent's SQLite
         _DEFAULT = FormulaCache(path)
         _DEFAULT._memory = dict(old._memory)
+        _DEFAULT._orders = dict(old._orders)
         _DEFAULT._scaled = dict(old._scaled)
 
 
@@ -325,9 +410,16 @@ def _after_fork_in_child() -> None:
 def memory_only() -> None:
     """In a child forked from a process with other threads: no SQLite at all (one of those
     threads may have held one of SQLite's process-wide locks at the fork, and the child would
-    wait on it for ever); the layouts inherited in memory are kept."""
+    wait on it for ever); the layouts inherited in memory are kept, and what the child lays
+    out is collected for its parent (:func:`take_fresh`)."""
     os.environ["QUIZGEN_FORMULA_CACHE"] = "off"
     _replace_default(None)
+    default_cache().collect_fresh()
+
+
+def take_fresh() -> FreshEntries | None:
+    """In a memory-only child: what it laid out, to hand back to its parent."""
+    return None if _DEFAULT is None else _DEFAULT.take_fresh()
 
 
 os.register_at_fork(after_in_child=_after_fork_in_child)

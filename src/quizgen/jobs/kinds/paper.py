@@ -18,7 +18,8 @@ and ``manifest.json``. Rendering runs in a limited child killed at the time box
 The input document: ``spec`` (the spec as JSON), ``candidates`` (bank → items as JSON, read
 by the API from the database), ``versions`` ([bank, item id, version id], to pin what was
 used), ``answer_sheet``, ``html``, ``asset_roots`` (item id → bank folder; the CLI),
-``statistics`` (the measured statistics sections select by), ``copies_per_chunk``,
+``statistics`` (the measured statistics sections select by), ``copies_per_chunk`` (0: from
+the class's size),
 ``time_limit`` (seconds per chunk) and ``record`` (store a paper record, as
 ``POST /v1/papers`` does).
 """
@@ -33,6 +34,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from quizgen import forksafe
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.jobs.context import JobContext
 from quizgen.jobs.registry import Doc, JobKind, register
@@ -40,8 +42,20 @@ from quizgen.jobs.store import JobRec
 from quizgen.papers.spec import PaperSpec
 
 KIND = "paper"
-COPIES_PER_CHUNK = 4  # students per chunk: enough to amortise a chunk's set-up, small enough
-#                       that a class of 60 spreads over every worker
+# Students per chunk, from the class's size: about CHUNKS_PER_CLASS chunks (four for each of
+# four workers), never fewer than MIN_COPIES_PER_CHUNK students (a chunk's set-up — the
+# worker's task, a limited child, the shared sections — costs as much as a paper or two) nor
+# more than MAX_COPIES_PER_CHUNK (a chunk's time box, and what a killed worker's chunk costs
+# to run again). 60 students: 15 chunks of 4; 500: 16 of 32; 5,000: 157 of 32.
+CHUNKS_PER_CLASS = 16
+MIN_COPIES_PER_CHUNK = 4
+MAX_COPIES_PER_CHUNK = 32
+
+
+def copies_per_chunk(students: int) -> int:
+    """Students per chunk for a class of ``students`` (see ``CHUNKS_PER_CLASS``)."""
+    wanted = -(-students // CHUNKS_PER_CLASS)
+    return min(MAX_COPIES_PER_CHUNK, max(MIN_COPIES_PER_CHUNK, wanted))
 
 
 def input_document(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], *,
@@ -49,8 +63,9 @@ def input_document(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], *,
                    html: bool = True, asset_roots: Mapping[str, Path] | None = None,
                    record: bool = True, time_limit: float | None = None,
                    statistics: Mapping[str, Any] | None = None,
-                   copies_per_chunk: int = COPIES_PER_CHUNK) -> Doc:
-    """``time_limit``: seconds per chunk (default: the worker's ``request_timeout_seconds``)."""
+                   copies_per_chunk: int = 0) -> Doc:
+    """``time_limit``: seconds per chunk (default: the worker's ``request_timeout_seconds``);
+    ``copies_per_chunk``: students per chunk (default: from the class's size)."""
     return {
         "spec": spec.model_dump(mode="json"),
         "candidates": {name: [item_to_json_dict(it) for it in items]
@@ -60,7 +75,7 @@ def input_document(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], *,
         "asset_roots": {k: str(v) for k, v in (asset_roots or {}).items()},
         "record": record, "time_limit": time_limit,
         "statistics": {k: dataclasses.asdict(v) for k, v in (statistics or {}).items()},
-        "copies_per_chunk": max(1, copies_per_chunk),
+        "copies_per_chunk": max(0, copies_per_chunk),
     }
 
 
@@ -75,7 +90,7 @@ def _copy_chunks(spec: PaperSpec, doc: Doc) -> list[list[str]]:
     from quizgen.papers.individual import copy_ids
 
     ids = copy_ids(spec)
-    n = int(doc.get("copies_per_chunk") or COPIES_PER_CHUNK)
+    n = int(doc.get("copies_per_chunk") or copies_per_chunk(len(ids)))
     return [ids[k:k + n] for k in range(0, len(ids), n)]
 
 
@@ -148,12 +163,58 @@ def _chunk_seconds(ctx: JobContext, doc: Doc) -> float:
     return float(doc.get("time_limit") or ctx.settings.request_timeout_seconds)
 
 
-def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
-    from quizgen.api.limits import run_stoppable, work_dir
+_WARM_LOCK = forksafe.lock()
+_warm = False
+STORED_LAYOUTS = 10_000  # formula layouts a worker reads from the disk cache before its first chunk
 
+
+def warm() -> None:
+    """Once per worker process, before its first chunk forks: what every paper's rendering
+    needs whatever its input — fonts registered, the formula parser and font set built, the
+    digit metrics measured, the generators' cache keys, and the formula layouts stored on
+    disk read into memory — so that each chunk's limited child inherits it instead of
+    making it again. Nothing here reads a spec or an item."""
+    global _warm
+    with _WARM_LOCK:
+        if _warm:
+            return
+        from quizgen.papers.variant_cache import default_generators
+        from quizgen.render import pdf_text
+        from quizgen.render.digit_slots import digit_metrics
+        from quizgen.render.formula_cache import default_cache
+        from quizgen.render.mathtext import REFERENCE_SIZE, _fontset, _parser, layout_uncached
+
+        pdf_text.register_fonts()
+        _parser()
+        _fontset(REFERENCE_SIZE)
+        digit_metrics()
+        layout_uncached(r"\frac{x^2}{2}", REFERENCE_SIZE)
+        default_generators()
+        default_cache().load_stored(STORED_LAYOUTS)
+        _warm = True
+
+
+_PARSED: list[tuple[Doc, PaperSpec, dict[str, list[Item]]]] = []
+
+
+def _parsed(doc: Doc) -> tuple[PaperSpec, dict[str, list[Item]]]:
+    """The spec and candidate items of an input document, parsed once per worker (the
+    chunks of one job share the document)."""
+    for known, spec, candidates in list(_PARSED):
+        if known is doc:
+            return spec, candidates
     spec = PaperSpec.model_validate(doc["spec"])
     candidates = {name: [parse_item(d) for d in items]
                   for name, items in doc["candidates"].items()}
+    _PARSED[:] = [(doc, spec, candidates), *_PARSED[:1]]
+    return spec, candidates
+
+
+def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
+    from quizgen.api.limits import run_stoppable, work_dir
+
+    warm()
+    spec, candidates = _parsed(doc)
     roots = {k: Path(v) for k, v in doc.get("asset_roots", {}).items()}
     settings = ctx.settings
     with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(settings)) as tmp:
@@ -170,9 +231,10 @@ def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
             "used": [list(u) for u in used]}
 
 
-def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc,
-                     outputs: list[Doc]) -> tuple[dict[str, str], list[tuple[str, str]]]:
-    """The class's files from every chunk's parts (linked from the file store, not copied)."""
+def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc, outputs: list[Doc],
+                     ) -> tuple[dict[str, str], list[tuple[str, str]], dict[str, bytes], Doc]:
+    """The class's files from every chunk's parts (linked from the file store, not copied):
+    their digests, the (bank, item id) pairs used, their bytes and the manifest."""
     from quizgen.api.limits import run_stoppable, work_dir
 
     with tempfile.TemporaryDirectory(prefix="join-", dir=work_dir(ctx.settings)) as tmp:
@@ -183,14 +245,15 @@ def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc,
                 (parts / name).symlink_to(ctx.files.path(digest))
         names = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, parts, out,
                               memory_mb=ctx.settings.worker_memory_mb)
-        files = {name: ctx.files.put((out / name).read_bytes()) for name in names}
-    manifest = json.loads(ctx.files.get(files["manifest.json"]))
+        contents = {name: (out / name).read_bytes() for name in names}
+    files = {name: ctx.files.put(data) for name, data in contents.items()}
+    manifest = json.loads(contents["manifest.json"])
     used: dict[tuple[str, str], None] = {}
     for copy in manifest["copies"]:
         for q in copy["questions"]:
             if q.get("bank"):
                 used[(q["bank"], q["item_id"])] = None
-    return files, list(used)
+    return files, list(used), contents, manifest
 
 
 def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
@@ -199,8 +262,10 @@ def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
     spec = PaperSpec.model_validate(doc["spec"])
     files: dict[str, str] = {}
     used: list[tuple[str, str]] = []
+    contents: dict[str, bytes] = {}
+    manifest: Doc | None = None
     if spec.individual:
-        files, used = _join_individual(ctx, spec, doc, outputs)
+        files, used, contents, manifest = _join_individual(ctx, spec, doc, outputs)
     else:
         for out in outputs:
             files.update(out["files"])
@@ -208,11 +273,13 @@ def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
     result: Doc = {"files": files}
     if not doc.get("record", True):
         return result
-    manifest = json.loads(ctx.files.get(files["manifest.json"]))
+    if manifest is None:
+        manifest = json.loads(ctx.files.get(files["manifest.json"]))
     versions = {(b, i): vid for b, i, vid in doc.get("versions", [])}
     pins = [versions[key] for key in used if key in versions]
     recs = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream",
-                    ctx.files.get(d)) for n, d in files.items()]
+                    contents[n] if n in contents else ctx.files.get(d))
+            for n, d in files.items()]
     paper = ctx.repo.add_doc(KIND, job.owner_id, "", {
         "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
         "questions": spec.question_count,
@@ -232,8 +299,11 @@ def links(result: Doc) -> dict[str, str]:
     return {"paper": f"/v1/papers/{result['paper']}"} if "paper" in result else {}
 
 
-register(JobKind(KIND, plan, run_chunk, join, undo, links, preload=(
+register(JobKind(KIND, plan, run_chunk, join, undo, links, warm=warm, preload=(
     "quizgen.assemble", "quizgen.papers.build", "quizgen.papers.variant_cache",
     "quizgen.papers.individual", "quizgen.render.pdf_join", "quizgen.sheets.layout",
     "quizgen.sheets.pdf", "quizgen.bank.statistics",
-    "quizgen.render.pdf", "quizgen.render.html", "quizgen.render.formula_cache")))
+    "quizgen.render.pdf", "quizgen.render.html", "quizgen.render.formula_cache",
+    "quizgen.render.caches", "quizgen.render.digit_slots", "quizgen.render.mathtext",
+    "matplotlib._mathtext", "matplotlib.ft2font", "matplotlib.font_manager",
+    "reportlab.lib.fonts", "encodings.mac_roman", "encodings.shift_jis")))

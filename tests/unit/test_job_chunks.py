@@ -1,0 +1,186 @@
+"""What keeps a job's chunks cheap: chunks sized from the class, and limited workers forked
+from a threaded worker handing the formulas they laid out back to it (the next worker
+inherits them), since such a worker cannot use the disk cache itself."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from quizgen.api.limits import _keep_layouts, run_stoppable
+from quizgen.render import formula_cache
+from quizgen.render.formula_cache import FormulaCache, FreshEntries
+from quizgen.render.mathtext import REFERENCE_SIZE
+
+# formulas no other test lays out (and without digits: each is one layout of its own)
+NEW = r"\frac{\alpha_{q}}{\beta^{r} + \sqrt{\gamma}}"
+OTHER = r"\int_{a}^{\chi} \omega\, d\theta"
+NUMBERED = "F = 12.5 + 3.75 + 9.81 + 1.01 + 2.22 + 4.44"  # a stand-in and a digit order
+
+
+@pytest.fixture
+def cache(tmp_path: Path) -> Iterator[FormulaCache]:
+    fresh = FormulaCache(tmp_path / "formulas.sqlite3")
+    formula_cache.set_default_cache(fresh)
+    try:
+        yield fresh
+    finally:
+        formula_cache.set_default_cache(None)
+
+
+@pytest.fixture
+def threaded() -> Iterator[None]:
+    """Another thread alive, as in a server or a worker: limited children keep off SQLite."""
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait, daemon=True)
+    t.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        t.join()
+
+
+def _lay_out(tex: str) -> int:
+    """In the child: lay ``tex`` out; how many formulas the child had to lay out itself."""
+    c = formula_cache.default_cache()
+    before = c.stats.misses
+    c.get_or_layout(tex, REFERENCE_SIZE)
+    return c.stats.misses - before
+
+
+def _lay_out_and_flush(tex: str) -> int:
+    misses = _lay_out(tex)
+    formula_cache.default_cache().flush()  # as a build does: the child ends without exit hooks
+    return misses
+
+
+def _lay_out_release_and_again(tex: str) -> tuple[int, int]:
+    from quizgen.render.caches import release_layout_caches
+
+    first = _lay_out(tex)
+    release_layout_caches()  # what a long build does every few copies
+    return first, _lay_out(tex)
+
+
+def _no_layouts(*args: object, **kwargs: object) -> None:
+    raise AssertionError("laid out again")
+
+
+def test_a_limited_worker_hands_its_layouts_to_the_threaded_parent(
+        cache: FormulaCache, threaded: None, monkeypatch: pytest.MonkeyPatch,
+        tmp_path: Path) -> None:
+    assert run_stoppable(30, _lay_out, NEW) == 1  # a new formula: the child laid it out
+    key = formula_cache._key(NEW)
+    assert key in cache._memory  # ... and the parent kept it
+    assert run_stoppable(30, _lay_out, NEW) == 0  # the next child inherits it
+    assert run_stoppable(30, _lay_out, NUMBERED) >= 1
+    assert cache._orders  # digit orders come back too
+    assert run_stoppable(30, _lay_out, NUMBERED) == 0
+    # the parent wrote it to the disk cache, for other processes
+    assert FormulaCache(tmp_path / "formulas.sqlite3")._stored(key) is not None
+    monkeypatch.setattr(formula_cache, "layout_uncached", _no_layouts)
+    assert cache.get_or_layout(NEW, REFERENCE_SIZE).width > 0
+
+
+def test_a_memory_only_worker_keeps_its_layouts_when_a_build_releases_its_caches(
+        cache: FormulaCache, threaded: None) -> None:
+    # without a disk behind it, emptying its memory would only lay the formula out again
+    assert run_stoppable(30, _lay_out_release_and_again, OTHER) == (1, 0)
+    assert run_stoppable(30, _lay_out_release_and_again, OTHER) == (0, 0)
+
+
+def test_an_unthreaded_parent_gets_nothing_back_the_child_writes_the_disk_itself(
+        cache: FormulaCache) -> None:
+    if threading.active_count() > 1:
+        pytest.skip("another thread of the test process is alive")
+    assert run_stoppable(30, _lay_out_and_flush, NEW) > 0
+    assert formula_cache._key(NEW) not in cache._memory
+    assert cache._stored(formula_cache._key(NEW)) is not None
+
+
+def test_what_a_worker_hands_back_is_kept_only_if_it_is_layouts(cache: FormulaCache) -> None:
+    from quizgen.render.mathtext import layout_uncached
+
+    box = layout_uncached(NEW, REFERENCE_SIZE)
+    good, bad = "a" * 64, "b" * 64
+    _keep_layouts(FreshEntries({good: box, bad: "not a layout", "short": box},  # type: ignore[dict-item]
+                               {"c" * 64: "not an order"}))  # type: ignore[dict-item]
+    assert good in cache._memory
+    assert bad not in cache._memory and "short" not in cache._memory
+    assert "c" * 64 not in cache._orders
+    _keep_layouts("anything")  # not entries at all: ignored
+
+
+def test_stored_layouts_are_read_into_memory_before_the_first_fork(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    path = tmp_path / "formulas.sqlite3"
+    writer = FormulaCache(path)
+    writer.get_or_layout(NEW, REFERENCE_SIZE)
+    writer.get_or_layout(NUMBERED, REFERENCE_SIZE)
+    writer.flush()
+    reader = FormulaCache(path)
+    assert reader.load_stored(1000) >= 2
+    assert reader._memory and reader._orders
+    monkeypatch.setattr(formula_cache, "layout_uncached", _no_layouts)
+    monkeypatch.setattr(formula_cache, "emission_order", _no_layouts)
+    assert reader.get_or_layout(NEW, REFERENCE_SIZE) == writer.get_or_layout(NEW,
+                                                                             REFERENCE_SIZE)
+    assert reader.get_or_layout(NUMBERED, REFERENCE_SIZE) == writer.get_or_layout(
+        NUMBERED, REFERENCE_SIZE)
+    assert FormulaCache(path).load_stored(1) == 1  # at most the limit
+
+
+def test_absorbing_past_the_limit_starts_memory_over(cache: FormulaCache,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    from quizgen.render.mathtext import layout_uncached
+
+    monkeypatch.setattr(formula_cache, "MAX_ABSORBED", 3)
+    box = layout_uncached(NEW, REFERENCE_SIZE)
+    cache.absorb(FreshEntries({f"{k:064x}": box for k in range(3)}, {}))
+    assert len(cache._memory) == 3
+    cache.absorb(FreshEntries({f"{k:064x}": box for k in range(3, 5)}, {}))
+    assert sorted(cache._memory) == [f"{k:064x}" for k in range(3, 5)]
+
+
+# --- chunk sizes -------------------------------------------------------------------------------
+
+
+def _chunks(students: int, copies: int = 0) -> list[list[str]]:
+    from quizgen.jobs.kinds import paper
+    from quizgen.papers.spec import PaperSpec
+
+    spec = PaperSpec.model_validate({
+        "title": "Class", "seed": 3,
+        "roster": [{"id": f"s{k:04d}", "name": f"S {k}"} for k in range(students)],
+        "sections": [{"bank": "classical-mechanics", "count": 2}]})
+    doc = paper.input_document(spec, {}, copies_per_chunk=copies)
+    chunks = paper._copy_chunks(spec, doc)
+    assert len(paper.plan(doc)) == len(chunks)
+    return chunks
+
+
+@pytest.mark.parametrize("students", [1, 9, 60, 100, 500, 2001])
+def test_every_student_is_in_exactly_one_chunk_in_roster_order(students: int) -> None:
+    from quizgen.jobs.kinds import paper
+
+    chunks = _chunks(students)
+    flat = [cid for chunk in chunks for cid in chunk]
+    assert len(flat) == students == len(set(flat))
+    size = len(chunks[0])
+    assert all(len(c) == size for c in chunks[:-1]) and 0 < len(chunks[-1]) <= size
+    assert size <= paper.MAX_COPIES_PER_CHUNK
+    assert size >= paper.MIN_COPIES_PER_CHUNK or len(chunks) == 1
+    # about CHUNKS_PER_CLASS chunks, unless the floor or the cap decides
+    if paper.MIN_COPIES_PER_CHUNK < size < paper.MAX_COPIES_PER_CHUNK:
+        assert len(chunks) <= paper.CHUNKS_PER_CLASS
+
+
+def test_small_classes_still_spread_over_workers_and_large_ones_have_few_chunks() -> None:
+    assert len(_chunks(9)) == 3  # 4 + 4 + 1
+    assert len(_chunks(60)) == 15  # the SIGKILL test's class: chunks for both workers
+    assert len(_chunks(500)) == 16
+    assert len(_chunks(500, copies=4)) == 125  # asked for: as asked
