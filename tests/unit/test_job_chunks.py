@@ -184,3 +184,25 @@ def test_small_classes_still_spread_over_workers_and_large_ones_have_few_chunks(
     assert len(_chunks(60)) == 15  # the SIGKILL test's class: chunks for both workers
     assert len(_chunks(500)) == 16
     assert len(_chunks(500, copies=4)) == 125  # asked for: as asked
+
+
+# --- a worker whose stderr is not a file ------------------------------------------------------
+
+
+def _answer() -> int:
+    return 42
+
+
+def test_a_limited_worker_runs_when_stderr_is_a_proxy_without_a_file(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """A Celery worker's ``sys.stderr`` is a logging proxy; the time box's traceback (asked
+    for with QUIZGEN_WORKER_TRACEBACK) goes to the process's stderr instead of failing the
+    child."""
+    import io
+    import sys
+
+    from quizgen.symbolic.sandbox import run_limited
+
+    monkeypatch.setenv("QUIZGEN_WORKER_TRACEBACK", "1")
+    monkeypatch.setattr(sys, "stderr", io.StringIO())
+    assert run_limited(_answer, timeout_s=10) == 42
