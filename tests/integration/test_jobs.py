@@ -195,7 +195,7 @@ def test_cancel_a_job(japi: JobsApi) -> None:
     r = c.delete(f"/v1/jobs/{job_id}", headers=alice)
     assert r.status_code == 200 and r.json()["state"] == "cancelled", r.text
     assert c.delete(f"/v1/jobs/{job_id}", headers=alice).json()["state"] == "cancelled"
-    # chunks already running finish, but nothing more runs and no result is written
+    # chunks already running are stopped, nothing more runs and no result is written
     time.sleep(3)
     after = japi.job("alice", job_id)
     assert after["state"] == "cancelled" and "paper" not in after["links"]

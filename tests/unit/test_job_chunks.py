@@ -206,3 +206,89 @@ def test_a_limited_worker_runs_when_stderr_is_a_proxy_without_a_file(
     monkeypatch.setenv("QUIZGEN_WORKER_TRACEBACK", "1")
     monkeypatch.setattr(sys, "stderr", io.StringIO())
     assert run_limited(_answer, timeout_s=10) == 42
+
+
+# --- a cancelled job's running chunk stops --------------------------------------------------
+
+
+def _sleep_then_answer(seconds: float) -> int:
+    import time
+
+    time.sleep(seconds)
+    return 42
+
+
+def test_a_limited_worker_asked_to_stop_is_killed() -> None:
+    import time
+
+    from quizgen.symbolic.sandbox import WorkerStopped, run_limited
+
+    t0 = time.monotonic()
+    asked: list[float] = []
+
+    def stop() -> bool:
+        asked.append(time.monotonic() - t0)
+        return len(asked) >= 2
+
+    with pytest.raises(WorkerStopped):
+        run_limited(_sleep_then_answer, 120, timeout_s=300, should_stop=stop)
+    assert len(asked) == 2  # asked while the child worked, killed at the first yes
+    # a question that fails counts as no; an answer that comes first is the result
+    assert run_limited(_sleep_then_answer, 0, timeout_s=30,
+                       should_stop=lambda: 1 // 0 == 0) == 42
+
+
+def _sleepy_plan(doc: dict[str, object]) -> list[str]:
+    return ["sleep"]
+
+
+def _sleepy_chunk(ctx: object, doc: dict[str, object], seq: int) -> dict[str, object]:
+    from quizgen.api.limits import run_stoppable
+
+    return {"slept": run_stoppable(300, _sleep_then_answer, 120)}
+
+
+def _sleepy_join(ctx: object, job: object, doc: dict[str, object],
+                 outputs: list[dict[str, object]]) -> dict[str, object]:
+    return {"files": {}}
+
+
+def test_cancelling_a_job_stops_its_running_chunk(tmp_path: Path) -> None:
+    """DELETE /v1/jobs/{id} (JobStore.cancel) kills the limited worker of a chunk that is
+    running, instead of letting it run to its end."""
+    import concurrent.futures
+    import time
+
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.jobs.registry import JobKind, register
+    from quizgen.jobs.runners import EmbeddedRunner
+    from quizgen.jobs.service import JobService
+    from quizgen.settings import Settings
+
+    url = f"sqlite:///{tmp_path / 'quizgen.sqlite3'}"
+    upgrade(url)
+    repo = SqlRepository.from_url(url)
+    register(JobKind("test-sleepy", _sleepy_plan, _sleepy_chunk, _sleepy_join))
+    service = JobService.for_repo(Settings(database_url=url, data_dir=tmp_path / "data",
+                                           file_store=tmp_path / "files"), repo)
+    try:
+        job = service.submit("test-sleepy", svc.system_user(repo).id, {})
+        store = service.ctx.jobs
+        deadline = time.monotonic() + 60
+        while not store.chunk_runs(job.id)[0][2]:  # the chunk has started
+            assert time.monotonic() < deadline
+            time.sleep(0.05)
+        time.sleep(0.5)  # its worker is forked and sleeping
+        assert store.cancel(job.id)
+        runner = service.runner
+        assert isinstance(runner, EmbeddedRunner)
+        futures = list(runner._running.get(job.id, []))
+        done, running = concurrent.futures.wait(futures, timeout=60)  # far less than 120 s
+        assert not running
+        rec = store.get(job.id)
+        assert rec is not None and rec.state == "cancelled" and rec.done == 0
+    finally:
+        service.close()
+        repo.engine.dispose()

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import contextlib
+import contextvars
 import functools
 import os
 import tempfile
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -137,6 +139,27 @@ def time_boxed(seconds: float, fn: Callable[..., T], *args: Any, **kwargs: Any) 
         raise Timeout(f"the operation took longer than {seconds:g} s") from None
 
 
+class Stopped(QuizgenError):
+    code = "stopped"
+    http_status = 409
+
+
+_STOP: contextvars.ContextVar[Callable[[], bool] | None] = contextvars.ContextVar(
+    "quizgen_stop", default=None)
+
+
+@contextlib.contextmanager
+def stop_when(check: Callable[[], bool]) -> Iterator[None]:
+    """Within the block, :func:`run_stoppable` asks ``check`` every second and kills its
+    worker when it answers yes (raising :class:`Stopped`): a job's chunk once the job is
+    cancelled."""
+    token = _STOP.set(check)
+    try:
+        yield
+    finally:
+        _STOP.reset(token)
+
+
 def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: int = 2048,
                   max_result_bytes: int = 512 * 1024 * 1024) -> T:
     """``fn(*args)`` in a forked worker with CPU and memory limits, killed at ``seconds``
@@ -148,15 +171,18 @@ def run_stoppable(seconds: float, fn: Callable[..., T], *args: Any, memory_mb: i
     the process's temporary dir, the data dir's ``tmp`` in a server), removed when it ends,
     killed or not.
     """
-    from quizgen.symbolic.sandbox import WorkerTimeout, run_limited
+    from quizgen.symbolic.sandbox import WorkerStopped, WorkerTimeout, run_limited
 
     threaded = threading.active_count() > 1
     try:
         with tempfile.TemporaryDirectory(prefix="worker-") as own_tmp:
             returned = run_limited(_reported, fn, own_tmp, threaded, *args, timeout_s=seconds,
-                                   memory_mb=memory_mb, max_result_bytes=max_result_bytes)
+                                   memory_mb=memory_mb, max_result_bytes=max_result_bytes,
+                                   should_stop=_STOP.get())
     except WorkerTimeout:
         raise Timeout(f"the operation took longer than {seconds:g} s and was stopped") from None
+    except WorkerStopped:
+        raise Stopped("the operation was stopped") from None
     result: T = returned[0]
     if returned[1] is not None:
         _keep_layouts(returned[1])

@@ -8,11 +8,13 @@ acknowledged, a redelivery racing the first run — writes nothing twice.
 
 from __future__ import annotations
 
+import functools
 import logging
 import os
 import socket
 from typing import Any
 
+from quizgen.api.limits import stop_when
 from quizgen.errors import QuizgenError
 from quizgen.jobs.context import JobContext
 from quizgen.jobs.registry import get_kind
@@ -61,13 +63,19 @@ def run_chunk(ctx: JobContext, job_id: str, seq: int, worker: str = "") -> bool:
         kind = get_kind(job.kind)
         doc = _input(ctx, job.input_digest)
         labels = kind.plan(doc)
-        output = kind.run_chunk(ctx, doc, seq)
+        with stop_when(functools.partial(_ended, ctx, job_id)):
+            output = kind.run_chunk(ctx, doc, seq)
     except Exception as exc:
         problem, retryable = problem_of(exc)
         ctx.jobs.fail(job_id, problem, retryable=retryable)
         return False
     label = labels[seq] if seq < len(labels) else f"chunk {seq + 1}"
     return ctx.jobs.finish_chunk(job_id, seq, output, message=f"{label} done")
+
+
+def _ended(ctx: JobContext, job_id: str) -> bool:
+    """Cancelled (or failed by another chunk) while this chunk runs: its worker is stopped."""
+    return not _active(ctx, job_id)
 
 
 def _active(ctx: JobContext, job_id: str) -> bool:
@@ -84,7 +92,8 @@ def join(ctx: JobContext, job_id: str) -> None:
         kind = get_kind(job.kind)
         doc = ctx.get_json(job.input_digest)
         ctx.jobs.set_message(job_id, "joining")
-        result = kind.join(ctx, job, doc, ctx.jobs.outputs(job_id))
+        with stop_when(functools.partial(_ended, ctx, job_id)):
+            result = kind.join(ctx, job, doc, ctx.jobs.outputs(job_id))
     except Exception as exc:
         problem, retryable = problem_of(exc)
         ctx.jobs.fail(job_id, problem, retryable=retryable)

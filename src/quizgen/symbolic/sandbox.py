@@ -36,6 +36,13 @@ class WorkerTimeout(LimitExceeded):
     """The limited worker passed its deadline and was killed."""
 
 
+class WorkerStopped(LimitExceeded):
+    """The limited worker was killed because its caller asked it to stop."""
+
+
+STOP_POLL_SECONDS = 1.0  # how often a running worker's ``should_stop`` is asked
+
+
 def _address_space_bytes() -> int:
     """Current virtual size of this process (the child's memory limit is added on top)."""
     try:
@@ -95,12 +102,20 @@ def _child(
         os._exit(status)
 
 
+def _asked_to_stop(should_stop: Callable[[], bool]) -> bool:
+    try:
+        return bool(should_stop())
+    except Exception:  # e.g. the database that says so is busy: ask again later
+        return False
+
+
 def run_limited(
     fn: Callable[..., T],
     *args: Any,
     timeout_s: float = 2.0,
     memory_mb: int = 512,
     max_result_bytes: int = MAX_RESULT_BYTES,
+    should_stop: Callable[[], bool] | None = None,
     **kwargs: Any,
 ) -> T:
     """``fn(*args, **kwargs)`` in a forked child under time and memory limits.
@@ -108,6 +123,8 @@ def run_limited(
     Returns the child's (pickled) result. Raises :class:`LimitExceeded` when the child runs
     out of time or memory, the child's own QuizgenError when it raised one, and
     :class:`LimitExceeded` with a description for any other failure in the child.
+    ``should_stop`` (asked every ``STOP_POLL_SECONDS`` while the child works; a failure
+    counts as no) kills the child when it answers yes: :class:`WorkerStopped`.
     """
     if timeout_s <= 0:
         raise ValueError("timeout_s must be positive")
@@ -122,17 +139,20 @@ def run_limited(
     deadline = time.monotonic() + timeout_s
     chunks: list[bytes] = []
     size = 0
-    timed_out = False
+    timed_out = stopped = False
     try:
         while True:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 timed_out = True
                 break
-            ready, _, _ = select.select([read_fd], [], [], remaining)
+            wait = remaining if should_stop is None else min(remaining, STOP_POLL_SECONDS)
+            ready, _, _ = select.select([read_fd], [], [], wait)
             if not ready:
-                timed_out = True
-                break
+                if should_stop is not None and _asked_to_stop(should_stop):
+                    stopped = True
+                    break
+                continue  # the deadline is checked at the top
             chunk = os.read(read_fd, 1 << 16)
             if not chunk:
                 break
@@ -142,12 +162,14 @@ def run_limited(
                 raise LimitExceeded(f"result larger than {max_result_bytes} bytes")
     finally:
         os.close(read_fd)
-        if timed_out or size > max_result_bytes:
+        if timed_out or stopped or size > max_result_bytes:
             try:
                 os.kill(pid, signal.SIGKILL)
             except ProcessLookupError:
                 pass
         _, status = os.waitpid(pid, 0)
+    if stopped:
+        raise WorkerStopped("the computation was stopped")
     if timed_out:
         raise WorkerTimeout(f"the computation took longer than {timeout_s:g} s and was stopped")
     if not chunks:
