@@ -13,16 +13,18 @@ them (the shipped bank through the database):
                child of this process (the workers' niceness): every copy, then the join;
                the reference time per paper;
 * 1 worker / 2 workers — the same build as a job (``POST /v1/papers`` does exactly this:
-               ``JobService.submit``), ``copies_per_chunk`` students per chunk, on one and
-               then two ``quizgen worker --concurrency 1`` processes; from submit to the
-               job's result written;
+               ``JobService.submit``), in chunks sized from the class (or
+               ``--copies-per-chunk`` students each), on one and then two
+               ``quizgen worker --concurrency 1`` processes; from submit to the job's
+               result written;
 * speed-up   — 1-worker time / 2-worker time (target ≥ 1.8× on 2 cores);
 * overhead   — (1-worker time − in-process time) / students, per paper, and as a share of
                the in-process time per paper (target < 5 %): what the queue, the database
                rows, the file store and the limited child per chunk add;
 * CPU        — the same three runs counted in CPU seconds (this process's limited child;
-               the workers and their children, from /proc, plus this process): on a shared
-               machine the wall-clock figures move with the others' load, these barely do;
+               the workers and their children, from /proc, plus this process's submit, not
+               its waiting): on a shared machine the wall-clock figures move with the
+               others' load, these move much less;
 * tiny job   — submit → succeeded for a ``ping`` job (no work), ``--pings`` times in a row on
                the two workers: p50 and p99 (ms).
 
@@ -112,13 +114,15 @@ def _reference(spec: Any, out: Path, candidates: Any) -> list[str]:
     return [p.name for p in build_individual(spec, out, workers=1, candidates=candidates).files]
 
 
-POLL_SECONDS = 0.1  # a build's finish is seen within this; polling more often costs this
-#                    process CPU (counted in the figures) that no real client spends
+POLL_SECONDS = 0.1  # a build's finish is seen within this
 
 
-def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, Any]:
-    t0 = time.perf_counter()
+def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, float, Any]:
+    """Submit, wait: (seconds to the result, CPU seconds of the submit in this process, job).
+    The waiting loop's own CPU is not counted: it is the benchmark's, not the queue's."""
+    t0, c0 = time.perf_counter(), time.process_time()
     job = service.submit("paper", owner, doc)
+    submit_cpu = time.process_time() - c0
     while True:
         job = service.ctx.jobs.get(job.id)
         if not job.active:
@@ -127,7 +131,7 @@ def _run_job(service: Any, owner: int, doc: dict[str, Any]) -> tuple[float, Any]
     elapsed = time.perf_counter() - t0
     if job.state != "succeeded":
         raise SystemExit(f"job {job.id} {job.state}: {job.error}")
-    return elapsed, job
+    return elapsed, submit_cpu, job
 
 
 def main() -> None:
@@ -194,13 +198,13 @@ def main() -> None:
                            "load_average_before": os.getloadavg()}
     try:
         workers.start()
-        c0 = _cpu_of([p.pid for p in workers.procs]) + time.process_time()
-        t_one, job1 = _run_job(service, owner, doc)
-        cpu_one = _cpu_of([p.pid for p in workers.procs]) + time.process_time() - c0
+        c0 = _cpu_of([p.pid for p in workers.procs])
+        t_one, submit_cpu, job1 = _run_job(service, owner, doc)
+        cpu_one = _cpu_of([p.pid for p in workers.procs]) - c0 + submit_cpu
         workers.start()
-        c0 = _cpu_of([p.pid for p in workers.procs]) + time.process_time()
-        t_two, job2 = _run_job(service, owner, doc)
-        cpu_two = _cpu_of([p.pid for p in workers.procs]) + time.process_time() - c0
+        c0 = _cpu_of([p.pid for p in workers.procs])
+        t_two, submit_cpu, job2 = _run_job(service, owner, doc)
+        cpu_two = _cpu_of([p.pid for p in workers.procs]) - c0 + submit_cpu
         for job in (job1, job2):
             got = {n: service.ctx.files.get(d) for n, d in job.result["files"].items()}
             if got != ref_files:
