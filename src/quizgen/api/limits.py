@@ -237,18 +237,20 @@ def _reported(fn: Callable[..., T], own_tmp: str, threaded: bool,
     Forked from a process with other threads (a server, a job runner), the worker keeps off
     SQLite: its caches work from the memory it inherited, and the formulas it lays out go
     back with its result, for the parent to keep (its next workers start with them)."""
-    from quizgen.render import formula_cache
-
+    handed_back: Callable[[], Any] | None = None
     if threaded:
         from quizgen.papers import variant_cache
+        from quizgen.render import formula_cache
 
         formula_cache.memory_only()
         variant_cache.memory_only()
+        handed_back = formula_cache.take_fresh
     os.environ["TMPDIR"] = own_tmp
     os.environ["SQLITE_TMPDIR"] = own_tmp
     tempfile.tempdir = own_tmp
     try:
-        return fn(*args), formula_cache.take_fresh() if threaded else None
+        result = fn(*args)
+        return result, handed_back() if handed_back is not None else None
     except (QuizgenError, MemoryError, RecursionError):
         raise
     except Exception as exc:  # in the worker: any other failure comes from the input
