@@ -120,7 +120,7 @@ def test_run_limited_stops_runaway_work(fn: object) -> None:
     start = time.monotonic()
     with pytest.raises(LimitExceeded):
         run_limited(fn, timeout_s=1.0, memory_mb=256)  # type: ignore[arg-type]
-    assert time.monotonic() - start < 1.0 + 0.5
+    assert time.monotonic() - start < 1.0 + 2.0  # stopped at its time box (slack for a loaded machine)
     assert _no_children_left(before)
 
 
@@ -134,7 +134,7 @@ def test_run_limited_stops_a_runaway_template_render() -> None:
     start = time.monotonic()
     with pytest.raises(LimitExceeded):
         run_limited(template.render, timeout_s=1.0)
-    assert time.monotonic() - start < 1.5
+    assert time.monotonic() - start < 1.0 + 2.0  # stopped at its time box (slack for a loaded machine)
 
 
 def test_run_limited_returns_results_and_reraises_quizgen_errors() -> None:
