@@ -183,11 +183,14 @@ def test_scans_are_a_job_whose_report_is_a_direct_scan(
     assert kinds == ["scan", "scan"]
 
 
+EMBEDDED = [c for c in COMBOS if c[0] == "embedded"]
+
+
+# the review route runs no job: the embedded cases cover it on both databases
+@pytest.mark.parametrize("sapi", EMBEDDED, ids=[f"{r}-{d}" for r, d in EMBEDDED], indirect=True)
 def test_an_unreadable_page_is_settled_through_the_review_route(
         sapi: JobsApi, uploads: tuple[ExamManifest, list[tuple[str, bytes]]],
         tmp_path: Path) -> None:
-    if sapi.workers is not None:
-        pytest.skip("the review route needs no worker: the embedded cases cover it")
     manifest, files = uploads
     c, alice = sapi.client, sapi.h("alice")
     pid = _paper(sapi, manifest)

@@ -66,3 +66,18 @@ def test_every_lock_in_the_package_is_fork_safe() -> None:
         and ("threading.Lock()" in p.read_text() or "threading.RLock()" in p.read_text())
     ]
     assert offenders == []
+
+
+def _inner() -> int:
+    return 1
+
+
+def _outer() -> int:
+    return run_limited(_inner, timeout_s=5, memory_mb=4096)  # asks for more than it has
+
+
+def test_a_workers_own_worker_runs_within_its_limits(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Nested limited workers (a paper build's worker running a user generator's): the inner
+    one stays inside the outer one's limits and arms no second stack dump."""
+    monkeypatch.setenv("QUIZGEN_WORKER_TRACEBACK", "1")
+    assert run_limited(_outer, timeout_s=10, memory_mb=1024) == 1

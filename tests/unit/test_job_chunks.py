@@ -14,6 +14,7 @@ from quizgen.api.limits import _keep_layouts, run_stoppable
 from quizgen.render import formula_cache
 from quizgen.render.formula_cache import FormulaCache, FreshEntries
 from quizgen.render.mathtext import REFERENCE_SIZE
+from quizgen.symbolic.sandbox import run_limited
 
 # formulas no other test lays out (and without digits: each is one layout of its own)
 NEW = r"\frac{\alpha_{q}}{\beta^{r} + \sqrt{\gamma}}"
@@ -93,13 +94,22 @@ def test_a_memory_only_worker_keeps_its_layouts_when_a_build_releases_its_caches
     assert run_stoppable(30, _lay_out_release_and_again, OTHER) == (0, 0)
 
 
+def _as_an_unthreaded_parent() -> tuple[int, bool, bool]:
+    """In a forked child, whose only thread is this one (the test process may run others):
+    what a limited worker of an unthreaded parent leaves in memory and on disk."""
+    assert threading.active_count() == 1
+    cache = formula_cache.default_cache()
+    misses = run_stoppable(30, _lay_out_and_flush, NEW, memory_mb=1024)
+    key = formula_cache._key(NEW)
+    return misses, key in cache._memory, cache._stored(key) is not None
+
+
 def test_an_unthreaded_parent_gets_nothing_back_the_child_writes_the_disk_itself(
         cache: FormulaCache) -> None:
-    if threading.active_count() > 1:
-        pytest.skip("another thread of the test process is alive")
-    assert run_stoppable(30, _lay_out_and_flush, NEW) > 0
-    assert formula_cache._key(NEW) not in cache._memory
-    assert cache._stored(formula_cache._key(NEW)) is not None
+    misses, kept, stored = run_limited(_as_an_unthreaded_parent, timeout_s=60, memory_mb=4096)
+    assert misses > 0
+    assert not kept  # nothing handed back ...
+    assert stored  # ... the child wrote the disk cache itself
 
 
 def test_what_a_worker_hands_back_is_kept_only_if_it_is_layouts(cache: FormulaCache) -> None:

@@ -30,6 +30,7 @@ T = TypeVar("T")
 
 MAX_RESULT_BYTES = 32 * 1024 * 1024
 WORKER_NICENESS = 5
+_TRACEBACK_ARMED = False  # this process is a limited worker whose stack dump is armed
 
 
 class WorkerTimeout(LimitExceeded):
@@ -53,6 +54,12 @@ def _address_space_bytes() -> int:
         return 0
 
 
+def _within(which: int, wanted: int) -> int:
+    """``wanted``, or the process's hard limit ``which`` when that is lower."""
+    hard = resource.getrlimit(which)[1]
+    return wanted if hard == resource.RLIM_INFINITY else min(wanted, hard)
+
+
 def _child(
     write_fd: int,
     fn: Callable[..., Any],
@@ -65,17 +72,23 @@ def _child(
     try:
         # long or hostile work yields the CPU to the server's short requests
         os.nice(WORKER_NICENESS)
-        if os.environ.get("QUIZGEN_WORKER_TRACEBACK"):
-            # where a worker was when its time box ran out, for whoever reads stderr
+        global _TRACEBACK_ARMED
+        if os.environ.get("QUIZGEN_WORKER_TRACEBACK") and not _TRACEBACK_ARMED:
+            # where a worker was when its time box ran out, for whoever reads stderr. Only
+            # in the outermost worker: faulthandler's watchdog thread is not forked, and
+            # arming it again in a worker's own worker waits for that thread for ever
+            _TRACEBACK_ARMED = True
             try:  # to the process's own stderr (a Celery worker replaces sys.stderr)
                 faulthandler.dump_traceback_later(max(0.2, timeout_s - 0.2),
                                                   file=sys.__stderr__ or sys.stderr)
             except (AttributeError, OSError, ValueError):
                 pass
-        limit = _address_space_bytes() + memory_mb * 1024 * 1024
+        # within the limits this process already has (a worker's own worker): only root
+        # may raise a hard limit
+        limit = _within(resource.RLIMIT_AS, _address_space_bytes() + memory_mb * 1024 * 1024)
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
-        cpu = max(1, math.ceil(timeout_s))
-        resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 1))
+        cpu = _within(resource.RLIMIT_CPU, max(1, math.ceil(timeout_s)) + 1)
+        resource.setrlimit(resource.RLIMIT_CPU, (max(1, cpu - 1), cpu))
         payload: tuple[str, Any]
         try:
             payload = ("ok", fn(*args, **kwargs))
