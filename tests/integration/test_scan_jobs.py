@@ -16,21 +16,11 @@ import pytest
 
 from quizgen.exam.manifest import CopyQuestion, ExamManifest
 from quizgen.sheets.layout import PAGE_H, SheetLayout, layout_copy
-from tests.integration.jobs_support import Workers, broker_settings
-from tests.integration.test_jobs import JobsApi, _url
+from tests.integration.test_jobs import JobsApi, _stop_workers, _url, _workers  # noqa: F401
 from tests.scan_sim import degrade, fill_page, jpeg
 from tests.sheet_fixtures import sample_manifest
 
 COMBOS = [("embedded", "sqlite"), ("embedded", "postgresql"), ("redis", "postgresql")]
-_WORKERS: dict[str, tuple[dict[str, Any], Workers]] = {}
-
-
-@pytest.fixture(scope="module", autouse=True)
-def _stop_workers() -> Iterator[None]:
-    yield
-    for _, workers in _WORKERS.values():
-        workers.stop()
-    _WORKERS.clear()
 
 
 @pytest.fixture(params=COMBOS, ids=[f"{r}-{d}" for r, d in COMBOS])
@@ -40,10 +30,7 @@ def sapi(request: pytest.FixtureRequest, tmp_path: Path,
     extra: dict[str, Any] = {}
     workers = None
     if name != "embedded":
-        if name not in _WORKERS:
-            settings = broker_settings(name, tmp_path_factory.mktemp(f"store-{name}"))
-            _WORKERS[name] = (settings, Workers(settings))
-        extra, workers = _WORKERS[name]
+        extra, workers = _workers(name, tmp_path_factory.mktemp(f"store-{name}"))
     url = _url(request, db, tmp_path)
     a = JobsApi(url, tmp_path, {**extra, "max_body_bytes": 16 * 1024 * 1024})
     a.workers = workers
