@@ -84,16 +84,16 @@ def _url(request: pytest.FixtureRequest, db: str, tmp_path: Path) -> str:
     return url
 
 
-@pytest.fixture(params=COMBOS, ids=[f"{r}-{d}" for r, d in COMBOS])
-def japi(request: pytest.FixtureRequest, tmp_path: Path,
-         tmp_path_factory: pytest.TempPathFactory) -> Iterator[JobsApi]:
+def jobs_api(request: pytest.FixtureRequest, tmp_path: Path,
+             tmp_path_factory: pytest.TempPathFactory, **settings: Any) -> Iterator[JobsApi]:
+    """The app on ``request.param``'s (runner, database), two real workers for a broker."""
     name, db = request.param
     extra: dict[str, Any] = {}
     workers = None
     if name != "embedded":
         extra, workers = _workers(name, tmp_path_factory.mktemp(f"store-{name}"))
     url = _url(request, db, tmp_path)
-    a = JobsApi(url, tmp_path, extra)
+    a = JobsApi(url, tmp_path, {**extra, **settings})
     a.workers = workers
     if workers is not None:
         workers.ensure(url, count=2)
@@ -101,6 +101,12 @@ def japi(request: pytest.FixtureRequest, tmp_path: Path,
         yield a
     a.app.state.jobs.close()
     a.repo.engine.dispose()
+
+
+@pytest.fixture(params=COMBOS, ids=[f"{r}-{d}" for r, d in COMBOS])
+def japi(request: pytest.FixtureRequest, tmp_path: Path,
+         tmp_path_factory: pytest.TempPathFactory) -> Iterator[JobsApi]:
+    yield from jobs_api(request, tmp_path, tmp_path_factory)
 
 
 def test_respond_async_then_follow_the_job_to_its_paper(japi: JobsApi) -> None:

@@ -16,7 +16,7 @@ import pytest
 
 from quizgen.exam.manifest import CopyQuestion, ExamManifest
 from quizgen.sheets.layout import PAGE_H, SheetLayout, layout_copy
-from tests.integration.test_jobs import JobsApi, _stop_workers, _url, _workers  # noqa: F401
+from tests.integration.test_jobs import JobsApi, _stop_workers, jobs_api  # noqa: F401
 from tests.scan_sim import degrade, fill_page, jpeg
 from tests.sheet_fixtures import sample_manifest
 
@@ -26,20 +26,7 @@ COMBOS = [("embedded", "sqlite"), ("embedded", "postgresql"), ("redis", "postgre
 @pytest.fixture(params=COMBOS, ids=[f"{r}-{d}" for r, d in COMBOS])
 def sapi(request: pytest.FixtureRequest, tmp_path: Path,
          tmp_path_factory: pytest.TempPathFactory) -> Iterator[JobsApi]:
-    name, db = request.param
-    extra: dict[str, Any] = {}
-    workers = None
-    if name != "embedded":
-        extra, workers = _workers(name, tmp_path_factory.mktemp(f"store-{name}"))
-    url = _url(request, db, tmp_path)
-    a = JobsApi(url, tmp_path, {**extra, "max_body_bytes": 16 * 1024 * 1024})
-    a.workers = workers
-    if workers is not None:
-        workers.ensure(url, count=2)
-    with a.client:
-        yield a
-    a.app.state.jobs.close()
-    a.repo.engine.dispose()
+    yield from jobs_api(request, tmp_path, tmp_path_factory, max_body_bytes=16 * 1024 * 1024)
 
 
 def without_qr(img: np.ndarray, layout: SheetLayout, dpi: int) -> np.ndarray:
