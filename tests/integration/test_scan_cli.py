@@ -198,13 +198,17 @@ def test_unreadable_pages_are_placed_or_settled_from_the_review_file(tmp_path: P
     by_hand = "; ".join(f"{q.number}={answer_for(q)}" for q in absent.questions)
     table = [*page_rows.values(), {"copy": absent.copy_id, "question": "*", "answer": by_hand}]
     review = tmp_path / "review.csv"
-    with review.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=["copy", "question", "source", "answer"],
-                           extrasaction="ignore")
-        w.writeheader()
-        w.writerows(table)
-    code, stdout, stderr = run("scan", "--paper", str(manifest), "--out", str(out),
-                               "--review", str(review), "--json")
+
+    def rescan_with(rows: list[dict[str, str]]) -> tuple[int, str, str]:
+        with review.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.DictWriter(fh, fieldnames=["copy", "question", "source", "answer"],
+                               extrasaction="ignore")
+            w.writeheader()
+            w.writerows(rows)
+        return run("scan", "--paper", str(manifest), "--out", str(out), "--review", str(review),
+                   "--json")
+
+    code, stdout, stderr = rescan_with(table)
     assert code == 0, stderr
     report = json.loads(stdout)
     assert report["unreadable"] == [] and report["absent_copies"] == []
@@ -233,13 +237,7 @@ def test_unreadable_pages_are_placed_or_settled_from_the_review_file(tmp_path: P
     # and the torn copy settled in one row too: nothing left to review
     both = [*table, {"copy": "c0001", "question": "*", "answer": "; ".join(
         f"{q.number}={answer_for(q)}" for q in m.copies[1].questions if q.number in on_page)}]
-    with review.open("w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=["copy", "question", "source", "answer"],
-                           extrasaction="ignore")
-        w.writeheader()
-        w.writerows(both)
-    code, stdout, stderr = run("scan", "--paper", str(manifest), "--out", str(out),
-                               "--review", str(review), "--json")
+    code, stdout, stderr = rescan_with(both)
     assert code == 0, stderr
     assert [r for r in csv.DictReader((out / "review.csv").open()) if r["copy"] == "c0001"
             and int(r["question"] or 0) in on_page] == []
