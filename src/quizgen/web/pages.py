@@ -21,6 +21,7 @@ from quizgen.bank.repository import Repository
 from quizgen.bank.service import Principal
 from quizgen.errors import AuthError
 from quizgen.paths import templates_dir
+from quizgen.settings import Settings
 from quizgen.web.security import csp_nonce, csrf_token
 from quizgen.web.session import COOKIE, SessionCodec, principal_of
 
@@ -31,9 +32,15 @@ class SignInRequired(AuthError):
     """A page that needs a signed-in user was asked for without one."""
 
 
-def _repo(request: Request) -> Repository:
+def repo_of(request: Request) -> Repository:
+    """The app's store (the same one the API uses)."""
     repo: Repository = request.app.state.repo
     return repo
+
+
+def settings_of(request: Request) -> Settings:
+    cfg: Settings = request.app.state.settings
+    return cfg
 
 
 def codec(request: Request) -> SessionCodec:
@@ -46,7 +53,7 @@ def page_caller(request: Request) -> Principal:
     cached = request.scope.get(CALLER_KEY)
     if isinstance(cached, Principal):
         return cached
-    p = principal_of(_repo(request), codec(request).loads(request.cookies.get(COOKIE)))
+    p = principal_of(repo_of(request), codec(request).loads(request.cookies.get(COOKIE)))
     request.scope[CALLER_KEY] = p
     return p
 

@@ -3,7 +3,7 @@ warnings of the written file, then download it."""
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated
 
 from fastapi import APIRouter, Form, Request
 from fastapi.responses import HTMLResponse, Response
@@ -13,7 +13,7 @@ from quizgen.errors import QuizgenError
 from quizgen.exporters.base import ExportOptions
 from quizgen.services import exports as ex
 from quizgen.services import papers as pp
-from quizgen.web.pages import PageUser, render
+from quizgen.web.pages import PageUser, render, repo_of
 from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
@@ -27,14 +27,10 @@ CAPABILITIES = (("types", "types"), ("partial_credit", "partial credit"),
                 ("shuffle_control", "shuffle control"), ("container", "container"))
 
 
-def _repo(request: Request) -> Any:
-    return request.app.state.repo
-
-
 def _page(request: Request, user: svc.Principal, *, chosen: str = "moodle-xml",
           source: str = "bank", bank: str = "", paper: str = "", error: str = "",
           status_code: int = 200) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     return render(request, "exports.html.j2", status_code=status_code,
                   formats=ex.export_formats(), capabilities=CAPABILITIES, chosen=chosen,
                   source=source, bank=bank, paper=paper, error=error,
@@ -59,7 +55,7 @@ def create(request: Request, user: PageUser,
     cfg = request.app.state.settings
     try:
         job = ex.submit_export(
-            _repo(request), user, jobs_of(request), format, ExportOptions(strict=strict),
+            repo_of(request), user, jobs_of(request), format, ExportOptions(strict=strict),
             bank=(bank or None) if source == "bank" else None,
             paper=(paper or None) if source == "paper" else None)
     except QuizgenError as exc:
@@ -74,14 +70,14 @@ def create(request: Request, user: PageUser,
 
 @router.get("/exports/{export_id}", response_class=HTMLResponse)
 def export_page(request: Request, export_id: str, user: PageUser) -> Response:
-    doc = ex.export_doc(_repo(request), user, export_id)
+    doc = ex.export_doc(repo_of(request), user, export_id)
     fmt = next((r for r in ex.export_formats() if r.name == doc.body["format"]), None)
     return render(request, "export.html.j2", export=doc, fmt=fmt, capabilities=CAPABILITIES)
 
 
 @router.get("/exports/{export_id}/file")
 def export_file(request: Request, export_id: str, user: PageUser) -> Response:
-    f = ex.export_file(_repo(request), user, export_id)
+    f = ex.export_file(repo_of(request), user, export_id)
     return Response(f.content, media_type=f.media_type,
                     headers={"Content-Disposition": f'attachment; filename="{f.name}"'})
 

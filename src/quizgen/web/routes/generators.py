@@ -13,9 +13,8 @@ from quizgen.api.limits import time_boxed
 from quizgen.domain.items import Item
 from quizgen.errors import QuizgenError
 from quizgen.services import generators as gens
-from quizgen.settings import Settings
 from quizgen.web.htmx import targets
-from quizgen.web.pages import PageUser, render
+from quizgen.web.pages import PageUser, render, repo_of, settings_of
 from quizgen.web.variant_view import item_view
 
 router = APIRouter(include_in_schema=False)
@@ -23,18 +22,9 @@ VARIANTS_SHOWN = 5
 MAX_SOURCE = 200_000
 
 
-def _repo(request: Request) -> Any:
-    return request.app.state.repo
-
-
-def _cfg(request: Request) -> Settings:
-    cfg: Settings = request.app.state.settings
-    return cfg
-
-
 @router.get("/generators", response_class=HTMLResponse)
 def generator_list(request: Request, user: PageUser) -> Response:
-    infos = gens.listing(_repo(request), user)
+    infos = gens.listing(repo_of(request), user)
     return render(request, "generators.html.j2", generators=infos, errors=[], source="",
                   visibility="private")
 
@@ -59,13 +49,13 @@ async def upload(request: Request, user: PageUser,
         errors = [(0, f"a generator is at most {MAX_SOURCE} characters")]
     else:
         try:
-            info = await run_in_threadpool(gens.upload, _repo(request), user, _cfg(request),
+            info = await run_in_threadpool(gens.upload, repo_of(request), user, settings_of(request),
                                            source, filename, visibility)
         except QuizgenError as exc:
             errors = gens.error_lines(exc)
         else:
             return RedirectResponse(f"/generators/{info.id}", status_code=303)
-    infos = await run_in_threadpool(gens.listing, _repo(request), user)
+    infos = await run_in_threadpool(gens.listing, repo_of(request), user)
     return render(request, "generators.html.j2", status_code=422, generators=infos,
                   errors=errors, source=source, visibility=visibility)
 
@@ -101,7 +91,7 @@ def _params_from(request: Request, declared: list[dict[str, Any]]
 @router.get("/generators/{gen_id}", response_class=HTMLResponse)
 def generator_page(request: Request, gen_id: str, user: PageUser) -> Response:
     """Five variants of ``seed`` (query ``seed``, ``form``, ``p.NAME`` to fix a parameter)."""
-    repo, cfg = _repo(request), _cfg(request)
+    repo, cfg = repo_of(request), settings_of(request)
     gen, doc = gens.resolve(repo, user, gen_id)
     info = gens.info_of(repo, gen, doc)
     declared = list(info.described.get("params", []))

@@ -14,15 +14,11 @@ from quizgen.bank import service as svc
 from quizgen.errors import QuizgenError
 from quizgen.services import exports as ex
 from quizgen.services import imports as imp
-from quizgen.web.pages import PageUser, render
+from quizgen.web.pages import PageUser, render, repo_of
 from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
 PREVIEW_ITEMS = 100
-
-
-def _repo(request: Request) -> Any:
-    return request.app.state.repo
 
 
 def _writable(repo: Any, user: svc.Principal) -> list[Any]:
@@ -40,7 +36,7 @@ def _page(request: Request, user: svc.Principal, *, chosen: str = "gift", bank: 
           error: str = "", status_code: int = 200) -> Response:
     return render(request, "imports.html.j2", status_code=status_code,
                   formats=ex.import_formats(), chosen=chosen, bank=bank, error=error,
-                  banks=_writable(_repo(request), user))
+                  banks=_writable(repo_of(request), user))
 
 
 @router.get("/imports", response_class=HTMLResponse)
@@ -61,7 +57,7 @@ async def upload(request: Request, user: PageUser,
                                        error="choose the bank to import into",
                                        status_code=422)
     try:
-        doc, report = await run_in_threadpool(imp.draft, _repo(request), user, cfg, format,
+        doc, report = await run_in_threadpool(imp.draft, repo_of(request), user, cfg, format,
                                               bank, data, imp.upload_name(file.filename))
     except QuizgenError as exc:
         return await run_in_threadpool(_page, request, user, chosen=format, bank=bank,
@@ -75,17 +71,17 @@ async def upload(request: Request, user: PageUser,
 @router.post("/imports/drafts/{draft_id}/commit")
 def commit(request: Request, draft_id: str, user: PageUser) -> Response:
     cfg = request.app.state.settings
-    job = imp.commit_draft(_repo(request), user, cfg, jobs_of(request), draft_id)
+    job = imp.commit_draft(repo_of(request), user, cfg, jobs_of(request), draft_id)
     return follow(request, job, cfg.job_wait_seconds)
 
 
 @router.post("/imports/drafts/{draft_id}/discard")
 def discard(request: Request, draft_id: str, user: PageUser) -> Response:
-    imp.discard_draft(_repo(request), user, draft_id)
+    imp.discard_draft(repo_of(request), user, draft_id)
     return RedirectResponse("/imports", status_code=303)
 
 
 @router.get("/imports/{import_id}", response_class=HTMLResponse)
 def import_page(request: Request, import_id: str, user: PageUser) -> Response:
-    doc = imp.import_doc(_repo(request), user, import_id)
+    doc = imp.import_doc(repo_of(request), user, import_id)
     return render(request, "import_done.html.j2", done=doc)

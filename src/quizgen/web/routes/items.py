@@ -15,7 +15,7 @@ from fastapi import APIRouter, Form, Query, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 
 from quizgen.bank import service as svc
-from quizgen.bank.repository import BankRec, Repository
+from quizgen.bank.repository import BankRec
 from quizgen.domain.items import Item, parse_item
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 from quizgen.web.forms import (
@@ -30,7 +30,7 @@ from quizgen.web.forms import (
     place_problem_fields,
     read_form,
 )
-from quizgen.web.pages import PageUser, page_caller, render
+from quizgen.web.pages import PageUser, page_caller, render, repo_of
 from quizgen.web.views import (
     TYPE_NAMES,
     instructor_view,
@@ -42,11 +42,6 @@ router = APIRouter(include_in_schema=False)
 WHERE = "item"
 
 
-def _repo(request: Request) -> Repository:
-    repo: Repository = request.app.state.repo
-    return repo
-
-
 def item_url(ref: str, tail: str = "") -> str:
     return "/items/" + quote(ref, safe=":/") + tail
 
@@ -54,7 +49,7 @@ def item_url(ref: str, tail: str = "") -> str:
 @router.get("/items/{ref:path}/student", response_class=HTMLResponse)
 def student_page(request: Request, ref: str, user: PageUser) -> Response:
     """The item exactly as a student sees it, and nothing else."""
-    _, stored = svc.item_for_read(_repo(request), user, ref)
+    _, stored = svc.item_for_read(repo_of(request), user, ref)
     item = svc.item_of(stored)
     return render(request, "student_item.html.j2", ref=ref, student=student_view(item),
                   item_url=item_url(ref))
@@ -65,7 +60,7 @@ def versions_page(request: Request, ref: str, user: PageUser,
                   a: Annotated[int | None, Query(ge=1)] = None,
                   b: Annotated[int | None, Query(ge=1)] = None) -> Response:
     """Two versions side by side as a unified diff (default: the last two)."""
-    repo = _repo(request)
+    repo = repo_of(request)
     bank, stored = svc.item_for_read(repo, user, ref)
     versions = repo.versions(bank.id, stored.item_id)
     by_number = {v.version: v for v in versions}
@@ -88,7 +83,7 @@ def _posted(raw: Any) -> dict[str, Any]:
 
 def _editor(request: Request, form: ItemForm, *, ref: str | None, bank: BankRec,
             status_code: int = 200, version: int | None = None) -> Response:
-    bank_ref = svc.name_for(_repo(request), page_caller(request), bank)
+    bank_ref = svc.name_for(repo_of(request), page_caller(request), bank)
     action = item_url(ref, "/edit") if ref else f"/banks/{quote(bank_ref, safe='/')}/new"
     preview = item_url(ref, "/preview") if ref else f"/banks/{quote(bank_ref, safe='/')}/preview"
     return render(request, "editor.html.j2", status_code=status_code, form=form, ref=ref,
@@ -131,7 +126,7 @@ def _grow(form: ItemForm, action: str) -> bool:
 
 @router.get("/items/{ref:path}/edit", response_class=HTMLResponse)
 def edit_page(request: Request, ref: str, user: PageUser) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     bank, stored = svc.item_for_read(repo, user, ref)
     svc.bank_for_write(repo, user, bank.name)
     return _editor(request, form_of(svc.item_of(stored)), ref=ref, bank=bank,
@@ -145,7 +140,7 @@ async def save_edit(request: Request, ref: str, user: PageUser) -> Response:
 
 
 def _save_edit(request: Request, ref: str, user: Any, raw: dict[str, Any]) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     bank, stored = svc.item_for_read(repo, user, ref)
     form = read_form(raw, raw.get("type", ""))
     expected = raw.get("expected_version", "")
@@ -174,7 +169,7 @@ async def preview_edit(request: Request, ref: str, user: PageUser) -> Response:
 
 
 def _preview_edit(request: Request, ref: str, user: Any, raw: dict[str, Any]) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     form = read_form(raw, raw.get("type", ""))
     item = _checked(form, lambda changes: svc.edited_item(repo, user, ref, changes, WHERE)[2])
     return _preview(request, form, item)
@@ -191,7 +186,7 @@ def _preview(request: Request, form: ItemForm, item: Item | None) -> Response:
 def new_page(request: Request, bank: str, user: PageUser,
              type: Annotated[str, Query(max_length=30)] = "single_choice",  # noqa: A002
              ) -> Response:
-    rec = svc.bank_for_write(_repo(request), user, bank)
+    rec = svc.bank_for_write(repo_of(request), user, bank)
     if type not in ITEM_TYPES:
         raise ValidationError(f"unknown item type {type!r}")
     return _editor(request, form_of(None, type), ref=None, bank=rec)
@@ -211,7 +206,7 @@ async def create(request: Request, bank: str, user: PageUser) -> Response:
 
 
 def _create(request: Request, bank: str, user: Any, raw: dict[str, Any]) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     rec = svc.bank_for_write(repo, user, bank)
     form = read_form(raw, raw.get("type", ""))
     if raw.get("action") == "change-type":
@@ -246,7 +241,7 @@ async def preview_new(request: Request, bank: str, user: PageUser) -> Response:
 def _preview_new(request: Request, bank: str, user: Any, raw: dict[str, Any]) -> Response:
     from quizgen.bank.checks import require_typesettable
 
-    svc.bank_for_write(_repo(request), user, bank)
+    svc.bank_for_write(repo_of(request), user, bank)
     form = read_form(raw, raw.get("type", ""))
 
     def build(changes: dict[str, Any]) -> Item:
@@ -263,7 +258,7 @@ def _preview_new(request: Request, bank: str, user: Any, raw: dict[str, Any]) ->
 @router.post("/items/{ref:path}/delete")
 def delete(request: Request, ref: str, user: PageUser) -> Response:
     bank_name, _ = svc.split_ref(ref)
-    svc.delete_item(_repo(request), user, ref)
+    svc.delete_item(repo_of(request), user, ref)
     return RedirectResponse(f"/banks/{quote(bank_name, safe='/')}", status_code=303)
 
 
@@ -271,14 +266,14 @@ def delete(request: Request, ref: str, user: PageUser) -> Response:
 def copy(request: Request, ref: str, user: PageUser,
          target: Annotated[str, Form(max_length=301)],
          mode: Annotated[str, Form(pattern="^(copy|move)$")] = "copy") -> Response:
-    stored = svc.copy_item(_repo(request), user, ref, target, move=mode == "move")
+    stored = svc.copy_item(repo_of(request), user, ref, target, move=mode == "move")
     return RedirectResponse(item_url(f"{target}:{stored.item_id}"), status_code=303)
 
 
 # registered last: its path would also match the pages above
 @router.get("/items/{ref:path}", response_class=HTMLResponse)
 def item_page(request: Request, ref: str, user: PageUser) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     bank, stored = svc.item_for_read(repo, user, ref)
     item = svc.item_of(stored)
     versions = repo.versions(bank.id, stored.item_id)

@@ -16,32 +16,22 @@ from quizgen.errors import QuizgenError
 from quizgen.papers.spec import PaperSpec, Section, example_spec
 from quizgen.services import generators as gens
 from quizgen.services import papers as pp
-from quizgen.settings import Settings
 from quizgen.web import paper_form as pf
 from quizgen.web.htmx import targets
-from quizgen.web.pages import PageUser, render
+from quizgen.web.pages import PageUser, render, repo_of, settings_of
 from quizgen.web.routes.jobs import follow, jobs_of
 
 router = APIRouter(include_in_schema=False)
 
 
-def _repo(request: Request) -> Any:
-    return request.app.state.repo
-
-
-def _cfg(request: Request) -> Settings:
-    cfg: Settings = request.app.state.settings
-    return cfg
-
-
 @router.get("/papers", response_class=HTMLResponse)
 def paper_list(request: Request, user: PageUser) -> Response:
-    docs = pp.saved(_repo(request), user)
+    docs = pp.saved(repo_of(request), user)
     return render(request, "papers.html.j2", papers=[pp.public_summary(d) for d in docs])
 
 
 def _choices(request: Request, user: svc.Principal) -> dict[str, Any]:
-    repo = _repo(request)
+    repo = repo_of(request)
     banks = repo.list_banks(user.reader)
     generators = [g for g in gens.listing(repo, user) if g.source == "builtin"]
     return {"banks": banks, "generators": generators, "item_types": pf.ITEM_TYPES,
@@ -51,7 +41,7 @@ def _choices(request: Request, user: svc.Principal) -> dict[str, Any]:
 def _counts(request: Request, user: svc.Principal, fields: pf.PaperFields) -> list[str]:
     """What each section could choose from now, as text (a bank it cannot read: a note)."""
     out: list[str] = []
-    repo = _repo(request)
+    repo = repo_of(request)
     for sf in fields.sections:
         if sf.source == "generator":
             out.append("variants drawn as needed" if sf.generator else "choose a generator")
@@ -99,7 +89,7 @@ def new_paper(request: Request, user: PageUser, copy: str = "", edit: str = "") 
     spec: PaperSpec = example_spec()
     source = copy or edit
     if source:
-        saved = pp.spec_of(pp.paper(_repo(request), user, source))
+        saved = pp.spec_of(pp.paper(repo_of(request), user, source))
         if saved is None:
             raise QuizgenError("this paper was built before specs were kept with papers")
         spec = saved
@@ -128,7 +118,7 @@ async def submit(request: Request, user: PageUser) -> Response:
     if spec is None:
         return await run_in_threadpool(_form_page, request, user, fields, errors=errors,
                                        status_code=422)
-    repo, cfg = _repo(request), _cfg(request)
+    repo, cfg = repo_of(request), settings_of(request)
     try:
         if action == "build":
             job = await run_in_threadpool(pp.submit_build, repo, user, cfg, jobs_of(request),
@@ -145,7 +135,7 @@ async def submit(request: Request, user: PageUser) -> Response:
 
 def _detail(request: Request, user: svc.Principal, paper_id: str, *,
             new_link: str = "", status_code: int = 200) -> Response:
-    repo = _repo(request)
+    repo = repo_of(request)
     doc = pp.paper(repo, user, paper_id)
     owner = user.admin or doc.owner_id == user.user_id
     links = pp.links(repo, user, paper_id) if owner else []
@@ -162,7 +152,7 @@ def paper_page(request: Request, paper_id: str, user: PageUser) -> Response:
 
 @router.get("/papers/{paper_id}/files/{name}")
 def paper_file(request: Request, paper_id: str, name: str, user: PageUser) -> Response:
-    f = pp.file_of(_repo(request), user, paper_id, name)
+    f = pp.file_of(repo_of(request), user, paper_id, name)
     disposition = "inline" if name.endswith((".pdf", ".html")) else "attachment"
     headers = {"Content-Disposition": f'{disposition}; filename="{f.name}"'}
     if name.endswith(".html"):  # the paper's own styles are inline: keep them, run no script
@@ -174,23 +164,23 @@ def paper_file(request: Request, paper_id: str, name: str, user: PageUser) -> Re
 @router.post("/papers/{paper_id}/rebuild")
 def rebuild(request: Request, paper_id: str, user: PageUser) -> Response:
     """Build the saved spec again (a new paper: the old one's files are kept as they were)."""
-    spec = pp.spec_of(pp.paper(_repo(request), user, paper_id))
+    spec = pp.spec_of(pp.paper(repo_of(request), user, paper_id))
     if spec is None:
         raise QuizgenError("this paper was built before specs were kept with papers")
-    cfg = _cfg(request)
-    job = pp.submit_build(_repo(request), user, cfg, jobs_of(request), spec)
+    cfg = settings_of(request)
+    job = pp.submit_build(repo_of(request), user, cfg, jobs_of(request), spec)
     return follow(request, job, cfg.job_wait_seconds)
 
 
 @router.post("/papers/{paper_id}/links", response_class=HTMLResponse)
 def make_link(request: Request, paper_id: str, user: PageUser,
               hours: Annotated[float, Form(gt=0, le=24 * 90)] = 168.0) -> Response:
-    token, _ = pp.share(_repo(request), user, _cfg(request), paper_id, hours)
+    token, _ = pp.share(repo_of(request), user, settings_of(request), paper_id, hours)
     return _detail(request, user, paper_id, new_link=f"{pp.LINK_PATH}{token}",
                    status_code=201)
 
 
 @router.post("/papers/{paper_id}/links/{link_id}/revoke")
 def revoke_link(request: Request, paper_id: str, link_id: str, user: PageUser) -> Response:
-    pp.revoke(_repo(request), user, paper_id, link_id)
+    pp.revoke(repo_of(request), user, paper_id, link_id)
     return RedirectResponse(f"/papers/{paper_id}#links", status_code=303)
