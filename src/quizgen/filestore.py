@@ -62,6 +62,42 @@ class FileStore:
                                f"{exc.strerror or exc}") from None
         return digest
 
+    def put_file(self, source: Path) -> str:
+        """Store the file at ``source`` (moved into the store when it lies on the same file
+        system, else copied; ``source`` is gone afterwards); its digest. For large outputs
+        written by a child process: their bytes are read once, to hash them."""
+        source = Path(source)
+        h = hashlib.sha256()
+        with open(source, "rb") as f:
+            while chunk := f.read(1 << 20):
+                h.update(chunk)
+        digest = h.hexdigest()
+        path = self._path(digest)
+        try:
+            if path.is_file() and self._intact(path, digest):
+                source.unlink()
+                return digest
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
+            os.close(fd)
+            try:
+                try:
+                    os.replace(source, tmp)
+                except OSError:  # another file system: copy, then drop the source
+                    import shutil
+
+                    shutil.copyfile(source, tmp)
+                    source.unlink()
+                os.chmod(tmp, 0o644)
+                os.replace(tmp, path)
+            except BaseException:
+                Path(tmp).unlink(missing_ok=True)
+                raise
+        except OSError as exc:
+            raise StorageError(f"the file store at {self.root} cannot be written: "
+                               f"{exc.strerror or exc}") from None
+        return digest
+
     @staticmethod
     def _intact(path: Path, digest: str) -> bool:
         h = hashlib.sha256()

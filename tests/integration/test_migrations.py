@@ -350,3 +350,39 @@ def test_bank_names_per_owner_migration_keeps_banks(empty_url: str) -> None:
     assert [r[4:] for r in _bank_rows(empty_url)] == [(5, 1), (0, 0), (0, 0)]
     upgrade(empty_url)
     assert _diff(empty_url) == []
+
+
+def test_a_downgrade_keeps_files_whose_bytes_only_the_file_store_holds(empty_url: str) -> None:
+    """Below 0011 a document file must hold its bytes: a downgrade that would drop the
+    digest of a file stored by reference refuses, and goes through once none is left."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.repository import FileRec
+    from quizgen.bank.sql import SqlRepository
+
+    upgrade(empty_url)
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        owner = svc.system_user(repo)
+        kept = repo.add_doc("paper", owner.id, "", {"title": "t"},
+                            files=[FileRec("a.pdf", "application/pdf", b"%PDF-1.4")])
+        named = repo.add_doc("paper", owner.id, "", {"title": "t"},
+                             files=[FileRec("b.pdf", "application/pdf", digest="0" * 64)])
+    finally:
+        repo.engine.dispose()
+    with pytest.raises(RuntimeError, match="1 document files name their bytes"):
+        downgrade(empty_url, "0010")
+    assert current(empty_url) == "0011"
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        repo.delete_doc("paper", named.id)
+    finally:
+        repo.engine.dispose()
+    downgrade(empty_url, "0010")
+    assert current(empty_url) == "0010"
+    upgrade(empty_url)
+    repo = SqlRepository.from_url(empty_url)
+    try:
+        f = repo.doc_file(kept.id, "a.pdf")
+        assert f is not None and f.content == b"%PDF-1.4" and f.digest is None
+    finally:
+        repo.engine.dispose()

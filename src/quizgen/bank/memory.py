@@ -11,7 +11,7 @@ import uuid
 from collections.abc import Sequence
 from dataclasses import replace
 from datetime import datetime
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from quizgen import forksafe
 from quizgen.bank.fulltext import parse_query, tier_of
@@ -37,9 +37,13 @@ from quizgen.bank.repository import (
     decode_ranked_cursor,
     encode_cursor,
     filter_admits,
+    stored_file,
     utcnow,
 )
 from quizgen.errors import ConflictError, NotFoundError
+
+if TYPE_CHECKING:
+    from quizgen.filestore import FileStore
 
 
 def _words(new: NewItem) -> tuple[frozenset[str], frozenset[str]]:
@@ -65,6 +69,7 @@ class MemoryRepository:
 
     def __init__(self) -> None:
         self._lock = forksafe.rlock()
+        self.files: FileStore | None = None
         self._users: dict[int, UserRec] = {}
         self._keys: dict[int, tuple[KeyRec, str]] = {}
         self._banks: dict[int, BankRec] = {}
@@ -469,7 +474,11 @@ class MemoryRepository:
         return list(self._pins.get(doc_id, []))
 
     def doc_file(self, doc_id: str, name: str) -> FileRec | None:
-        return self._files.get((doc_id, name))
+        rec = self._files.get((doc_id, name))
+        return stored_file(self.files, rec) if rec is not None else None
+
+    def use_file_store(self, files: FileStore) -> None:
+        self.files = files
 
     def doc_file_names(self, doc_id: str) -> list[str]:
         return sorted(n for d, n in self._files if d == doc_id)

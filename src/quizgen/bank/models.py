@@ -220,7 +220,9 @@ class DocumentFile(Base):
     )
     name: Mapped[str] = mapped_column(String(200), primary_key=True)
     media_type: Mapped[str] = mapped_column(String(100))
-    content: Mapped[bytes] = mapped_column(LargeBinary)
+    content: Mapped[bytes] = mapped_column(LargeBinary)  # empty when ``digest`` names the bytes
+    # the bytes' SHA-256 in the file store (built papers and exports: stored once, there)
+    digest: Mapped[str | None] = mapped_column(String(64), nullable=True, default=None)
 
 
 class StudentLink(Base):

@@ -15,9 +15,12 @@ import base64
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
-from typing import Any, Literal, NamedTuple, Protocol
+from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol
 
 from quizgen.errors import ValidationError
+
+if TYPE_CHECKING:
+    from quizgen.filestore import FileStore
 
 Role = Literal["admin", "instructor"]
 Visibility = Literal["private", "shared", "public"]
@@ -116,9 +119,26 @@ class DocRec:
 
 @dataclass(frozen=True)
 class FileRec:
+    """A document's file: its bytes, or (``digest``) the name of bytes already in the file
+    store (built papers and exports), which the repository reads back on ``doc_file``."""
+
     name: str
     media_type: str
-    content: bytes
+    content: bytes = b""
+    digest: str | None = None
+
+
+def stored_file(files: FileStore | None, rec: FileRec) -> FileRec:
+    """``rec`` with its bytes: read from ``files`` (or the settings' store) when it names
+    them by digest."""
+    if rec.digest is None:
+        return rec
+    if files is None:
+        from quizgen.filestore import file_store
+        from quizgen.settings import get_settings
+
+        files = file_store(get_settings())
+    return FileRec(rec.name, rec.media_type, files.get(rec.digest), rec.digest)
 
 
 @dataclass(frozen=True)
@@ -371,7 +391,12 @@ class Repository(Protocol):
     def set_doc_share(self, doc_id: str, user_id: int, role: str) -> None: ...
     def doc_share_role(self, doc_id: str, user_id: int) -> str | None: ...
     def doc_pins(self, doc_id: str) -> list[int]: ...
-    def doc_file(self, doc_id: str, name: str) -> FileRec | None: ...
+    def doc_file(self, doc_id: str, name: str) -> FileRec | None:
+        """The file with its bytes (read from the file store when the row names them)."""
+        ...
+    def use_file_store(self, files: FileStore) -> None:
+        """Where files stored by digest are read from (default: the settings' store)."""
+        ...
     def doc_file_names(self, doc_id: str) -> list[str]: ...
     def add_link(self, token_hash: str, doc_id: str, expires: datetime) -> LinkRec: ...
     def get_link(self, token_hash: str) -> LinkRec | None: ...

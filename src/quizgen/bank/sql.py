@@ -18,7 +18,7 @@ from datetime import datetime
 from itertools import chain, repeat
 from operator import attrgetter
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sqlalchemy import (
     Engine,
@@ -85,6 +85,7 @@ from quizgen.bank.repository import (
     decode_ranked_cursor,
     encode_cursor,
     like_escape,
+    stored_file,
     utcnow,
 )
 from quizgen.bank.searchindex import (
@@ -101,6 +102,9 @@ from quizgen.bank.searchindex import (
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 from quizgen.gc_pause import gc_paused
+
+if TYPE_CHECKING:
+    from quizgen.filestore import FileStore
 
 SQLITE_BUSY_MS = 60_000
 SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits) of 4 KiB
@@ -340,6 +344,7 @@ class SqlRepository:
         self._indexer = (SearchIndexer(self._write_engine, self._checkpointer.request)
                          if self._checkpointer is not None else None)
         self._sql_cache: dict[tuple[Any, ...], _CompiledSearch] = {}
+        self.files: FileStore | None = None  # see use_file_store
         self._local = threading.local()
         # A PostgreSQL query is a round trip to another process: never on the event loop.
         self.local_reads = engine.dialect.name == "sqlite"
@@ -1170,7 +1175,8 @@ class SqlRepository:
             if files:
                 s.execute(insert(DocumentFile), [
                     {"doc_id": doc_id, "name": f.name, "media_type": f.media_type,
-                     "content": f.content} for f in files
+                     "content": b"" if f.digest else f.content, "digest": f.digest}
+                    for f in files
                 ])
             return _doc(row)
 
@@ -1237,7 +1243,13 @@ class SqlRepository:
     def doc_file(self, doc_id: str, name: str) -> FileRec | None:
         with self._read() as s:
             row = s.get(DocumentFile, (doc_id, name))
-            return FileRec(row.name, row.media_type, row.content) if row else None
+            if row is None:
+                return None
+            rec = FileRec(row.name, row.media_type, row.content, row.digest)
+        return stored_file(self.files, rec)
+
+    def use_file_store(self, files: FileStore) -> None:
+        self.files = files
 
     def doc_file_names(self, doc_id: str) -> list[str]:
         with self._read() as s:

@@ -48,8 +48,12 @@ def _private_store(path: str) -> JobStore:
 
 
 def context_for(settings: Settings, repo: Repository) -> JobContext:
+    """The jobs' context; the repository reads the files that jobs store by digest (built
+    papers, exports) from the same file store."""
+    files = file_store(settings)
+    repo.use_file_store(files)
     return JobContext(settings=settings, repo=repo, jobs=job_store_for(repo, settings),
-                      files=file_store(settings))
+                      files=files)
 
 
 _WORKER: dict[tuple[str, str], JobContext] = {}

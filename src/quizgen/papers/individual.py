@@ -51,6 +51,7 @@ class IndividualBuildResult:
     copies: int = 0
     pages: int = 0
     sheet_pages: int = 0
+    used: list[tuple[str, str]] = field(default_factory=list)  # (bank, item id), first use order
 
 
 @dataclass
@@ -190,18 +191,25 @@ def select_copies(spec: PaperSpec, names: Iterable[str]) -> list[str]:
     return [p.copy_id for p in plans if p.copy_id in wanted]
 
 
-def _find(parts_dirs: Sequence[Path], name: str) -> Path:
-    for d in parts_dirs:
+Parts = Path | Sequence[Path] | Mapping[str, Path]
+
+
+def _find(parts: Sequence[Path] | Mapping[str, Path], name: str) -> Path:
+    if isinstance(parts, Mapping):
+        if name in parts:
+            return parts[name]
+        raise RenderError(f"no part {name} among the {len(parts)} given: build that copy first")
+    for d in parts:
         path = d / name
         if path.is_file():
             return path
-    raise RenderError(f"no part {name} in {', '.join(str(d) for d in parts_dirs)}: "
+    raise RenderError(f"no part {name} in {', '.join(str(d) for d in parts)}: "
                       "build that copy first")
 
 
 def join_copies(
     spec: PaperSpec,
-    parts_dirs: Path | Sequence[Path],
+    parts_dirs: Parts,
     out_dir: Path,
     *,
     only: Iterable[str] | None = None,
@@ -209,11 +217,18 @@ def join_copies(
 ) -> IndividualBuildResult:
     """Join the parts of every copy into ``print.pdf`` (and ``sheets.pdf``), ``students.csv``
     and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked.
-    ``only`` (copy ids) joins just those copies, still in roster order: a reprint."""
+    ``parts_dirs``: the folders holding the parts, or each part's path by its name
+    (:func:`part_names`). ``only`` (copy ids) joins just those copies, still in roster
+    order: a reprint."""
     from quizgen.render.pdf_join import PdfJoiner
 
-    dirs = [Path(parts_dirs)] if isinstance(parts_dirs, str | Path) else [Path(d) for d in
-                                                                        parts_dirs]
+    dirs: Sequence[Path] | Mapping[str, Path]
+    if isinstance(parts_dirs, Mapping):
+        dirs = parts_dirs
+    elif isinstance(parts_dirs, str | Path):
+        dirs = [Path(parts_dirs)]
+    else:
+        dirs = [Path(d) for d in parts_dirs]
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     plans = plan_copies(spec)
@@ -226,6 +241,7 @@ def join_copies(
     for p in plans:
         extras += [k for k, _ in p.extra if k not in extras]
     rows: list[list[str]] = []
+    used: dict[tuple[str, str], None] = {}
     manifest_tmp = out_dir / "manifest.json.tmp"
     with open(out_dir / "print.pdf.tmp", "wb") as print_f, \
             open(out_dir / "sheets.pdf.tmp", "wb") if separate else _nothing() as sheets_f, \
@@ -239,6 +255,9 @@ def join_copies(
         for n, plan in enumerate(plans):
             paper_name, sheet_name, record_name = part_names(plan.copy_id)
             record = ExamCopy.model_validate_json(_find(dirs, record_name).read_bytes())
+            for q in record.questions:
+                if q.bank:
+                    used[(q.bank, q.item_id)] = None
             first = printer.pages + 1
             _add_padded(printer, _find(dirs, paper_name).read_bytes(), spec.duplex)
             target = sheets if sheets is not None else printer
@@ -258,6 +277,7 @@ def join_copies(
                 progress(plan.copy_id)
         man_f.write("\n  ]\n}\n")
         result.pages = printer.close()
+        result.used = list(used)
         if sheets is not None:
             result.sheet_pages = sheets.close()
     header = ["student_id", "name", "copy_id", "first_page", "pages"]

@@ -42,9 +42,14 @@ class Sitting:
                 "scans": self.scans}
 
 
-def exam_manifest(paper: DocRec) -> ExamManifest:
-    """The exam manifest of an individual paper (a roster or copies); else 422."""
+def exam_manifest(repo: Repository, paper: DocRec) -> ExamManifest:
+    """The exam manifest of an individual paper (a roster or copies): its ``manifest.json``
+    (or, for a paper built before manifests stayed in their file, its record); else 422."""
     data = paper.body.get("manifest")
+    if data is None and paper.body.get("copies"):
+        f = repo.doc_file(paper.id, "manifest.json")
+        if f is not None:
+            return ExamManifest.model_validate_json(f.content)
     if not isinstance(data, dict) or data.get("format") != "quizgen-exam/1":
         raise ValidationError(f"paper {paper.id} has no individual copies: build it with a "
                               "roster or copies to scan and mark it")

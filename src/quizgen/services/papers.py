@@ -109,6 +109,19 @@ def spec_of(doc: DocRec) -> PaperSpec | None:
     return PaperSpec.model_validate(data) if isinstance(data, dict) else None
 
 
+def manifest_of(repo: Repository, doc: DocRec) -> dict[str, Any]:
+    """A paper's manifest: in its record (lettered sets, and individual papers built before
+    their manifests stayed in the file), else its ``manifest.json``."""
+    data = doc.body.get("manifest")
+    if isinstance(data, dict):
+        return data
+    f = repo.doc_file(doc.id, "manifest.json")
+    if f is None:
+        raise NotFoundError(f"paper {doc.id} has no manifest")
+    loaded: dict[str, Any] = json.loads(f.content)
+    return loaded
+
+
 def file_of(repo: Repository, caller: svc.Principal, paper_id: str, name: str) -> FileRec:
     """One rendered file, e.g. ``paper-A.pdf``, ``key-A.pdf``, ``keys.csv``, ``manifest.json``."""
     doc = paper(repo, caller, paper_id)

@@ -7,7 +7,6 @@ a paper re-downloaded months later is byte-identical even after its items were e
 
 from __future__ import annotations
 
-import json
 import secrets
 from datetime import timedelta
 from typing import Annotated, Any
@@ -19,7 +18,6 @@ from quizgen.api.jobs_http import Jobs, PreferHeader, answer
 from quizgen.api.schemas import JobPublic, PaperPublic, StudentLinkCreate, StudentLinkPublic
 from quizgen.bank import service as svc
 from quizgen.bank.repository import DocRec, Repository, utcnow
-from quizgen.errors import NotFoundError
 from quizgen.papers.spec import PaperSpec, example_spec
 from quizgen.services import papers as pp
 
@@ -32,7 +30,7 @@ def _public(repo: Repository, doc: DocRec) -> PaperPublic:
     names = repo.doc_file_names(doc.id)
     return PaperPublic(id=doc.id, title=str(b["title"]), sets=list(b["sets"]),
                        questions=int(b["questions"]), copies=int(b.get("copies", 0)),
-                       files=names, manifest=dict(b["manifest"]), created=doc.created)
+                       files=names, manifest=pp.manifest_of(repo, doc), created=doc.created)
 
 
 @router.get("/example", response_model=PaperSpec)
@@ -67,13 +65,7 @@ def get_paper(paper_id: str, repo: Repo, user: User) -> PaperPublic:
             responses={200: {"content": {"application/pdf": {}, "text/html": {}}}})
 def paper_file(paper_id: str, name: str, repo: Repo, user: User) -> Response:
     """One rendered file, e.g. ``paper-A.pdf``, ``key-A.pdf``, ``keys.csv``, ``manifest.json``."""
-    doc = svc.doc_for_read(repo, user, KIND, paper_id)
-    f = repo.doc_file(doc.id, name)
-    if f is None:
-        if name == "manifest.json":
-            return Response(json.dumps(doc.body["manifest"], indent=2),
-                            media_type="application/json")
-        raise NotFoundError(f"paper {paper_id} has no file {name!r}")
+    f = pp.file_of(repo, user, paper_id, name)
     return Response(f.content, media_type=f.media_type,
                     headers={"Content-Disposition": f'inline; filename="{f.name}"'})
 

@@ -60,7 +60,7 @@ def student_results(
     paper = repo.get_doc("paper", str(doc.body["paper"]))
     if paper is None:
         raise NotFoundError("no such results link (or it has expired)")
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     report = st.marking(manifest, st.load(repo, paper, manifest))
     copy_id = str(doc.body["copy_id"])
     headers = {"Cache-Control": "private, no-store", "X-Robots-Tag": "noindex"}

@@ -90,7 +90,7 @@ def _scans_answer(repo: Repo, user: User, paper_id: str, result: dict[str, Any]
     """What the route answers once the scan job is done: the uploads' reports, the copies
     with responses and every review row still open."""
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
     return {"paper_id": paper.id, "uploads": list(result.get("uploads", [])),
             "copies": len(sitting.responses.copies),
@@ -111,7 +111,7 @@ def upload_scans(
     from quizgen.jobs.kinds import scan as scan_job
 
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     total = 0
     scans: list[tuple[str, str]] = []
     answers: list[tuple[str, str]] = []
@@ -148,7 +148,7 @@ def open_review(paper_id: str, repo: Repo, user: User) -> dict[str, Any]:
     """Answers still to settle before the marks are final; a row's ``crop`` is served at
     ``/v1/papers/{id}/review/{crop}``."""
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
     return {"review": st.review_rows(st.marking(manifest, sitting), sitting)}
 
@@ -193,7 +193,7 @@ def settle_review(paper_id: str, body: ReviewIn, repo: Repo, user: User, cfg: Co
     """Settle review rows with the instructor's reading; returns what is still open. An
     unreadable page placed on a copy (``"answer": "page N"``) is read again from its upload."""
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
 
     def reread(row: dict[str, Any], copy_id: str, page: int) -> dict[str, list[MarkState]] | None:
@@ -218,7 +218,7 @@ def settle_review(paper_id: str, body: ReviewIn, repo: Repo, user: User, cfg: Co
 def put_key_fixes(paper_id: str, body: KeyFixesIn, repo: Repo, user: User) -> dict[str, Any]:
     """Replace the paper's key corrections; every copy is re-marked with them."""
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
     sitting.fixes = list(body.fixes)
     report = st.marking(manifest, sitting)  # refuses a fix naming no option before saving
@@ -238,7 +238,7 @@ def results(
     from quizgen.results import tables
 
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     report = st.marking(manifest, st.load(repo, paper, manifest))
     if format == "json":
         return Response(json.dumps(report.to_dict(), ensure_ascii=False),
@@ -255,7 +255,7 @@ def _analysis(repo: Repo, paper: DocRec) -> tuple[Any, Any]:
     from quizgen.exam.analysis import analyse
     from quizgen.exam.analysis_input import from_marking
 
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
     report = st.marking(manifest, sitting)
     if not any(r.status != "absent" for r in report.results):
@@ -295,7 +295,7 @@ def create_result_links(paper_id: str, repo: Repo, user: User, cfg: Config,
     PDF when ``feedback`` is set. Hand each student their own link."""
     body = body or ResultLinksIn()
     paper = _paper(repo, user, paper_id)
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(repo, paper)
     sitting = st.load(repo, paper, manifest)
     answered = {c.copy_id for c in sitting.responses.copies}
     wanted = body.copies if body.copies is not None else [c.copy_id for c in manifest.copies

@@ -55,7 +55,7 @@ def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
         {"format": doc["format"], "items": len(doc["items"]), "filename": name,
          "warnings": list(out["warnings"]), "job": job.id},
         pins=list(doc.get("pins", [])),
-        files=[FileRec(name, str(out["media_type"]), ctx.files.get(out["file"]))])
+        files=[FileRec(name, str(out["media_type"]), digest=str(out["file"]))])
     return {"export": rec.id, "files": {name: out["file"]}}
 
 

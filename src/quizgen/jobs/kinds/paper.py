@@ -113,11 +113,18 @@ def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
     return {p.name: p.read_bytes() for p in sorted(out_dir.iterdir()) if p.is_file()}
 
 
-def join_parts(spec: PaperSpec, parts: Path, out_dir: Path) -> list[str]:
-    """In the limited child: every copy's parts joined into the class's files."""
+def join_parts(spec: PaperSpec, parts: Mapping[str, Path], out_dir: Path,
+               store: Path) -> Doc:
+    """In the limited child: every copy's parts joined into the class's files, which go
+    straight into the file store at ``store``: their digests, the copies joined and the
+    (bank, item id) pairs their questions came from."""
+    from quizgen.filestore import FileStore
     from quizgen.papers.individual import join_copies
 
-    return [p.name for p in join_copies(spec, parts, out_dir).files]
+    joined = join_copies(spec, parts, out_dir)
+    files = FileStore(store)
+    return {"files": {p.name: files.put_file(p) for p in joined.files},
+            "copies": joined.copies, "used": [list(u) for u in joined.used]}
 
 
 def build_part(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]], part: int,
@@ -231,61 +238,55 @@ def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
             "used": [list(u) for u in used]}
 
 
-def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc, outputs: list[Doc],
-                     ) -> tuple[dict[str, str], list[tuple[str, str]], dict[str, bytes], Doc]:
-    """The class's files from every chunk's parts (linked from the file store, not copied):
-    their digests, the (bank, item id) pairs used, their bytes and the manifest."""
+def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc, outputs: list[Doc]) -> Doc:
+    """The class's files joined from every chunk's parts, read where the file store keeps
+    them and written back there by the joining child (the parts and the class's files never
+    pass through this process): their digests, the copies and the items used."""
     from quizgen.api.limits import run_stoppable, work_dir
 
+    parts = {name: ctx.files.path(digest)
+             for output in outputs for name, digest in output["parts"].items()}
     with tempfile.TemporaryDirectory(prefix="join-", dir=work_dir(ctx.settings)) as tmp:
-        parts, out = Path(tmp) / "parts", Path(tmp) / "out"
-        parts.mkdir()
-        for output in outputs:
-            for name, digest in output["parts"].items():
-                (parts / name).symlink_to(ctx.files.path(digest))
-        names = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, parts, out,
-                              memory_mb=ctx.settings.worker_memory_mb)
-        contents = {name: (out / name).read_bytes() for name in names}
-    files = {name: ctx.files.put(data) for name, data in contents.items()}
-    manifest = json.loads(contents["manifest.json"])
-    used: dict[tuple[str, str], None] = {}
-    for copy in manifest["copies"]:
-        for q in copy["questions"]:
-            if q.get("bank"):
-                used[(q["bank"], q["item_id"])] = None
-    return files, list(used), contents, manifest
+        joined: Doc = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, parts,
+                                    Path(tmp), ctx.files.root,
+                                    memory_mb=ctx.settings.worker_memory_mb)
+    return joined
 
 
 def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
+    """The job's result: the files' digests and (``record``) the paper record, whose files
+    name those digests. An individual paper's manifest (megabytes for a class) stays in its
+    ``manifest.json``; a paper in lettered sets keeps its small manifest in the record too."""
     from quizgen.bank.repository import FileRec
 
     spec = PaperSpec.model_validate(doc["spec"])
-    files: dict[str, str] = {}
     used: list[tuple[str, str]] = []
-    contents: dict[str, bytes] = {}
     manifest: Doc | None = None
+    copies = 0
     if spec.individual:
-        files, used, contents, manifest = _join_individual(ctx, spec, doc, outputs)
+        joined = _join_individual(ctx, spec, doc, outputs)
+        files: dict[str, str] = dict(joined["files"])
+        used = [(b, i) for b, i in joined["used"]]
+        copies = int(joined["copies"])
     else:
+        files = {}
         for out in outputs:
             files.update(out["files"])
             used += [(b, i) for b, i in out.get("used", [])]
     result: Doc = {"files": files}
     if not doc.get("record", True):
         return result
-    if manifest is None:
+    body: Doc = {"title": spec.title, "sets": [] if spec.individual else spec.set_letters,
+                 "questions": spec.question_count, "copies": copies}
+    if not spec.individual:
         manifest = json.loads(ctx.files.get(files["manifest.json"]))
+        body["manifest"] = manifest
+    body.update({"job": job.id, "spec": doc["spec"]})
     versions = {(b, i): vid for b, i, vid in doc.get("versions", [])}
     pins = [versions[key] for key in used if key in versions]
-    recs = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream",
-                    contents[n] if n in contents else ctx.files.get(d))
+    recs = [FileRec(n, mimetypes.guess_type(n)[0] or "application/octet-stream", digest=d)
             for n, d in files.items()]
-    paper = ctx.repo.add_doc(KIND, job.owner_id, "", {
-        "title": spec.title, "sets": [] if spec.individual else spec.set_letters,
-        "questions": spec.question_count,
-        "copies": len(manifest.get("copies", [])) if spec.individual else 0,
-        "manifest": manifest, "job": job.id, "spec": doc["spec"],
-    }, pins=pins, files=recs)
+    paper = ctx.repo.add_doc(KIND, job.owner_id, "", body, pins=pins, files=recs)
     result["paper"] = paper.id
     return result
 

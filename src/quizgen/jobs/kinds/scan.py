@@ -101,7 +101,7 @@ def join(ctx: JobContext, job: JobRec, doc: Doc, outputs: list[Doc]) -> Doc:
     if user is None:
         raise NotFoundError("the job's owner no longer exists")
     paper = svc.doc_for_owner(ctx.repo, svc.Principal.of(user), "paper", str(doc["paper"]))
-    manifest = st.exam_manifest(paper)
+    manifest = st.exam_manifest(ctx.repo, paper)
     sitting = st.load(ctx.repo, paper, manifest)
     uploads: list[dict[str, Any]] = []
     for name, digest in doc["responses"]:
