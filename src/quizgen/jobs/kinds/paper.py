@@ -104,13 +104,16 @@ def plan(doc: Doc) -> list[str]:
 
 def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
                      ids: list[str], out_dir: Path, roots: Mapping[str, Path],
-                     statistics: Mapping[str, Any] | None) -> dict[str, bytes]:
-    """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``."""
+                     statistics: Mapping[str, Any] | None, store: Path) -> dict[str, str]:
+    """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``,
+    moved into the file store at ``store``; their digests by name."""
+    from quizgen.filestore import FileStore
     from quizgen.papers.individual import build_copies
 
     build_copies(spec, ids, out_dir, candidates=candidates, asset_roots=roots or None,
                  statistics=statistics)
-    return {p.name: p.read_bytes() for p in sorted(out_dir.iterdir()) if p.is_file()}
+    files = FileStore(store)
+    return {p.name: files.put_file(p) for p in sorted(out_dir.iterdir()) if p.is_file()}
 
 
 def join_parts(spec: PaperSpec, parts: Mapping[str, Path], out_dir: Path,
@@ -228,8 +231,9 @@ def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
         if spec.individual:
             parts = run_stoppable(_chunk_seconds(ctx, doc), build_copy_parts, spec, candidates,
                                   _copy_chunks(spec, doc)[seq], Path(tmp), roots,
-                                  _statistics(doc), memory_mb=settings.worker_memory_mb)
-            return {"parts": {name: ctx.files.put(data) for name, data in parts.items()}}
+                                  _statistics(doc), ctx.files.root,
+                                  memory_mb=settings.worker_memory_mb)
+            return {"parts": parts}
         files, used = run_stoppable(_chunk_seconds(ctx, doc), build_part, spec,
                                     candidates, seq, Path(tmp), bool(doc["answer_sheet"]),
                                     bool(doc["html"]), roots, _statistics(doc),
