@@ -66,3 +66,52 @@ def test_foreign_pdfs_are_refused_not_copied_wrongly() -> None:
     broken = a[:at] + b"startxref\n12\n%%EOF\n"  # the table is not where it says
     with pytest.raises(RenderError):
         _join(broken)
+
+
+def _objects(data: bytes) -> list[int]:
+    """Where every object's value starts (just past ``N G obj``)."""
+    import re
+
+    return [m.end() for m in re.finditer(rb"\d+ \d+ obj", data)]
+
+
+@pytest.mark.parametrize("value", [
+    b" << /Type /Page /Parent 2 0 R /Contents [ 12 0 R 13 0 R ] >>\nendobj",
+    b" [ 1 2 3 4 R 5 6 R ] endobj", b" <</F1 12 0 R /12 0 R>>endobj",
+    b" << /A 1.5 0 R /B -3 0 R /C 12 0 Rx /D 7 0 R/E >> endobj",
+    b" << /Length 5 /Filter /FlateDecode >>\nstream\nxxxxx", b" <<>>stream\n",
+    b" << /Kids [3 0 R] /X <ab12> /Y <<>> >> endobj", b"\n12 0 R\nendobj",
+    b" << /endobj 4 0 R /Fooendobj 5 0 R /streamer 6 0 R >> endobj",
+    b" << /T (a string with 1 0 R and endobj \\) inside) /P 8 0 R >> endobj",
+    b" << /P 9 0 R % a comment with 2 0 R endobj\n /Q 10 0 R >> endobj",
+    b" << /N 1\n0\nR /M 11\t0 R >> endobj", b" [<ab>12 0 R (x)13 0 R] endobj",
+])
+def test_the_fast_object_scan_reads_what_the_tokenizer_reads(value: bytes) -> None:
+    from quizgen.render.pdf_join import _scan, _scan_tokens
+
+    data = b"1 0 obj" + value
+    assert _scan(data, 7) == _scan_tokens(data, 7)
+
+
+def test_the_fast_object_scan_agrees_on_every_object_of_real_papers() -> None:
+    """Every object of quizgen's own PDFs (a paper with formulas and a figure, its key,
+    an answer sheet), scanned both ways."""
+    from quizgen.assemble import assemble
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.papers.spec import PaperSpec
+    from quizgen.render import pdf
+    from quizgen.render.pdf_join import _scan, _scan_tokens
+
+    bank = load_bank(next(f for f in shipped_banks() if f.name == "classical-mechanics"))
+    spec = PaperSpec.model_validate({"title": "Scan check", "seed": 3, "sets": 1,
+                                     "sections": [{"bank": "classical-mechanics",
+                                                   "count": 12}]})
+    paper = assemble(spec, {"classical-mechanics": list(bank.items)})
+    docs = [pdf.question_paper_pdf(paper, "A"), pdf.answer_sheet_pdf(paper),
+            pdf.solutions_pdf(paper), _doc("one", "two")]
+    scanned = 0
+    for data in docs:
+        for start in _objects(data):
+            assert _scan(data, start) == _scan_tokens(data, start)
+            scanned += 1
+    assert scanned > 100

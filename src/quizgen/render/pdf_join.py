@@ -59,9 +59,41 @@ def _literal_end(data: bytes, i: int) -> int:
     raise RenderError("PDF join: unterminated string")
 
 
+# The fast path of _scan: an "N G R" reference is two digit-only tokens and "R", separated by
+# white space only, the first not part of a name; ``stream``/``endobj`` count as a token of
+# their own only.
+_SPACE = rb"\x00\t\n\x0c\r "
+_REF = re.compile(rb"(?<![^" + _SPACE + rb"()<>\[\]{}])(\d+)[" + _SPACE + rb"]+\d+["
+                  + _SPACE + rb"]+R(?![^" + _SPACE + rb"()<>\[\]{}/%])")
+_BEFORE_TOKEN = frozenset(_WS + b"()<>[]{}")
+_AFTER_TOKEN = frozenset(_WS + _DELIM)
+
+
 def _scan(data: bytes, start: int) -> tuple[int, list[tuple[int, int, int]], bool]:
     """Tokenize one object value from ``start``: (index of the ``stream``/``endobj`` keyword,
-    references found, whether a stream follows)."""
+    references found, whether a stream follows). A value with a string or a comment before
+    its keyword goes to the tokenizer (:func:`_scan_tokens`); any other — nearly every
+    object reportlab writes — is read with two searches and a regular expression, with the
+    same result (a hex string holds no "R" and no keyword)."""
+    i, n = start, len(data)
+    while True:
+        end = data.find(b"endobj", i)
+        at = data.find(b"stream", i, end if end >= 0 else n)
+        if at < 0 and end < 0:
+            raise RenderError("PDF join: object without 'endobj'")
+        k = at if at >= 0 else end
+        if (data[k - 1] in _BEFORE_TOKEN or k == start) and (
+                k + 6 == n or data[k + 6] in _AFTER_TOKEN):
+            break
+        i = k + 1  # part of a longer token (a name, say): look further
+    if data.find(b"(", start, k) >= 0 or data.find(b"%", start, k) >= 0:
+        return _scan_tokens(data, start)
+    refs = [(m.start(), m.end(), int(m.group(1))) for m in _REF.finditer(data, start, k)]
+    return k, refs, k == at
+
+
+def _scan_tokens(data: bytes, start: int) -> tuple[int, list[tuple[int, int, int]], bool]:
+    """:func:`_scan`, token by token (any object: strings, comments)."""
     refs: list[tuple[int, int, int]] = []
     recent: list[tuple[int, int, bytes]] = []  # last regular tokens (start, end, text)
     i, n = start, len(data)
