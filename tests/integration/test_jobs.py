@@ -408,7 +408,7 @@ def test_individual_papers_in_chunks_are_the_in_process_bytes(
     spec = _class(9, seed=8)
     r = japi.client.post("/v1/papers", json=spec,
                          headers={**japi.h("alice"), "Prefer": "respond-async"})
-    assert r.status_code == 202 and r.json()["progress"]["total"] == 3, r.text  # 4 + 4 + 1
+    assert r.status_code == 202 and r.json()["progress"]["total"] == 2, r.text  # 4 + 5
     done = japi.until_finished("alice", r.json()["id"])
     assert done["state"] == "succeeded", done
     files = _job_files(japi, done)

@@ -180,19 +180,25 @@ def test_every_student_is_in_exactly_one_chunk_in_roster_order(students: int) ->
     chunks = _chunks(students)
     flat = [cid for chunk in chunks for cid in chunk]
     assert len(flat) == students == len(set(flat))
-    size = len(chunks[0])
-    assert all(len(c) == size for c in chunks[:-1]) and 0 < len(chunks[-1]) <= size
+    sizes = [len(c) for c in chunks]
+    size = sizes[0]
     assert size <= paper.MAX_COPIES_PER_CHUNK
-    assert size >= paper.MIN_COPIES_PER_CHUNK or len(chunks) == 1
-    # about CHUNKS_PER_CLASS chunks, unless the floor or the cap decides
+    assert all(n >= paper.MIN_COPIES_PER_CHUNK for n in sizes) or len(chunks) == 1
+    # full chunks, then the last two chunks' worth in smaller ones: the workers end together
+    full = [n for n in sizes if n == size]
+    assert sizes[:len(full)] == full
+    assert sum(sizes[len(full):]) <= 2 * size
+    assert all(a >= b for a, b in zip(sizes[len(full):], sizes[len(full) + 1:-1], strict=False))
+    assert sizes[-1] < 2 * paper.MIN_COPIES_PER_CHUNK or len(chunks) == 1
+    # about CHUNKS_PER_CLASS full chunks, unless the floor or the cap decides
     if paper.MIN_COPIES_PER_CHUNK < size < paper.MAX_COPIES_PER_CHUNK:
-        assert len(chunks) <= paper.CHUNKS_PER_CLASS
+        assert len(full) <= paper.CHUNKS_PER_CLASS
 
 
 def test_small_classes_still_spread_over_workers_and_large_ones_have_few_chunks() -> None:
-    assert len(_chunks(9)) == 3  # 4 + 4 + 1
+    assert [len(c) for c in _chunks(9)] == [4, 5]
     assert len(_chunks(60)) == 15  # the SIGKILL test's class: chunks for both workers
-    assert len(_chunks(500)) == 16
+    assert [len(c) for c in _chunks(500)] == [32] * 14 + [18, 12, 8, 5, 4, 5]
     assert len(_chunks(500, copies=4)) == 125  # asked for: as asked
 
 

@@ -46,7 +46,10 @@ KIND = "paper"
 # four workers), never fewer than MIN_COPIES_PER_CHUNK students (a chunk's set-up — the
 # worker's task, a limited child, the shared sections — costs as much as a paper or two) nor
 # more than MAX_COPIES_PER_CHUNK (a chunk's time box, and what a killed worker's chunk costs
-# to run again). 60 students: 15 chunks of 4; 500: 16 of 32; 5,000: 157 of 32.
+# to run again). The last two chunks' worth is cut smaller and smaller (a third of what is
+# left each time), so that the workers run out of work together rather than one waiting for
+# the other's last large chunk. 60 students: 15 chunks of 4; 500: 14 of 32, then 18, 12, 8,
+# 5, 4 and 5.
 CHUNKS_PER_CLASS = 16
 MIN_COPIES_PER_CHUNK = 4
 MAX_COPIES_PER_CHUNK = 32
@@ -86,12 +89,32 @@ def _statistics(doc: Doc) -> dict[str, Any] | None:
     return {k: StatSummary(**v) for k, v in stats.items()} or None
 
 
+def chunk_sizes(students: int, size: int) -> list[int]:
+    """Students per chunk: ``size`` each, the last ``2 * size`` students in ever smaller
+    chunks (a third of those left, at least ``MIN_COPIES_PER_CHUNK``)."""
+    sizes: list[int] = []
+    left = students
+    while left > 0:
+        n = size if left > 2 * size else max(MIN_COPIES_PER_CHUNK, -(-left // 3))
+        if left - n < MIN_COPIES_PER_CHUNK:
+            n = left  # no chunk of one or two students at the end
+        sizes.append(n)
+        left -= n
+    return sizes
+
+
 def _copy_chunks(spec: PaperSpec, doc: Doc) -> list[list[str]]:
     from quizgen.papers.individual import copy_ids
 
     ids = copy_ids(spec)
-    n = int(doc.get("copies_per_chunk") or copies_per_chunk(len(ids)))
-    return [ids[k:k + n] for k in range(0, len(ids), n)]
+    asked = int(doc.get("copies_per_chunk") or 0)
+    if asked:  # as asked: every chunk that size
+        return [ids[k:k + asked] for k in range(0, len(ids), asked)]
+    chunks, at = [], 0
+    for n in chunk_sizes(len(ids), copies_per_chunk(len(ids))):
+        chunks.append(ids[at:at + n])
+        at += n
+    return chunks
 
 
 def plan(doc: Doc) -> list[str]:
