@@ -111,3 +111,31 @@ def test_exports_pause_the_collector() -> None:
 
     get_exporter("moodle-xml").export(items(), io.BytesIO(), ExportOptions())
     assert seen == [False] and gc.isenabled()
+
+
+@pytest.mark.parametrize("fmt", ["aiken", "gift", "json"])
+def test_imports_leave_no_cyclic_garbage(fmt: str) -> None:
+    """Imports pause the collector too: reading a file leaves nothing in reference cycles."""
+    from quizgen.importers.registry import get_importer
+
+    out = io.BytesIO()
+    get_exporter(fmt).export([*ALL_ITEMS, *generate_variants("atwood.acceleration", 3, 5,
+                                                             "numeric")], out, ExportOptions())
+    importer = get_importer(fmt)
+    importer.read(out.getvalue(), filename=f"x.{fmt}")
+    assert _cyclic_garbage_of(lambda: importer.read(out.getvalue(), filename=f"x.{fmt}")) == []
+
+
+def test_aiken_import_pauses_the_collector(monkeypatch: pytest.MonkeyPatch) -> None:
+    from quizgen.importers import aiken
+
+    seen: list[bool] = []
+    convert = aiken.plain_to_markdown
+
+    def spy(text: str) -> str:
+        seen.append(gc.isenabled())
+        return convert(text)
+
+    monkeypatch.setattr(aiken, "plain_to_markdown", spy)
+    aiken.AikenImporter().read(b"Q?\nA. x\nB. y\nANSWER: A\n", filename="q.txt")
+    assert seen and not any(seen) and gc.isenabled()

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from quizgen.domain.limits import MAX_COORDINATE, MAX_LIST_ENTRIES, check_texts
+from quizgen.domain.limits import MAX_COORDINATE, MAX_LIST_ENTRIES, check_model_texts
 
 # NaN and ±Infinity are refused (JSON has no such numbers: they would be stored as null)
 Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
@@ -20,7 +20,7 @@ _CONFIG = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
 class _Prim(BaseModel):
     model_config = _CONFIG
-    _texts_storable = model_validator(mode="before")(check_texts)
+    _texts_storable = model_validator(mode="before")(check_model_texts)
     stroke: str = "#000000"
     width: float = 1.0
     dashed: bool = False
@@ -79,7 +79,7 @@ class Spring(_Prim):
 
 class Label(BaseModel):
     model_config = _CONFIG
-    _texts_storable = model_validator(mode="before")(check_texts)
+    _texts_storable = model_validator(mode="before")(check_model_texts)
     kind: Literal["label"] = "label"
     at: Point
     text: str = Field(description="Markdown/LaTeX, usually a short `$m_1$`-style label.")
@@ -94,7 +94,7 @@ Primitive = Annotated[
 
 class Figure(BaseModel):
     model_config = _CONFIG
-    _texts_storable = model_validator(mode="before")(check_texts)
+    _texts_storable = model_validator(mode="before")(check_model_texts)
     width: float = Field(gt=0, le=MAX_COORDINATE)
     height: float = Field(gt=0, le=MAX_COORDINATE)
     elements: list[Primitive] = Field(default_factory=list, max_length=20 * MAX_LIST_ENTRIES)

@@ -25,7 +25,7 @@ from quizgen.domain.limits import (
     MAX_MATCH_PAIRS,
     MAX_NUMBER,
     MAX_OPTIONS,
-    check_texts,
+    check_model_texts,
 )
 from quizgen.domain.option_refs import OPTION_ID, any_refs, item_texts, unresolved
 
@@ -49,7 +49,7 @@ class Model(BaseModel):
 
     model_config = ConfigDict(frozen=True, extra="forbid", allow_inf_nan=False)
 
-    _texts_storable = model_validator(mode="before")(check_texts)
+    _texts_storable = model_validator(mode="before")(check_model_texts)
 
 
 class Option(Model):

@@ -12,6 +12,7 @@ import re
 from typing import Any
 
 import orjson
+from pydantic import ValidationInfo
 
 MAX_TEXT_CHARS = 100_000  # one text field (stem, option, explanation, feedback, …)
 MAX_OPTIONS = 100
@@ -53,13 +54,23 @@ def _all_storable(texts: list[str]) -> bool:
     joined = "\n".join(texts)
     if len(joined) > MAX_TEXT_CHARS and any(len(t) > MAX_TEXT_CHARS for t in texts):
         return False
+    return _chars_storable(joined)
+
+
+def _chars_storable(joined: str) -> bool:
+    """Whether ``joined`` holds only storable characters (its length aside)."""
     try:
         raw = joined.encode("utf-8")
     except UnicodeEncodeError:
         return False
+    return _bytes_storable(raw)
+
+
+def _bytes_storable(raw: bytes) -> bool:
+    """Whether UTF-8 ``raw`` holds only storable characters (its length aside)."""
     if raw.translate(None, _GOOD_BYTES):
         return False
-    return joined.isascii() or (b"\xef\xbf\xbe" not in raw and b"\xef\xbf\xbf" not in raw)
+    return raw.isascii() or (b"\xef\xbf\xbe" not in raw and b"\xef\xbf\xbf" not in raw)
 
 
 def _json_storable(data: dict[str, Any]) -> bool:
@@ -126,3 +137,57 @@ def check_texts(data: Any) -> Any:
                     if why:
                         raise ValueError(f"params[{repr(name)[:40]}] {why}")
     return data
+
+
+# Validation context key: the caller has proved every text and integer of the input storable
+# (see :func:`json_texts_storable`), so the models need not look again.
+TEXTS_CERTIFIED = "quizgen.texts_certified"
+
+
+def check_model_texts(data: Any, info: ValidationInfo) -> Any:
+    """:func:`check_texts`, unless the validation context certifies the input's texts."""
+    context = info.context
+    if context is not None and context.get(TEXTS_CERTIFIED) is True:
+        return data
+    return check_texts(data)
+
+
+_DIGITS_AS_ZERO = bytes.maketrans(b"123456789", b"000000000")
+_INT_TOO_LONG = b"0" * 19  # MAX_INT has 19 digits: every shorter integer is smaller
+
+
+def json_texts_storable(text: str) -> bool:
+    """Whether every string a JSON document ``text`` decodes to is storable, and every integer
+    in it at most :data:`MAX_INT`: what :func:`check_texts` checks of each model, proved for
+    the whole document at once. False says nothing (the models then check, as ever).
+
+    A JSON string holds no raw line break (parsers refuse control characters in strings) and
+    decodes to at most as many characters as it is written with, so no line longer than
+    :data:`MAX_TEXT_CHARS` bounds every string; without the escapes ``\\b``, ``\\f`` and
+    ``\\uXXXX`` (escaped backslashes taken out first) a string decodes only to characters
+    written as they are, and those are all storable when the text's own characters are."""
+    if not _lines_at_most(text, MAX_TEXT_CHARS):
+        return False
+    try:
+        raw = text.encode("utf-8")
+    except UnicodeEncodeError:  # a lone surrogate
+        return False
+    if not _bytes_storable(raw):
+        return False
+    if b"\\" in raw:
+        bare = raw.replace(b"\\\\", b"")
+        if b"\\b" in bare or b"\\f" in bare or b"\\u" in bare:
+            return False
+    return _INT_TOO_LONG not in raw.translate(_DIGITS_AS_ZERO)
+
+
+def _lines_at_most(text: str, limit: int) -> bool:
+    """Whether no line of ``text`` is longer than ``limit`` characters: each window of
+    ``limit + 1`` characters from a line's start holds a line break, or ends the text."""
+    pos = 0
+    while len(text) - pos > limit:
+        cut = text.rfind("\n", pos, pos + limit + 1)
+        if cut < 0:
+            return False
+        pos = cut + 1
+    return True

@@ -371,11 +371,20 @@ _EDGE_BREAKS = re.compile(r"^(\s*\\\n)+|(\\\n\s*)+$")
 _WS = re.compile(r"[ \t\r\n\f\v\u00a0]+")
 
 
+# where any of the three substitutions of escape_markdown would change the text
+_NEEDS_ESCAPE = re.compile(
+    "|".join((_MD_SPECIAL.pattern, _ENTITY_LIKE.pattern, _LINE_START.pattern)), re.MULTILINE
+)
+
+
 def escape_markdown(text: str, *, line_start: bool = True) -> str:
     """Literal text as Markdown that parses back to exactly this text (no math, no markup).
 
     ``line_start=False`` for a piece that continues a line (block markers like ``#``, ``-``
-    or ``1.`` only matter where a line begins)."""
+    or ``1.`` only matter where a line begins). Most texts need no escape at all: one scan
+    finds that, instead of three substitutions."""
+    if _NEEDS_ESCAPE.search(text) is None:
+        return text
     text = _MD_SPECIAL.sub(r"\\\1", text)
     text = _ENTITY_LIKE.sub(r"\\&", text)
     first = not line_start
@@ -392,6 +401,8 @@ def escape_markdown(text: str, *, line_start: bool = True) -> str:
 
 def plain_to_markdown(text: str, *, line_start: bool = True) -> str:
     """Plain text that may contain ``\\( … \\)`` TeX: TeX becomes ``$…$``, the rest is literal."""
+    if "\\" not in text and "$" not in text:  # every TeX delimiter holds one of them
+        return escape_markdown(text, line_start=line_start)
     out: list[str] = []
     pos = 0
     for m in _TEX_DELIMS.finditer(text):

@@ -20,6 +20,7 @@ from quizgen.exporters.common import (
     plain_to_markdown,
     unique_id,
 )
+from quizgen.gc_pause import gc_paused
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import read_text
 
@@ -31,6 +32,7 @@ class AikenImporter:
     name = "aiken"
     description = "Aiken plain-text single-choice questions"
 
+    @gc_paused()
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
         text = read_text(data, filename=filename).lstrip("\ufeff")
         result = MediaImportResult()
@@ -42,6 +44,14 @@ class AikenImporter:
         def problem(msg: str, line: int) -> None:
             result.skipped += 1
             result.problems.append(Problem(msg, Location(filename, line)))
+
+        converted: dict[str, str] = {}
+
+        def md(text: str) -> str:  # option texts repeat: each distinct one converted once
+            out = converted.get(text)
+            if out is None:
+                out = converted[text] = plain_to_markdown(text)
+            return out
 
         def reset() -> None:
             stem.clear()
@@ -67,10 +77,8 @@ class AikenImporter:
                 else:
                     data_ = {
                         "type": "single_choice",
-                        "stem": plain_to_markdown(" ".join(stem)),
-                        "options": [
-                            {"text": plain_to_markdown(t), "correct": k == letter} for k, t in options
-                        ],
+                        "stem": md(" ".join(stem)),
+                        "options": [{"text": md(t), "correct": k == letter} for k, t in options],
                     }
                     try:
                         result.items.append(unique_id(ensure_id(parse_item(data_)), seen))

@@ -14,6 +14,7 @@ import base64
 import binascii
 import re
 import urllib.parse
+from functools import lru_cache
 from typing import Any
 
 import pydantic
@@ -22,11 +23,10 @@ from quizgen.domain import Item, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
-    HtmlImages,
     MediaImportResult,
     UsedIds,
     first_error,
-    html_to_markdown,
+    html_to_markdown_found,
     media_name,
     media_type_of,
     plain_to_markdown,
@@ -48,8 +48,11 @@ _ID_OK = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._:-]{0,99}$")
 
 
 def _escape(text: str) -> str:
+    if "\\" not in text:  # every escape starts with a backslash
+        return text
     for k, v in _ESC.items():
-        text = text.replace(k, v)
+        if k in text:  # a scan for what is absent is cheaper than a copy
+            text = text.replace(k, v)
     return text.replace("\\n", "\n")
 
 
@@ -60,7 +63,8 @@ def _unescape(text: str) -> str:
     if not _PLACEHOLDER.search(text):  # most texts hold no escape: one scan, not seven
         return text
     for k, v in _UNESC.items():
-        text = text.replace(k, v)
+        if k in text:  # placeholders become ASCII: no replacement makes another
+            text = text.replace(k, v)
     return text
 
 
@@ -79,21 +83,8 @@ class _Block:
 
     def md(self, raw: str, fmt: str | None = None) -> str:
         """Convert a GIFT text (escaped placeholders inside) to Markdown."""
-        raw = raw.strip()
-        m = _FORMAT.match(raw)
-        if m:
-            fmt = m.group(1).lower()
-            raw = raw[m.end() :].strip()
-        fmt = fmt or self.fmt
-        text = _unescape(raw)
-        if fmt == "markdown":
-            return text
-        if fmt == "plain":
-            return plain_to_markdown(text)
-        images = HtmlImages()
-        out = html_to_markdown(text.replace("\n", "<br/>") if fmt == "moodle" and "<" not in text
-                               else text, images)
-        for src, alt in images.found:
+        out, found = text_markdown(raw, fmt or self.fmt)
+        for src, alt in found:
             self.image(src, alt)
         return out
 
@@ -131,6 +122,35 @@ class _Block:
 
 
 _DATA_EXT = {"image/svg+xml": "svg", "image/jpeg": "jpg"}
+_CACHE_MAX_CHARS = 4096  # longer texts carry embedded images: rarely repeated, large keys
+
+
+def text_markdown(raw: str, fmt: str) -> tuple[str, tuple[tuple[str, str], ...]]:
+    """A GIFT text (escaped placeholders inside) in format ``fmt`` unless it names its own,
+    as Markdown, with the images it shows as (src, alt) pairs. Pure, so cached by the text:
+    option and feedback texts repeat across a bank."""
+    if len(raw) > _CACHE_MAX_CHARS:
+        return _text_markdown(raw, fmt)
+    return _text_markdown_cached(raw, fmt)
+
+
+def _text_markdown(raw: str, fmt: str) -> tuple[str, tuple[tuple[str, str], ...]]:
+    raw = raw.strip()
+    m = _FORMAT.match(raw)
+    if m:
+        fmt = m.group(1).lower()
+        raw = raw[m.end() :].strip()
+    text = _unescape(raw)
+    if fmt == "markdown":
+        return text, ()
+    if fmt == "plain":
+        return plain_to_markdown(text), ()
+    return html_to_markdown_found(
+        text.replace("\n", "<br/>") if fmt == "moodle" and "<" not in text else text
+    )
+
+
+_text_markdown_cached = lru_cache(maxsize=16384)(_text_markdown)
 
 # Moodle's qformat_gift::extract_idnumber_and_tags_from_comment, on the question's comments
 _ID_COMMENT = re.compile(r"\[id:((?:\\\]|[^\]\x00-\x1f\x7f])+)\]")

@@ -13,6 +13,7 @@ from typing import Any
 import pydantic
 
 from quizgen.domain import ITEM_LIST_ADAPTER, Item, parse_item
+from quizgen.domain.limits import TEXTS_CERTIFIED, json_texts_storable
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import MediaImportResult, UsedIds, unique_id
@@ -66,13 +67,16 @@ def _validate_whole(text: str) -> tuple[list[Item], int] | None:
     """Every item, validated straight from the text, and the nesting depth of the items.
 
     pydantic's own JSON parser builds the models without intermediate dicts, about twice as
-    fast as ``json.loads`` and a validation per item. None if anything at all is wrong: the
-    item-by-item path then refuses the file or reports each bad item, as it always did.
+    fast as ``json.loads`` and a validation per item; where the whole text is proved to hold
+    only storable texts, the models skip looking at each of theirs. None if anything at all
+    is wrong: the item-by-item path then refuses the file or reports each bad item, as it
+    always did.
     """
+    context = {TEXTS_CERTIFIED: True} if json_texts_storable(text) else None
     try:
         if _ARRAY_START.match(text):
-            return ITEM_LIST_ADAPTER.validate_json(text), 2
-        doc = _DOCUMENT.validate_json(text)
+            return ITEM_LIST_ADAPTER.validate_json(text, context=context), 2
+        doc = _DOCUMENT.validate_json(text, context=context)
     except (ValueError, RecursionError):  # pydantic's ValidationError is a ValueError
         return None
     return (doc.items, 3) if doc.schema_ == SCHEMA else None
