@@ -308,3 +308,44 @@ def test_cancelling_a_job_stops_its_running_chunk(tmp_path: Path) -> None:
     finally:
         service.close()
         repo.engine.dispose()
+
+
+def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
+        monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    """The roster's copies are planned once per job in a worker (not once per chunk, nor
+    again in every chunk's child): the child builds from the plans it is handed."""
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.exam import copies
+    from quizgen.jobs import execute
+    from quizgen.jobs.kinds import paper
+    from quizgen.jobs.registry import get_kind
+    from quizgen.papers import individual
+    from quizgen.papers.spec import PaperSpec
+
+    real = copies.plan_copies
+    calls: list[int] = []
+
+    def counted(spec: PaperSpec) -> list[copies.CopyPlan]:
+        calls.append(1)
+        return real(spec)
+
+    monkeypatch.setattr(copies, "plan_copies", counted)
+    bank = load_bank(next(f for f in shipped_banks() if f.name == "classical-mechanics"))
+    spec = PaperSpec.model_validate({
+        "title": "Class", "seed": 5,
+        "roster": [{"id": f"s{k:03d}", "name": f"S {k}"} for k in range(60)],
+        "sections": [{"bank": "classical-mechanics", "count": 2}]})
+    doc = paper.input_document(spec, {"classical-mechanics": list(bank.items)})
+    job = paper._job(doc)
+    assert paper._job(doc) is job and len(calls) == 1
+    assert job.chunks == [[p.copy_id for p in real(spec)][k:k + 4] for k in range(0, 60, 4)]
+    kind = get_kind("paper")
+    assert execute._labels(kind, doc) is execute._labels(kind, doc)
+
+    def refuse(spec: PaperSpec) -> None:
+        raise AssertionError("planned again")
+
+    monkeypatch.setattr(individual, "plan_copies", refuse)
+    built = paper.build_copy_parts(job.spec, job.candidates, job.chunks[3][:1], tmp_path / "out",
+                                   {}, None, tmp_path / "store", job.plans)
+    assert sorted(built) == sorted(individual.part_names(job.chunks[3][0]))

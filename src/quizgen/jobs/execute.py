@@ -17,7 +17,7 @@ from typing import Any
 from quizgen.api.limits import stop_when
 from quizgen.errors import QuizgenError
 from quizgen.jobs.context import JobContext
-from quizgen.jobs.registry import get_kind
+from quizgen.jobs.registry import JobKind, get_kind
 
 log = logging.getLogger("quizgen.jobs")
 WORKER = f"{socket.gethostname()}:{os.getpid()}"
@@ -50,6 +50,19 @@ def _input(ctx: JobContext, digest: str) -> Any:
     return doc
 
 
+_LABELS: list[tuple[Any, list[str]]] = []
+
+
+def _labels(kind: JobKind, doc: Any) -> list[str]:
+    """The chunks' labels of an input document (``kind.plan``), made once per document."""
+    for known, labels in list(_LABELS):
+        if known is doc:
+            return labels
+    labels = kind.plan(doc)
+    _LABELS[:] = [(doc, labels), *_LABELS[:1]]
+    return labels
+
+
 def run_chunk(ctx: JobContext, job_id: str, seq: int, worker: str = "") -> bool:
     """Run chunk ``seq`` of the job; True when the job is now ready to be joined."""
     worker = worker or f"{WORKER}"
@@ -62,9 +75,9 @@ def run_chunk(ctx: JobContext, job_id: str, seq: int, worker: str = "") -> bool:
     try:
         kind = get_kind(job.kind)
         doc = _input(ctx, job.input_digest)
-        labels = kind.plan(doc)
         with stop_when(functools.partial(_ended, ctx, job_id)):
             output = kind.run_chunk(ctx, doc, seq)
+        labels = _labels(kind, doc)
     except Exception as exc:
         problem, retryable = problem_of(exc)
         ctx.jobs.fail(job_id, problem, retryable=retryable)

@@ -71,7 +71,8 @@ class _Context:
 def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
              bank_roots: Iterable[str | Path], generators: GeneratorSource | None,
              asset_roots: Mapping[str, Path] | None,
-             statistics: Mapping[str, Any] | None = None) -> _Context:
+             statistics: Mapping[str, Any] | None = None,
+             plans: Sequence[CopyPlan] | None = None) -> _Context:
     from quizgen.papers.build import resolve_candidates
     from quizgen.papers.variant_cache import default_generators
 
@@ -82,7 +83,8 @@ def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
         candidates, folders = resolve_candidates(spec, bank_roots)
     gens = generators if generators is not None else default_generators()
     shared = select_shared(spec, candidates, generators=gens, statistics=statistics)
-    return _Context(spec=spec, plans={p.copy_id: p for p in plan_copies(spec)}, shared=shared,
+    plans = plan_copies(spec) if plans is None else plans
+    return _Context(spec=spec, plans={p.copy_id: p for p in plans}, shared=shared,
                     generators=gens, pid=paper_id(spec), asset_roots=folders,
                     bank_of={it.id: name for name, items in candidates.items() for it in items})
 
@@ -144,14 +146,16 @@ def build_copies(
     asset_roots: Mapping[str, Path] | None = None,
     progress: Progress | None = None,
     statistics: Mapping[str, Any] | None = None,
+    plans: Sequence[CopyPlan] | None = None,
 ) -> list[str]:
     """Build the parts of the copies ``copy_ids`` (see :func:`copy_ids`) into ``parts_dir``;
     returns the ids built. Idempotent: building a copy again rewrites the same bytes.
 
     ``candidates`` (bank name → items) replaces the look-up of the spec's banks, and then
     ``asset_roots`` (item id → bank folder) says where the items' image files are;
-    ``statistics`` serves sections that select by measured facility or flags."""
-    ctx = _context(spec, candidates, bank_roots, generators, asset_roots, statistics)
+    ``statistics`` serves sections that select by measured facility or flags; ``plans``
+    (:func:`quizgen.exam.copies.plan_copies` of ``spec``) saves making them again."""
+    ctx = _context(spec, candidates, bank_roots, generators, asset_roots, statistics, plans)
     parts_dir = Path(parts_dir)
     parts_dir.mkdir(parents=True, exist_ok=True)
     done: list[str] = []

@@ -31,8 +31,9 @@ import json
 import mimetypes
 import tempfile
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from quizgen import forksafe
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
@@ -40,6 +41,9 @@ from quizgen.jobs.context import JobContext
 from quizgen.jobs.registry import Doc, JobKind, register
 from quizgen.jobs.store import JobRec
 from quizgen.papers.spec import PaperSpec
+
+if TYPE_CHECKING:
+    from quizgen.exam.copies import CopyPlan
 
 KIND = "paper"
 # Students per chunk, from the class's size: about CHUNKS_PER_CLASS chunks (four for each of
@@ -103,10 +107,10 @@ def chunk_sizes(students: int, size: int) -> list[int]:
     return sizes
 
 
-def _copy_chunks(spec: PaperSpec, doc: Doc) -> list[list[str]]:
+def _copy_chunks(spec: PaperSpec, doc: Doc, ids: list[str] | None = None) -> list[list[str]]:
     from quizgen.papers.individual import copy_ids
 
-    ids = copy_ids(spec)
+    ids = copy_ids(spec) if ids is None else ids
     asked = int(doc.get("copies_per_chunk") or 0)
     if asked:  # as asked: every chunk that size
         return [ids[k:k + asked] for k in range(0, len(ids), asked)]
@@ -127,14 +131,16 @@ def plan(doc: Doc) -> list[str]:
 
 def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
                      ids: list[str], out_dir: Path, roots: Mapping[str, Path],
-                     statistics: Mapping[str, Any] | None, store: Path) -> dict[str, str]:
+                     statistics: Mapping[str, Any] | None, store: Path,
+                     plans: Sequence[CopyPlan] | None = None) -> dict[str, str]:
     """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``,
-    moved into the file store at ``store``; their digests by name."""
+    moved into the file store at ``store``; their digests by name. ``plans``: every copy's
+    plan, made once for all the job's chunks."""
     from quizgen.filestore import FileStore
     from quizgen.papers.individual import build_copies
 
     build_copies(spec, ids, out_dir, candidates=candidates, asset_roots=roots or None,
-                 statistics=statistics)
+                 statistics=statistics, plans=plans)
     files = FileStore(store)
     return {p.name: files.put_file(p) for p in sorted(out_dir.iterdir()) if p.is_file()}
 
@@ -227,34 +233,51 @@ def warm() -> None:
         _warm = True
 
 
-_PARSED: list[tuple[Doc, PaperSpec, dict[str, list[Item]]]] = []
+@dataclass
+class _Job:
+    """A job's input document as a worker reads it once for all the chunks it runs."""
+
+    doc: Doc
+    spec: PaperSpec
+    candidates: dict[str, list[Item]]
+    plans: list[CopyPlan] | None  # individual papers: every copy, in print order
+    chunks: list[list[str]]  # individual papers: the copy ids of each chunk
 
 
-def _parsed(doc: Doc) -> tuple[PaperSpec, dict[str, list[Item]]]:
-    """The spec and candidate items of an input document, parsed once per worker (the
-    chunks of one job share the document)."""
-    for known, spec, candidates in list(_PARSED):
-        if known is doc:
-            return spec, candidates
+_JOBS: list[_Job] = []  # the last two documents read
+
+
+def _job(doc: Doc) -> _Job:
+    """The spec, candidate items, copies and chunks of an input document, made once per
+    worker (the chunks of one job share the document)."""
+    from quizgen.exam.copies import plan_copies
+
+    for known in list(_JOBS):
+        if known.doc is doc:
+            return known
     spec = PaperSpec.model_validate(doc["spec"])
     candidates = {name: [parse_item(d) for d in items]
                   for name, items in doc["candidates"].items()}
-    _PARSED[:] = [(doc, spec, candidates), *_PARSED[:1]]
-    return spec, candidates
+    plans = plan_copies(spec) if spec.individual else None
+    chunks = _copy_chunks(spec, doc, [p.copy_id for p in plans]) if plans is not None else []
+    job = _Job(doc, spec, candidates, plans, chunks)
+    _JOBS[:] = [job, *_JOBS[:1]]
+    return job
 
 
 def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
     from quizgen.api.limits import run_stoppable, work_dir
 
     warm()
-    spec, candidates = _parsed(doc)
+    job = _job(doc)
+    spec, candidates = job.spec, job.candidates
     roots = {k: Path(v) for k, v in doc.get("asset_roots", {}).items()}
     settings = ctx.settings
     with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(settings)) as tmp:
         if spec.individual:
             parts = run_stoppable(_chunk_seconds(ctx, doc), build_copy_parts, spec, candidates,
-                                  _copy_chunks(spec, doc)[seq], Path(tmp), roots,
-                                  _statistics(doc), ctx.files.root,
+                                  job.chunks[seq], Path(tmp), roots, _statistics(doc),
+                                  ctx.files.root, job.plans,
                                   memory_mb=settings.worker_memory_mb)
             return {"parts": parts}
         files, used = run_stoppable(_chunk_seconds(ctx, doc), build_part, spec,
