@@ -4,9 +4,10 @@
 
 For each database: a fresh database (SQLite file in a temp dir; PostgreSQL in a fresh schema
 ``qzbench_<random>`` of ``--pg-url``, dropped afterwards), bulk load of ``--items`` generated
-items in chunks of 20,000 (timed: items/s as the caller sees it, and with the wait for SQLite's
-background WAL checkpoint), then ``quizgen``'s app under uvicorn with 1 worker on 127.0.0.1 and
-``wrk`` (20 connections, ≤ 10 s each) on
+items (``service.add_new_items``: rows prepared by forked workers on every core while the
+batches before them are inserted, a transaction per 20,000 rows; timed: items/s end to end,
+with the wait for SQLite's background WAL checkpoint, wall and CPU), then ``quizgen``'s app
+under uvicorn with 1 worker on 127.0.0.1 and ``wrk`` (20 connections, ≤ 10 s each) on
 
 * item search: a page of 20 with a tag and a topic-prefix filter, as an instructor;
 * the same with an ``Origin`` header, as every browser sends (CORS configured);
@@ -107,6 +108,12 @@ def make_items(n: int) -> list[Any]:
             "bloom": "apply",
         }))
     return out
+
+
+def cpu_time() -> float:
+    """CPU seconds of this process and of its waited-for children (the row workers)."""
+    t = os.times()
+    return time.process_time() + t.children_user + t.children_system
 
 
 def free_port() -> int:
@@ -212,30 +219,28 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
         _, key = svc.create_user(repo, "bench", "instructor")
         owner = svc.system_user(repo)
         bank = repo.create_bank("bench", "Bench", owner.id, visibility="public")
-        # Wall and CPU time (every thread of this process: the background checkpoint and
-        # text index too); the machine may be shared, and CPU time is what it cannot inflate.
-        t0, c0 = time.perf_counter(), time.process_time()
-        prepared = svc.prepare_rows(items)  # rows from domain items: JSON, hashes, words
-        t1, c1 = time.perf_counter(), time.process_time()
-        chunk = 20_000
-        for k in range(0, len(prepared), chunk):
-            repo.add_items(bank.id, prepared[k:k + chunk], author_id=owner.id)
-        t2, c2 = time.perf_counter(), time.process_time()
+        # Wall and CPU time: every thread of this process (the background checkpoint and
+        # text index too) and the forked workers that prepare rows; the machine may be
+        # shared, and CPU time is what it cannot inflate.
+        t0, c0 = time.perf_counter(), cpu_time()
+        # Rows from domain items (JSON, hashes, words) on every core, each batch inserted
+        # while the next ones are prepared.
+        added = svc.add_new_items(repo, bank.id, items, owner.id)
+        t2, c2 = time.perf_counter(), cpu_time()
         repo.wait_for_checkpoint()  # SQLite: the log copied into the database file
-        t3, c3 = time.perf_counter(), time.process_time()
+        t3, c3 = time.perf_counter(), cpu_time()
         repo.wait_for_search_index()  # SQLite: the text index, built after the load
         repo.wait_for_checkpoint()
-        t4, c4 = time.perf_counter(), time.process_time()
+        t4, c4 = time.perf_counter(), cpu_time()
         n = len(items)
+        assert added == n
         result["bulk_load"] = {
-            "prepare_s": round(t1 - t0, 3), "insert_s": round(t2 - t1, 3),
-            "insert_items_per_s": round(n / (t2 - t1)),
+            "prepare_and_insert_s": round(t2 - t0, 3),
             "checkpoint_wait_s": round(t3 - t2, 3),
-            "insert_and_checkpoint_items_per_s": round(n / (t3 - t1)),
             "end_to_end_items_per_s": round(n / (t3 - t0)),
             "text_index_after_load_s": round(t4 - t3, 3),
-            "insert_and_text_index_items_per_s": round(n / (t4 - t1)),
-            "prepare_cpu_s": round(c1 - c0, 3), "insert_cpu_s": round(c2 - c1, 3),
+            "end_to_end_with_text_index_items_per_s": round(n / (t4 - t0)),
+            "prepare_and_insert_cpu_s": round(c2 - c0, 3),
             "end_to_end_items_per_cpu_s": round(n / (c3 - c0)),
             "end_to_end_with_text_index_items_per_cpu_s": round(n / (c4 - c0)),
         }
@@ -319,12 +324,12 @@ def sync_load(url: str, items: list[Any]) -> dict[str, Any]:
     try:
         owner = svc.system_user(repo)
         bank = repo.create_bank("bench-sync", "Bench sync", owner.id, visibility="public")
-        t0, c0 = time.perf_counter(), time.process_time()
+        t0, c0 = time.perf_counter(), cpu_time()
         first = svc.sync_items(repo, bank, items, owner.id)
         repo.wait_for_checkpoint()
-        t1, c1 = time.perf_counter(), time.process_time()
+        t1, c1 = time.perf_counter(), cpu_time()
         again = svc.sync_items(repo, bank, items, owner.id)
-        t2, c2 = time.perf_counter(), time.process_time()
+        t2, c2 = time.perf_counter(), cpu_time()
     finally:
         repo.engine.dispose()
     assert first.added == len(items) and again.unchanged == len(items), (first, again)

@@ -11,6 +11,7 @@ from sqlalchemy import insert
 from sqlalchemy.exc import IntegrityError
 
 from quizgen.bank import service as svc
+from quizgen.bank import sql as sqlmod
 from quizgen.bank.models import ItemTag
 from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
 from quizgen.bank.sql import (
@@ -365,6 +366,66 @@ def test_text_index_follows_every_write(repo: Repository) -> None:
             with repo.engine.begin() as conn:
                 conn.exec_driver_sql(
                     "INSERT INTO items_fts (items_fts, rank) VALUES ('integrity-check', 1)")
+
+
+def sqlite_schema(repo: Repository) -> list[Any]:
+    if not (isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite"):
+        return []
+    with repo.engine.connect() as conn:
+        return list(conn.exec_driver_sql(  # less the planner's statistics (ANALYZE)
+            "SELECT type, name, sql FROM sqlite_master WHERE name NOT LIKE 'sqlite_stat%' "
+            "ORDER BY type, name").all())
+
+
+@pytest.mark.parametrize("size", ["small", "index_later", "large"])
+def test_bulk_load_in_batches(repo: Repository, monkeypatch: pytest.MonkeyPatch,
+                              size: str) -> None:
+    """Rows given batch by batch, several batches to a transaction (limits lowered): the
+    same items, versions, tags and text index as one add_items; the text index built in
+    the transaction, or after the load on SQLite's background thread; for a large load on
+    SQLite, the insert trigger dropped and put back in each transaction. A failing batch
+    leaves the transactions before it committed and its own rolled back."""
+    monkeypatch.setattr(sqlmod, "ROWS_PER_TRANSACTION", 5)
+    if size != "small":
+        monkeypatch.setattr(sqlmod, "INDEX_LATER_AFTER", 4)
+    if size == "large":
+        monkeypatch.setattr(sqlmod, "ANALYZE_AFTER", 5)
+    schema = sqlite_schema(repo)
+    owner, bank = setup_bank(repo)
+    _, other = setup_bank(repo, "b2")
+    rows = [svc.new_item(text_item(k, f"batch word{k} omega", tags=[f"g{k % 4}", "all"]))
+            for k in range(23)]
+    batches = [rows[0:3], [], rows[3:11], rows[11:12], rows[12:23], []]
+    assert repo.add_item_batches(bank, iter(batches), author_id=owner) == 23
+    assert repo.add_items(other, rows, author_id=owner) == 23
+    if isinstance(repo, SqlRepository):
+        assert repo.wait_for_search_index(timeout=30)
+
+    def stored(b: int) -> list[tuple[str, str, str, int]]:
+        return [(s.item_id, s.data, s.content_hash, s.version) for s in repo.bank_items(b)]
+
+    assert stored(bank) == stored(other) == [(r.item_id, r.data, r.content_hash, 1)
+                                             for r in rows]
+    assert ranked(repo, "omega", bank_id=bank) == [f"x{k:03d}" for k in range(23)]
+    assert ranked(repo, "word17", bank_id=bank) == ["x017"]
+    admin = Reader(admin=True)
+    assert all_pages(repo, ItemQuery(reader=admin, bank_id=bank, tags=("g2",))) == \
+        [f"x{k:03d}" for k in range(23) if k % 4 == 2]
+    more = [svc.new_item(text_item(100 + k, f"later psi{k}")) for k in range(11)]
+    with pytest.raises(ConflictError):  # the third transaction holds x100 twice
+        repo.add_item_batches(bank, [more[0:5], more[5:10], [more[10], more[0]]],
+                              author_id=owner)
+    assert repo.count_items(bank) == 33
+    assert ranked(repo, "psi9", bank_id=bank) == ["x109"] and ranked(repo, "psi10") == []
+    assert sqlite_schema(repo) == schema  # the trigger is back, also after the failure
+    repo.put_item(bank, svc.new_item(text_item(500, "solo sigma")), author_id=owner)
+    assert ranked(repo, "sigma") == ["x500"]  # indexed by the trigger
+    if isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite":
+        assert repo.wait_for_search_index(timeout=30)
+        with repo.engine.begin() as conn:  # FTS5 compares its index with items
+            conn.exec_driver_sql(
+                "INSERT INTO items_fts (items_fts, rank) VALUES ('integrity-check', 1)")
+            assert conn.exec_driver_sql("SELECT count(*) FROM search_pending").scalar() == 0
 
 
 def test_tag_with_topic_and_bank_filters(repo: Repository) -> None:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import random
 import re
 import struct
@@ -25,6 +26,7 @@ from quizgen.bank.fulltext import search_fields, words
 from quizgen.domain.identity import canonical_json, canonical_json_bytes, content_hash
 from quizgen.domain.items import item_to_json_dict
 from quizgen.domain.limits import MAX_INT, MAX_TEXT_CHARS, check_texts, text_problem
+from quizgen.errors import ConflictError
 from quizgen.generators.registry import generate_variants, list_generators
 
 
@@ -207,3 +209,81 @@ def test_check_texts_reports_what_text_problem_finds() -> None:
         except ValueError as exc:
             found = str(exc)
         assert found == reference_check(data), repr(data)[:200]
+
+
+def serial_rows(items: list[Any]) -> list[Any]:
+    """The rows' definition: :func:`new_item` of each item in turn, and the first refused
+    item or repeated id, in item order, raising."""
+    rows, seen = [], set()
+    for item in items:
+        row = svc.new_item(item)
+        if row.item_id in seen:
+            raise ConflictError(f"duplicate item id {row.item_id!r}")
+        seen.add(row.item_id)
+        rows.append(row)
+    return rows
+
+
+@pytest.fixture
+def from_workers(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """Rows prepared by forked workers even for a few items, in batches of 7; the list
+    counts the batches a worker handed over."""
+    monkeypatch.setattr(svc, "PARALLEL_AFTER", 1)
+    monkeypatch.setattr(svc, "ROWS_PER_BATCH", 7)
+    handed: list[int] = []
+    decode = svc._decode_rows
+
+    def counted(data: bytes) -> Any:
+        handed.append(len(data))
+        return decode(data)
+
+    monkeypatch.setattr(svc, "_decode_rows", counted)
+    return handed
+
+
+def test_rows_from_workers_are_the_serial_rows(from_workers: list[int]) -> None:
+    items = sample_items()
+    items = list({i.id: i for i in items}.values())  # distinct ids
+    expected = [svc.new_item(i) for i in items]
+    batches = list(svc.prepared_batches(iter(items)))
+    assert [len(b) for b in batches[:-1]] == [7] * (len(batches) - 1)
+    assert len(from_workers) == len(batches)  # every batch came from a worker
+    assert [row for b in batches for row in b] == expected
+    assert svc.prepare_rows(items) == expected
+    assert all(type(row) is type(expected[0]) for row in svc.prepare_rows(items))
+
+
+def outcome(fn: Any, items: list[Any]) -> tuple[str, str] | list[Any]:
+    try:
+        return fn(items)  # type: ignore[no-any-return]
+    except Exception as exc:  # noqa: BLE001 - compared below
+        return type(exc).__name__, str(exc)
+
+
+@pytest.mark.parametrize("invalid, repeated", [
+    ((40,), ()), ((), ((3, 30),)), ((41,), ((2, 20),)), ((10,), ((5, 30),)),
+    ((35,), ()), ((34,), ()), ((0,), ()), ((), ((13, 14),)), ((), ((50, 6),)),
+])
+def test_workers_report_the_serial_errors(from_workers: list[int], invalid: tuple[int, ...],
+                                          repeated: tuple[tuple[int, int], ...]) -> None:
+    """An item that cannot be stored and a repeated id: the same error, of the first one in
+    item order, as the serial loop (whatever batch, or worker, it falls in)."""
+    items = list({i.id: i for i in sample_items()}.values())[:60]
+    for k in invalid:
+        items[k] = items[k].model_copy(update={"topic": "x" * (svc.MAX_TOPIC + 1)})
+    for source, at in repeated:
+        items[at] = items[at].model_copy(update={"stem": "another stem", "id": items[source].id})
+    expected = outcome(serial_rows, items)
+    assert isinstance(expected, tuple)
+    assert expected[0] in ("ValidationError", "ConflictError")
+    assert outcome(svc.prepare_rows, items) == expected
+    assert outcome(lambda i: list(svc.prepared_batches(i)), items) == expected
+    assert from_workers  # batches came from workers
+
+
+def test_few_rows_are_prepared_here(monkeypatch: pytest.MonkeyPatch) -> None:
+    forks: list[int] = []
+    monkeypatch.setattr(os, "fork", lambda: forks.append(1) or 0)
+    items = list({i.id: i for i in sample_items()}.values())[:svc.PARALLEL_AFTER - 1]
+    assert svc.prepare_rows(items) == [svc.new_item(i) for i in items]
+    assert forks == []

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import copy
 import uuid
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import replace
 from datetime import datetime
 from typing import TYPE_CHECKING, Any
@@ -273,6 +273,10 @@ class MemoryRepository:
             for new in items:
                 self.put_item(bank_id, new, author_id=author_id)
             return len(items)
+
+    def add_item_batches(self, bank_id: int, batches: Iterable[Sequence[NewItem]], *,
+                         author_id: int | None) -> int:
+        return sum(self.add_items(bank_id, batch, author_id=author_id) for batch in batches)
 
     def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem:
         with self._lock:

@@ -12,7 +12,7 @@ sees what the caller may see.  Records are plain frozen dataclasses (or named tu
 from __future__ import annotations
 
 import base64
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol
@@ -220,10 +220,11 @@ class JsonPage:
     next_cursor: str | None = None
 
 
-@dataclass(frozen=True)
-class NewItem:
+class NewItem(NamedTuple):
     """An item to store with its precomputed JSON text, hash and search columns; ``tags`` are
-    kept distinct, in first-seen order (one tag row each)."""
+    distinct, in first-seen order (one tag row each; :func:`quizgen.bank.service.new_item`
+    makes them so). A named tuple: every stored item makes one (a frozen dataclass cost a
+    tenth of the row's preparation), and bulk loads pass them between processes."""
 
     item_id: str
     data: str
@@ -235,10 +236,6 @@ class NewItem:
     tags: tuple[str, ...]
     search_main: str  # the words of the stem and options (quizgen.bank.fulltext)
     search_more: str  # the words of the explanation, feedback, topic and tags
-
-    def __post_init__(self) -> None:
-        if len(set(self.tags)) != len(self.tags):
-            object.__setattr__(self, "tags", tuple(dict.fromkeys(self.tags)))
 
 
 # ---------------------------------------------------------------- helpers shared by stores
@@ -342,6 +339,12 @@ class Repository(Protocol):
     def add_items(
         self, bank_id: int, items: Sequence[NewItem], *, author_id: int | None
     ) -> int: ...
+    def add_item_batches(
+        self, bank_id: int, batches: Iterable[Sequence[NewItem]], *, author_id: int | None
+    ) -> int:
+        """:meth:`add_items` of rows given batch by batch, each inserted as it comes (the
+        store chooses the transactions; a failure keeps the committed ones)."""
+        ...
     def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem: ...
     def get_item(self, bank_id: int, item_id: str) -> StoredItem | None: ...
     def item_hashes(self, bank_id: int, item_ids: Sequence[str]) -> dict[str, str | None]: ...

@@ -61,14 +61,15 @@ _REMOVE = ("INSERT INTO items_fts (items_fts, rowid, search_main, search_more) "
            "INSERT INTO items_fts_main (items_fts_main, rowid, search_main) "
            "VALUES ('delete', old.pk, old.search_main);")
 
+_INSERT_TRIGGER = (f"CREATE TRIGGER items_fts_insert AFTER INSERT ON items "
+                   f"{_NOT_PENDING.format(row='new')} BEGIN {_ADD} END")
 SQLITE_DDL = (
     "CREATE TABLE search_pending (lo INTEGER NOT NULL PRIMARY KEY, hi INTEGER NOT NULL)",
     "CREATE VIRTUAL TABLE items_fts USING fts5(search_main, search_more, content='items', "
     "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
     "CREATE VIRTUAL TABLE items_fts_main USING fts5(search_main, content='items', "
     "content_rowid='pk', columnsize=0, tokenize='unicode61 remove_diacritics 0')",
-    f"CREATE TRIGGER items_fts_insert AFTER INSERT ON items {_NOT_PENDING.format(row='new')} "
-    f"BEGIN {_ADD} END",
+    _INSERT_TRIGGER,
     "CREATE TRIGGER items_fts_update AFTER UPDATE OF search_main, search_more ON items "
     f"{_NOT_PENDING.format(row='old')} BEGIN {_REMOVE} {_ADD} END",
     f"CREATE TRIGGER items_fts_delete AFTER DELETE ON items {_NOT_PENDING.format(row='old')} "
@@ -132,8 +133,22 @@ def include_name(name: str | None, type_: str, parent_names: Any) -> bool:
 
 
 def mark_pending(conn: Connection, pks: list[int]) -> None:
-    """Register a bulk load's new keys (consecutive, ascending) before they are inserted."""
-    conn.exec_driver_sql("INSERT INTO search_pending (lo, hi) VALUES (?, ?)", (pks[0], pks[-1]))
+    """Register a bulk load's new keys (consecutive, ascending) before they are inserted; a
+    range that starts at the same key is extended (a load's next batch)."""
+    conn.exec_driver_sql("INSERT INTO search_pending (lo, hi) VALUES (?, ?) "
+                         "ON CONFLICT (lo) DO UPDATE SET hi = excluded.hi", (pks[0], pks[-1]))
+
+
+def suspend_insert_trigger(conn: Connection) -> None:
+    """Drop the insert trigger inside a large bulk transaction whose every new row is in a
+    pending range: the trigger would skip each of them after a lookup (a seventh of the
+    insert). :func:`restore_insert_trigger` before the commit; a rollback restores it too,
+    and no other writer runs meanwhile (the transaction holds the write lock)."""
+    conn.exec_driver_sql("DROP TRIGGER items_fts_insert")
+
+
+def restore_insert_trigger(conn: Connection) -> None:
+    conn.exec_driver_sql(_INSERT_TRIGGER)
 
 
 def index_pending(conn: Connection, limit: int | None = None, *, only: int | None = None) -> int:

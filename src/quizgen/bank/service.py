@@ -10,13 +10,18 @@ from __future__ import annotations
 
 import hashlib
 import hmac
+import marshal
 import re
 import secrets
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import closing
 from dataclasses import dataclass, replace
+from functools import partial
+from itertools import chain
 from pathlib import Path
 from typing import Any
 
+from quizgen import forkmap
 from quizgen.bank.fulltext import search_fields
 from quizgen.bank.repository import (
     SYSTEM_USER,
@@ -55,6 +60,8 @@ MAX_TOPIC = 300
 MAX_TAG = 200
 MAX_TAGS = 100
 _VOLATILE = ("version", "created", "updated")
+PARALLEL_AFTER = 4_000  # items: fewer are prepared here (a fork costs tens of milliseconds)
+ROWS_PER_BATCH = 2_000  # rows a worker prepares and hands over at a time
 
 
 @dataclass(frozen=True)
@@ -356,19 +363,11 @@ def new_item(item: Item) -> NewItem:
         if key in data:
             del data[key]
     main, more = search_fields(item)
-    tags = item.tags
-    return NewItem(
-        item_id=item.id,
-        data=fastjson.dumps(data).decode(),
-        content_hash=content_hash(data),
-        type=item.type,
-        topic=item.topic,
-        difficulty=item.difficulty,
-        bloom=item.bloom,
-        tags=tuple(tags),
-        search_main=main,
-        search_more=more,
-    )
+    tags = tuple(item.tags)
+    if len(set(tags)) != len(tags):
+        tags = tuple(dict.fromkeys(tags))
+    return NewItem(item.id, fastjson.dumps(data).decode(), content_hash(data), item.type,
+                   item.topic, item.difficulty, item.bloom, tags, main, more)
 
 
 def _check_columns(item: Item) -> None:
@@ -610,19 +609,75 @@ class LoadSummary:
         return f"{self.added} added, {self.changed} changed, {self.unchanged} unchanged"
 
 
-@gc_paused()  # rows are long-lived and hold no cycles (see quizgen.gc_pause)
-def prepare_rows(items: Iterable[Item]) -> list[NewItem]:
-    """The rows of ``items`` (:func:`new_item`), their ids distinct (else ``ConflictError``):
-    what every bulk store does before it inserts."""
-    prepared: list[NewItem] = []
+def _rows_of(items: Sequence[Item], lo: int, hi: int) -> tuple[list[NewItem], int | None]:
+    """The rows of ``items[lo:hi]``, up to the first item :func:`new_item` refuses, and that
+    item's index (``None`` when there is none)."""
+    rows: list[NewItem] = []
+    for k in range(lo, hi):
+        try:
+            rows.append(new_item(items[k]))
+        except Exception:  # noqa: BLE001 - raised again, by the caller, in item order
+            return rows, k
+    return rows, None
+
+
+def _encode_rows(result: tuple[list[NewItem], int | None]) -> bytes:
+    """A worker's rows as plain tuples of strings, integers and None (marshal: several
+    times faster than pickling the named tuples, at both ends)."""
+    rows, bad = result
+    return marshal.dumps((list(map(tuple, rows)), bad))
+
+
+def _decode_rows(data: bytes) -> tuple[list[NewItem], int | None]:
+    rows, bad = marshal.loads(data)  # noqa: S302 - written by our own worker
+    return list(map(NewItem._make, rows)), bad
+
+
+def prepared_batches(items: Iterable[Item]) -> Iterator[list[NewItem]]:
+    """The rows of ``items`` (:func:`new_item`) in batches of :data:`ROWS_PER_BATCH`, in item
+    order, their ids distinct (else ``ConflictError``). From :data:`PARALLEL_AFTER` items on,
+    the batches are computed by forked workers on every processor (:mod:`quizgen.forkmap`),
+    running ahead while the caller stores the batches already given. The rows, and the first
+    error in item order (raised here, by the same call), are those of the serial loop."""
+    todo = items if isinstance(items, Sequence) else list(items)
+    workers = forkmap.usable_workers() if len(todo) >= PARALLEL_AFTER else 1
     seen: set[str] = set()
-    for item in items:
-        ni = new_item(item)
+    with closing(forkmap.ordered_ranges(
+            partial(_rows_of, todo), len(todo), size=ROWS_PER_BATCH, workers=workers,
+            encode=_encode_rows, decode=_decode_rows)) as batches:
+        for lo, (rows, bad) in zip(range(0, len(todo), ROWS_PER_BATCH), batches, strict=True):
+            _distinct(rows, seen)
+            if bad is not None:  # raises the refused item's error (unless a worker's own)
+                for k in range(bad, min(lo + ROWS_PER_BATCH, len(todo))):
+                    row = new_item(todo[k])
+                    _distinct((row,), seen)
+                    rows.append(row)
+            yield rows
+
+
+def _distinct(rows: Iterable[NewItem], seen: set[str]) -> None:
+    for ni in rows:
         if ni.item_id in seen:
             raise ConflictError(f"duplicate item id {ni.item_id!r}")
         seen.add(ni.item_id)
-        prepared.append(ni)
-    return prepared
+
+
+@gc_paused()  # rows are long-lived and hold no cycles (see quizgen.gc_pause)
+def prepare_rows(items: Iterable[Item]) -> list[NewItem]:
+    """The rows of ``items`` (:func:`new_item`), their ids distinct (else ``ConflictError``):
+    what every bulk store does before it inserts (:func:`prepared_batches`, joined)."""
+    return list(chain.from_iterable(prepared_batches(items)))
+
+
+@gc_paused()  # see prepare_rows
+def add_new_items(repo: Repository, bank_id: int, items: Iterable[Item],
+                  author_id: int | None) -> int:
+    """Bulk-add ``items``, none of whose ids is in the bank yet: each batch of rows is
+    inserted (:meth:`~quizgen.bank.repository.Repository.add_item_batches`) while the next
+    ones are prepared (:func:`prepared_batches`). An item that cannot be stored ends the
+    load, the transactions before its batch committed; for all or nothing,
+    ``repo.add_items(bank_id, prepare_rows(items), ...)``."""
+    return repo.add_item_batches(bank_id, prepared_batches(items), author_id=author_id)
 
 
 @gc_paused()  # the rows, and the items behind them, outlive every collection meanwhile

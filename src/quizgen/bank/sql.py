@@ -98,6 +98,8 @@ from quizgen.bank.searchindex import (
     has_pending,
     index_pending,
     mark_pending,
+    restore_insert_trigger,
+    suspend_insert_trigger,
 )
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
@@ -115,6 +117,7 @@ SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 # 3.6x faster).
 SQLITE_MMAP_BYTES = 1 << 30
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
+ROWS_PER_TRANSACTION = 20_000  # add_item_batches: rows per write transaction
 IDS_PER_QUERY = 500  # item ids per IN (...) lookup
 PG_ANALYZED_ITEM_COLUMNS = ("pk, bank_id, item_id, version_id, topic, type, difficulty, bloom, "
                             "deleted, search_vector, search_main_vector")
@@ -601,26 +604,7 @@ class SqlRepository:
         a background thread (:mod:`quizgen.bank.walcheckpoint`)."""
         if not items:
             return 0
-        with self._write(self._bulk_engine) as s:
-            conn = s.connection()
-            sqlite = conn.dialect.name == "sqlite"
-            now: Any = utcnow()
-            if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
-                now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
-            large = sqlite and len(items) >= ANALYZE_AFTER
-            if large:
-                # A large page cache while the indexes grow (restored below); 64 MiB at most.
-                conn.exec_driver_sql("PRAGMA cache_size=-65536")
-                # No checkpoint inside this COMMIT (restored at check-in; see below).
-                conn.exec_driver_sql("PRAGMA wal_autocheckpoint=0")
-                conn.connection.info[_NO_AUTOCHECKPOINT] = True
-            try:
-                added = self._add_items(s, conn, bank_id, items, author_id, now)
-            finally:
-                if large:
-                    conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
-        if large and self._checkpointer is not None:
-            self._checkpointer.request()
+        added = self._bulk_transaction(bank_id, iter((items,)), author_id, len(items))
         if self._indexer is not None and len(items) >= INDEX_LATER_AFTER:
             self._indexer.request()
         return added
@@ -633,23 +617,96 @@ class SqlRepository:
         """Wait for a bulk load's background indexing (SQLite; tests and benchmarks)."""
         return self._indexer.wait(timeout) if self._indexer is not None else True
 
+    @gc_paused()  # see add_items
+    def add_item_batches(self, bank_id: int, batches: Iterable[Sequence[NewItem]], *,
+                         author_id: int | None) -> int:
+        """:meth:`add_items` for rows that come in batches as they are prepared: each batch is
+        inserted as it arrives, into one transaction per :data:`ROWS_PER_TRANSACTION` rows
+        (on SQLite each commit's log is copied on the background thread while the next
+        transaction fills). The text index of a large load is built once, after the last
+        commit: building it on the way held the write lock that the next batch waited for."""
+        batches = iter(batches)
+        added = 0
+        while (done := self._bulk_transaction(bank_id, batches, author_id,
+                                              ROWS_PER_TRANSACTION)) > 0:
+            added += done
+        if self._indexer is not None and added >= INDEX_LATER_AFTER:
+            self._indexer.request()
+        return added
+
+    def _bulk_transaction(self, bank_id: int, batches: Iterator[Sequence[NewItem]],
+                          author_id: int | None, rows: int) -> int:
+        """Insert batches from ``batches`` in one write transaction until it holds ``rows``
+        rows or ``batches`` ends; returns how many rows it added (0: nothing was left)."""
+        batch = next(batches, None)
+        while batch is not None and not batch:
+            batch = next(batches, None)
+        if batch is None:
+            return 0
+        with self._write(self._bulk_engine) as s:
+            conn = s.connection()
+            sqlite = conn.dialect.name == "sqlite"
+            now: Any = utcnow()
+            if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
+                now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
+            large = sqlite and (rows >= ANALYZE_AFTER or len(batch) >= ANALYZE_AFTER)
+            if large:
+                # A large page cache while the indexes grow (restored below); 64 MiB at most.
+                conn.exec_driver_sql("PRAGMA cache_size=-65536")
+                # No checkpoint inside this COMMIT (restored at check-in; see below).
+                conn.exec_driver_sql("PRAGMA wal_autocheckpoint=0")
+                conn.connection.info[_NO_AUTOCHECKPOINT] = True
+            try:
+                self._check_parents(s, bank_id, author_id)
+                if large:  # restored below (a failure rolls it back with the rest)
+                    suspend_insert_trigger(conn)
+                first = self._insert_batch(conn, bank_id, batch, author_id, now, None)
+                added = len(batch)
+                while added < rows and (batch := next(batches, None)) is not None:
+                    if batch:
+                        self._insert_batch(conn, bank_id, batch, author_id, now, first)
+                        added += len(batch)
+                if large:
+                    restore_insert_trigger(conn)
+                self._finish(conn, first, added)
+            finally:
+                if large:
+                    conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
+        if large and self._checkpointer is not None:
+            self._checkpointer.request()
+        return added
+
     def _add_items(self, s: Session, conn: Connection, bank_id: int, items: Sequence[NewItem],
                    author_id: int | None, now: Any) -> int:
-        """The body of :meth:`add_items` (one write transaction)."""
-        sqlite = conn.dialect.name == "sqlite"
+        """The body of :meth:`add_items` (inside the caller's write transaction)."""
+        self._check_parents(s, bank_id, author_id)
+        first = self._insert_batch(conn, bank_id, items, author_id, now, None)
+        self._finish(conn, first, len(items))
+        return len(items)
+
+    @staticmethod
+    def _check_parents(s: Session, bank_id: int, author_id: int | None) -> None:
         if s.get(BankRow, bank_id) is None:
             raise NotFoundError(f"no bank with id {bank_id}")
         if author_id is not None and s.get(User, author_id) is None:
             raise NotFoundError(f"no user with id {author_id}")
+
+    def _insert_batch(self, conn: Connection, bank_id: int, items: Sequence[NewItem],
+                      author_id: int | None, now: Any, first: int | None) -> int:
+        """Insert the rows of ``items`` (not empty); returns the first key of the
+        transaction's rows (``first``, or this batch's when it is the first)."""
+        sqlite = conn.dialect.name == "sqlite"
         no = 0 if sqlite else False
-        pks = self._reserve(s, "items", "pk", len(items))
-        vids = self._reserve(s, "item_versions", "id", len(items))
+        pks = self._reserve(conn, "items", "pk", len(items))
+        vids = self._reserve(conn, "item_versions", "id", len(items))
         # Column by column, looped in C (a Python loop building row tuples cost a tenth of
         # the insert).
         n, column = len(items), _column
         hashes = column("content_hash", items)
         if sqlite:  # the text index: built after the insert (see quizgen.bank.searchindex)
-            mark_pending(conn, pks)
+            # One pending range per transaction (the triggers look it up for every row);
+            # the transaction's keys are consecutive, as the write lock is held throughout.
+            mark_pending(conn, [first if first is not None else pks[0], pks[-1]])
         _bulk(conn, "items", {
             "pk": pks, "bank_id": [bank_id] * n, "item_id": column("item_id", items),
             "version": [1] * n, "version_id": vids, "content_hash": hashes,
@@ -674,9 +731,15 @@ class SqlRepository:
             "topic_id": list(chain.from_iterable(map(
                 repeat, map(topic_ids.__getitem__, topics), counts))),
         })
-        if sqlite and len(items) < INDEX_LATER_AFTER:
-            index_pending(conn, only=pks[0])
-        if len(items) >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
+        return first if first is not None else pks[0]
+
+    @staticmethod
+    def _finish(conn: Connection, first: int, added: int) -> None:
+        """End of a bulk transaction: a small load's text index, a large one's statistics."""
+        sqlite = conn.dialect.name == "sqlite"
+        if sqlite and added < INDEX_LATER_AFTER:
+            index_pending(conn, only=first)
+        if added >= ANALYZE_AFTER:  # fresh statistics, or the planner guesses badly
             if sqlite:  # sampled statistics: enough for the planner, a fraction of the time
                 conn.exec_driver_sql("PRAGMA analysis_limit=1000")
                 for table in ("items", "item_versions", "item_tags"):
@@ -684,13 +747,11 @@ class SqlRepository:
             else:  # the columns plans depend on; item_versions is only reached by its keys
                 conn.exec_driver_sql(f"ANALYZE items ({PG_ANALYZED_ITEM_COLUMNS})")
                 conn.exec_driver_sql("ANALYZE item_tags")
-        return len(pks)
 
     @staticmethod
-    def _reserve(s: Session, table: str, column: str, n: int) -> list[int]:
+    def _reserve(conn: Connection, table: str, column: str, n: int) -> list[int]:
         """``n`` fresh primary keys: from the sequence (PostgreSQL), or after the current
         maximum (SQLite, where the write transaction holds the database lock)."""
-        conn = s.connection()
         if conn.dialect.name == "postgresql":
             # The sequence is looked up once (per row, the catalog lookup was 90 % of the
             # cost) and the keys come back as one array, in order.

@@ -14,7 +14,6 @@ import math
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
-import orjson
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, field_validator, model_validator
 
 from quizgen.domain.figure import Figure
@@ -392,15 +391,13 @@ def parse_item(data: Any) -> Item:
 def item_to_json_dict(item: Item) -> dict[str, Any]:
     """The item as JSON-compatible data, default-valued fields omitted except ``id``/``type``.
 
-    Serialised to JSON by pydantic-core and read back by orjson: the same data as
-    ``model_dump(mode="json")``, in half the time (bulk loads prepare 100k rows this way).
+    ``model_dump(mode="json", exclude_defaults=True)``'s own serializer call, without its
+    wrapper (bulk loads prepare 100k rows this way). Writing JSON text and reading it back
+    with orjson gave the same data in 1.7x the time (every model refuses NaN and the
+    infinities, the only values the two write differently).
     """
-    data: dict[str, Any]
-    try:
-        # The serializer itself: model_dump_json's own Python work was a fifth of the call.
-        data = orjson.loads(item.__pydantic_serializer__.to_json(item, exclude_defaults=True))
-    except ValueError:  # e.g. an integer past 64 bits, which orjson does not read
-        data = item.model_dump(mode="json", exclude_defaults=True)
+    data: dict[str, Any] = item.__pydantic_serializer__.to_python(
+        item, mode="json", exclude_defaults=True)
     data = {"id": item.id, "type": item.type, **data}
     if item.figure is not None:  # discriminators (`kind`) are defaults but must stay
         data["figure"] = item.figure.model_dump(mode="json")
