@@ -104,11 +104,16 @@ def send_chunks(app: Celery, settings: Settings, job_id: str, chunks: int) -> No
 
 def run_worker(settings: Settings, concurrency: int, loglevel: str = "INFO") -> None:
     """``quizgen worker``: consume the queue with ``concurrency`` slots until stopped."""
+    import gc
     import os
 
     from quizgen.jobs.registry import preload
 
     preload(warm=True)  # before the pool's threads start forking chunk processes
+    # what the worker has made so far lives as long as it does: kept out of the collector's
+    # generations, it is not scanned again, nor copied page by page into every child
+    gc.collect()
+    gc.freeze()
     app = celery_app(settings)
     app.worker_main(argv=[
         "worker", f"--concurrency={concurrency}", "--pool=threads",
