@@ -17,7 +17,9 @@ from __future__ import annotations
 import hashlib
 import os
 import re
+import shutil
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 from quizgen.errors import NotFoundError, StorageError
@@ -46,20 +48,12 @@ class FileStore:
                 return digest
         except FileNotFoundError:
             pass
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
-            try:
-                with os.fdopen(fd, "wb") as f:
-                    f.write(data)
-                os.chmod(tmp, 0o644)
-                os.replace(tmp, path)
-            except BaseException:
-                Path(tmp).unlink(missing_ok=True)
-                raise
-        except OSError as exc:
-            raise StorageError(f"the file store at {self.root} cannot be written: "
-                               f"{exc.strerror or exc}") from None
+
+        def write(tmp: str) -> None:
+            with open(tmp, "wb") as f:
+                f.write(data)
+
+        self._install(path, write)
         return digest
 
     def put_file(self, source: Path) -> str:
@@ -67,27 +61,30 @@ class FileStore:
         system, else copied; ``source`` is gone afterwards); its digest. For large outputs
         written by a child process: their bytes are read once, to hash them."""
         source = Path(source)
-        h = hashlib.sha256()
-        with open(source, "rb") as f:
-            while chunk := f.read(1 << 20):
-                h.update(chunk)
-        digest = h.hexdigest()
+        digest = _file_digest(source)
         path = self._path(digest)
-        try:
-            if path.is_file() and self._intact(path, digest):
+
+        def move(tmp: str) -> None:
+            try:
+                os.replace(source, tmp)
+            except OSError:  # another file system: copy, then drop the source
+                shutil.copyfile(source, tmp)
                 source.unlink()
-                return digest
+
+        if path.is_file() and self._intact(path, digest):
+            source.unlink()
+        else:
+            self._install(path, move)
+        return digest
+
+    def _install(self, path: Path, fill: Callable[[str], None]) -> None:
+        """``fill`` a temporary file beside ``path``, then rename it into place."""
+        try:
             path.parent.mkdir(parents=True, exist_ok=True)
             fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
             os.close(fd)
             try:
-                try:
-                    os.replace(source, tmp)
-                except OSError:  # another file system: copy, then drop the source
-                    import shutil
-
-                    shutil.copyfile(source, tmp)
-                    source.unlink()
+                fill(tmp)
                 os.chmod(tmp, 0o644)
                 os.replace(tmp, path)
             except BaseException:
@@ -96,15 +93,10 @@ class FileStore:
         except OSError as exc:
             raise StorageError(f"the file store at {self.root} cannot be written: "
                                f"{exc.strerror or exc}") from None
-        return digest
 
     @staticmethod
     def _intact(path: Path, digest: str) -> bool:
-        h = hashlib.sha256()
-        with open(path, "rb") as f:
-            while chunk := f.read(1 << 20):
-                h.update(chunk)
-        return h.hexdigest() == digest
+        return _file_digest(path) == digest
 
     def get(self, digest: str) -> bytes:
         try:
@@ -126,6 +118,14 @@ class FileStore:
         if not self.exists(digest):
             raise NotFoundError(f"no stored file {digest}")
         return path
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while chunk := f.read(1 << 20):
+            h.update(chunk)
+    return h.hexdigest()
 
 
 def file_store(settings: Settings) -> FileStore:
