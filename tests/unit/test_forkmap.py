@@ -17,6 +17,13 @@ def squares(lo: int, hi: int) -> tuple[int, list[int], int]:
     return lo, DATA[lo:hi], os.getpid()
 
 
+@pytest.fixture
+def forking(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Forking allowed although the test process may run other threads (a browser driver's,
+    left by earlier tests in the same worker): the children here only compute."""
+    monkeypatch.setattr(forkmap, "can_fork", lambda: True)
+
+
 def counting_fork(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     forks: list[int] = []
     real = os.fork
@@ -31,7 +38,8 @@ def counting_fork(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     return forks
 
 
-def test_ranges_in_order_computed_by_children(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_ranges_in_order_computed_by_children(monkeypatch: pytest.MonkeyPatch,
+                                              forking: None) -> None:
     forks = counting_fork(monkeypatch)
     out = list(forkmap.ordered_ranges(squares, len(DATA), size=37, workers=3))
     assert [lo for lo, _, _ in out] == list(range(0, 1000, 37))
@@ -63,7 +71,7 @@ def test_serial_when_forking_is_not_safe_or_pays(monkeypatch: pytest.MonkeyPatch
         list(forkmap.ordered_ranges(squares, 10, size=0, workers=2))
 
 
-def test_a_dead_child_ranges_are_computed_here() -> None:
+def test_a_dead_child_ranges_are_computed_here(forking: None) -> None:
     parent = os.getpid()
 
     def dies_at_300(lo: int, hi: int) -> tuple[int, list[int], int]:
@@ -77,7 +85,9 @@ def test_a_dead_child_ranges_are_computed_here() -> None:
     assert [lo for lo, _, p in out if p == parent] == [300, 500, 700, 900]
 
 
-def test_an_unserialisable_result_is_computed_here() -> None:
+def test_an_unserialisable_result_is_computed_here(monkeypatch: pytest.MonkeyPatch,
+                                                   forking: None) -> None:
+    forks = counting_fork(monkeypatch)
     parent = os.getpid()
 
     def odd(lo: int, hi: int) -> Any:
@@ -88,9 +98,11 @@ def test_an_unserialisable_result_is_computed_here() -> None:
     out = list(forkmap.ordered_ranges(odd, 500, size=100, workers=2, encode=marshal.dumps,
                                       decode=marshal.loads))
     assert out == [(0, "plain"), (100, "plain"), (200, "plain"), (300, "plain"), (400, "plain")]
+    assert len(forks) == 2
 
 
-def test_stopping_early_ends_the_children(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_stopping_early_ends_the_children(monkeypatch: pytest.MonkeyPatch,
+                                          forking: None) -> None:
     forks = counting_fork(monkeypatch)
     results = forkmap.ordered_ranges(squares, 1000, size=10, workers=2)
     assert next(results)[0] == 0

@@ -227,7 +227,11 @@ def serial_rows(items: list[Any]) -> list[Any]:
 @pytest.fixture
 def from_workers(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     """Rows prepared by forked workers even for a few items, in batches of 7; the list
-    counts the batches a worker handed over."""
+    counts the batches a worker handed over. Forking is allowed although the test process
+    may run other threads (a browser driver's, left by earlier tests in the same worker)."""
+    from quizgen import forkmap
+
+    monkeypatch.setattr(forkmap, "can_fork", lambda: True)
     monkeypatch.setattr(svc, "PARALLEL_AFTER", 1)
     monkeypatch.setattr(svc, "ROWS_PER_BATCH", 7)
     handed: list[int] = []
