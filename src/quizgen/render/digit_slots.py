@@ -22,6 +22,7 @@ import math
 import re
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 from quizgen.render.mathtext import REFERENCE_SIZE, MathBox, layout_uncached
 
@@ -65,6 +66,15 @@ def digit_metrics() -> DigitMetrics | None:
     """Digit metrics of the layout fonts, or None where digits differ in advance or kerning."""
     from matplotlib import ft2font
 
+    from quizgen.render.mathtext import _LOCK
+
+    # the layout fonts are shared by every thread and are not thread-safe; under the lock
+    # that is also held around every fork, no child inherits a font in the middle of a call
+    with _LOCK:
+        return _measure_digits(ft2font)
+
+
+def _measure_digits(ft2font: Any) -> DigitMetrics | None:
     from quizgen.render.mathtext import _fontset
 
     kerning_mode = getattr(ft2font, "Kerning", None)

@@ -221,11 +221,18 @@ def warm() -> None:
         from quizgen.render import pdf_text
         from quizgen.render.digit_slots import digit_metrics
         from quizgen.render.formula_cache import default_cache
-        from quizgen.render.mathtext import REFERENCE_SIZE, _fontset, _parser, layout_uncached
+        from quizgen.render.mathtext import (
+            _LOCK,
+            REFERENCE_SIZE,
+            _fontset,
+            _parser,
+            layout_uncached,
+        )
 
         pdf_text.register_fonts()
-        _parser()
-        _fontset(REFERENCE_SIZE)
+        with _LOCK:  # the parser and fonts are shared by threads (see layout_uncached)
+            _parser()
+            _fontset(REFERENCE_SIZE)
         digit_metrics()
         layout_uncached(r"\frac{x^2}{2}", REFERENCE_SIZE)
         default_generators()
