@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from datetime import timedelta
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -14,6 +15,7 @@ from quizgen.bank import service as svc
 from quizgen.bank import sql as sqlmod
 from quizgen.bank.models import ItemTag
 from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
+from quizgen.bank.staging import StagedRows, read_rows, write_rows
 from quizgen.bank.sql import (
     ANALYZE_AFTER,
     SQLITE_AUTOCHECKPOINT,
@@ -377,14 +379,43 @@ def sqlite_schema(repo: Repository) -> list[Any]:
             "ORDER BY type, name").all())
 
 
+class _Files:
+    """Batches turned into staged row files (what forked row workers hand a store)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        self.made = 0
+
+    def __call__(self, batch: list[Any]) -> StagedRows:
+        path = self.folder / f"batch-{self.made}.sqlite3"
+        self.made += 1
+        write_rows(path, batch)
+        return StagedRows(path, [r.item_id for r in batch])
+
+
+def attached_files(repo: Repository) -> list[str]:
+    """Databases attached to any pooled SQLite connection (none, between bulk loads)."""
+    if not (isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite"):
+        return []
+    found = []
+    for _ in range(3):  # a few connections of the pool
+        with repo.engine.connect() as conn:
+            found += [r[1] for r in conn.exec_driver_sql("PRAGMA database_list")
+                      if r[1] not in ("main", "temp")]
+    return found
+
+
+@pytest.mark.parametrize("given", ["values", "files"])
 @pytest.mark.parametrize("size", ["small", "index_later", "large"])
 def test_bulk_load_in_batches(repo: Repository, monkeypatch: pytest.MonkeyPatch,
-                              size: str) -> None:
+                              tmp_path: Path, size: str, given: str) -> None:
     """Rows given batch by batch, several batches to a transaction (limits lowered): the
     same items, versions, tags and text index as one add_items; the text index built in
     the transaction, or after the load on SQLite's background thread; for a large load on
     SQLite, the insert trigger dropped and put back in each transaction. A failing batch
-    leaves the transactions before it committed and its own rolled back."""
+    leaves the transactions before it committed and its own rolled back. Batches given as
+    staged row files (SQLite copies them in; the others read them) load the same, and no
+    file stays attached afterwards."""
     monkeypatch.setattr(sqlmod, "ROWS_PER_TRANSACTION", 5)
     if size != "small":
         monkeypatch.setattr(sqlmod, "INDEX_LATER_AFTER", 4)
@@ -395,7 +426,9 @@ def test_bulk_load_in_batches(repo: Repository, monkeypatch: pytest.MonkeyPatch,
     _, other = setup_bank(repo, "b2")
     rows = [svc.new_item(text_item(k, f"batch word{k} omega", tags=[f"g{k % 4}", "all"]))
             for k in range(23)]
-    batches = [rows[0:3], [], rows[3:11], rows[11:12], rows[12:23], []]
+    batches: list[Any] = [rows[0:3], [], rows[3:11], rows[11:12], rows[12:23], []]
+    as_given: Any = _Files(tmp_path) if given == "files" else list
+    batches = list(map(as_given, batches))
     assert repo.add_item_batches(bank, iter(batches), author_id=owner) == 23
     assert repo.add_items(other, rows, author_id=owner) == 23
     if isinstance(repo, SqlRepository):
@@ -413,8 +446,9 @@ def test_bulk_load_in_batches(repo: Repository, monkeypatch: pytest.MonkeyPatch,
         [f"x{k:03d}" for k in range(23) if k % 4 == 2]
     more = [svc.new_item(text_item(100 + k, f"later psi{k}")) for k in range(11)]
     with pytest.raises(ConflictError):  # the third transaction holds x100 twice
-        repo.add_item_batches(bank, [more[0:5], more[5:10], [more[10], more[0]]],
+        repo.add_item_batches(bank, map(as_given, [more[0:5], more[5:10], [more[10], more[0]]]),
                               author_id=owner)
+    assert attached_files(repo) == []
     assert repo.count_items(bank) == 33
     assert ranked(repo, "psi9", bank_id=bank) == ["x109"] and ranked(repo, "psi10") == []
     assert sqlite_schema(repo) == schema  # the trigger is back, also after the failure
@@ -426,6 +460,57 @@ def test_bulk_load_in_batches(repo: Repository, monkeypatch: pytest.MonkeyPatch,
             conn.exec_driver_sql(
                 "INSERT INTO items_fts (items_fts, rank) VALUES ('integrity-check', 1)")
             assert conn.exec_driver_sql("SELECT count(*) FROM search_pending").scalar() == 0
+
+
+def test_staged_rows_beyond_what_sqlite_attaches(repo: Repository,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    """One transaction given more staged files than SQLite attaches at once (10): the
+    rest are read and inserted as values, with the same result; every file is detached
+    after the commit, and the store's staging folder is removed after its block."""
+    monkeypatch.setattr(sqlmod, "ROWS_PER_TRANSACTION", 1000)
+    copied: list[bool] = []  # per staged batch: copied by SQLite itself
+    copy = SqlRepository._insert_staged
+
+    def spy(self: SqlRepository, *args: Any) -> int | None:
+        done = copy(self, *args)
+        copied.append(done is not None)
+        return done
+
+    monkeypatch.setattr(SqlRepository, "_insert_staged", spy)
+    owner, bank = setup_bank(repo)
+    _, other = setup_bank(repo, "b2")
+    rows = [svc.new_item(text_item(k, f"file word{k}", tags=[f"g{k % 3}"])) for k in range(26)]
+    with repo.row_staging() as folder:
+        if folder is not None:
+            assert folder.is_dir() and os.stat(folder).st_mode & 0o077 == 0
+            if isinstance(repo, SqlRepository):  # beside the database file
+                assert folder.parent == Path(repo.engine.url.database or "").parent
+        files = _Files(folder) if folder is not None else None
+        batches = [rows[k:k + 2] for k in range(0, 26, 2)]  # 13 files
+        if files is not None:
+            batches = [files(b) for b in batches]
+            assert read_rows(batches[0].path) == rows[0:2]  # type: ignore[attr-defined]
+        assert repo.add_item_batches(bank, iter(batches), author_id=owner) == 26
+    if folder is not None:
+        assert not folder.exists()
+    if sqlite_schema(repo):
+        assert copied == [True] * 10 + [False] * 3
+    else:
+        assert copied == []
+    assert repo.add_items(other, rows, author_id=owner) == 26
+    if isinstance(repo, SqlRepository):
+        assert repo.wait_for_search_index(timeout=30)
+
+    def stored(b: int) -> list[tuple[str, str, str, int]]:
+        return [(s.item_id, s.data, s.content_hash, s.version) for s in repo.bank_items(b)]
+
+    assert stored(bank) == stored(other)
+    assert [x[0] for x in stored(bank)] == [r.item_id for r in rows]
+    assert ranked(repo, "word25", bank_id=bank) == ["x025"]
+    for b in (bank, other):
+        assert all_pages(repo, ItemQuery(reader=Reader(admin=True), bank_id=b, tags=("g1",))) \
+            == [f"x{k:03d}" for k in range(26) if k % 3 == 1]
+    assert attached_files(repo) == []
 
 
 def test_tag_with_topic_and_bank_filters(repo: Repository) -> None:

@@ -14,8 +14,10 @@ import os
 import random
 import re
 import struct
+import tempfile
 import unicodedata
 from enum import Enum, StrEnum
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -234,14 +236,16 @@ def from_workers(monkeypatch: pytest.MonkeyPatch) -> list[int]:
     monkeypatch.setattr(forkmap, "can_fork", lambda: True)
     monkeypatch.setattr(svc, "PARALLEL_AFTER", 1)
     monkeypatch.setattr(svc, "ROWS_PER_BATCH", 7)
+    monkeypatch.setattr(svc, "STAGED_ROWS_PER_BATCH", 7)
     handed: list[int] = []
-    decode = svc._decode_rows
+    for name in ("_decode_rows", "_decode_staged"):
+        decode = getattr(svc, name)
 
-    def counted(data: bytes) -> Any:
-        handed.append(len(data))
-        return decode(data)
+        def counted(data: bytes, decode: Any = decode) -> Any:
+            handed.append(len(data))
+            return decode(data)
 
-    monkeypatch.setattr(svc, "_decode_rows", counted)
+        monkeypatch.setattr(svc, name, counted)
     return handed
 
 
@@ -283,6 +287,52 @@ def test_workers_report_the_serial_errors(from_workers: list[int], invalid: tupl
     assert outcome(svc.prepare_rows, items) == expected
     assert outcome(lambda i: list(svc.prepared_batches(i)), items) == expected
     assert from_workers  # batches came from workers
+    from_workers.clear()
+    with tempfile.TemporaryDirectory() as folder:  # batches left as files
+        assert outcome(lambda i: list(svc.prepared_batches(i, stage=Path(folder))),
+                       items) == expected
+    assert from_workers
+
+
+def test_a_bulk_load_from_staged_files_equals_one_from_values(
+        from_workers: list[int], tmp_path: Path) -> None:
+    """``add_new_items`` on SQLite: the workers leave their batches as files beside the
+    database, which SQLite copies in; the stored items, versions, tags and text index equal
+    a load of the same rows as values, and the files are gone afterwards."""
+    from quizgen.bank.repository import ItemQuery, Reader
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+
+    items = list({i.id: i for i in sample_items()}.values())
+    url = f"sqlite:///{tmp_path / 'rows.sqlite3'}"
+    upgrade(url)
+    repo = SqlRepository.from_url(url)
+    try:
+        owner = svc.system_user(repo)
+        staged = repo.create_bank("staged", "Staged", owner.id)
+        values = repo.create_bank("values", "Values", owner.id)
+        assert svc.add_new_items(repo, staged.id, items, owner.id) == len(items)
+        assert len(from_workers) == -(-len(items) // 7)  # every batch came as a file
+        assert repo.add_items(values.id, [svc.new_item(i) for i in items],
+                              author_id=owner.id) == len(items)
+        assert repo.wait_for_search_index(timeout=30)
+
+        def stored(bank: int) -> list[tuple[str, str, str]]:
+            return [(s.item_id, s.data, s.content_hash) for s in repo.bank_items(bank)]
+
+        assert stored(staged.id) == stored(values.id)
+        assert [x[0] for x in stored(staged.id)] == [i.id for i in items]
+        admin = Reader(admin=True)
+        for query in ({"tags": (items[3].tags[0],)} if items[3].tags else {},
+                      {"q": "mass"}, {"topic": items[0].topic}):
+            pages = [[s.item_id for s in repo.search(
+                ItemQuery(reader=admin, bank_id=b, limit=500, **query)).items]  # type: ignore[arg-type]
+                for b in (staged.id, values.id)]
+            assert pages[0] == pages[1] and pages[0]
+        assert sorted(p.name for p in tmp_path.iterdir()
+                      if not p.name.startswith("rows.sqlite3")) == []
+    finally:
+        repo.engine.dispose()
 
 
 def test_few_rows_are_prepared_here(monkeypatch: pytest.MonkeyPatch) -> None:

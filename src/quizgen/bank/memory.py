@@ -9,8 +9,10 @@ from __future__ import annotations
 import copy
 import uuid
 from collections.abc import Iterable, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import replace
 from datetime import datetime
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from quizgen import forksafe
@@ -277,6 +279,9 @@ class MemoryRepository:
     def add_item_batches(self, bank_id: int, batches: Iterable[Sequence[NewItem]], *,
                          author_id: int | None) -> int:
         return sum(self.add_items(bank_id, batch, author_id=author_id) for batch in batches)
+
+    def row_staging(self) -> AbstractContextManager[Path | None]:
+        return nullcontext(None)  # rows are kept as they are given
 
     def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem:
         with self._lock:

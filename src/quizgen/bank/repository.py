@@ -13,8 +13,10 @@ from __future__ import annotations
 
 import base64
 from collections.abc import Iterable, Sequence
+from contextlib import AbstractContextManager
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, NamedTuple, Protocol
 
 from quizgen.errors import ValidationError
@@ -344,6 +346,12 @@ class Repository(Protocol):
     ) -> int:
         """:meth:`add_items` of rows given batch by batch, each inserted as it comes (the
         store chooses the transactions; a failure keeps the committed ones)."""
+        ...
+    def row_staging(self) -> AbstractContextManager[Path | None]:
+        """For the block: a private directory where a bulk load's forked workers may leave
+        their batches as files this store copies in by itself
+        (:class:`~quizgen.bank.staging.StagedRows`), removed afterwards; ``None`` when the
+        store takes rows as values only."""
         ...
     def put_item(self, bank_id: int, item: NewItem, *, author_id: int | None) -> StoredItem: ...
     def get_item(self, bank_id: int, item_id: str) -> StoredItem | None: ...

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from quizgen import forkmap
+from quizgen.bank import staging
 from quizgen.bank.fulltext import search_fields
 from quizgen.bank.repository import (
     SYSTEM_USER,
@@ -62,6 +63,9 @@ MAX_TAGS = 100
 _VOLATILE = ("version", "created", "updated")
 PARALLEL_AFTER = 4_000  # items: fewer are prepared here (a fork costs tens of milliseconds)
 ROWS_PER_BATCH = 2_000  # rows a worker prepares and hands over at a time
+# ... when it leaves them as a file (prepared_batches): the files a transaction reads stay
+# attached until it ends, and SQLite attaches at most 10 (ROWS_PER_TRANSACTION / this = 5).
+STAGED_ROWS_PER_BATCH = 4_000
 
 
 @dataclass(frozen=True)
@@ -633,33 +637,73 @@ def _decode_rows(data: bytes) -> tuple[list[NewItem], int | None]:
     return list(map(NewItem._make, rows)), bad
 
 
-def prepared_batches(items: Iterable[Item]) -> Iterator[list[NewItem]]:
+def _staged_rows_of(items: Sequence[Item], folder: Path, lo: int,
+                    hi: int) -> tuple[Sequence[NewItem], int | None]:
+    """:func:`_rows_of`, left in a file of ``folder`` (:func:`quizgen.bank.staging.write_rows`),
+    and the refused item's index."""
+    rows, bad = _rows_of(items, lo, hi)
+    path = folder / f"rows-{lo}.sqlite3"
+    staging.write_rows(path, rows)
+    return staging.StagedRows(path, [r.item_id for r in rows]), bad
+
+
+def _encode_staged(result: tuple[Sequence[NewItem], int | None]) -> bytes:
+    staged, bad = result
+    assert isinstance(staged, staging.StagedRows)
+    return marshal.dumps((str(staged.path), staged.item_ids, bad))
+
+
+def _decode_staged(data: bytes) -> tuple[Sequence[NewItem], int | None]:
+    path, ids, bad = marshal.loads(data)  # noqa: S302 - written by our own worker
+    return staging.StagedRows(Path(path), ids), bad
+
+
+def prepared_batches(items: Iterable[Item], *,
+                     stage: Path | None = None) -> Iterator[Sequence[NewItem]]:
     """The rows of ``items`` (:func:`new_item`) in batches of :data:`ROWS_PER_BATCH`, in item
     order, their ids distinct (else ``ConflictError``). From :data:`PARALLEL_AFTER` items on,
     the batches are computed by forked workers on every processor (:mod:`quizgen.forkmap`),
     running ahead while the caller stores the batches already given. The rows, and the first
-    error in item order (raised here, by the same call), are those of the serial loop."""
+    error in item order (raised here, by the same call), are those of the serial loop.
+
+    With ``stage`` (a store's :meth:`~quizgen.bank.repository.Repository.row_staging`), the
+    forked workers leave each batch, of :data:`STAGED_ROWS_PER_BATCH` rows, as a file there
+    and the batches are :class:`~quizgen.bank.staging.StagedRows`."""
     todo = items if isinstance(items, Sequence) else list(items)
     workers = forkmap.usable_workers() if len(todo) >= PARALLEL_AFTER else 1
+    staged = stage is not None and workers > 1 and forkmap.can_fork()
+    size = STAGED_ROWS_PER_BATCH if staged else ROWS_PER_BATCH
     seen: set[str] = set()
-    with closing(forkmap.ordered_ranges(
-            partial(_rows_of, todo), len(todo), size=ROWS_PER_BATCH, workers=workers,
-            encode=_encode_rows, decode=_decode_rows)) as batches:
-        for lo, (rows, bad) in zip(range(0, len(todo), ROWS_PER_BATCH), batches, strict=True):
-            _distinct(rows, seen)
+    batches: Iterator[tuple[Sequence[NewItem], int | None]]
+    if staged:
+        assert stage is not None
+        batches = forkmap.ordered_ranges(
+            partial(_staged_rows_of, todo, stage), len(todo), size=size, workers=workers,
+            encode=_encode_staged, decode=_decode_staged)
+    else:
+        batches = forkmap.ordered_ranges(
+            partial(_rows_of, todo), len(todo), size=size, workers=workers,
+            encode=_encode_rows, decode=_decode_rows)
+    with closing(batches):
+        for lo, (rows, bad) in zip(range(0, len(todo), size), batches, strict=True):
+            if isinstance(rows, staging.StagedRows):
+                _distinct_ids(rows.item_ids, seen)
+            else:
+                _distinct_ids([ni.item_id for ni in rows], seen)
             if bad is not None:  # raises the refused item's error (unless a worker's own)
-                for k in range(bad, min(lo + ROWS_PER_BATCH, len(todo))):
+                rows = list(rows)
+                for k in range(bad, min(lo + size, len(todo))):
                     row = new_item(todo[k])
-                    _distinct((row,), seen)
+                    _distinct_ids((row.item_id,), seen)
                     rows.append(row)
             yield rows
 
 
-def _distinct(rows: Iterable[NewItem], seen: set[str]) -> None:
-    for ni in rows:
-        if ni.item_id in seen:
-            raise ConflictError(f"duplicate item id {ni.item_id!r}")
-        seen.add(ni.item_id)
+def _distinct_ids(ids: Iterable[str], seen: set[str]) -> None:
+    for iid in ids:
+        if iid in seen:
+            raise ConflictError(f"duplicate item id {iid!r}")
+        seen.add(iid)
 
 
 @gc_paused()  # rows are long-lived and hold no cycles (see quizgen.gc_pause)
@@ -677,7 +721,9 @@ def add_new_items(repo: Repository, bank_id: int, items: Iterable[Item],
     ones are prepared (:func:`prepared_batches`). An item that cannot be stored ends the
     load, the transactions before its batch committed; for all or nothing,
     ``repo.add_items(bank_id, prepare_rows(items), ...)``."""
-    return repo.add_item_batches(bank_id, prepared_batches(items), author_id=author_id)
+    with repo.row_staging() as stage:
+        return repo.add_item_batches(bank_id, prepared_batches(items, stage=stage),
+                                     author_id=author_id)
 
 
 @gc_paused()  # the rows, and the items behind them, outlive every collection meanwhile

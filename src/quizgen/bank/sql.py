@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import functools
 import json
+import tempfile
 import threading
 import uuid
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from datetime import datetime
-from itertools import chain, repeat
+from itertools import chain, count, repeat
 from operator import attrgetter
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -101,6 +102,7 @@ from quizgen.bank.searchindex import (
     restore_insert_trigger,
     suspend_insert_trigger,
 )
+from quizgen.bank.staging import StagedRows, insert_columns
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 from quizgen.gc_pause import gc_paused
@@ -110,7 +112,6 @@ if TYPE_CHECKING:
 
 SQLITE_BUSY_MS = 60_000
 SQLITE_PAGE_SIZE = 16_384  # new files: a quarter of the pages (and page splits) of 4 KiB
-SQLITE_ROWS_PER_INSERT = 1024  # rows per multi-row INSERT in bulk loads
 SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 # Reads through a memory map of the file: pages come from the OS cache, shared by every
 # connection, without a read() each (the SQL of searches whose pages miss a 2 MB page cache:
@@ -118,12 +119,15 @@ SQLITE_CACHE_PAGES = -2000  # SQLite's default page cache (2 MB)
 SQLITE_MMAP_BYTES = 1 << 30
 ANALYZE_AFTER = 5_000  # bulk loads at least this large refresh the planner's statistics
 ROWS_PER_TRANSACTION = 20_000  # add_item_batches: rows per write transaction
+_STAGED_NAMES = count()  # schema names of attached staged row files, never reused
 IDS_PER_QUERY = 500  # item ids per IN (...) lookup
 PG_ANALYZED_ITEM_COLUMNS = ("pk, bank_id, item_id, version_id, topic, type, difficulty, bloom, "
                             "deleted, search_vector, search_main_vector")
 _WRITE = "quizgen_write"
 _NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
 _NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpointed later
+_ATTACHED = "quizgen_attached"
+_STALE = "quizgen_stale_attached"  # attached files that could not be detached (still counted)  # staged row files attached by a bulk write, detached at check-in
 SQLITE_AUTOCHECKPOINT = 1000  # pages: SQLite's default
 
 
@@ -188,6 +192,11 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
             dbapi_conn.execute("PRAGMA foreign_keys=ON")
         if dbapi_conn is not None and record.info.pop(_NO_AUTOCHECKPOINT, False):
             dbapi_conn.execute(f"PRAGMA wal_autocheckpoint={SQLITE_AUTOCHECKPOINT}")
+        for alias in record.info.pop(_ATTACHED, ()) if dbapi_conn is not None else ():
+            try:  # the transaction that read it has ended
+                dbapi_conn.execute(f"DETACH DATABASE {alias}")
+            except Exception:  # noqa: BLE001, S110 - it stays attached (and counted), harmless
+                pass
 
     return engine
 
@@ -251,27 +260,14 @@ def _copy(conn: Connection, table: str, names: list[str], rows: Iterable[tuple[A
 
 
 def _sqlite_insert(conn: Connection, table: str, columns: dict[str, Column], n: int) -> None:
-    """Many rows per ``INSERT … VALUES (…), (…)``, the parameters interleaved from the columns
-    by slice assignment: one statement step per batch instead of one per row (the driver's
-    per-row overhead was a third of a tag row's cost)."""
+    """Many rows per ``INSERT … VALUES (…), (…)`` (:func:`quizgen.bank.staging.insert_columns`)."""
     import sqlite3
 
     raw = conn.connection.driver_connection
     assert isinstance(raw, sqlite3.Connection)
-    width = len(columns)
-    per = max(1, min(SQLITE_ROWS_PER_INSERT,
-                     raw.getlimit(sqlite3.SQLITE_LIMIT_VARIABLE_NUMBER) // width))
-    head = f"INSERT INTO {table} ({', '.join(columns)}) VALUES "
-    one = "(" + ", ".join("?" * width) + ")"
-    full = head + ", ".join([one] * per)
     cur = raw.cursor()
     try:
-        for k in range(0, n, per):
-            rows = min(per, n - k)
-            flat: list[Any] = [None] * (rows * width)
-            for j, col in enumerate(columns.values()):
-                flat[j::width] = col[k:k + rows]
-            cur.execute(full if rows == per else head + ", ".join([one] * rows), flat)
+        insert_columns(cur, table, columns, n)
     except sqlite3.IntegrityError as exc:
         raise ConflictError("conflicting write (already exists?)") from exc
     finally:
@@ -609,6 +605,19 @@ class SqlRepository:
             self._indexer.request()
         return added
 
+    @contextmanager
+    def row_staging(self) -> Iterator[Path | None]:
+        """A private directory beside a SQLite database's file, removed after the block
+        (:class:`~quizgen.bank.staging.StagedRows`); ``None`` on PostgreSQL, whose ``COPY``
+        takes the values as they are."""
+        database = self.engine.url.database if self.engine.dialect.name == "sqlite" else None
+        if not database:
+            yield None
+            return
+        with tempfile.TemporaryDirectory(prefix=".quizgen-rows-",
+                                         dir=Path(database).parent) as folder:
+            yield Path(folder)
+
     def wait_for_checkpoint(self, timeout: float | None = None) -> bool:
         """Wait for a pending background WAL checkpoint (SQLite; tests and benchmarks)."""
         return self._checkpointer.wait(timeout) if self._checkpointer is not None else True
@@ -696,6 +705,11 @@ class SqlRepository:
         """Insert the rows of ``items`` (not empty); returns the first key of the
         transaction's rows (``first``, or this batch's when it is the first)."""
         sqlite = conn.dialect.name == "sqlite"
+        if sqlite and isinstance(items, StagedRows):
+            done = self._insert_staged(conn, bank_id, items, author_id, now, first)
+            if done is not None:
+                return done
+            items = items.rows()  # no more files can be attached: the rows as values
         no = 0 if sqlite else False
         pks = self._reserve(conn, "items", "pk", len(items))
         vids = self._reserve(conn, "item_versions", "id", len(items))
@@ -732,6 +746,51 @@ class SqlRepository:
                 repeat, map(topic_ids.__getitem__, topics), counts))),
         })
         return first if first is not None else pks[0]
+
+    def _insert_staged(self, conn: Connection, bank_id: int, staged: StagedRows,
+                       author_id: int | None, now: Any, first: int | None) -> int | None:
+        """:meth:`_insert_batch` of rows a worker left in a file (SQLite): the file is
+        attached and its rows copied by ``INSERT … SELECT``, the values never passing through
+        Python. ``None`` when the connection cannot attach another file."""
+        import sqlite3
+
+        raw = conn.connection.driver_connection
+        assert isinstance(raw, sqlite3.Connection)
+        attached = sum(1 for row in raw.execute("PRAGMA database_list")
+                       if row[1] not in ("main", "temp"))
+        if attached >= raw.getlimit(sqlite3.SQLITE_LIMIT_ATTACHED):
+            return None
+        alias = f"staged_{next(_STAGED_NAMES)}"  # ours: never input
+        raw.execute(f"ATTACH DATABASE ? AS {alias}", (str(staged.path),))
+        conn.connection.info.setdefault(_ATTACHED, []).append(alias)  # detached at check-in
+        n = len(staged)
+        found = raw.execute(f"SELECT count(*), min(k), max(k) FROM {alias}.rows").fetchone()
+        if tuple(found) != (n, 0 if n else None, n - 1 if n else None):
+            raise RuntimeError(f"staged rows {staged.path} do not match their batch")
+        pk0 = self._reserve(conn, "items", "pk", n)[0]
+        vid0 = self._reserve(conn, "item_versions", "id", n)[0]
+        mark_pending(conn, [first if first is not None else pk0, pk0 + n - 1])
+        topics = [r[0] for r in raw.execute(f"SELECT DISTINCT topic FROM {alias}.rows")]
+        _topic_ids(conn, set(topics))  # numbered, looked up by the copy below
+        try:
+            raw.execute(
+                "INSERT INTO items (pk, bank_id, item_id, version, version_id, content_hash, "
+                "type, topic, difficulty, bloom, search_main, search_more, created, updated, "
+                "deleted) SELECT ? + k, ?, item_id, 1, ? + k, content_hash, type, topic, "
+                "difficulty, bloom, search_main, search_more, ?, ?, 0 "
+                f"FROM {alias}.rows ORDER BY k", (pk0, bank_id, vid0, now, now))
+            raw.execute(
+                "INSERT INTO item_versions (id, item_pk, version, content_hash, data, "
+                "author_id, created) SELECT ? + k, ? + k, 1, content_hash, data, ?, ? "
+                f"FROM {alias}.rows ORDER BY k", (vid0, pk0, author_id, now))
+            raw.execute(
+                "INSERT INTO item_tags (tag, item_pk, bank_id, topic_id) "
+                "SELECT t.tag, ? + t.k, ?, tp.id "
+                f"FROM {alias}.tags AS t JOIN {alias}.rows AS r ON r.k = t.k "
+                "JOIN main.topics AS tp ON tp.path = r.topic", (pk0, bank_id))
+        except sqlite3.IntegrityError as exc:
+            raise ConflictError("conflicting write (already exists?)") from exc
+        return first if first is not None else pk0
 
     @staticmethod
     def _finish(conn: Connection, first: int, added: int) -> None:
