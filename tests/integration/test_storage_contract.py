@@ -15,13 +15,13 @@ from quizgen.bank import service as svc
 from quizgen.bank import sql as sqlmod
 from quizgen.bank.models import ItemTag
 from quizgen.bank.repository import FileRec, ItemQuery, Reader, Repository, utcnow
-from quizgen.bank.staging import StagedRows, read_rows, write_rows
 from quizgen.bank.sql import (
     ANALYZE_AFTER,
     SQLITE_AUTOCHECKPOINT,
     SQLITE_CACHE_PAGES,
     SqlRepository,
 )
+from quizgen.bank.staging import StagedRows, read_rows, write_rows
 from quizgen.domain.items import Item, parse_item
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 
