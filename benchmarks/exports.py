@@ -4,8 +4,10 @@ Measures per format: export time, output size, peak traced memory while exportin
 (``tracemalloc``, in a separate run so tracing does not distort the timing), the same peak for
 a fifth of the items (streamed writing keeps it flat in the item count), the time to read the
 file just written back into items, and the user's path: that import end to end, as
-``quizgen import FILE --into BANK`` does it (read, validate, store into a new SQLite bank).
-Target: the end-to-end import at most 2× the export time, judged on the slowest format.
+``quizgen import FILE --into BANK`` does it (read, validate, store into a new SQLite bank), in
+CPU seconds of every process it used (a large import prepares its rows on every core) and in
+wall seconds. Target: the end-to-end import at most 2× the export's CPU time, judged on the
+slowest format.
 
     python benchmarks/exports.py                       # all formats, 10,000 items
     python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
@@ -101,8 +103,18 @@ def _import(fmt: str, path: Path) -> tuple[float | None, float | None, int]:
     return time.perf_counter() - t0, time.process_time() - c0, len(result.items)
 
 
-def _import_end_to_end(fmt: str, path: Path, db_dir: Path) -> tuple[float | None, int]:
-    """CPU seconds of ``quizgen import`` into a fresh SQLite bank: read, validate, store."""
+def cpu_time() -> float:
+    """CPU seconds of this process, its threads, and its waited-for children: the forked
+    workers that prepare a large import's rows."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def _import_end_to_end(fmt: str, path: Path,
+                       db_dir: Path) -> tuple[float | None, float | None, int]:
+    """(CPU seconds, wall seconds, items stored) of ``quizgen import`` into a fresh SQLite
+    bank: read, validate, store. The CPU time counts every core the import used (the forked
+    row workers too): it is the work done, which a shared machine cannot inflate."""
     from quizgen.bank import service as svc
     from quizgen.bank.sql import SqlRepository
     from quizgen.db import upgrade
@@ -112,20 +124,21 @@ def _import_end_to_end(fmt: str, path: Path, db_dir: Path) -> tuple[float | None
     try:
         importer = get_importer(fmt)
     except NotFoundError:
-        return None, 0
+        return None, None, 0
     url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
     upgrade(url)
     repo = SqlRepository.from_url(url)
     try:
         gc.collect()
-        c0 = time.process_time()
+        t0, c0 = time.perf_counter(), cpu_time()
         result = importer.read(path.read_bytes(), filename=path.name)
         summary = svc.import_into(f"bench-{fmt}", result.items, repo=repo)
         repo.wait_for_checkpoint()
-        cpu = time.process_time() - c0
+        cpu, wall = cpu_time() - c0, time.perf_counter() - t0
+        repo.wait_for_search_index()  # not the user's wait: searches work meanwhile
     finally:
         repo.engine.dispose()
-    return cpu, summary.added
+    return cpu, wall, summary.added
 
 
 def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
@@ -142,7 +155,7 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
             seconds, cpu, report = _export(fmt, items, path)
             size = path.stat().st_size
             imp_seconds, imp_cpu, imported = _import(fmt, path)
-            e2e_cpu, stored = _import_end_to_end(fmt, path, Path(tmp))
+            e2e_cpu, e2e_wall, stored = _import_end_to_end(fmt, path, Path(tmp))
             peak_small = _peak(fmt, small)
             peak_full = _peak(fmt, items)
             row = {
@@ -160,16 +173,20 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
                 "import_cpu_s": None if imp_cpu is None else round(imp_cpu, 3),
                 "imported": imported,
                 "import_end_to_end_cpu_s": None if e2e_cpu is None else round(e2e_cpu, 3),
+                "import_end_to_end_s": None if e2e_wall is None else round(e2e_wall, 3),
                 "stored": stored,
                 "end_to_end_over_export": None if e2e_cpu is None else round(e2e_cpu / cpu, 2),
+                "end_to_end_wall_over_export": (None if e2e_wall is None
+                                                else round(e2e_wall / seconds, 2)),
             }
             rows.append(row)
             print(f"{fmt:<11} export {seconds:6.2f} s (cpu {cpu:5.2f})  {size / 1e6:6.2f} MB  peak "
                   f"{peak_full / 1e6:6.1f} MB (1/5 of items: {peak_small / 1e6:5.1f} MB)  import "
                   + ("   n/a" if imp_seconds is None or imp_cpu is None
                      else f"{imp_seconds:6.2f} s (cpu {imp_cpu:5.2f}, {imported} items)")
-                  + ("" if e2e_cpu is None else
-                     f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export)"),
+                  + ("" if e2e_cpu is None or e2e_wall is None else
+                     f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export),"
+                     f" wall {e2e_wall:5.2f} ({e2e_wall / seconds:.2f}×)"),
                   file=sys.stderr)
     return rows
 

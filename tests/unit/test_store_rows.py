@@ -341,3 +341,52 @@ def test_few_rows_are_prepared_here(monkeypatch: pytest.MonkeyPatch) -> None:
     items = list({i.id: i for i in sample_items()}.values())[:svc.PARALLEL_AFTER - 1]
     assert svc.prepare_rows(items) == [svc.new_item(i) for i in items]
     assert forks == []
+
+
+def test_imports_from_staged_files(from_workers: list[int], tmp_path: Path,
+                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """``import_into`` a new bank and ``sync_items`` into one that holds some of the items
+    (one changed, one unchanged), with the rows left as files by forked workers: the bank
+    holds what a load of the same rows as values holds, and the summary counts each kind."""
+    from quizgen.bank.memory import MemoryRepository
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+
+    copied: list[int] = []  # staged files SQLite copied in
+    copy = SqlRepository._insert_staged
+
+    def spy(self: Any, conn: Any, bank_id: int, staged: Any, *args: Any) -> Any:
+        done = copy(self, conn, bank_id, staged, *args)
+        copied.append(len(staged) if done is not None else 0)
+        return done
+
+    monkeypatch.setattr(SqlRepository, "_insert_staged", spy)
+    items = list({i.id: i for i in sample_items()}.values())
+    changed = items[5].model_copy(update={"stem": "An edited stem, stored as version 2"})
+    url = f"sqlite:///{tmp_path / 'imports.sqlite3'}"
+    upgrade(url)
+    repos: list[Any] = [SqlRepository.from_url(url), MemoryRepository()]
+    try:
+        contents = []
+        for repo in repos:
+            first = svc.import_into("fresh", items, repo=repo)
+            assert (first.added, first.changed, first.unchanged) == (len(items), 0, 0)
+            owner = svc.system_user(repo)
+            bank = repo.create_bank("partly", "Partly", owner.id)
+            svc.sync_items(repo, bank, [items[4], items[5]], owner.id)
+            again = svc.sync_items(repo, bank, [*items[:5], changed, *items[6:]], owner.id)
+            assert (again.added, again.changed, again.unchanged) == (len(items) - 2, 1, 1)
+            contents.append([[(s.item_id, s.data, s.content_hash, s.version)
+                              for s in repo.bank_items(b.id)]
+                             for b in (repo.get_bank("fresh", owner.id), bank)])
+        assert from_workers  # batches came from workers
+        # SQLite copied in every staged row it was given: the new bank's, and the files
+        # of the second sync that held no stored id.
+        assert len(items) < sum(copied) < 2 * len(items) and all(copied)
+        assert contents[0] == contents[1]
+        fresh, partly = contents[0]
+        assert [x[0] for x in fresh] == [i.id for i in items]
+        assert {x[0]: x[3] for x in partly}[items[5].id] == 2
+        assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".quizgen-rows")] == []
+    finally:
+        repos[0].engine.dispose()

@@ -658,8 +658,8 @@ def _decode_staged(data: bytes) -> tuple[Sequence[NewItem], int | None]:
     return staging.StagedRows(Path(path), ids), bad
 
 
-def prepared_batches(items: Iterable[Item], *,
-                     stage: Path | None = None) -> Iterator[Sequence[NewItem]]:
+def prepared_batches(items: Iterable[Item], *, stage: Path | None = None,
+                     staged_size: int | None = None) -> Iterator[Sequence[NewItem]]:
     """The rows of ``items`` (:func:`new_item`) in batches of :data:`ROWS_PER_BATCH`, in item
     order, their ids distinct (else ``ConflictError``). From :data:`PARALLEL_AFTER` items on,
     the batches are computed by forked workers on every processor (:mod:`quizgen.forkmap`),
@@ -667,12 +667,13 @@ def prepared_batches(items: Iterable[Item], *,
     error in item order (raised here, by the same call), are those of the serial loop.
 
     With ``stage`` (a store's :meth:`~quizgen.bank.repository.Repository.row_staging`), the
-    forked workers leave each batch, of :data:`STAGED_ROWS_PER_BATCH` rows, as a file there
-    and the batches are :class:`~quizgen.bank.staging.StagedRows`."""
+    forked workers leave each batch, of ``staged_size`` rows (default
+    :data:`STAGED_ROWS_PER_BATCH`), as a file there and the batches are
+    :class:`~quizgen.bank.staging.StagedRows`."""
     todo = items if isinstance(items, Sequence) else list(items)
     workers = forkmap.usable_workers() if len(todo) >= PARALLEL_AFTER else 1
     staged = stage is not None and workers > 1 and forkmap.can_fork()
-    size = STAGED_ROWS_PER_BATCH if staged else ROWS_PER_BATCH
+    size = (staged_size or STAGED_ROWS_PER_BATCH) if staged else ROWS_PER_BATCH
     seen: set[str] = set()
     batches: Iterator[tuple[Sequence[NewItem], int | None]]
     if staged:
@@ -730,20 +731,43 @@ def add_new_items(repo: Repository, bank_id: int, items: Iterable[Item],
 def sync_items(repo: Repository, bank: BankRec, items: Iterable[Item],
                author_id: int | None) -> LoadSummary:
     """Store ``items`` into ``bank``: new ids added (bulk), changed content → new version."""
-    prepared = prepare_rows(items)
-    stored = repo.item_hashes(bank.id, [ni.item_id for ni in prepared])
-    fresh: list[NewItem] = []
-    changed = unchanged = 0
-    for ni in prepared:
-        if ni.item_id not in stored:
-            fresh.append(ni)
-        elif stored[ni.item_id] == ni.content_hash:
-            unchanged += 1
-        else:  # changed, or soft-deleted: put_item adds a version (and revives)
-            repo.put_item(bank.id, ni, author_id=author_id)
-            changed += 1
-    repo.add_items(bank.id, fresh, author_id=author_id)
-    return LoadSummary(bank.name, len(fresh), changed, unchanged)
+    with repo.row_staging() as stage:
+        batches = _all_batches(items, stage)
+        ids = [iid for b in batches for iid in _ids_of(b)]
+        stored = repo.item_hashes(bank.id, ids)
+        fresh: list[Sequence[NewItem]] = []
+        changed = unchanged = 0
+        for batch in batches:
+            if not any(iid in stored for iid in _ids_of(batch)):
+                fresh.append(batch)  # as it is: a staged file is copied in by the store
+                continue
+            new: list[NewItem] = []
+            for ni in batch:
+                if ni.item_id not in stored:
+                    new.append(ni)
+                elif stored[ni.item_id] == ni.content_hash:
+                    unchanged += 1
+                else:  # changed, or soft-deleted: put_item adds a version (and revives)
+                    repo.put_item(bank.id, ni, author_id=author_id)
+                    changed += 1
+            fresh.append(new)
+        added = staging.Batches(fresh)
+        repo.add_items(bank.id, added, author_id=author_id)
+        return LoadSummary(bank.name, len(added), changed, unchanged)
+
+
+def _all_batches(items: Iterable[Item], stage: Path | None) -> list[Sequence[NewItem]]:
+    """Every batch of :func:`prepared_batches` for a store that inserts them all in one
+    transaction: at most eight staged files (a transaction can attach ten)."""
+    todo = items if isinstance(items, Sequence) else list(items)
+    size = max(STAGED_ROWS_PER_BATCH, -(-len(todo) // 8))
+    return list(prepared_batches(todo, stage=stage, staged_size=size))
+
+
+def _ids_of(batch: Sequence[NewItem]) -> list[str]:
+    if isinstance(batch, staging.StagedRows):
+        return batch.item_ids
+    return [ni.item_id for ni in batch]
 
 
 def load_shipped_banks(repo: Repository, roots: Sequence[Path] | None = None) -> list[LoadSummary]:
@@ -798,8 +822,9 @@ def import_into(bank: str, items: list[Item], *, repo: Repository | None = None)
             if named is None:
                 raise NotFoundError(f"no user {owner_name!r} to own bank {name!r}")
             owner = named
-        prepared = prepare_rows(items)
-        repo.create_bank_with_items(name, name, owner.id, prepared, author_id=owner.id)
+        with repo.row_staging() as stage:
+            prepared = staging.Batches(_all_batches(items, stage))
+            repo.create_bank_with_items(name, name, owner.id, prepared, author_id=owner.id)
         return LoadSummary(bank, len(prepared), 0, 0)
     return sync_items(repo, rec, items, owner.id)
 

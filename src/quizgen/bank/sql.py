@@ -102,7 +102,7 @@ from quizgen.bank.searchindex import (
     restore_insert_trigger,
     suspend_insert_trigger,
 )
-from quizgen.bank.staging import StagedRows, insert_columns
+from quizgen.bank.staging import Batches, StagedRows, insert_columns
 from quizgen.bank.walcheckpoint import WalCheckpointer
 from quizgen.errors import ConflictError, NotFoundError, ValidationError
 from quizgen.gc_pause import gc_paused
@@ -705,6 +705,11 @@ class SqlRepository:
         """Insert the rows of ``items`` (not empty); returns the first key of the
         transaction's rows (``first``, or this batch's when it is the first)."""
         sqlite = conn.dialect.name == "sqlite"
+        if isinstance(items, Batches):  # part by part, the transaction's keys consecutive
+            for part in items.parts:
+                first = self._insert_batch(conn, bank_id, part, author_id, now, first)
+            assert first is not None  # Batches holds no empty part, and is not empty
+            return first
         if sqlite and isinstance(items, StagedRows):
             done = self._insert_staged(conn, bank_id, items, author_id, now, first)
             if done is not None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sqlite3
 from collections.abc import Iterator, Mapping, Sequence
+from itertools import chain
 from pathlib import Path
 from typing import Any, overload
 
@@ -114,3 +115,27 @@ class StagedRows(Sequence[NewItem]):
 
     def __iter__(self) -> Iterator[NewItem]:
         return iter(self.rows())
+
+
+class Batches(Sequence[NewItem]):
+    """Several batches (lists or :class:`StagedRows`) given as one sequence of rows, which a
+    SQL store inserts part by part (each staged part copied in by SQLite)."""
+
+    def __init__(self, parts: Sequence[Sequence[NewItem]]) -> None:
+        self.parts = [p for p in parts if len(p)]
+        self._rows: list[NewItem] | None = None
+
+    def __len__(self) -> int:
+        return sum(map(len, self.parts))
+
+    @overload
+    def __getitem__(self, index: int) -> NewItem: ...
+    @overload
+    def __getitem__(self, index: slice) -> Sequence[NewItem]: ...
+    def __getitem__(self, index: int | slice) -> NewItem | Sequence[NewItem]:
+        if self._rows is None:
+            self._rows = list(self)
+        return self._rows[index]
+
+    def __iter__(self) -> Iterator[NewItem]:
+        return chain.from_iterable(self.parts)
