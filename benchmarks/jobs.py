@@ -108,10 +108,24 @@ def _children_cpu() -> float:
     return r.ru_utime + r.ru_stime
 
 
-def _reference(spec: Any, out: Path, candidates: Any) -> list[str]:
+def _reference(spec: Any, out: Path, candidates: Any) -> tuple[list[str], float, float]:
+    """In the limited child: the in-process build's file names, the CPU seconds its copies
+    took to build (up to the last copy built, as ``progress`` reports it) and its whole CPU
+    seconds (the copies, then the join)."""
     from quizgen.papers.individual import build_individual
 
-    return [p.name for p in build_individual(spec, out, workers=1, candidates=candidates).files]
+    copies = len(spec.roster)
+    calls = [0]
+    built = [0.0]
+    start = time.process_time()
+
+    def progress(_copy: str) -> None:  # once per copy built, then once per copy joined
+        calls[0] += 1
+        if calls[0] == copies:
+            built[0] = time.process_time() - start
+
+    result = build_individual(spec, out, workers=1, candidates=candidates, progress=progress)
+    return [p.name for p in result.files], built[0], time.process_time() - start
 
 
 POLL_SECONDS = 0.1  # a build's finish is seen within this
@@ -184,7 +198,7 @@ def main() -> None:
     from quizgen.api.limits import run_stoppable
 
     t0, c0 = time.perf_counter(), _children_cpu()
-    names = run_stoppable(3600, _reference, spec, tmp / "ref", candidates)
+    names, build_ref, inside_ref = run_stoppable(3600, _reference, spec, tmp / "ref", candidates)
     t_ref, cpu_ref = time.perf_counter() - t0, _children_cpu() - c0
     ref_files = {n: (tmp / "ref" / n).read_bytes() for n in names}
 
@@ -209,6 +223,9 @@ def main() -> None:
             got = {n: service.ctx.files.get(d) for n, d in job.result["files"].items()}
             if got != ref_files:
                 raise SystemExit("a job's files differ from the in-process build")
+        # The copies' own build, in CPU seconds, as each chunk measured it in its child.
+        build_one, build_two = (sum(o["build_cpu_s"] for o in service.ctx.jobs.outputs(j.id))
+                                for j in (job1, job2))
         latencies = []
         for _ in range(args.pings):
             t = time.perf_counter()
@@ -231,6 +248,21 @@ def main() -> None:
         "cpu_two_workers_s": round(cpu_two, 2),
         "cpu_overhead_per_paper_ms": round((cpu_one - cpu_ref) / args.students * 1000, 1),
         "cpu_overhead_share": round((cpu_one - cpu_ref) / cpu_ref, 4),
+        # Within each run: CPU outside the copies' own build. What the queue adds is the
+        # job's share less the in-process build's (its join, its planning), per copy built;
+        # it does not move with how fast the machine builds papers that minute.
+        "cpu_build_in_process_s": round(build_ref, 2),
+        "cpu_build_one_worker_s": round(build_one, 2),
+        "cpu_build_two_workers_s": round(build_two, 2),
+        "cpu_outside_build_in_process_s": round(cpu_ref - build_ref, 2),
+        "cpu_outside_build_one_worker_s": round(cpu_one - build_one, 2),
+        "cpu_outside_build_two_workers_s": round(cpu_two - build_two, 2),
+        "queue_cpu_per_paper_ms": round(((cpu_one - build_one) - (cpu_ref - build_ref))
+                                        / args.students * 1000, 1),
+        "queue_cpu_share": round(((cpu_one - build_one) - (cpu_ref - build_ref)) / build_one, 4),
+        "queue_cpu_share_two_workers": round(
+            ((cpu_two - build_two) - (cpu_ref - build_ref)) / build_two, 4),
+        "in_process_child_cpu_s": round(inside_ref, 2),
         "tiny_job_p50_ms": round(statistics.median(latencies), 1),
         "tiny_job_p99_ms": round(latencies[min(len(latencies) - 1,
                                                int(0.99 * len(latencies)))], 1),
@@ -250,6 +282,11 @@ def main() -> None:
     print(f"  CPU          in-process {cpu_ref:.1f} s, 1 worker {cpu_one:.1f} s, 2 workers "
           f"{cpu_two:.1f} s: overhead {out['cpu_overhead_per_paper_ms']:+.0f} ms/paper "
           f"({out['cpu_overhead_share']:+.1%} of a paper)")
+    print(f"  within runs  copies built in {build_ref:.1f} / {build_one:.1f} / {build_two:.1f} CPU s; "
+          f"outside them {cpu_ref - build_ref:.1f} / {cpu_one - build_one:.1f} / "
+          f"{cpu_two - build_two:.1f} CPU s: the queue adds "
+          f"{out['queue_cpu_per_paper_ms']:+.1f} ms/paper ({out['queue_cpu_share']:+.1%} of a "
+          f"paper; 2 workers {out['queue_cpu_share_two_workers']:+.1%})")
     print(f"  tiny job     p50 {out['tiny_job_p50_ms']:.0f} ms   p99 {out['tiny_job_p99_ms']:.0f} ms")
 
 

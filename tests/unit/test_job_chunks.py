@@ -346,6 +346,7 @@ def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
         raise AssertionError("planned again")
 
     monkeypatch.setattr(individual, "plan_copies", refuse)
-    built = paper.build_copy_parts(job.spec, job.candidates, job.chunks[3][:1], tmp_path / "out",
-                                   {}, None, tmp_path / "store", job.plans)
+    built, cpu = paper.build_copy_parts(job.spec, job.candidates, job.chunks[3][:1],
+                                        tmp_path / "out", {}, None, tmp_path / "store", job.plans)
     assert sorted(built) == sorted(individual.part_names(job.chunks[3][0]))
+    assert 0 < cpu < 60  # the copy's own build, in CPU seconds

@@ -48,7 +48,9 @@ def insert_columns(cursor: sqlite3.Cursor, table: str, columns: Mapping[str, Seq
 
 def write_rows(path: Path, rows: Sequence[NewItem]) -> None:
     """Write ``rows`` into a new SQLite file at ``path``: tables ``rows`` (``k`` and
-    :data:`ROW_COLUMNS`) and ``tags`` (``k``, ``tag``), ``k`` being the row's place."""
+    :data:`ROW_COLUMNS`) and ``tags`` (``k``, ``tag``), ``k`` being the row's place. A file
+    left there (by a worker killed while writing it) is replaced."""
+    path.unlink(missing_ok=True)
     conn = sqlite3.connect(path, isolation_level=None)
     try:
         cur = conn.cursor()

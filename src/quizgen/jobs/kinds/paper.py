@@ -30,6 +30,7 @@ import dataclasses
 import json
 import mimetypes
 import tempfile
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -132,17 +133,22 @@ def plan(doc: Doc) -> list[str]:
 def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
                      ids: list[str], out_dir: Path, roots: Mapping[str, Path],
                      statistics: Mapping[str, Any] | None, store: Path,
-                     plans: Sequence[CopyPlan] | None = None) -> dict[str, str]:
+                     plans: Sequence[CopyPlan] | None = None) -> tuple[dict[str, str], float]:
     """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``,
-    moved into the file store at ``store``; their digests by name. ``plans``: every copy's
-    plan, made once for all the job's chunks."""
+    moved into the file store at ``store``: their digests by name, and the CPU seconds the
+    copies took to build (what an in-process build spends on them; the rest of the job's
+    time is what running it as a job adds). ``plans``: every copy's plan, made once for all
+    the job's chunks."""
     from quizgen.filestore import FileStore
     from quizgen.papers.individual import build_copies
 
+    start = time.process_time()
     build_copies(spec, ids, out_dir, candidates=candidates, asset_roots=roots or None,
                  statistics=statistics, plans=plans)
+    built = time.process_time() - start
     files = FileStore(store)
-    return {p.name: files.put_file(p) for p in sorted(out_dir.iterdir()) if p.is_file()}
+    return ({p.name: files.put_file(p) for p in sorted(out_dir.iterdir()) if p.is_file()},
+            built)
 
 
 def join_parts(spec: PaperSpec, parts: Mapping[str, Path], out_dir: Path,
@@ -282,11 +288,11 @@ def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
     settings = ctx.settings
     with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(settings)) as tmp:
         if spec.individual:
-            parts = run_stoppable(_chunk_seconds(ctx, doc), build_copy_parts, spec, candidates,
-                                  job.chunks[seq], Path(tmp), roots, _statistics(doc),
-                                  ctx.files.root, job.plans,
-                                  memory_mb=settings.worker_memory_mb)
-            return {"parts": parts}
+            parts, built = run_stoppable(
+                _chunk_seconds(ctx, doc), build_copy_parts, spec, candidates, job.chunks[seq],
+                Path(tmp), roots, _statistics(doc), ctx.files.root, job.plans,
+                memory_mb=settings.worker_memory_mb)
+            return {"parts": parts, "build_cpu_s": round(built, 4)}
         files, used = run_stoppable(_chunk_seconds(ctx, doc), build_part, spec,
                                     candidates, seq, Path(tmp), bool(doc["answer_sheet"]),
                                     bool(doc["html"]), roots, _statistics(doc),
