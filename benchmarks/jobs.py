@@ -223,6 +223,16 @@ def main() -> None:
             got = {n: service.ctx.files.get(d) for n, d in job.result["files"].items()}
             if got != ref_files:
                 raise SystemExit("a job's files differ from the in-process build")
+        # Where the two workers' run spends its time past half the one worker's: the gap
+        # between the two workers' last chunks, and the join after the last one.
+        times = service.ctx.jobs.chunk_times(job2.id)
+        last = {}
+        for _, worker, _, finished in times:
+            if finished is not None:
+                last[worker] = max(last.get(worker, finished), finished)
+        chunks_end = max(last.values())
+        tail_gap = (chunks_end - min(last.values())).total_seconds()
+        join_s = (job2.finished - chunks_end).total_seconds() if job2.finished else None
         # The copies' own build, in CPU seconds, as each chunk measured it in its child.
         build_one, build_two = (sum(o["build_cpu_s"] for o in service.ctx.jobs.outputs(j.id))
                                 for j in (job1, job2))
@@ -263,6 +273,8 @@ def main() -> None:
         "queue_cpu_share_two_workers": round(
             ((cpu_two - build_two) - (cpu_ref - build_ref)) / build_two, 4),
         "in_process_child_cpu_s": round(inside_ref, 2),
+        "two_workers_last_chunks_gap_s": round(tail_gap, 2),
+        "two_workers_join_s": None if join_s is None else round(join_s, 2),
         "tiny_job_p50_ms": round(statistics.median(latencies), 1),
         "tiny_job_p99_ms": round(latencies[min(len(latencies) - 1,
                                                int(0.99 * len(latencies)))], 1),
@@ -278,7 +290,8 @@ def main() -> None:
     print(f"  in-process   {t_ref:8.1f} s   {per_paper * 1000:7.0f} ms/paper")
     print(f"  1 worker     {t_one:8.1f} s   overhead {overhead * 1000:+.0f} ms/paper "
           f"({out['overhead_share']:+.1%} of a paper)")
-    print(f"  2 workers    {t_two:8.1f} s   speed-up {out['speedup']:.2f}×")
+    print(f"  2 workers    {t_two:8.1f} s   speed-up {out['speedup']:.2f}× (the workers' last "
+          f"chunks {tail_gap:.1f} s apart, then the join {out['two_workers_join_s']} s)")
     print(f"  CPU          in-process {cpu_ref:.1f} s, 1 worker {cpu_one:.1f} s, 2 workers "
           f"{cpu_two:.1f} s: overhead {out['cpu_overhead_per_paper_ms']:+.0f} ms/paper "
           f"({out['cpu_overhead_share']:+.1%} of a paper)")

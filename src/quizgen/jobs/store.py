@@ -160,6 +160,13 @@ class JobStore:
                 select(JobChunkRow).where(JobChunkRow.job_id == job_id)
                 .order_by(JobChunkRow.seq))]
 
+    def chunk_times(self, job_id: str) -> list[tuple[int, str, datetime | None, datetime | None]]:
+        """(seq, worker, started, finished) per chunk, of each chunk's last run."""
+        with self._session() as s:
+            return [(r.seq, r.worker, r.started, r.finished) for r in s.scalars(
+                select(JobChunkRow).where(JobChunkRow.job_id == job_id)
+                .order_by(JobChunkRow.seq))]
+
     def set_message(self, job_id: str, message: str) -> None:
         with self._session() as s, s.begin():
             s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.state.in_(ACTIVE))
