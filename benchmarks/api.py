@@ -1,6 +1,7 @@
 """API benchmark: bulk load, then a bounded wrk load on 127.0.0.1 (SQLite and PostgreSQL).
 
     python benchmarks/api.py [--db sqlite|postgresql|both] [--items 100000] [--duration 10]
+    python benchmarks/api.py --db sqlite --load-only     # the bulk load and import path only
 
 For each database: a fresh database (SQLite file in a temp dir; PostgreSQL in a fresh schema
 ``qzbench_<random>`` of ``--pg-url``, dropped afterwards), bulk load of ``--items`` generated
@@ -245,6 +246,9 @@ def bench_db(kind: str, args: argparse.Namespace, items: list[Any]) -> dict[str,
             "end_to_end_with_text_index_items_per_cpu_s": round(n / (c4 - c0)),
         }
         repo.engine.dispose()
+        if args.load_only:
+            result["import_sync"] = sync_load(url, items)
+            return result
         env = {**os.environ, "QUIZGEN_DATABASE_URL": url, "QUIZGEN_DATA_DIR": str(tmp),
                "QUIZGEN_RATE_LIMIT_PER_MINUTE": "100000000",
                "QUIZGEN_RATE_LIMIT_BURST": "10000000",
@@ -347,9 +351,11 @@ def main() -> None:
     ap.add_argument("--items", type=int, default=100_000)
     ap.add_argument("--duration", type=int, default=10, choices=range(1, 11), metavar="1-10")
     ap.add_argument("--connections", type=int, default=20)
+    ap.add_argument("--load-only", action="store_true",
+                    help="the bulk load and the import path only (no server, no wrk)")
     ap.add_argument("--pg-url", default="postgresql+psycopg://postgres@127.0.0.1:5432/test")
     args = ap.parse_args()
-    if shutil.which("wrk") is None:
+    if shutil.which("wrk") is None and not args.load_only:
         sys.exit("wrk is not installed (apt-get install wrk)")
     items = make_items(args.items)
     kinds = ["sqlite", "postgresql"] if args.db == "both" else [args.db]
