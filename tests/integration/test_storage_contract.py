@@ -491,6 +491,8 @@ def test_staged_rows_beyond_what_sqlite_attaches(repo: Repository,
             batches = [files(b) for b in batches]
             assert read_rows(batches[0].path) == rows[0:2]  # type: ignore[attr-defined]
         assert repo.add_item_batches(bank, iter(batches), author_id=owner) == 26
+        if folder is not None:  # SQLite removes each file once its transaction has ended
+            assert sorted(folder.iterdir()) == []
     if folder is not None:
         assert not folder.exists()
     if sqlite_schema(repo):

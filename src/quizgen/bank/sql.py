@@ -201,6 +201,15 @@ def make_engine(url: str, **kwargs: Any) -> Engine:
     return engine
 
 
+def _staged_in(batch: Sequence[NewItem]) -> list[StagedRows]:
+    """The staged files a batch is made of."""
+    if isinstance(batch, StagedRows):
+        return [batch]
+    if isinstance(batch, Batches):
+        return [p for p in batch.parts if isinstance(p, StagedRows)]
+    return []
+
+
 def _column(name: str, rows: Sequence[NewItem]) -> list[Any]:
     """``row.<name>`` for each row, looped in C."""
     return list(map(attrgetter(name), rows))
@@ -652,6 +661,18 @@ class SqlRepository:
             batch = next(batches, None)
         if batch is None:
             return 0
+        copied: list[StagedRows] = []  # their files go once the transaction has ended
+        try:
+            return self._bulk_rows(bank_id, batch, batches, author_id, rows, copied)
+        finally:
+            for staged in copied:
+                staged.path.unlink(missing_ok=True)
+
+    def _bulk_rows(self, bank_id: int, batch: Sequence[NewItem],
+                   batches: Iterator[Sequence[NewItem]], author_id: int | None, rows: int,
+                   copied: list[StagedRows]) -> int:
+        """The body of :meth:`_bulk_transaction`, from its first batch; the staged batches
+        it took are added to ``copied``."""
         with self._write(self._bulk_engine) as s:
             conn = s.connection()
             sqlite = conn.dialect.name == "sqlite"
@@ -669,12 +690,14 @@ class SqlRepository:
                 self._check_parents(s, bank_id, author_id)
                 if large:  # restored below (a failure rolls it back with the rest)
                     suspend_insert_trigger(conn)
+                copied += _staged_in(batch)
                 first = self._insert_batch(conn, bank_id, batch, author_id, now, None)
                 added = len(batch)
-                while added < rows and (batch := next(batches, None)) is not None:
-                    if batch:
-                        self._insert_batch(conn, bank_id, batch, author_id, now, first)
-                        added += len(batch)
+                while added < rows and (more := next(batches, None)) is not None:
+                    copied += _staged_in(more)
+                    if more:
+                        self._insert_batch(conn, bank_id, more, author_id, now, first)
+                        added += len(more)
                 if large:
                     restore_insert_trigger(conn)
                 self._finish(conn, first, added)

@@ -90,7 +90,8 @@ def read_rows(path: Path) -> list[NewItem]:
 
 
 class StagedRows(Sequence[NewItem]):
-    """A batch of rows kept in a file (:func:`write_rows`), with its item ids at hand."""
+    """A batch of rows kept in a file (:func:`write_rows`), with its item ids at hand. A SQL
+    store that takes it removes the file once the transaction that read it has ended."""
 
     def __init__(self, path: Path, item_ids: list[str]) -> None:
         self.path = path
