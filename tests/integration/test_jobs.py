@@ -8,6 +8,7 @@ fail when ``CI=true``.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -341,7 +342,8 @@ def test_chunked_build_is_byte_identical_to_an_in_process_build(
     assert list(files) == names
     for p in local.files:
         got = japi.client.get(files[p.name], headers=japi.h("alice")).content
-        assert got == p.read_bytes(), p.name
+        assert hashlib.sha256(got).hexdigest() == hashlib.sha256(p.read_bytes()).hexdigest(), \
+            p.name
     runs = japi.app.state.jobs.ctx.jobs.chunk_runs(done["id"])
     assert len(runs) == 7 and all(n >= 1 for _, _, n in runs)
 
@@ -370,6 +372,12 @@ def _class(n: int, seed: int = 5) -> dict[str, Any]:
     return {"title": "Class", "seed": seed,
             "roster": [{"id": f"s{k:03d}", "name": f"Student {k}"} for k in range(1, n + 1)],
             "sections": [{"bank": "classical-mechanics", "count": 2}]}
+
+
+def _digests(files: dict[str, bytes]) -> dict[str, str]:
+    """Each file's SHA-256: compared instead of the bytes, a difference reads in one line
+    (a diff of two PDFs' bytes took minutes to print)."""
+    return {name: hashlib.sha256(data).hexdigest() for name, data in files.items()}
 
 
 def _in_process(japi: JobsApi, spec: dict[str, Any], out: Path) -> dict[str, bytes]:
@@ -412,7 +420,7 @@ def test_individual_papers_in_chunks_are_the_in_process_bytes(
     done = japi.until_finished("alice", r.json()["id"])
     assert done["state"] == "succeeded", done
     files = _job_files(japi, done)
-    assert files == _in_process(japi, spec, tmp_path / "local")
+    assert _digests(files) == _digests(_in_process(japi, spec, tmp_path / "local"))
     _students_once(files, 9)
     paper = japi.client.get(done["links"]["paper"], headers=japi.h("alice")).json()
     assert paper["copies"] == 9 and paper["sets"] == []
@@ -447,6 +455,6 @@ def test_a_worker_killed_mid_build_leaves_its_chunks_to_the_other(
     assert str(survivor.pid) in ran_by, runs
     files = _job_files(capi, done)
     _students_once(files, 60)
-    assert files == _in_process(capi, spec, tmp_path / "local")
+    assert _digests(files) == _digests(_in_process(capi, spec, tmp_path / "local"))
     assert len(capi.repo.list_docs("paper", Reader(admin=True))) == 1
     workers.ensure(workers.db_url, count=2)

@@ -23,7 +23,7 @@ from typing import Any
 
 from quizgen.errors import RenderError
 
-LAYOUT_VERSION = 5
+LAYOUT_VERSION = 6  # 6: kerning at each glyph pair's own size (see _fontset)
 FONTSET = "dejavuserif"
 REFERENCE_SIZE = 10.0  # every formula is laid out once at this size and scaled to others
 
@@ -380,14 +380,38 @@ def _parser() -> Any:
     return _mathtext.Parser()
 
 
+@lru_cache(maxsize=1)
+def _fonts_class() -> Any:
+    """matplotlib's DejaVu Serif math fonts, kerning each pair at its own size.
+
+    matplotlib asks FreeType for a pair's kerning at whatever size the shared font object was
+    last set to: a glyph whose metrics are cached sets no size. That size is left by the last
+    glyph looked up anywhere in the process (a superscript, another formula, a plot's text),
+    so the same formula was laid out differently after different work — a paper built in a
+    job's process differed from one built in the server. Here the size is set first."""
+    from matplotlib import _mathtext
+
+    class Fonts(_mathtext.DejaVuSerifFonts):
+        def get_kern(self, font1: str, fontclass1: str, sym1: str, fontsize1: float,
+                     font2: str, fontclass2: str, sym2: str, fontsize2: float,
+                     dpi: float) -> float:
+            if font1 == font2 and fontsize1 == fontsize2:
+                self._get_info(font1, fontclass1, sym1, fontsize1, dpi).font.set_size(
+                    fontsize1, dpi)
+            kern: float = super().get_kern(font1, fontclass1, sym1, fontsize1, font2,
+                                           fontclass2, sym2, fontsize2, dpi)
+            return kern
+
+    return Fonts
+
+
 @lru_cache(maxsize=16)
 def _fontset(size: float) -> Any:
-    from matplotlib import _mathtext
     from matplotlib.font_manager import FontProperties
     from matplotlib.ft2font import LoadFlags
 
     prop = FontProperties(size=size, math_fontfamily=FONTSET)
-    return _mathtext.DejaVuSerifFonts(prop, LoadFlags.NO_HINTING)
+    return _fonts_class()(prop, LoadFlags.NO_HINTING)
 
 
 def layout_uncached(tex: str, size: float) -> MathBox:
