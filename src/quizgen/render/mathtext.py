@@ -395,12 +395,25 @@ def _fonts_class() -> Any:
         def get_kern(self, font1: str, fontclass1: str, sym1: str, fontsize1: float,
                      font2: str, fontclass2: str, sym2: str, fontsize2: float,
                      dpi: float) -> float:
-            if font1 == font2 and fontsize1 == fontsize2:
+            if font1 != font2 or fontsize1 != fontsize2:
+                return float(super().get_kern(font1, fontclass1, sym1, fontsize1, font2,
+                                              fontclass2, sym2, fontsize2, dpi))
+            key = (font1, fontclass1, sym1, fontclass2, sym2, fontsize1, dpi)
+            kern = self._kerns.get(key)  # setting the size costs a tenth of a layout
+            if kern is None:
                 self._get_info(font1, fontclass1, sym1, fontsize1, dpi).font.set_size(
                     fontsize1, dpi)
-            kern: float = super().get_kern(font1, fontclass1, sym1, fontsize1, font2,
-                                           fontclass2, sym2, fontsize2, dpi)
+                kern = self._kerns[key] = float(super().get_kern(
+                    font1, fontclass1, sym1, fontsize1, font2, fontclass2, sym2, fontsize2,
+                    dpi))
             return kern
+
+        @property
+        def _kerns(self) -> dict[tuple[Any, ...], float]:
+            found: dict[tuple[Any, ...], float] | None = self.__dict__.get("_kern_memo")
+            if found is None:
+                found = self.__dict__["_kern_memo"] = {}
+            return found
 
     return Fonts
 
