@@ -687,10 +687,7 @@ def prepared_batches(items: Iterable[Item], *, stage: Path | None = None,
             encode=_encode_rows, decode=_decode_rows)
     with closing(batches):
         for lo, (rows, bad) in zip(range(0, len(todo), size), batches, strict=True):
-            if isinstance(rows, staging.StagedRows):
-                _distinct_ids(rows.item_ids, seen)
-            else:
-                _distinct_ids([ni.item_id for ni in rows], seen)
+            _distinct_ids(_ids_of(rows), seen)
             if bad is not None:  # raises the refused item's error (unless a worker's own)
                 rows = list(rows)
                 for k in range(bad, min(lo + size, len(todo))):

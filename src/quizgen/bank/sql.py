@@ -126,8 +126,7 @@ PG_ANALYZED_ITEM_COLUMNS = ("pk, bank_id, item_id, version_id, topic, type, diff
 _WRITE = "quizgen_write"
 _NO_FK = "quizgen_no_fk"  # a bulk write that checks its parent rows itself (SQLite)
 _NO_AUTOCHECKPOINT = "quizgen_no_autocheckpoint"  # a large bulk write, checkpointed later
-_ATTACHED = "quizgen_attached"
-_STALE = "quizgen_stale_attached"  # attached files that could not be detached (still counted)  # staged row files attached by a bulk write, detached at check-in
+_ATTACHED = "quizgen_attached"  # staged row files attached by a bulk write, detached at check-in
 SQLITE_AUTOCHECKPOINT = 1000  # pages: SQLite's default
 
 
