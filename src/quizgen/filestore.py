@@ -15,10 +15,11 @@ a paper) that names it, after that record's owner checks.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import os
 import re
+import secrets
 import shutil
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
@@ -48,12 +49,7 @@ class FileStore:
                 return digest
         except FileNotFoundError:
             pass
-
-        def write(tmp: str) -> None:
-            with open(tmp, "wb") as f:
-                f.write(data)
-
-        self._install(path, write)
+        self._install(path, lambda fd: _write_all(fd, data))
         return digest
 
     def put_file(self, source: Path) -> str:
@@ -63,32 +59,49 @@ class FileStore:
         source = Path(source)
         digest = _file_digest(source)
         path = self._path(digest)
-
-        def move(tmp: str) -> None:
-            try:
-                os.replace(source, tmp)
-            except OSError:  # another file system: copy, then drop the source
-                shutil.copyfile(source, tmp)
-                source.unlink()
-
         if path.is_file() and self._intact(path, digest):
             source.unlink()
-        else:
-            self._install(path, move)
+            return digest
+        try:
+            os.chmod(source, 0o644)
+            self._rename_in(source, path)
+        except OSError:  # another file system: copy, then drop the source
+            def copy(fd: int) -> None:
+                with open(source, "rb") as src, os.fdopen(os.dup(fd), "wb") as dst:
+                    shutil.copyfileobj(src, dst, 1 << 20)
+
+            self._install(path, copy)
+            source.unlink()
         return digest
 
-    def _install(self, path: Path, fill: Callable[[str], None]) -> None:
-        """``fill`` a temporary file beside ``path``, then rename it into place."""
+    def _rename_in(self, source: Path, path: Path) -> None:
         try:
+            os.replace(source, path)
+        except FileNotFoundError:
+            if not source.exists():
+                raise
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=".part-", dir=path.parent)
-            os.close(fd)
+            os.replace(source, path)
+
+    def _install(self, path: Path, fill: Callable[[int], None]) -> None:
+        """``fill`` a new temporary file (given its descriptor) beside ``path``, then rename
+        it into place: a reader sees the whole file or none."""
+        tmp = path.parent / f".part-{os.getpid()}-{next(_SERIAL)}-{secrets.token_hex(4)}"
+        try:
             try:
-                fill(tmp)
-                os.chmod(tmp, 0o644)
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            except FileNotFoundError:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+            try:
+                try:
+                    os.fchmod(fd, 0o644)  # whatever the umask
+                    fill(fd)
+                finally:
+                    os.close(fd)
                 os.replace(tmp, path)
             except BaseException:
-                Path(tmp).unlink(missing_ok=True)
+                tmp.unlink(missing_ok=True)
                 raise
         except OSError as exc:
             raise StorageError(f"the file store at {self.root} cannot be written: "
@@ -111,6 +124,11 @@ class FileStore:
         path = self._path(digest)
         return path.is_file() and self._intact(path, digest)
 
+    def location(self, digest: str) -> Path:
+        """Where the file of ``digest`` is kept, unchecked: for a reader that checks the
+        bytes it reads against the digest itself (:meth:`path` checks them first)."""
+        return self._path(digest)
+
     def path(self, digest: str) -> Path:
         """The file's path (for streaming it, or linking it into a join), after checking its
         bytes; it exists or :class:`NotFoundError`."""
@@ -118,6 +136,15 @@ class FileStore:
         if not self.exists(digest):
             raise NotFoundError(f"no stored file {digest}")
         return path
+
+
+_SERIAL = itertools.count()
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
 
 
 def _file_digest(path: Path) -> str:

@@ -439,7 +439,7 @@ def test_a_worker_killed_mid_build_leaves_its_chunks_to_the_other(
     spec = _class(60)
     r = capi.client.post("/v1/papers", json=spec,
                          headers={**capi.h("alice"), "Prefer": "respond-async"})
-    assert r.status_code == 202 and r.json()["progress"]["total"] == 15, r.text
+    assert r.status_code == 202 and r.json()["progress"]["total"] == 9, r.text
     job_id = r.json()["id"]
     store = capi.app.state.jobs.ctx.jobs
     deadline = time.monotonic() + 300

@@ -197,8 +197,8 @@ def test_every_student_is_in_exactly_one_chunk_in_roster_order(students: int) ->
 
 def test_small_classes_still_spread_over_workers_and_large_ones_have_few_chunks() -> None:
     assert [len(c) for c in _chunks(9)] == [4, 5]
-    assert len(_chunks(60)) == 15  # the SIGKILL test's class: chunks for both workers
-    assert [len(c) for c in _chunks(500)] == [32] * 14 + [18, 12, 8, 5, 4, 5]
+    assert len(_chunks(60)) == 9  # the SIGKILL test's class: chunks for both workers
+    assert [len(c) for c in _chunks(500)] == [63] * 6 + [41, 27, 18, 12, 8, 6, 4, 6]
     assert len(_chunks(500, copies=4)) == 125  # asked for: as asked
 
 
@@ -317,9 +317,11 @@ def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
     from quizgen.bank.files import load_bank, shipped_banks
     from quizgen.exam import copies
     from quizgen.jobs import execute
+    from quizgen.filestore import FileStore
     from quizgen.jobs.kinds import paper
     from quizgen.jobs.registry import get_kind
     from quizgen.papers import individual
+    from quizgen.papers.parts import Bundle
     from quizgen.papers.spec import PaperSpec
 
     real = copies.plan_copies
@@ -338,7 +340,11 @@ def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
     doc = paper.input_document(spec, {"classical-mechanics": list(bank.items)})
     job = paper._job(doc)
     assert paper._job(doc) is job and len(calls) == 1
-    assert job.chunks == [[p.copy_id for p in real(spec)][k:k + 4] for k in range(0, 60, 4)]
+    ids, at, want = [p.copy_id for p in real(spec)], 0, []
+    for n in [8] * 6 + [4] * 3:
+        want.append(ids[at:at + n])
+        at += n
+    assert job.chunks == want
     kind = get_kind("paper")
     assert execute._labels(kind, doc) is execute._labels(kind, doc)
 
@@ -346,7 +352,9 @@ def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
         raise AssertionError("planned again")
 
     monkeypatch.setattr(individual, "plan_copies", refuse)
-    built, cpu = paper.build_copy_parts(job.spec, job.candidates, job.chunks[3][:1],
-                                        tmp_path / "out", {}, None, tmp_path / "store", job.plans)
-    assert sorted(built) == sorted(individual.part_names(job.chunks[3][0]))
+    digest, cpu = paper.build_copy_parts(job.spec, job.candidates, job.chunks[3][:1],
+                                         tmp_path / "out", {}, None, tmp_path / "store",
+                                         job.plans)
+    stored = Bundle(FileStore(tmp_path / "store").get(digest))
+    assert stored.names == list(individual.part_names(job.chunks[3][0]))
     assert 0 < cpu < 60  # the copy's own build, in CPU seconds

@@ -115,3 +115,59 @@ def test_the_fast_object_scan_agrees_on_every_object_of_real_papers() -> None:
             assert _scan(data, start) == _scan_tokens(data, start)
             scanned += 1
     assert scanned > 100
+
+
+class _Forgetful(dict):  # type: ignore[type-arg]
+    """A memo that never keeps anything: every object is parsed, rewritten and hashed."""
+
+    def __setitem__(self, key: object, value: object) -> None:
+        return None
+
+
+def test_objects_met_again_are_joined_as_if_read_for_the_first_time() -> None:
+    """The joiner remembers each object's parse and id by its bytes and renumbered
+    references; joining real papers with that memory switched off writes the same bytes,
+    and every object of the output is one of the inputs' (renumbered) or the joiner's own."""
+    from quizgen.assemble import assemble
+    from quizgen.bank.files import load_bank, shipped_banks
+    from quizgen.papers.spec import PaperSpec
+    from quizgen.render import pdf
+
+    bank = load_bank(next(f for f in shipped_banks() if f.name == "classical-mechanics"))
+    docs = []
+    for seed in (3, 4):
+        spec = PaperSpec.model_validate({"title": "Memo check", "seed": seed, "sets": 1,
+                                         "sections": [{"bank": "classical-mechanics",
+                                                       "count": 8}]})
+        paper = assemble(spec, {"classical-mechanics": list(bank.items)})
+        docs += [pdf.question_paper_pdf(paper, "A"), pdf.answer_sheet_pdf(paper)]
+    docs += [docs[0], _doc("one", "two"), docs[1]]
+
+    def join(remember: bool) -> tuple[bytes, PdfJoiner]:
+        out = io.BytesIO()
+        j = PdfJoiner(out, title="memo")
+        if not remember:
+            j.seen_as, j.parsed = _Forgetful(), _Forgetful()
+        for d in docs:
+            j.add_pdf(d)
+        j.close()
+        return out.getvalue(), j
+
+    fast, remembering = join(True)
+    slow, forgetting = join(False)
+    assert fast == slow
+    assert remembering.seen_as and remembering.parsed and not forgetting.seen_as
+    assert len(PdfReader(io.BytesIO(fast), strict=True).pages) == sum(page_count(d) for d in docs)
+    assert len(fast) < sum(len(d) for d in docs) * 0.6  # fonts shared across the papers
+
+
+def test_a_stream_without_a_direct_length_is_refused_however_often_it_recurs() -> None:
+    good = _doc("x")
+    bad = good.replace(b"/Length", b"/Lengtx", 1)  # same size: the table stays right
+    assert len(bad) == len(good) and bad != good
+    j = PdfJoiner(io.BytesIO())
+    with pytest.raises(RenderError, match="direct /Length"):
+        j.add_pdf(bad)
+    j.add_pdf(good)
+    with pytest.raises(RenderError, match="direct /Length"):
+        j.add_pdf(bad)

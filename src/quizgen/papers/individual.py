@@ -32,10 +32,12 @@ from typing import Any
 
 from quizgen.assemble import GeneratorSource, Paper, SharedSections, assemble_copy, select_shared
 from quizgen.csv_cells import csv_text
+from quizgen.db import fastjson
 from quizgen.domain import Item
 from quizgen.errors import AssemblyError, RenderError
 from quizgen.exam.copies import CopyPlan, exam_copy, paper_id, plan_copies
 from quizgen.exam.manifest import MANIFEST_FORMAT, ExamCopy
+from quizgen.papers.parts import FolderParts, NamedParts, PartSource
 from quizgen.papers.spec import PaperSpec
 
 Progress = Callable[[str], None]
@@ -90,11 +92,28 @@ def _context(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]] | None,
 
 
 def part_names(copy_id: str) -> tuple[str, str, str]:
-    """The parts a copy is built into: paper PDF, answer sheet PDF, manifest record."""
-    return f"{copy_id}.paper.pdf", f"{copy_id}.sheet.pdf", f"{copy_id}.json"
+    """The parts a copy is built into: paper PDF, answer sheet PDF, and its manifest record
+    as the line the class's ``manifest.json`` holds (:func:`manifest_line`)."""
+    return f"{copy_id}.paper.pdf", f"{copy_id}.sheet.pdf", f"{copy_id}.line.json"
 
 
-def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
+def _old_record_name(copy_id: str) -> str:
+    """The record part of a copy built before records were kept as manifest lines (a job's
+    chunk run by an older worker): read, checked and written out as a line by the join."""
+    return f"{copy_id}.json"
+
+
+def manifest_line(record: ExamCopy) -> str:
+    """A copy's record as one line of the class's manifest: compact JSON (a class's manifest
+    stays a few MB, and diffs read per copy). The build writes it, the join copies it."""
+    return json.dumps(record.model_dump(mode="json"), ensure_ascii=False,
+                      separators=(",", ":"))
+
+
+PartSink = Callable[[str, bytes], None]
+
+
+def _build_one(ctx: _Context, copy_id: str, parts: Path, sink: PartSink | None = None) -> None:
     from quizgen.render import pdf
     from quizgen.render.caches import release_layout_caches
     from quizgen.render.pdf_join import page_count
@@ -124,9 +143,10 @@ def _build_one(ctx: _Context, copy_id: str, parts: Path) -> None:
     if callable(trim):
         trim(VARIANT_MEMORY)
     names = part_names(copy_id)
-    _atomic_write(parts / names[0], paper_pdf)
-    _atomic_write(parts / names[1], sheet_pdf)
-    _atomic_write(parts / names[2], record.model_dump_json().encode("utf-8"))
+    keep = sink if sink is not None else (lambda name, data: _atomic_write(parts / name, data))
+    keep(names[0], paper_pdf)
+    keep(names[1], sheet_pdf)
+    keep(names[2], manifest_line(record).encode("utf-8"))
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
@@ -147,9 +167,11 @@ def build_copies(
     progress: Progress | None = None,
     statistics: Mapping[str, Any] | None = None,
     plans: Sequence[CopyPlan] | None = None,
+    sink: PartSink | None = None,
 ) -> list[str]:
-    """Build the parts of the copies ``copy_ids`` (see :func:`copy_ids`) into ``parts_dir``;
-    returns the ids built. Idempotent: building a copy again rewrites the same bytes.
+    """Build the parts of the copies ``copy_ids`` (see :func:`copy_ids`) into ``parts_dir``
+    (or hand each part's name and bytes to ``sink``); returns the ids built. Idempotent:
+    building a copy again rewrites the same bytes.
 
     ``candidates`` (bank name → items) replaces the look-up of the spec's banks, and then
     ``asset_roots`` (item id → bank folder) says where the items' image files are;
@@ -157,10 +179,11 @@ def build_copies(
     (:func:`quizgen.exam.copies.plan_copies` of ``spec``) saves making them again."""
     ctx = _context(spec, candidates, bank_roots, generators, asset_roots, statistics, plans)
     parts_dir = Path(parts_dir)
-    parts_dir.mkdir(parents=True, exist_ok=True)
+    if sink is None:
+        parts_dir.mkdir(parents=True, exist_ok=True)
     done: list[str] = []
     for cid in copy_ids:
-        _build_one(ctx, cid, parts_dir)
+        _build_one(ctx, cid, parts_dir, sink)
         done.append(cid)
         if progress is not None:
             progress(cid)
@@ -195,20 +218,52 @@ def select_copies(spec: PaperSpec, names: Iterable[str]) -> list[str]:
     return [p.copy_id for p in plans if p.copy_id in wanted]
 
 
-Parts = Path | Sequence[Path] | Mapping[str, Path]
+Parts = Path | Sequence[Path] | Mapping[str, Path] | PartSource
 
 
-def _find(parts: Sequence[Path] | Mapping[str, Path], name: str) -> Path:
+def part_source(parts: Parts) -> PartSource:
+    """The parts as a :class:`~quizgen.papers.parts.PartSource`: a folder, folders, each
+    part's path by its name, or a source already."""
+    if isinstance(parts, str | Path):
+        return FolderParts([Path(parts)])
     if isinstance(parts, Mapping):
-        if name in parts:
-            return parts[name]
-        raise RenderError(f"no part {name} among the {len(parts)} given: build that copy first")
-    for d in parts:
-        path = d / name
-        if path.is_file():
-            return path
-    raise RenderError(f"no part {name} in {', '.join(str(d) for d in parts)}: "
-                      "build that copy first")
+        return NamedParts(parts)
+    if isinstance(parts, Sequence):
+        return FolderParts(parts)
+    return parts
+
+
+def _read(parts: PartSource, name: str) -> bytes:
+    data = parts.read_part(name)
+    if data is None:
+        raise RenderError(f"no part {name} in {parts.describe()}: build that copy first")
+    return data
+
+
+def _record_line(parts: PartSource, copy_id: str, used: dict[tuple[str, str], None]) -> str:
+    """The copy's manifest line, and the (bank, item id) of its questions added to ``used``:
+    the line as the build wrote it, or one written from an older build's record."""
+    name = part_names(copy_id)[2]
+    raw = parts.read_part(name)
+    if raw is None and (old := parts.read_part(_old_record_name(copy_id))) is not None:
+        record = ExamCopy.model_validate_json(old)
+        for q in record.questions:
+            if q.bank:
+                used[(q.bank, q.item_id)] = None
+        return manifest_line(record)
+    raw = _read(parts, name)
+    try:
+        text = raw.decode("utf-8")
+        questions = fastjson.loads(raw)["questions"]
+        for q in questions:
+            if q.get("bank"):
+                used[(q["bank"], q["item_id"])] = None
+    except (ValueError, KeyError, TypeError, AttributeError):
+        raise RenderError(f"part {name} is not a copy's manifest record: build that copy "
+                          "again") from None
+    if "\n" in text:
+        raise RenderError(f"part {name} is not a copy's manifest line: build that copy again")
+    return text
 
 
 def join_copies(
@@ -221,18 +276,12 @@ def join_copies(
 ) -> IndividualBuildResult:
     """Join the parts of every copy into ``print.pdf`` (and ``sheets.pdf``), ``students.csv``
     and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked.
-    ``parts_dirs``: the folders holding the parts, or each part's path by its name
-    (:func:`part_names`). ``only`` (copy ids) joins just those copies, still in roster
+    ``parts_dirs``: the folders holding the parts, each part's path by its name
+    (:func:`part_names`), or a :class:`~quizgen.papers.parts.PartSource`. ``only`` (copy ids) joins just those copies, still in roster
     order: a reprint."""
     from quizgen.render.pdf_join import PdfJoiner
 
-    dirs: Sequence[Path] | Mapping[str, Path]
-    if isinstance(parts_dirs, Mapping):
-        dirs = parts_dirs
-    elif isinstance(parts_dirs, str | Path):
-        dirs = [Path(parts_dirs)]
-    else:
-        dirs = [Path(d) for d in parts_dirs]
+    source = part_source(parts_dirs)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     plans = plan_copies(spec)
@@ -257,25 +306,19 @@ def join_copies(
         text = json.dumps(head, ensure_ascii=False, indent=2)
         man_f.write(text[: text.rstrip().rfind("}")].rstrip() + ',\n  "copies": [')
         for n, plan in enumerate(plans):
-            paper_name, sheet_name, record_name = part_names(plan.copy_id)
-            record = ExamCopy.model_validate_json(_find(dirs, record_name).read_bytes())
-            for q in record.questions:
-                if q.bank:
-                    used[(q.bank, q.item_id)] = None
+            paper_name, sheet_name, _ = part_names(plan.copy_id)
+            copy_text = _record_line(source, plan.copy_id, used)
             first = printer.pages + 1
-            _add_padded(printer, _find(dirs, paper_name).read_bytes(), spec.duplex)
+            _add_padded(printer, _read(source, paper_name), spec.duplex)
             target = sheets if sheets is not None else printer
             sheet_first = target.pages + 1
-            _add_padded(target, _find(dirs, sheet_name).read_bytes(), spec.duplex)
+            _add_padded(target, _read(source, sheet_name), spec.duplex)
             row = [plan.student_id or "", plan.student_name or "", plan.copy_id, str(first),
                    str(printer.pages - first + 1)]
             if sheets is not None:
                 row += [str(sheet_first), str(sheets.pages - sheet_first + 1)]
             extra = dict(plan.extra)
             rows.append(row + [extra.get(k, "") for k in extras])
-            # one line per copy: a class's manifest stays a few MB, and diffs read per copy
-            copy_text = json.dumps(record.model_dump(mode="json"), ensure_ascii=False,
-                                   separators=(",", ":"))
             man_f.write(("," if n else "") + "\n    " + copy_text)
             if progress is not None:
                 progress(plan.copy_id)

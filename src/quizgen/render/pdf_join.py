@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import BinaryIO
 
@@ -34,11 +34,50 @@ _REF_IN = re.compile(rb"/(\w+)\s+(\d+) 0 R")
 _CATALOG, _PAGES, _INFO = 1, 2, 3
 
 
-@dataclass
 class _Obj:
-    head: bytes  # the object's value up to ``stream`` / ``endobj``, as written
-    refs: list[tuple[int, int, int]]  # (start, end, object number) of each "N G R" in head
-    stream: bytes | None  # the stream's raw (encoded) bytes
+    """One object of a source document: its references, and its bytes read when written."""
+
+    __slots__ = ("data", "start", "end", "refs", "has_stream", "key", "num")
+
+    def __init__(self, data: bytes, start: int, end: int,
+                 refs: Sequence[tuple[int, int, int]], has_stream: bool, key: bytes,
+                 num: int) -> None:
+        self.data = data
+        self.start = start  # the value, from after ``N G obj``
+        self.end = end  # to the ``stream`` / ``endobj`` keyword
+        self.refs = refs  # (start, end, object number) of each "N G R", relative to start
+        self.has_stream = has_stream
+        self.key = key  # digest of the object's bytes as written (without its "N G obj")
+        self.num = num
+
+    @property
+    def head(self) -> bytes:
+        """The object's value up to ``stream`` / ``endobj``, as written."""
+        return self.data[self.start : self.end]
+
+    @property
+    def stream(self) -> bytes | None:
+        """The stream's raw (encoded) bytes."""
+        if not self.has_stream:
+            return None
+        head = self.head
+        length = _LENGTH.search(head)
+        if length is None:
+            raise RenderError(f"PDF join: stream {self.num} has no direct /Length")
+        data, body = self.data, self.end + len(b"stream")
+        body += 2 if data[body : body + 2] == b"\r\n" else 1
+        return data[body : body + int(length.group(1))]
+
+
+@dataclass(frozen=True)
+class _Parsed:
+    """What :func:`_scan` found in an object's bytes, relative to the end of ``N G obj``:
+    kept by their digest, so an object that recurs in the documents (a font two papers
+    share) is tokenized once per join."""
+
+    end: int  # the ``stream``/``endobj`` keyword
+    refs: tuple[tuple[int, int, int], ...]
+    has_stream: bool
 
 
 def _literal_end(data: bytes, i: int) -> int:
@@ -150,8 +189,9 @@ def _scan_tokens(data: bytes, start: int) -> tuple[int, list[tuple[int, int, int
 class _Source:
     """One input document: its cross-reference table, parsed objects on demand."""
 
-    def __init__(self, data: bytes) -> None:
+    def __init__(self, data: bytes, parsed: dict[bytes, _Parsed] | None = None) -> None:
         self.data = data
+        self._parsed = parsed if parsed is not None else {}
         m = _STARTXREF.search(data[-64:])
         if not data.startswith(b"%PDF-") or m is None:
             raise RenderError("PDF join: not a PDF with a cross-reference table")
@@ -165,6 +205,9 @@ class _Source:
         for k, e in enumerate(_XREF_ENTRY.finditer(section[2] if len(section) > 2 else b"")):
             if e.group(3) == b"n":
                 self.offsets[first + k] = int(e.group(1))
+        # each object's bytes end where the next one (or the table) begins
+        starts = sorted(self.offsets.values())
+        self._ends = dict(zip(starts, [*starts[1:], at], strict=True))
         trailer = data[trailer_at:at if at > trailer_at else len(data)]
         refs = {k.decode(): int(v) for k, v in _REF_IN.findall(data[trailer_at:])}
         if "Root" not in refs or b"/Prev" in trailer:
@@ -187,20 +230,24 @@ class _Source:
         data = self.data
         at = self.offsets.get(num)
         m = _OBJ_HEAD.match(data, at) if at is not None else None
-        if m is None or int(m.group(1)) != num:
+        if at is None or m is None or int(m.group(1)) != num:
             raise RenderError(f"PDF join: object {num} is not where the table says")
         start = m.end()
-        end, refs, has_stream = _scan(data, start)
-        head = data[start:end]
-        stream = None
-        if has_stream:
-            length = _LENGTH.search(head)
-            if length is None:
-                raise RenderError(f"PDF join: stream {num} has no direct /Length")
-            body = end + len(b"stream")
-            body += 2 if data[body : body + 2] == b"\r\n" else 1
-            stream = data[body : body + int(length.group(1))]
-        obj = _Obj(head=head, refs=[(s - start, e - start, r) for s, e, r in refs], stream=stream)
+        stop = self._ends[at]
+        key = hashlib.sha256(memoryview(data)[start:stop]).digest()
+        parsed = self._parsed.get(key)
+        if parsed is None:
+            end, refs, has_stream = _scan(data, start)
+            parsed = _Parsed(end - start, tuple((s - start, e - start, r) for s, e, r in refs),
+                             has_stream)
+            obj = _Obj(data, start, end, parsed.refs, has_stream, key, num)
+            if has_stream:
+                obj.stream  # noqa: B018 - a stream without a direct length is refused here
+            if end < stop:  # the same bytes parse the same (the keyword lies within them)
+                self._parsed[key] = parsed
+        else:
+            obj = _Obj(data, start, start + parsed.end, parsed.refs, parsed.has_stream, key,
+                       num)
         self._cache[num] = obj
         return obj
 
@@ -241,6 +288,10 @@ class PdfJoiner:
         self.next_id = 4
         self.kids: list[int] = []
         self.seen: dict[bytes, int] = {}
+        # the same object bytes with the same renumbered references come out the same: their
+        # id, without rewriting and hashing them again (digests and ids only: bounded memory)
+        self.seen_as: dict[tuple[bytes, tuple[int, ...]], int] = {}
+        self.parsed: dict[bytes, _Parsed] = {}
         self.digest = hashlib.md5(usedforsecurity=False)
         self._emit(b"%PDF-1.4\n%\x93\x8c\x8b\x9e quizgen\n")
 
@@ -264,16 +315,17 @@ class PdfJoiner:
 
     def add_pdf(self, data: bytes) -> int:
         """Append every page of ``data``; returns the number of pages added."""
-        src = _Source(data)
+        src = _Source(data, self.parsed)
         mapped: dict[int, int] = {src.pages_root: _PAGES, src.root: _CATALOG}
         visiting: set[int] = set()
 
         def rewrite(obj: _Obj) -> bytes:
+            head = obj.head
             out, last = [], 0
             for s, e, r in obj.refs:
-                out += [obj.head[last:s], f"{mapped[r]} 0 R".encode()]
+                out += [head[last:s], f"{mapped[r]} 0 R".encode()]
                 last = e
-            out.append(obj.head[last:])
+            out.append(head[last:])
             return b"".join(out)
 
         def visit(num: int, is_page: bool = False) -> int:
@@ -289,20 +341,24 @@ class PdfJoiner:
                 elif ref not in visiting:
                     visit(ref)
             visiting.discard(num)
-            head = rewrite(obj)
             if num in mapped:  # given an id by a cycle
-                self._write(mapped[num], head, obj.stream)
+                self._write(mapped[num], rewrite(obj), obj.stream)
                 return mapped[num]
             if is_page:
                 new = self._new_id()
-                self._write(new, head, obj.stream)
+                self._write(new, rewrite(obj), obj.stream)
             else:
-                key = hashlib.sha256(head + b"\x00" + (obj.stream or b"")).digest()
-                new = self.seen.get(key, 0)
+                same = (obj.key, tuple(mapped[r] for _, _, r in obj.refs))
+                new = self.seen_as.get(same, 0)
                 if not new:
-                    new = self._new_id()
-                    self._write(new, head, obj.stream)
-                    self.seen[key] = new
+                    head, stream = rewrite(obj), obj.stream
+                    key = hashlib.sha256(head + b"\x00" + (stream or b"")).digest()
+                    new = self.seen.get(key, 0)
+                    if not new:
+                        new = self._new_id()
+                        self._write(new, head, stream)
+                        self.seen[key] = new
+                    self.seen_as[same] = new
             mapped[num] = new
             return new
 

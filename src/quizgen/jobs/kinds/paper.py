@@ -38,26 +38,30 @@ from typing import TYPE_CHECKING, Any
 
 from quizgen import forksafe
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
+from quizgen.filestore import FileStore
 from quizgen.jobs.context import JobContext
 from quizgen.jobs.registry import Doc, JobKind, register
 from quizgen.jobs.store import JobRec
+from quizgen.papers.parts import Bundle
 from quizgen.papers.spec import PaperSpec
 
 if TYPE_CHECKING:
     from quizgen.exam.copies import CopyPlan
 
 KIND = "paper"
-# Students per chunk, from the class's size: about CHUNKS_PER_CLASS chunks (four for each of
+# Students per chunk, from the class's size: about CHUNKS_PER_CLASS chunks (two for each of
 # four workers), never fewer than MIN_COPIES_PER_CHUNK students (a chunk's set-up — the
 # worker's task, a limited child, the shared sections — costs as much as a paper or two) nor
 # more than MAX_COPIES_PER_CHUNK (a chunk's time box, and what a killed worker's chunk costs
 # to run again). The last two chunks' worth is cut smaller and smaller (a third of what is
 # left each time), so that the workers run out of work together rather than one waiting for
-# the other's last large chunk. 60 students: 15 chunks of 4; 500: 14 of 32, then 18, 12, 8,
-# 5, 4 and 5.
-CHUNKS_PER_CLASS = 16
+# the other's last large chunk. 60 students: 6 chunks of 8, then 4, 4 and 4; 500: 6 of 63,
+# then 41, 27, 18, 12, 8, 6, 4 and 6. Each chunk costs about 50 ms beside its papers (the
+# task's rows, a forked child, its parts stored as one bundle): fewer, larger chunks keep
+# that under 2 % of a class.
+CHUNKS_PER_CLASS = 8
 MIN_COPIES_PER_CHUNK = 4
-MAX_COPIES_PER_CHUNK = 32
+MAX_COPIES_PER_CHUNK = 64
 
 
 def copies_per_chunk(students: int) -> int:
@@ -133,34 +137,65 @@ def plan(doc: Doc) -> list[str]:
 def build_copy_parts(spec: PaperSpec, candidates: Mapping[str, Sequence[Item]],
                      ids: list[str], out_dir: Path, roots: Mapping[str, Path],
                      statistics: Mapping[str, Any] | None, store: Path,
-                     plans: Sequence[CopyPlan] | None = None) -> tuple[dict[str, str], float]:
-    """In the limited child: the parts (paper, sheet, manifest record) of copies ``ids``,
-    moved into the file store at ``store``: their digests by name, and the CPU seconds the
-    copies took to build (what an in-process build spends on them; the rest of the job's
-    time is what running it as a job adds). ``plans``: every copy's plan, made once for all
-    the job's chunks."""
-    from quizgen.filestore import FileStore
+                     plans: Sequence[CopyPlan] | None = None) -> tuple[str, float]:
+    """In the limited child: the parts (paper, sheet, manifest line) of copies ``ids``,
+    packed into one bundle (:mod:`quizgen.papers.parts`) in the file store at ``store``:
+    its digest, and the CPU seconds the copies took to build (what an in-process build
+    spends on them; the rest of the job's time, storing the bundle included, is what
+    running it as a job adds). ``plans``: every copy's plan, made once for all the job's
+    chunks."""
     from quizgen.papers.individual import build_copies
+    from quizgen.papers.parts import bundle
 
+    parts: list[tuple[str, bytes]] = []
     start = time.process_time()
     build_copies(spec, ids, out_dir, candidates=candidates, asset_roots=roots or None,
-                 statistics=statistics, plans=plans)
+                 statistics=statistics, plans=plans,
+                 sink=lambda name, data: parts.append((name, data)))
     built = time.process_time() - start
-    files = FileStore(store)
-    return ({p.name: files.put_file(p) for p in sorted(out_dir.iterdir()) if p.is_file()},
-            built)
+    return FileStore(store).put(bundle(parts)), built
 
 
-def join_parts(spec: PaperSpec, parts: Mapping[str, Path], out_dir: Path,
-               store: Path) -> Doc:
-    """In the limited child: every copy's parts joined into the class's files, which go
-    straight into the file store at ``store``: their digests, the copies joined and the
-    (bank, item id) pairs their questions came from."""
-    from quizgen.filestore import FileStore
+class StoredParts:
+    """The parts of a job's chunks, read from the file store: each chunk's bundle (checked
+    against its digest when read, one bundle in memory at a time: the join reads them in
+    roster order), or, from a chunk run by an older worker, one stored file per part."""
+
+    def __init__(self, store: FileStore, outputs: Sequence[Doc]) -> None:
+        self.store = store
+        self.where: dict[str, str] = {}  # part name → its bundle's digest
+        self.files: dict[str, str] = {}  # part name → its own file's digest (older chunks)
+        self._open: tuple[str, Bundle] | None = None
+        for out in outputs:
+            if "bundle" in out:
+                for name in out["names"]:
+                    self.where[name] = out["bundle"]
+            else:
+                self.files.update(out["parts"])
+
+    def read_part(self, name: str) -> bytes | None:
+        digest = self.where.get(name)
+        if digest is None:
+            own = self.files.get(name)
+            return None if own is None else self.store.get(own)
+        if self._open is None or self._open[0] != digest:
+            self._open = None  # the last bundle's bytes go before the next one's are read
+            self._open = (digest, Bundle(self.store.get(digest)))
+        return self._open[1].read_part(name)
+
+    def describe(self) -> str:
+        return f"the parts of {len(set(self.where.values())) + len(self.files)} stored files"
+
+
+def join_parts(spec: PaperSpec, outputs: Sequence[Doc], out_dir: Path, store: Path) -> Doc:
+    """In the limited child: every copy's parts (from the chunks' ``outputs``, read from
+    the file store at ``store``) joined into the class's files, which go straight into the
+    store: their digests, the copies joined and the (bank, item id) pairs their questions
+    came from."""
     from quizgen.papers.individual import join_copies
 
-    joined = join_copies(spec, parts, out_dir)
     files = FileStore(store)
+    joined = join_copies(spec, StoredParts(files, outputs), out_dir)
     return {"files": {p.name: files.put_file(p) for p in joined.files},
             "copies": joined.copies, "used": [list(u) for u in joined.used]}
 
@@ -280,6 +315,7 @@ def _job(doc: Doc) -> _Job:
 
 def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
     from quizgen.api.limits import run_stoppable, work_dir
+    from quizgen.papers.individual import part_names
 
     warm()
     job = _job(doc)
@@ -288,11 +324,13 @@ def run_chunk(ctx: JobContext, doc: Doc, seq: int) -> Doc:
     settings = ctx.settings
     with tempfile.TemporaryDirectory(prefix="paper-", dir=work_dir(settings)) as tmp:
         if spec.individual:
-            parts, built = run_stoppable(
-                _chunk_seconds(ctx, doc), build_copy_parts, spec, candidates, job.chunks[seq],
+            ids = job.chunks[seq]
+            digest, built = run_stoppable(
+                _chunk_seconds(ctx, doc), build_copy_parts, spec, candidates, ids,
                 Path(tmp), roots, _statistics(doc), ctx.files.root, job.plans,
                 memory_mb=settings.worker_memory_mb)
-            return {"parts": parts, "build_cpu_s": round(built, 4)}
+            names = [name for cid in ids for name in part_names(cid)]
+            return {"bundle": digest, "names": names, "build_cpu_s": round(built, 4)}
         files, used = run_stoppable(_chunk_seconds(ctx, doc), build_part, spec,
                                     candidates, seq, Path(tmp), bool(doc["answer_sheet"]),
                                     bool(doc["html"]), roots, _statistics(doc),
@@ -307,10 +345,8 @@ def _join_individual(ctx: JobContext, spec: PaperSpec, doc: Doc, outputs: list[D
     pass through this process): their digests, the copies and the items used."""
     from quizgen.api.limits import run_stoppable, work_dir
 
-    parts = {name: ctx.files.path(digest)
-             for output in outputs for name, digest in output["parts"].items()}
     with tempfile.TemporaryDirectory(prefix="join-", dir=work_dir(ctx.settings)) as tmp:
-        joined: Doc = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, parts,
+        joined: Doc = run_stoppable(_chunk_seconds(ctx, doc), join_parts, spec, outputs,
                                     Path(tmp), ctx.files.root,
                                     memory_mb=ctx.settings.worker_memory_mb)
     return joined
