@@ -316,8 +316,8 @@ def test_a_worker_plans_a_jobs_copies_once_for_all_its_chunks(
     again in every chunk's child): the child builds from the plans it is handed."""
     from quizgen.bank.files import load_bank, shipped_banks
     from quizgen.exam import copies
-    from quizgen.jobs import execute
     from quizgen.filestore import FileStore
+    from quizgen.jobs import execute
     from quizgen.jobs.kinds import paper
     from quizgen.jobs.registry import get_kind
     from quizgen.papers import individual

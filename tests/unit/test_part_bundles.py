@@ -73,7 +73,7 @@ def _store_chunks(tmp_path: Path, s: PaperSpec, chunks: list[list[str]],
     for k, (chunk, as_bundle) in enumerate(zip(chunks, bundled, strict=True)):
         got: list[tuple[str, bytes]] = []
         build_copies(s, chunk, tmp_path / f"scratch{k}", candidates={BANK: ITEMS},
-                     generators=REG, sink=lambda name, data: got.append((name, data)))
+                     generators=REG, sink=lambda name, data, got=got: got.append((name, data)))
         assert [n for n, _ in got] == [n for cid in chunk for n in part_names(cid)]
         if as_bundle:
             outputs.append({"bundle": store.put(bundle(got)), "names": [n for n, _ in got]})
