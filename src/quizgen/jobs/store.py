@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from datetime import datetime
 from typing import Any, cast
 
-from sqlalchemy import Engine, func, select, update
+from sqlalchemy import Connection, Engine, Table, func, select, update
 from sqlalchemy.orm import Session
 
 from quizgen.bank.repository import utcnow
@@ -49,7 +49,8 @@ class JobRec:
         return self.state in ACTIVE
 
 
-def _rec(r: JobRow) -> JobRec:
+def _rec(r: Any) -> JobRec:
+    """A job's record from its ORM row or a Core row (the same attribute names)."""
     return JobRec(
         id=r.id, kind=r.kind, owner_id=r.owner_id, runner=r.runner, state=r.state,
         input_digest=r.input_digest, done=r.done, total=r.total, message=r.message,
@@ -58,9 +59,16 @@ def _rec(r: JobRow) -> JobRec:
         attempts=r.attempts, created=r.created, started=r.started, finished=r.finished)
 
 
-def _rows(s: Session, statement: Any) -> int:
+def _rows(s: Session | Connection, statement: Any) -> int:
     """Rows an UPDATE changed."""
     return int(cast(Any, s.execute(statement)).rowcount)
+
+
+# The calls every chunk makes (its job's state, its start and finish) go straight to the
+# tables, without an ORM session: a few milliseconds less per chunk and per poll.
+_JOBS = cast(Table, JobRow.__table__)
+_CHUNKS = cast(Table, JobChunkRow.__table__)
+J, C = _JOBS.c, _CHUNKS.c
 
 
 class JobStore:
@@ -85,9 +93,9 @@ class JobStore:
         return _rec(row)
 
     def get(self, job_id: str) -> JobRec | None:
-        with self._session() as s:
-            row = s.get(JobRow, job_id)
-            return _rec(row) if row is not None else None
+        with self.engine.connect() as c:
+            row = c.execute(select(_JOBS).where(J.id == job_id)).first()
+        return _rec(row) if row is not None else None
 
     def list_jobs(self, owner_id: int | None, limit: int = 100,
              state: str | None = None) -> list[JobRec]:
@@ -104,16 +112,14 @@ class JobStore:
         """Mark a chunk as running; False when the job is no longer active or the chunk is
         done already (the caller skips the work)."""
         now = utcnow()
-        with self._session() as s, s.begin():
-            job = _rows(s, update(JobRow).where(JobRow.id == job_id, JobRow.state.in_(ACTIVE))
-                        .values(state="running", started=func.coalesce(JobRow.started, now)))
+        with self.engine.begin() as c:
+            job = _rows(c, update(_JOBS).where(J.id == job_id, J.state.in_(ACTIVE))
+                        .values(state="running", started=func.coalesce(J.started, now)))
             if not job:
                 return False
             return bool(_rows(
-                s, update(JobChunkRow).where(JobChunkRow.job_id == job_id, JobChunkRow.seq == seq,
-                                          JobChunkRow.state != "done")
-                .values(state="running", worker=worker[:200], runs=JobChunkRow.runs + 1,
-                        started=now)))
+                c, update(_CHUNKS).where(C.job_id == job_id, C.seq == seq, C.state != "done")
+                .values(state="running", worker=worker[:200], runs=C.runs + 1, started=now)))
 
     def finish_chunk(self, job_id: str, seq: int, output: dict[str, Any],
                      message: str = "") -> bool:
@@ -124,33 +130,30 @@ class JobStore:
         write lock), so chunks finishing at the same moment count in turn: each sees the
         others' committed rows, and exactly the last one reports ready. (Under READ
         COMMITTED two unlocked counts could each miss the other and leave the job unjoined.)"""
-        with self._session() as s, s.begin():
-            s.execute(update(JobRow).where(JobRow.id == job_id).values(done=JobRow.done))
-            s.execute(update(JobChunkRow).where(
-                JobChunkRow.job_id == job_id, JobChunkRow.seq == seq,
-                JobChunkRow.state != "done").values(
+        with self.engine.begin() as c:
+            c.execute(update(_JOBS).where(J.id == job_id).values(done=J.done))
+            c.execute(update(_CHUNKS).where(
+                C.job_id == job_id, C.seq == seq, C.state != "done").values(
                     state="done", output=json.dumps(output), finished=utcnow()))
-            done = s.scalar(select(func.count()).select_from(JobChunkRow).where(
-                JobChunkRow.job_id == job_id, JobChunkRow.state == "done")) or 0
+            done = c.scalar(select(func.count()).select_from(_CHUNKS).where(
+                C.job_id == job_id, C.state == "done")) or 0
             values: dict[str, Any] = {"done": done}
             if message:
                 values["message"] = message[:500]
-            s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.state.in_(ACTIVE))
-                      .values(**values))
-            total = s.scalar(select(JobRow.total).where(JobRow.id == job_id)) or 0
+            c.execute(update(_JOBS).where(J.id == job_id, J.state.in_(ACTIVE)).values(**values))
+            total = c.scalar(select(J.total).where(J.id == job_id)) or 0
         return done >= total
 
     def all_done(self, job_id: str) -> bool:
-        with self._session() as s:
-            pending = s.scalar(select(func.count()).select_from(JobChunkRow).where(
-                JobChunkRow.job_id == job_id, JobChunkRow.state != "done")) or 0
-            return pending == 0
+        with self.engine.connect() as c:
+            pending = c.scalar(select(func.count()).select_from(_CHUNKS).where(
+                C.job_id == job_id, C.state != "done")) or 0
+        return pending == 0
 
     def outputs(self, job_id: str) -> list[dict[str, Any]]:
         """Every chunk's output, in chunk order (all chunks must be done)."""
-        with self._session() as s:
-            rows = s.scalars(select(JobChunkRow).where(JobChunkRow.job_id == job_id)
-                             .order_by(JobChunkRow.seq)).all()
+        with self.engine.connect() as c:
+            rows = c.execute(select(C.output).where(C.job_id == job_id).order_by(C.seq)).all()
         return [json.loads(r.output) if r.output else {} for r in rows]
 
     def chunk_runs(self, job_id: str) -> list[tuple[int, str, int]]:
@@ -168,14 +171,14 @@ class JobStore:
                 .order_by(JobChunkRow.seq))]
 
     def set_message(self, job_id: str, message: str) -> None:
-        with self._session() as s, s.begin():
-            s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.state.in_(ACTIVE))
+        with self.engine.begin() as c:
+            c.execute(update(_JOBS).where(J.id == job_id, J.state.in_(ACTIVE))
                       .values(message=message[:500]))
 
     def _finish(self, job_id: str, **values: Any) -> bool:
-        with self._session() as s, s.begin():
+        with self.engine.begin() as c:
             return bool(_rows(
-                s, update(JobRow).where(JobRow.id == job_id, JobRow.state.in_(ACTIVE))
+                c, update(_JOBS).where(J.id == job_id, J.state.in_(ACTIVE))
                 .values(finished=utcnow(), **values)))
 
     def succeed(self, job_id: str, result: dict[str, Any], message: str = "done") -> bool:
