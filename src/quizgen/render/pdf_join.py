@@ -55,18 +55,22 @@ class _Obj:
         """The object's value up to ``stream`` / ``endobj``, as written."""
         return self.data[self.start : self.end]
 
+    def stream_span(self) -> tuple[int, int]:
+        """Where the stream's raw bytes lie in the document."""
+        length = _LENGTH.search(self.head)
+        if length is None:
+            raise RenderError(f"PDF join: stream {self.num} has no direct /Length")
+        data, body = self.data, self.end + len(b"stream")
+        body += 2 if data[body : body + 2] == b"\r\n" else 1
+        return body, body + int(length.group(1))
+
     @property
     def stream(self) -> bytes | None:
         """The stream's raw (encoded) bytes."""
         if not self.has_stream:
             return None
-        head = self.head
-        length = _LENGTH.search(head)
-        if length is None:
-            raise RenderError(f"PDF join: stream {self.num} has no direct /Length")
-        data, body = self.data, self.end + len(b"stream")
-        body += 2 if data[body : body + 2] == b"\r\n" else 1
-        return data[body : body + int(length.group(1))]
+        start, end = self.stream_span()
+        return self.data[start:end]
 
 
 @dataclass(frozen=True)
@@ -241,10 +245,12 @@ class _Source:
             parsed = _Parsed(end - start, tuple((s - start, e - start, r) for s, e, r in refs),
                              has_stream)
             obj = _Obj(data, start, end, parsed.refs, has_stream, key, num)
-            if has_stream:
-                obj.stream  # noqa: B018 - a stream without a direct length is refused here
-            if end < stop:  # the same bytes parse the same (the keyword lies within them)
-                self._parsed[key] = parsed
+            # a stream without a direct length is refused here
+            last = obj.stream_span()[1] if has_stream else end + len(b"endobj")
+            if last <= stop:  # the object lies within its bytes: the same bytes, the same
+                self._parsed[key] = parsed  # object
+            else:  # a malformed table: this object is read, placed and written on its own
+                obj.key = b""
         else:
             obj = _Obj(data, start, start + parsed.end, parsed.refs, parsed.has_stream, key,
                        num)
@@ -349,7 +355,7 @@ class PdfJoiner:
                 self._write(new, rewrite(obj), obj.stream)
             else:
                 same = (obj.key, tuple(mapped[r] for _, _, r in obj.refs))
-                new = self.seen_as.get(same, 0)
+                new = self.seen_as.get(same, 0) if obj.key else 0
                 if not new:
                     head, stream = rewrite(obj), obj.stream
                     key = hashlib.sha256(head + b"\x00" + (stream or b"")).digest()
@@ -358,7 +364,8 @@ class PdfJoiner:
                         new = self._new_id()
                         self._write(new, head, stream)
                         self.seen[key] = new
-                    self.seen_as[same] = new
+                    if obj.key:
+                        self.seen_as[same] = new
             mapped[num] = new
             return new
 
