@@ -245,13 +245,15 @@ def _record_line(parts: PartSource, copy_id: str, used: dict[tuple[str, str], No
     the line as the build wrote it, or one written from an older build's record."""
     name = part_names(copy_id)[2]
     raw = parts.read_part(name)
-    if raw is None and (old := parts.read_part(_old_record_name(copy_id))) is not None:
+    if raw is None:  # built by an older worker: its record, checked and written as a line
+        old = parts.read_part(_old_record_name(copy_id))
+        if old is None:
+            raise RenderError(f"no part {name} in {parts.describe()}: build that copy first")
         record = ExamCopy.model_validate_json(old)
         for q in record.questions:
             if q.bank:
                 used[(q.bank, q.item_id)] = None
         return manifest_line(record)
-    raw = _read(parts, name)
     try:
         text = raw.decode("utf-8")
         questions = fastjson.loads(raw)["questions"]
@@ -277,8 +279,8 @@ def join_copies(
     """Join the parts of every copy into ``print.pdf`` (and ``sheets.pdf``), ``students.csv``
     and ``manifest.json`` in ``out_dir``; the same bytes however the copies were chunked.
     ``parts_dirs``: the folders holding the parts, each part's path by its name
-    (:func:`part_names`), or a :class:`~quizgen.papers.parts.PartSource`. ``only`` (copy ids) joins just those copies, still in roster
-    order: a reprint."""
+    (:func:`part_names`), or a :class:`~quizgen.papers.parts.PartSource`. ``only`` (copy
+    ids) joins just those copies, still in roster order: a reprint."""
     from quizgen.render.pdf_join import PdfJoiner
 
     source = part_source(parts_dirs)
