@@ -119,6 +119,7 @@ def _import_end_to_end(fmt: str, path: Path,
     from quizgen.bank.sql import SqlRepository
     from quizgen.db import upgrade
     from quizgen.errors import NotFoundError
+    from quizgen.gc_pause import gc_paused
     from quizgen.importers.registry import get_importer
 
     try:
@@ -128,17 +129,24 @@ def _import_end_to_end(fmt: str, path: Path,
     url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
     upgrade(url)
     repo = SqlRepository.from_url(url)
+
+    def read_and_store() -> int:
+        result = importer.read(path.read_bytes(), filename=path.name)
+        return svc.import_into(f"bench-{fmt}", result.items, repo=repo).added
+
     try:
         gc.collect()
         t0, c0 = time.perf_counter(), cpu_time()
-        result = importer.read(path.read_bytes(), filename=path.name)
-        summary = svc.import_into(f"bench-{fmt}", result.items, repo=repo)
+        # As the command runs it: one pause of the collector from the read to the store,
+        # ended once the items are freed (quizgen/cli/import_cmd.py).
+        with gc_paused():
+            added = read_and_store()
         repo.wait_for_checkpoint()
         cpu, wall = cpu_time() - c0, time.perf_counter() - t0
         repo.wait_for_search_index()  # not the user's wait: searches work meanwhile
     finally:
         repo.engine.dispose()
-    return cpu, wall, summary.added
+    return cpu, wall, added
 
 
 def run(count: int, formats: list[str]) -> list[dict[str, Any]]:

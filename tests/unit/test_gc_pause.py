@@ -7,6 +7,7 @@ import gc
 import io
 import threading
 from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import pytest
 from tests.fixtures.export_items import ALL_ITEMS
@@ -139,3 +140,32 @@ def test_aiken_import_pauses_the_collector(monkeypatch: pytest.MonkeyPatch) -> N
     monkeypatch.setattr(aiken, "plain_to_markdown", spy)
     aiken.AikenImporter().read(b"Q?\nA. x\nB. y\nANSWER: A\n", filename="q.txt")
     assert seen and not any(seen) and gc.isenabled()
+
+
+def test_import_command_pauses_the_collector_until_its_items_are_freed(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """``quizgen import … --into`` holds one pause from the read to the store: the items
+    read are stored with the collector off, and it is back on once the command returns."""
+    import weakref
+
+    from typer.testing import CliRunner
+
+    from quizgen.bank import service
+    from quizgen.cli import app
+
+    source = tmp_path / "q.txt"
+    source.write_text("Q?\nA. x\nB. y\nANSWER: A\n")
+    seen: list[tuple[bool, int]] = []
+    alive: list[weakref.ref[Item]] = []
+
+    def store(bank: str, items: list[Item]) -> str:
+        seen.append((gc.isenabled(), len(items)))
+        alive.extend(weakref.ref(i) for i in items)
+        return "stored"
+
+    monkeypatch.setattr(service, "import_into", store)
+    res = CliRunner().invoke(app, ["import", "aiken", str(source), "--into", "bank"])
+    assert res.exit_code == 0, res.output
+    assert seen == [(False, 1)]
+    assert gc.isenabled()
+    assert alive and all(r() is None for r in alive)  # freed when the command returned

@@ -60,7 +60,8 @@ def random_floats(n: int, seed: int) -> list[float]:
 def test_canonical_json_equals_its_definition_for_floats() -> None:
     for x in random_floats(60_000, 1):
         for data in ({"a": x}, [x, "q-5e0f", None], {"id": "q-1e05", "v": {"p": [x], "n": None}},
-                     {"s": "a,1e5", "t": "x: 0.00001", "x": [1, x]}):
+                     {"s": "a,1e5", "t": "x: 0.00001", "x": [1, x]},
+                     {"E": "b,1E5", "n": [x, -x], "z": ":0E7"}):
             assert canonical_json_bytes(data) == reference_json(data).encode(), data
 
 

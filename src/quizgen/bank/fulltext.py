@@ -30,7 +30,7 @@ import re
 import unicodedata
 from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 MAX_TERMS = 8
 MIN_PREFIX = 2
@@ -49,21 +49,90 @@ def words(text: str) -> list[str]:
 
     The definition: decompose (NFKD) and drop the combining marks if the text has anything
     to decompose, lower-case, and take the runs of letters and digits. Computed without a
-    pass in Python over the characters (this runs for every stored item): the few distinct
-    non-ASCII characters of a text are each dropped or made a separator in one ``replace``,
-    and the ASCII ones are sorted out bytewise."""
+    pass in Python over the characters (this runs for every stored item): each distinct
+    non-ASCII character is replaced by its folding (:func:`_folding`, one ``replace``), and
+    the ASCII ones are sorted out bytewise."""
     if not text.isascii():
-        if not unicodedata.is_normalized("NFKD", text):  # else there are no marks to drop
-            text = unicodedata.normalize("NFKD", text)
-            for ch in set(_NON_ASCII.findall(text)):
-                if unicodedata.combining(ch):
-                    text = text.replace(ch, "")
-        text = text.lower()  # the whole text: a capital sigma's lower case depends on context
-        for ch in set(_NON_ASCII.findall(text)):
-            if not ch.isalnum():
-                text = text.replace(ch, " ")
+        text = _fold_non_ascii(text)
     return text.encode("utf-8", "surrogatepass").translate(_ASCII_FOLD).decode(
         "utf-8", "surrogatepass").split()
+
+
+_ASCII_BYTES = bytes(range(128))
+_SIGMA = "\u03a3"  # lower-cases by its neighbours (final sigma), not one character at a time
+
+
+def _non_ascii(text: str) -> set[str]:
+    """The distinct non-ASCII characters of ``text`` (its UTF-8 bytes less the ASCII ones:
+    half a regular expression's time)."""
+    return set(text.encode("utf-8", "surrogatepass").translate(None, _ASCII_BYTES).decode(
+        "utf-8", "surrogatepass"))
+
+
+class _Folding(NamedTuple):
+    """What :func:`words`' definition makes of one non-ASCII character."""
+
+    stable: bool  # NFKD leaves it as it is
+    mark: bool  # a combining mark
+    sigma: bool  # its decomposition holds a capital sigma
+    dropped: str  # decomposed, marks dropped
+    drop: str  # ... lower-cased, non-alphanumerics as spaces (the text is decomposed)
+    keep: str  # itself lower-cased, a non-alphanumeric as a space (nothing to decompose)
+
+
+def _fold_non_ascii(text: str) -> str:
+    """``text`` with its non-ASCII characters folded as :func:`words` defines.
+
+    The definition's steps go one character at a time (the marks NFKD would reorder are all
+    dropped), but two, which depend on the whole text: whether marks are dropped (the text
+    has something to decompose, or marks out of order) and a capital sigma's lower case (by
+    its place: the text is lower-cased whole)."""
+    found = _non_ascii(text)
+    foldings = [_folding(ch) for ch in found]
+    stable = all(f.stable for f in foldings)
+    if stable and any(f.mark for f in foldings):
+        drop = not unicodedata.is_normalized("NFKD", text)
+    else:
+        drop = not stable
+    if any(f.sigma for f in foldings):
+        if drop:
+            for ch, f in zip(found, foldings, strict=True):
+                if f.dropped != ch:
+                    text = text.replace(ch, f.dropped)
+        text = text.lower()
+        for ch in _non_ascii(text):
+            if not ch.isalnum():
+                text = text.replace(ch, " ")
+        return text
+    for ch, f in zip(found, foldings, strict=True):
+        target = f.drop if drop else f.keep
+        if target != ch:
+            text = text.replace(ch, target)
+    return text
+
+
+_FOLDINGS: dict[str, _Folding] = {}
+_MAX_FOLDINGS = 65_536  # characters remembered (a hostile text cannot grow it further)
+
+
+def _folding(ch: str) -> _Folding:
+    try:
+        return _FOLDINGS[ch]
+    except KeyError:
+        pass
+    decomposed = unicodedata.normalize("NFKD", ch)
+    dropped = "".join(c for c in decomposed if not unicodedata.combining(c))
+    folding = _Folding(decomposed == ch, unicodedata.combining(ch) != 0, _SIGMA in decomposed,
+                       dropped, _spaced(dropped.lower()), _spaced(ch.lower()))
+    if len(_FOLDINGS) < _MAX_FOLDINGS:
+        _FOLDINGS[ch] = folding
+    return folding
+
+
+def _spaced(text: str) -> str:
+    """``text`` with each non-ASCII character that is not a letter or digit as a space (the
+    ASCII ones are sorted out bytewise)."""
+    return "".join(c if c.isascii() or c.isalnum() else " " for c in text)
 
 
 def field_text(parts: Iterable[str]) -> str:

@@ -38,7 +38,7 @@ from quizgen.bank.repository import (
     UserRec,
 )
 from quizgen.db import fastjson
-from quizgen.domain.identity import content_hash
+from quizgen.domain.identity import item_body_hash
 from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import (
@@ -358,7 +358,8 @@ def new_item(item: Item) -> NewItem:
 
     Every stored item passes here (imports, bulk loads, edits): the item is serialised once
     (:func:`item_to_json_dict`), and that one mapping gives both the stored JSON and the
-    content hash (:func:`content_hash`)."""
+    content hash (:func:`~quizgen.domain.identity.item_body_hash`, which is
+    :func:`~quizgen.domain.identity.content_hash`'s digest)."""
     if not item.id:
         item = ensure_id(item)
     _check_columns(item)
@@ -370,7 +371,9 @@ def new_item(item: Item) -> NewItem:
     tags = tuple(item.tags)
     if len(set(tags)) != len(tags):
         tags = tuple(dict.fromkeys(tags))
-    return NewItem(item.id, fastjson.dumps(data).decode(), content_hash(data), item.type,
+    text = fastjson.dumps(data).decode()
+    del data["id"]  # the rest is what content_hash digests (data is this call's own)
+    return NewItem(item.id, text, item_body_hash(data), item.type,
                    item.topic, item.difficulty, item.bloom, tags, main, more)
 
 

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from quizgen.cli._common import cli_errors, emit_json, fail, info, warn
+from quizgen.gc_pause import gc_paused
 
 if TYPE_CHECKING:
     from quizgen.domain.items import Item
@@ -88,6 +89,11 @@ def _store_into(bank: str, items: list[Item]) -> None:
     info(f"stored {len(items)} items into bank {bank}" + (f": {outcome}" if outcome else ""))
 
 
+# The whole command under one pause of the collector: the items live from the read to the
+# store and are freed by reference counting when it returns, so the pause ends with nothing
+# left to scan. Paused in the importer alone, its end scanned every object of the items read
+# (a quarter of a 10,000-item JSON file's reading time).
+@gc_paused()
 @cli_errors
 def import_file(
     fmt: Annotated[str, typer.Argument(metavar="FORMAT", help="Input format, e.g. text.")],

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from typing import Any
 
 import orjson
@@ -33,9 +34,15 @@ _VOLATILE = ("id", "version", "created", "updated")
 # to json.dumps as well, which writes (or refuses) them as it always has.
 _OPTIONS = (orjson.OPT_SORT_KEYS | orjson.OPT_PASSTHROUGH_SUBCLASS
             | orjson.OPT_PASSTHROUGH_DATETIME | orjson.OPT_PASSTHROUGH_DATACLASS)
-_DIGITS_AS_ZERO = bytes(48 if 48 <= c <= 57 else c for c in range(256))
+# Digits as "0" and "E" as "e": one search then finds a digit before either exponent letter.
+_DIGITS_AS_ZERO = bytes(48 if 48 <= c <= 57 else 101 if c == 69 else c for c in range(256))
 _IN_NUMBER = frozenset(b"0.-")  # after _DIGITS_AS_ZERO
 _BEFORE_VALUE = frozenset(b":[,")
+# Compiled literal searches: about half the time of ``needle in text`` for these short needles
+# over a few hundred bytes (CPython 3.11), and the check runs for every stored item.
+_ZERO_E = re.compile(rb"0e")
+_MANY_ZEROS = re.compile(rb"0\.0000")
+_NULL = re.compile(rb"null")
 
 
 def _as_value(text: bytes, needle: bytes) -> bool:
@@ -54,30 +61,32 @@ def _as_value(text: bytes, needle: bytes) -> bool:
     return False
 
 
-def _same_as_json_dumps(out: bytes, data: Any) -> bool:
+def _same_as_json_dumps(out: bytes, data: Any, *, finite: bool = False) -> bool:
     """Whether orjson's ``out`` for ``data`` is :func:`_stdlib_canonical`'s text: no number
     written with an exponent or as ``0.0000…``, and any ``null`` a None, not NaN or an
-    infinity. Substring searches: a regular expression took longer than the serialisation."""
-    zeros = out.translate(_DIGITS_AS_ZERO)
-    if (b"0e" in zeros and _as_value(zeros, b"0e")) or (b"0E" in zeros and _as_value(zeros, b"0E")):
+    infinity (``finite``: the caller knows ``data`` holds neither). Literal searches first,
+    the exact look only where one hits."""
+    if _ZERO_E.search(zeros := out.translate(_DIGITS_AS_ZERO)) and _as_value(zeros, b"0e"):
         return False
-    if b"0.0000" in out and _as_value(out, b"0.0000"):
+    if _MANY_ZEROS.search(out) and _as_value(out, b"0.0000"):
         return False
-    if b"null" in out and _as_value(out, b"null"):
+    if not finite and _NULL.search(out) and _as_value(out, b"null"):
         # NaN reads back as None: the mapping would differ from ``data``.
         return bool(orjson.loads(out) == data)
     return True
 
 
-def canonical_json_bytes(data: Any) -> bytes:
+def canonical_json_bytes(data: Any, *, finite: bool = False) -> bytes:
     """:func:`canonical_json` as UTF-8 bytes: orjson's output where it is provably the same
-    text (several times faster: every stored item is hashed), else ``json.dumps``."""
+    text (several times faster: every stored item is hashed), else ``json.dumps``. With
+    ``finite``, the caller vouches that no float in ``data`` is NaN or infinite (a validated
+    item: every domain model refuses them), and a ``null`` is taken for None unread."""
     try:
         out: bytes = orjson.dumps(data, option=_OPTIONS)
     except (TypeError, ValueError):  # integers past 64 bits, keys that are not strings, ...
         pass
     else:
-        if _same_as_json_dumps(out, data):
+        if _same_as_json_dumps(out, data, finite=finite):
             return out
     return _stdlib_canonical(data).encode()
 
@@ -135,3 +144,9 @@ def content_hash(data: dict[str, Any]) -> str:
     for key in _VOLATILE:
         body.pop(key, None)
     return hashlib.sha256(canonical_json_bytes(body)).hexdigest()
+
+
+def item_body_hash(body: dict[str, Any]) -> str:
+    """:func:`content_hash` of a validated item's mapping that already lacks the volatile
+    keys: the same digest, without the copy, and with no float that could be NaN."""
+    return hashlib.sha256(canonical_json_bytes(body, finite=True)).hexdigest()

@@ -394,13 +394,47 @@ def item_to_json_dict(item: Item) -> dict[str, Any]:
     ``model_dump(mode="json", exclude_defaults=True)``'s own serializer call, without its
     wrapper (bulk loads prepare 100k rows this way). Writing JSON text and reading it back
     with orjson gave the same data in 1.7x the time (every model refuses NaN and the
-    infinities, the only values the two write differently).
+    infinities, the only values the two write differently). A figure and a variant are
+    dumped whole (their discriminators, ``kind``, are defaults but must stay), once: left out
+    of the item's call and put back in their place among its fields.
     """
-    data: dict[str, Any] = item.__pydantic_serializer__.to_python(
-        item, mode="json", exclude_defaults=True)
-    data = {"id": item.id, "type": item.type, **data}
-    if item.figure is not None:  # discriminators (`kind`) are defaults but must stay
-        data["figure"] = item.figure.model_dump(mode="json")
-    if item.variant is not None:
-        data["variant"] = item.variant.model_dump(mode="json")
-    return data
+    serializer = item.__pydantic_serializer__
+    figure, variant = item.figure, item.variant
+    if figure is None and variant is None:
+        data: dict[str, Any] = serializer.to_python(item, mode="json", exclude_defaults=True)
+        return {"id": item.id, "type": item.type, **data}
+    data = serializer.to_python(item, mode="json", exclude_defaults=True, exclude=_WHOLE)
+    out: dict[str, Any] = {"id": item.id, "type": item.type}
+    later = _after_whole(type(item))
+    pending = True
+    for key, value in data.items():
+        if pending and key in later:
+            _put_whole(out, figure, variant)
+            pending = False
+        out[key] = value
+    if pending:
+        _put_whole(out, figure, variant)
+    return out
+
+
+_WHOLE: set[str] = {"figure", "variant"}  # never changed
+_AFTER_WHOLE: dict[type, frozenset[str]] = {}
+
+
+def _after_whole(cls: type) -> frozenset[str]:
+    """The fields an item class declares after ``figure`` and ``variant`` (its dump's order)."""
+    found = _AFTER_WHOLE.get(cls)
+    if found is None:
+        names = list(cls.model_fields)  # type: ignore[attr-defined]
+        last = max(names.index(n) for n in _WHOLE)
+        found = _AFTER_WHOLE[cls] = frozenset(names[last + 1:])
+    return found
+
+
+def _put_whole(out: dict[str, Any], figure: Any, variant: Any) -> None:
+    if figure is not None:
+        out["figure"] = figure.model_dump(mode="json")
+    if variant is not None:
+        out["variant"] = variant.model_dump(mode="json")
+
+
