@@ -15,18 +15,20 @@ import random
 import re
 import struct
 import tempfile
+import typing
 import unicodedata
 from enum import Enum, StrEnum
 from pathlib import Path
 from typing import Any
 
+import pydantic
 import pytest
 
 from quizgen.bank import service as svc
 from quizgen.bank.files import load_bank, shipped_banks
 from quizgen.bank.fulltext import search_fields, words
 from quizgen.domain.identity import canonical_json, canonical_json_bytes, content_hash
-from quizgen.domain.items import item_to_json_dict
+from quizgen.domain.items import Item, item_to_json_dict, parse_item
 from quizgen.domain.limits import MAX_INT, MAX_TEXT_CHARS, check_texts, text_problem
 from quizgen.errors import ConflictError
 from quizgen.generators.registry import generate_variants, list_generators
@@ -391,3 +393,34 @@ def test_imports_from_staged_files(from_workers: list[int], tmp_path: Path,
         assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".quizgen-rows")] == []
     finally:
         repos[0].engine.dispose()
+
+
+def _models_within(tp: Any, seen: set[type]) -> None:
+    if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
+        if tp in seen:
+            return
+        seen.add(tp)
+        for field in tp.model_fields.values():
+            _models_within(field.annotation, seen)
+    for arg in typing.get_args(tp):
+        _models_within(arg, seen)
+
+
+def test_every_model_in_an_item_refuses_nan() -> None:
+    """new_item hashes a validated item without reading its JSON back for NaN
+    (identity.item_body_hash): that holds only while every model an item holds refuses it."""
+    seen: set[type] = set()
+    _models_within(Item, seen)
+    assert len(seen) > 10
+    for model in seen:
+        assert model.model_config.get("allow_inf_nan") is False, model
+
+    def item(width: float, x: float) -> dict[str, Any]:
+        return {"id": "n", "type": "numeric", "stem": "x", "answer": {"value": 1.0},
+                "figure": {"width": 10, "height": 10, "elements": [
+                    {"kind": "line", "start": [0, 0], "end": [x, 1], "width": width}]}}
+
+    parse_item(item(1.0, 2.0))
+    for width, x in ((float("nan"), 2.0), (1.0, float("nan")), (float("inf"), 2.0)):
+        with pytest.raises(pydantic.ValidationError, match="finite"):
+            parse_item(item(width, x))
