@@ -61,7 +61,11 @@ MAX_TOPIC = 300
 MAX_TAG = 200
 MAX_TAGS = 100
 _VOLATILE = ("version", "created", "updated")
-PARALLEL_AFTER = 4_000  # items: fewer are prepared here (a fork costs tens of milliseconds)
+# Items from which rows are prepared by forked workers (fewer are prepared here). Measured on
+# 2 cores: for 10,000 items the workers saved no wall time and cost a quarter to a third more
+# CPU (a fork of a large process, and the rows handed over as files); for 20,000, a quarter of
+# the wall time.
+PARALLEL_AFTER = 15_000
 ROWS_PER_BATCH = 2_000  # rows a worker prepares and hands over at a time
 # ... when it leaves them as a file (prepared_batches): the files a transaction reads stay
 # attached until it ends, and SQLite attaches at most 10 (ROWS_PER_TRANSACTION / this = 5).
