@@ -7,7 +7,9 @@ file just written back into items, and the user's path: that import end to end, 
 ``quizgen import FILE --into BANK`` does it (read, validate, store into a new SQLite bank), in
 CPU seconds of every process it used (a large import prepares its rows on every core) and in
 wall seconds. Target: the end-to-end import at most 2× the export's CPU time, judged on the
-slowest format.
+slowest format. The export and the import end to end run in pairs, ``--repeat`` times (3): the
+figures are the medians, and each pair's ratio is kept beside them (these machines' CPU speed
+drifts by half within minutes; a pair shares its minute).
 
     python benchmarks/exports.py                       # all formats, 10,000 items
     python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
@@ -126,6 +128,7 @@ def _import_end_to_end(fmt: str, path: Path,
         importer = get_importer(fmt)
     except NotFoundError:
         return None, None, 0
+    db_dir.mkdir(parents=True, exist_ok=True)
     url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
     upgrade(url)
     repo = SqlRepository.from_url(url)
@@ -149,7 +152,13 @@ def _import_end_to_end(fmt: str, path: Path,
     return cpu, wall, added
 
 
-def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
+def _median(values: list[float]) -> float:
+    ordered = sorted(values)
+    mid = len(ordered) // 2
+    return ordered[mid] if len(ordered) % 2 else (ordered[mid - 1] + ordered[mid]) / 2
+
+
+def run(count: int, formats: list[str], repeat: int = 3) -> list[dict[str, Any]]:
     t0 = time.perf_counter()
     items = build_items(count)
     print(f"built {len(items)} items in {time.perf_counter() - t0:.1f} s "
@@ -160,10 +169,27 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
         for fmt in formats:
             path = Path(tmp) / f"bench-{fmt}"
             _export(fmt, small[:50], path)  # warm caches (markup parse, lazy imports)
-            seconds, cpu, report = _export(fmt, items, path)
-            size = path.stat().st_size
-            imp_seconds, imp_cpu, imported = _import(fmt, path)
-            e2e_cpu, e2e_wall, stored = _import_end_to_end(fmt, path, Path(tmp))
+            # Export and import end to end in pairs, ``repeat`` times: the CPU speed of these
+            # machines drifts by half within minutes, and a pair shares its minute.
+            exports: list[tuple[float, float]] = []
+            imports: list[tuple[float | None, float | None, int]] = []
+            for k in range(repeat):
+                seconds, cpu, report = _export(fmt, items, path)
+                exports.append((seconds, cpu))
+                if k == 0:
+                    size = path.stat().st_size
+                    imp_seconds, imp_cpu, imported = _import(fmt, path)
+                imports.append(_import_end_to_end(fmt, path, Path(tmp) / str(k)))
+            seconds = _median([e[0] for e in exports])
+            cpu = _median([e[1] for e in exports])
+            stored = imports[0][2]
+            e2e_cpu = e2e_wall = None
+            pair_ratios: list[float] = []
+            if imports[0][0] is not None:
+                e2e_cpu = _median([i[0] for i in imports if i[0] is not None])
+                e2e_wall = _median([i[1] for i in imports if i[1] is not None])
+                pair_ratios = [i[0] / e[1] for i, e in zip(imports, exports, strict=True)
+                               if i[0] is not None]
             peak_small = _peak(fmt, small)
             peak_full = _peak(fmt, items)
             row = {
@@ -173,6 +199,7 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
                 "warnings": len(report.warnings),
                 "export_s": round(seconds, 3),
                 "export_cpu_s": round(cpu, 3),
+                "export_cpu_s_each": [round(e[1], 3) for e in exports],
                 "target_s": TARGETS.get(fmt),
                 "mb": round(size / 1e6, 2),
                 "peak_mb": round(peak_full / 1e6, 2),
@@ -181,20 +208,25 @@ def run(count: int, formats: list[str]) -> list[dict[str, Any]]:
                 "import_cpu_s": None if imp_cpu is None else round(imp_cpu, 3),
                 "imported": imported,
                 "import_end_to_end_cpu_s": None if e2e_cpu is None else round(e2e_cpu, 3),
+                "import_end_to_end_cpu_s_each": [None if i[0] is None else round(i[0], 3)
+                                                 for i in imports],
                 "import_end_to_end_s": None if e2e_wall is None else round(e2e_wall, 3),
                 "stored": stored,
                 "end_to_end_over_export": None if e2e_cpu is None else round(e2e_cpu / cpu, 2),
+                "end_to_end_over_export_each_pair": [round(r, 2) for r in pair_ratios],
                 "end_to_end_wall_over_export": (None if e2e_wall is None
                                                 else round(e2e_wall / seconds, 2)),
             }
             rows.append(row)
+            spread = (f" (pairs {min(pair_ratios):.2f}–{max(pair_ratios):.2f}×)"
+                      if len(pair_ratios) > 1 else "")
             print(f"{fmt:<11} export {seconds:6.2f} s (cpu {cpu:5.2f})  {size / 1e6:6.2f} MB  peak "
                   f"{peak_full / 1e6:6.1f} MB (1/5 of items: {peak_small / 1e6:5.1f} MB)  import "
                   + ("   n/a" if imp_seconds is None or imp_cpu is None
                      else f"{imp_seconds:6.2f} s (cpu {imp_cpu:5.2f}, {imported} items)")
                   + ("" if e2e_cpu is None or e2e_wall is None else
-                     f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export),"
-                     f" wall {e2e_wall:5.2f} ({e2e_wall / seconds:.2f}×)"),
+                     f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export"
+                     f"{spread}), wall {e2e_wall:5.2f} ({e2e_wall / seconds:.2f}×)"),
                   file=sys.stderr)
     return rows
 
@@ -206,9 +238,12 @@ def main() -> None:
     parser.add_argument("--count", type=int, default=10_000)
     parser.add_argument("--formats", nargs="*", default=None)
     parser.add_argument("--json", action="store_true", help="print the rows as JSON on stdout")
+    parser.add_argument("--repeat", type=int, default=3,
+                        help="export and import end to end this many times each, in pairs; "
+                             "the medians are reported")
     args = parser.parse_args()
     formats = args.formats or exporter_names()
-    rows = run(args.count, formats)
+    rows = run(args.count, formats, max(1, args.repeat))
     if args.json:
         json.dump(rows, sys.stdout, indent=2)
         sys.stdout.write("\n")

@@ -330,3 +330,26 @@ def test_json_items_with_unstorable_texts_are_still_refused(data: bytes) -> None
     result = get_importer("json").read(data, filename="bad.json")
     assert [i.stem for i in result.items] == ["fine"]
     assert result.skipped == 1 and result.problems[0].message.startswith("items[0]")
+
+
+_IMG_NAMES = st.sampled_from(["src", "SRC", "Src", "alt", "ALT", "width", "data-x", "title"])
+_IMG_VALUES = st.text(alphabet=st.sampled_from(list("ab /.:@=-'é θ–") + ["\n", "\t", "\r"]),
+                      max_size=12)
+
+
+@settings(max_examples=600, deadline=None)
+@given(st.lists(st.tuples(_IMG_NAMES, _IMG_VALUES), max_size=4),
+       st.sampled_from(["", " ", "/", " /", "\n/"]))
+def test_a_plain_img_tag_reads_as_the_html_parser_reads_it(
+        attrs: list[tuple[str, str]], end: str) -> None:
+    """A figure's ``<img>`` is read for its src and alt without parsing a document: the same
+    pair as lxml's HTML parser gives (names in any case, the first of a repeated name)."""
+    tag = "<img" + "".join(f' {name}="{value}"' for name, value in attrs) + end + ">"
+    assert common._IMG_TAG.fullmatch(tag)
+    fast = common._img_attributes(tag)
+    text, images = common._convert(tag)
+    assert text == ""
+    if fast is not None:
+        assert images == (fast,)
+    else:  # a value with a line break or tab: left to the parser
+        assert any(c in value for _, value in attrs for c in "\n\r\t\f")

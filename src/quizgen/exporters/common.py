@@ -619,11 +619,33 @@ def _by_image_holes(html_text: str) -> tuple[str, _Found] | None:
         return None
     found: list[tuple[str, str]] = []
     for tag in tags:  # not cached: a figure's tag is unique to its item
-        text, image = _convert(tag)
-        if text or len(image) != 1:
-            return None
-        found.extend(image)
+        image = _img_attributes(tag)
+        if image is None:
+            text, images = _convert(tag)
+            if text or len(images) != 1:
+                return None
+            image = images[0]
+        found.append(image)
     return filled[0], tuple(found)
+
+
+_IMG_ATTRIBUTE = re.compile(r'([A-Za-z-]+)="([^"<>&]*)"')
+
+
+def _img_attributes(tag: str) -> tuple[str, str] | None:
+    """(src, alt) of a plain ``<img>`` tag (:data:`_IMG_TAG`), read as the HTML parser reads
+    them (names in any case, the first of a repeated name), without parsing a document; None
+    where a value holds a tab, line break or carriage return (left to the parser)."""
+    src = alt = None
+    for name, value in _IMG_ATTRIBUTE.findall(tag):
+        if "\n" in value or "\r" in value or "\t" in value or "\f" in value:
+            return None
+        name = name.lower()
+        if name == "src" and src is None:
+            src = value
+        elif name == "alt" and alt is None:
+            alt = value
+    return src or "", alt or ""
 
 
 # Generated variants differ only in their numbers. Where no digit sits inside a tag (tag
