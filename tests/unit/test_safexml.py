@@ -117,3 +117,51 @@ def test_zip_bomb_ratio_and_count_caps() -> None:
 def test_zip_reads_members_and_drops_debris() -> None:
     data = _zip({"q.gift": b"x", "img/a.png": b"png", "__MACOSX/._q": b"junk", ".DS_Store": b"j"})
     assert read_zip(data, filename="z.zip") == {"q.gift": b"x", "img/a.png": b"png"}
+
+
+def _slow_path(data: bytes) -> bytes:
+    """The document as :func:`parse_xml` read every file before it parsed UTF-8 bytes as they
+    are: decoded and repaired to text (xml_text), that text parsed."""
+    from lxml import etree
+
+    from quizgen.importers.safexml import _parser, xml_text
+
+    root = etree.fromstring(xml_text(data, filename="x").encode("utf-8"), _parser())
+    return etree.tostring(root, encoding="utf-8") + b"|" + ",".join(
+        str(el.sourceline) for el in root.iter()).encode()
+
+
+def _documents() -> list[bytes]:
+    from tests.fixtures.export_items import ALL_ITEMS
+    from tests.support import SHARED
+
+    from quizgen.exporters.base import ExportOptions
+    from quizgen.exporters.registry import get_exporter
+
+    out = io.BytesIO()
+    get_exporter("moodle-xml").export(ALL_ITEMS, out, ExportOptions())
+    docs = [out.getvalue()]
+    corpus = SHARED / "corpus"
+    if corpus.is_dir():
+        docs += [p.read_bytes() for p in sorted(corpus.rglob("*.xml")) if p.is_file()]
+    base = b'<?xml version="1.0" encoding="UTF-8"?>\n<quiz>\n<a x="1\r\n2">caf\xc3\xa9\r\nx\ry</a>\n<b><![CDATA[p\r\nq]]></b></quiz>'
+    docs += [base, base.replace(b' encoding="UTF-8"', b""), base.replace(b"UTF-8", b"utf8"),
+             b"<quiz><a>\xe9t\xe9</a></quiz>",  # Windows-1252, undeclared: repaired
+             b'<?xml version="1.0" encoding="UTF-8"?><quiz><a>d\xe9j\xe0</a></quiz>',
+             b'  <?xml version="1.0"?>\n<quiz/>',  # a stray space before the declaration
+             b'<?xml version="1.0" encoding="ISO-8859-1"?><quiz><a>\xe9</a></quiz>']
+    return docs
+
+
+def test_utf8_bytes_parse_as_the_repaired_text_does() -> None:
+    """A UTF-8 document goes to the parser as bytes; every document reads as it did when each
+    one was decoded and repaired first: the same tree, text and line numbers."""
+    from lxml import etree
+
+    docs = _documents()
+    assert len(docs) > 7
+    for data in docs:
+        root = parse_xml(data, filename="x")
+        got = etree.tostring(root, encoding="utf-8") + b"|" + ",".join(
+            str(el.sourceline) for el in root.iter()).encode()
+        assert got == _slow_path(data), data[:80]

@@ -159,19 +159,42 @@ def _parser() -> etree.XMLParser:
     )
 
 
+_ROOT_START_BYTES = re.compile(rb"<[A-Za-z_]")
+
+
+def _as_it_is(data: bytes) -> bool:
+    """Whether ``data`` can go to the parser as it is: no BOM, no carriage return (the parser
+    turns one into a line feed but counts lines by line feeds alone), UTF-8 declared or
+    nothing, and no entity declared in its prolog: :func:`xml_text` would give the same text
+    less its declaration, which the parser reads itself."""
+    if b"\r" in data or any(data.startswith(bom) for bom, _ in _BOMS):
+        return False
+    declared = _declared_encoding(data)
+    if declared is not None and declared.strip().lower().replace("_", "-") not in (
+            "utf-8", "utf8"):
+        return False
+    root = _ROOT_START_BYTES.search(data)
+    prolog = data[: root.start()] if root else data
+    return _ENTITY_DECL.search(prolog.decode("latin-1")) is None
+
+
 def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etree._Element:
     """Parse untrusted XML bytes into an lxml element, or raise ``ImportError_`` for the file.
 
     Refused whole: over ``max_bytes``, entity declarations in the DOCTYPE, undefined or
-    external entity references, and anything that is not well-formed XML.
+    external entity references, and anything that is not well-formed XML. A UTF-8 document is
+    parsed from its bytes; any other, or one the parser refuses, is decoded and repaired
+    first (:func:`xml_text`), and that text's parse decides.
     """
-    text = xml_text(data, filename=filename, max_bytes=max_bytes)
-    try:
-        root = etree.fromstring(text.encode("utf-8"), _parser())
-    except etree.XMLSyntaxError as exc:
-        line = exc.position[0] if exc.position else 0
-        where = f"{filename}:{line}" if line else filename
-        raise ImportError_(f"{where}: not well-formed XML: {exc.msg}") from None
+    _check_size(data, filename, max_bytes)
+    root = None
+    if _as_it_is(data):
+        try:
+            root = etree.fromstring(data, _parser())
+        except etree.XMLSyntaxError:
+            root = None  # not UTF-8 after all, a stray declaration, or malformed: see below
+    if root is None:
+        root = _parse_text(data, filename, max_bytes)
     if root is None:
         raise ImportError_(f"{filename}: empty XML document")
     docinfo = root.getroottree().docinfo
@@ -185,6 +208,17 @@ def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etre
             f"&{getattr(node, 'name', '')}; is not "
             "allowed (entities are never expanded)"
         )
+    return root
+
+
+def _parse_text(data: bytes, filename: str, max_bytes: int) -> etree._Element | None:
+    text = xml_text(data, filename=filename, max_bytes=max_bytes)
+    try:
+        root: etree._Element | None = etree.fromstring(text.encode("utf-8"), _parser())
+    except etree.XMLSyntaxError as exc:
+        line = exc.position[0] if exc.position else 0
+        where = f"{filename}:{line}" if line else filename
+        raise ImportError_(f"{where}: not well-formed XML: {exc.msg}") from None
     return root
 
 
