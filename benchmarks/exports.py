@@ -7,7 +7,8 @@ file just written back into items, and the user's path: that import end to end, 
 ``quizgen import FILE --into BANK`` does it (read, validate, store into a new SQLite bank), in
 CPU seconds of every process it used (a large import prepares its rows on every core) and in
 wall seconds. Target: the end-to-end import at most 2× the export's CPU time, judged on the
-slowest format. The export and the import end to end run in pairs, ``--repeat`` times (3): the
+slowest format. The export and the import end to end run in pairs, ``--repeat`` times (3), each
+after every in-process cache is emptied (a first export and a first import, as a user's): the
 figures are the medians, and each pair's ratio is kept beside them (these machines' CPU speed
 drifts by half within minutes; a pair shares its minute).
 
@@ -152,6 +153,21 @@ def _import_end_to_end(fmt: str, path: Path,
     return cpu, wall, added
 
 
+def _forget_caches() -> None:
+    """Empty every in-process cache of quizgen's (its ``lru_cache`` functions and the layout
+    caches), so that each repetition is a first export and a first import of these items, as
+    a user's is, not a rerun served from what the one before it remembered."""
+    import functools
+
+    from quizgen.render.caches import release_layout_caches
+
+    for obj in gc.get_objects():
+        if (isinstance(obj, functools._lru_cache_wrapper)
+                and str(getattr(obj, "__module__", "")).startswith("quizgen")):
+            obj.cache_clear()
+    release_layout_caches()
+
+
 def _median(values: list[float]) -> float:
     ordered = sorted(values)
     mid = len(ordered) // 2
@@ -174,11 +190,14 @@ def run(count: int, formats: list[str], repeat: int = 3) -> list[dict[str, Any]]
             exports: list[tuple[float, float]] = []
             imports: list[tuple[float | None, float | None, int]] = []
             for k in range(repeat):
+                _forget_caches()
+                _export(fmt, small[:50], path)  # the warm-up's first use, as above
                 seconds, cpu, report = _export(fmt, items, path)
                 exports.append((seconds, cpu))
                 if k == 0:
                     size = path.stat().st_size
                     imp_seconds, imp_cpu, imported = _import(fmt, path)
+                _forget_caches()
                 imports.append(_import_end_to_end(fmt, path, Path(tmp) / str(k)))
             seconds = _median([e[0] for e in exports])
             cpu = _median([e[1] for e in exports])

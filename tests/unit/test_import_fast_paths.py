@@ -353,3 +353,45 @@ def test_a_plain_img_tag_reads_as_the_html_parser_reads_it(
         assert images == (fast,)
     else:  # a value with a line break or tab: left to the parser
         assert any(c in value for _, value in attrs for c in "\n\r\t\f")
+
+
+def _mc(**over: Any) -> dict[str, Any]:
+    data: dict[str, Any] = {"type": "single_choice", "stem": "Which?", "options": [
+        {"text": "a", "correct": True, "feedback": "yes"}, {"text": "b"}],
+        "tags": ["t"], "explanation": "because"}
+    data.update(over)
+    return data
+
+
+@pytest.mark.parametrize("bad", [
+    _mc(stem="bell \x07"),
+    _mc(options=[{"text": "a\x00", "correct": True}, {"text": "b"}]),
+    _mc(options=[{"text": "a", "correct": True, "feedback": "\ud800"}, {"text": "b"}]),
+    _mc(tags=["ok", "x\x1b"]),
+    _mc(explanation="x" * (MAX_TEXT_CHARS + 1)),
+    _mc(stem="non-character \uffff"),
+    _mc(variant={"generator": "g", "version": "1", "seed": 1, "params": {"m": MAX_INT + 1}}),
+])
+def test_an_item_built_by_an_importer_is_refused_as_model_by_model(bad: dict[str, Any]) -> None:
+    """parse_built_item checks the texts of the whole item at once: where any is not
+    storable, the models look at theirs and refuse it with the same message."""
+    import pydantic
+
+    from quizgen.domain.items import parse_built_item, parse_item
+    from quizgen.domain.limits import texts_storable
+
+    assert not texts_storable(bad)
+    with pytest.raises(pydantic.ValidationError) as built:
+        parse_built_item(bad)
+    with pytest.raises(pydantic.ValidationError) as plain:
+        parse_item(bad)
+    assert str(built.value) == str(plain.value)
+
+
+def test_a_storable_built_item_is_certified_and_parses_alike() -> None:
+    from quizgen.domain.items import parse_built_item, parse_item
+    from quizgen.domain.limits import texts_storable
+
+    good = _mc(stem="é θ – \t tab\nline", tags=["a", "b"])
+    assert texts_storable(good)
+    assert parse_built_item(good) == parse_item(good)

@@ -24,7 +24,9 @@ from quizgen.domain.limits import (
     MAX_MATCH_PAIRS,
     MAX_NUMBER,
     MAX_OPTIONS,
+    TEXTS_CERTIFIED,
     check_model_texts,
+    texts_storable,
 )
 from quizgen.domain.option_refs import OPTION_ID, any_refs, item_texts, unresolved
 
@@ -383,9 +385,23 @@ ITEM_ADAPTER: TypeAdapter[Item] = TypeAdapter(Item)
 ITEM_LIST_ADAPTER: TypeAdapter[list[Item]] = TypeAdapter(list[Item])
 
 
-def parse_item(data: Any) -> Item:
-    """Validate a plain mapping into an :data:`Item` (pydantic errors propagate)."""
+def parse_item(data: Any, *, texts_certified: bool = False) -> Item:
+    """Validate a plain mapping into an :data:`Item` (pydantic errors propagate).
+    ``texts_certified``: the caller has proved every text of ``data`` storable
+    (:func:`~quizgen.domain.limits.texts_storable`), so the models need not look again."""
+    if texts_certified:
+        return ITEM_ADAPTER.validate_python(data, context=_CERTIFIED)
     return ITEM_ADAPTER.validate_python(data)
+
+
+_CERTIFIED = {TEXTS_CERTIFIED: True}
+
+
+def parse_built_item(data: dict[str, Any]) -> Item:
+    """:func:`parse_item` of a mapping an importer built: its texts are checked at once for
+    the whole item (:func:`~quizgen.domain.limits.texts_storable`), not model by model; where
+    that check cannot tell, the models look at their own, as ever."""
+    return parse_item(data, texts_certified=texts_storable(data))
 
 
 def item_to_json_dict(item: Item) -> dict[str, Any]:

@@ -70,7 +70,7 @@ def _bytes_storable(raw: bytes) -> bool:
     """Whether UTF-8 ``raw`` holds only storable characters (its length aside)."""
     if raw.translate(None, _GOOD_BYTES):
         return False
-    return raw.isascii() or (b"\xef\xbf\xbe" not in raw and b"\xef\xbf\xbf" not in raw)
+    return raw.isascii() or _NONCHARACTER.search(raw) is None
 
 
 def _json_storable(data: dict[str, Any]) -> bool:
@@ -83,13 +83,22 @@ def _json_storable(data: dict[str, Any]) -> bool:
         out = orjson.dumps(data)
     except TypeError:  # a lone surrogate, a value orjson does not write, ...
         return False
+    return _storable_json(out)
+
+
+def _storable_json(out: bytes) -> bool:
+    """:func:`_json_storable`'s look at orjson's ``out``."""
     if len(out) > MAX_TEXT_CHARS:
         return False
-    if b"\\" in out:
-        bare = out.replace(b"\\\\", b"")
-        if b"\\b" in bare or b"\\f" in bare or b"\\u" in bare:
-            return False
-    return b"\xef\xbf" not in out or (b"\xef\xbf\xbe" not in out and b"\xef\xbf\xbf" not in out)
+    if b"\\" in out and _UNSTORABLE_ESCAPE.search(out.replace(b"\\\\", b"")):
+        return False
+    return b"\xef" not in out or _NONCHARACTER.search(out) is None
+
+
+# Searches that start with a literal byte string: several times faster than ``in`` with
+# these needles over a few kilobytes (CPython 3.11), and they run for every stored item.
+_UNSTORABLE_ESCAPE = re.compile(rb"\\[bfu]")  # after escaped backslashes are taken out
+_NONCHARACTER = re.compile(rb"\xef\xbf[\xbe\xbf]")  # U+FFFE, U+FFFF in UTF-8
 
 
 def check_texts(data: Any) -> Any:
@@ -144,6 +153,18 @@ def check_texts(data: Any) -> Any:
 TEXTS_CERTIFIED = "quizgen.texts_certified"
 
 
+def texts_storable(data: Any) -> bool:
+    """Whether every text of ``data`` (an item mapping an importer built, nested mappings and
+    lists too) is storable and every integer at most :data:`MAX_INT`: what each model's
+    :func:`check_texts` would find, proved for the whole item at once. False says nothing
+    (the models then check, as ever)."""
+    try:
+        out = orjson.dumps(data)
+    except TypeError:  # a lone surrogate, an integer past 64 bits, ...
+        return False
+    return _storable_json(out) and not _NINETEEN_ZEROS.search(out.translate(_DIGITS_AS_ZERO))
+
+
 def check_model_texts(data: Any, info: ValidationInfo) -> Any:
     """:func:`check_texts`, unless the validation context certifies the input's texts."""
     context = info.context
@@ -154,6 +175,7 @@ def check_model_texts(data: Any, info: ValidationInfo) -> Any:
 
 _DIGITS_AS_ZERO = bytes.maketrans(b"123456789", b"000000000")
 _INT_TOO_LONG = b"0" * 19  # MAX_INT has 19 digits: every shorter integer is smaller
+_NINETEEN_ZEROS = re.compile(_INT_TOO_LONG)  # a literal search (see _UNSTORABLE_ESCAPE)
 
 
 def json_texts_storable(text: str) -> bool:
@@ -174,11 +196,9 @@ def json_texts_storable(text: str) -> bool:
         return False
     if not _bytes_storable(raw):
         return False
-    if b"\\" in raw:
-        bare = raw.replace(b"\\\\", b"")
-        if b"\\b" in bare or b"\\f" in bare or b"\\u" in bare:
-            return False
-    return _INT_TOO_LONG not in raw.translate(_DIGITS_AS_ZERO)
+    if b"\\" in raw and _UNSTORABLE_ESCAPE.search(raw.replace(b"\\\\", b"")):
+        return False
+    return not _NINETEEN_ZEROS.search(raw.translate(_DIGITS_AS_ZERO))
 
 
 def _lines_at_most(text: str, limit: int) -> bool:

@@ -10,7 +10,7 @@ import re
 
 import pydantic
 
-from quizgen.domain import parse_item
+from quizgen.domain.items import parse_built_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import Location, Problem
 from quizgen.exporters.common import (
@@ -81,7 +81,7 @@ class AikenImporter:
                         "options": [{"text": md(t), "correct": k == letter} for k, t in options],
                     }
                     try:
-                        result.items.append(unique_id(ensure_id(parse_item(data_)), seen))
+                        result.items.append(unique_id(ensure_id(parse_built_item(data_)), seen))
                     except pydantic.ValidationError as exc:
                         problem(f"question cannot be imported: {first_error(exc)}", start)
                 reset()

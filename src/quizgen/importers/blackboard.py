@@ -13,7 +13,7 @@ from typing import Any
 import pydantic
 from lxml import etree
 
-from quizgen.domain import parse_item
+from quizgen.domain.items import parse_built_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
@@ -85,7 +85,7 @@ def _read_tab(text: str, filename: str, result: MediaImportResult) -> None:
             data = _tab_item(fields)
             if isinstance(data, str):
                 raise ValueError(data)
-            result.items.append(unique_id(ensure_id(parse_item(data)), seen))
+            result.items.append(unique_id(ensure_id(parse_built_item(data)), seen))
         except pydantic.ValidationError as exc:
             result.skipped += 1
             result.problems.append(Problem(f"cannot be imported: {first_error(exc)}",
@@ -162,7 +162,7 @@ def _read_pool(root: etree._Element, filename: str, result: MediaImportResult) -
             data = _pool_item(q)
             if isinstance(data, str):
                 raise ValueError(data)
-            result.items.append(unique_id(ensure_id(parse_item(data)), seen))
+            result.items.append(unique_id(ensure_id(parse_built_item(data)), seen))
         except pydantic.ValidationError as exc:
             result.skipped += 1
             result.problems.append(Problem(f"{q.tag} cannot be imported: {first_error(exc)}",

@@ -19,7 +19,8 @@ from typing import Any
 
 import pydantic
 
-from quizgen.domain import Item, parse_item
+from quizgen.domain import Item
+from quizgen.domain.items import parse_built_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
@@ -440,7 +441,7 @@ class GiftImporter:
                     continue
                 if b.assets:
                     item_data["assets"] = b.assets
-                item: Item = unique_id(ensure_id(parse_item(item_data)), seen)
+                item: Item = unique_id(ensure_id(parse_built_item(item_data)), seen)
             except (ValueError, pydantic.ValidationError) as exc:
                 result.skipped += 1
                 msg = first_error(exc) if isinstance(exc, pydantic.ValidationError) else str(exc)

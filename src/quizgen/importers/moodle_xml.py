@@ -17,7 +17,8 @@ from typing import Any
 import pydantic
 from lxml import etree
 
-from quizgen.domain import Item, parse_item
+from quizgen.domain import Item
+from quizgen.domain.items import parse_built_item
 from quizgen.domain.ops import ensure_id
 from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import (
@@ -424,7 +425,7 @@ class MoodleXmlImporter:
                 item_data = _READERS[qtype](reader, _common(reader, topic))
                 if reader.assets:
                     item_data["assets"] = reader.assets
-                item: Item = unique_id(ensure_id(parse_item(item_data)), seen)
+                item: Item = unique_id(ensure_id(parse_built_item(item_data)), seen)
             except (ValueError, pydantic.ValidationError) as exc:
                 result.skipped += 1
                 msg = (
