@@ -246,7 +246,8 @@ def test_a_restart_marks_interrupted_jobs_failed_and_retryable(db_url: str,
         a.app.state.jobs = real
         r = a.client.post(f"/v1/jobs/{job_id}/retry", headers=a.h("alice"))
         assert r.status_code == 202 and r.json()["attempts"] == 2, r.text
-        assert a.until_finished("alice", job_id)["state"] == "succeeded"
+        done = a.until_finished("alice", job_id)
+        assert done["state"] == "succeeded", done.get("error")
         r = a.client.post(f"/v1/jobs/{job_id}/retry", headers=a.h("alice"))
         assert r.status_code == 409
     real.close()

@@ -129,3 +129,33 @@ def test_slotted_entries_survive_the_disk_cache(tmp_path: Path) -> None:
     assert second._reference(tex) == box
     assert _same(second._reference(other), layout_uncached(other, REFERENCE_SIZE))
     assert second.stats.misses == 0 or second.stats.disk_hits > 0
+
+
+def test_a_forked_child_lays_out_with_fonts_of_its_own() -> None:
+    """A FreeType face reads through the file descriptor it opened, whose offset a fork
+    shares: a child that used its parent's faces read glyphs where a sibling had just moved
+    the offset ("invalid outline", now and then, in a job's chunks). Each child opens its
+    fonts afresh, and lays out as the parent does."""
+    import os
+
+    from quizgen.render import mathtext
+
+    tex = r"\theta = \frac{a}{b}"
+    parent_fonts = mathtext._fontset(REFERENCE_SIZE)
+    expected = layout_uncached(tex, REFERENCE_SIZE)
+    read, write = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        ok = b"0"
+        try:
+            fresh = mathtext._fontset(REFERENCE_SIZE) is not parent_fonts
+            same = layout_uncached(tex, REFERENCE_SIZE) == expected
+            ok = b"1" if fresh and same else b"2"
+        finally:
+            os.write(write, ok)
+            os._exit(0)
+    os.close(write)
+    os.waitpid(pid, 0)
+    assert os.read(read, 1) == b"1"
+    os.close(read)
+    assert mathtext._fontset(REFERENCE_SIZE) is parent_fonts  # the parent keeps its own

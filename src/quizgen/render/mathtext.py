@@ -367,10 +367,21 @@ _split_lines_memo = lru_cache(maxsize=8192)(_split_lines)
 # --- layout ---------------------------------------------------------------------------------
 
 _LOCK = threading.Lock()
+
+
+def _after_fork_in_child() -> None:
+    """A forked child opens its fonts afresh: a FreeType face reads its file through the
+    descriptor it opened, whose offset a fork shares, so a face inherited from the parent
+    read glyphs at the offsets its siblings (or the parent) had just moved to, now and then
+    failing with "invalid outline". (matplotlib empties its own font cache the same way.)"""
+    _LOCK.release()
+    _fontset.cache_clear()
+
+
 # No thread may be inside the parser when a limited worker is forked (the worker would
 # inherit the lock held, and wait for it forever)
 os.register_at_fork(before=_LOCK.acquire, after_in_parent=_LOCK.release,
-                    after_in_child=_LOCK.release)
+                    after_in_child=_after_fork_in_child)
 
 
 @lru_cache(maxsize=1)
