@@ -240,6 +240,28 @@ def test_imported_letters_stay_literal_and_are_warned() -> None:
     assert any("letter" in p.message and p.severity == "warning" for p in result.problems)
 
 
+
+def test_each_explaining_text_is_named_in_the_warning_by_its_field() -> None:
+    from quizgen.domain.option_refs import explained_by_letter
+
+    item = parse_item({"type": "single_choice", "stem": "Pick (a)?", "shuffle": False,
+                       "explanation": "Not (c), see option b.",
+                       "general_feedback": "Choice a is tempting.",
+                       "options": [{"text": "x", "correct": True, "feedback": "Unlike (b)."},
+                                   {"text": "y", "feedback": "As $f(a)$ says, (e) is off."},
+                                   {"text": "z", "feedback": "Alternative A."}]})
+    assert explained_by_letter(item) == [
+        ("explanation", "(c)", 2), ("explanation", "option b", 1),
+        ("general feedback", "Choice a", 0),
+        ("feedback of option 1", "(b)", 1),
+        ("feedback of option 3", "Alternative A", 0),
+    ]
+    plain = parse_item({"type": "single_choice", "stem": "S", "explanation": "(a) (b)",
+                        "options": [{"text": "x", "correct": True}, {"text": "y"}]})
+    assert [k for _, _, k in explained_by_letter(plain)] == [0, 1]
+    assert explained_by_letter(parse_item({"type": "essay", "stem": "(a)",
+                                           "explanation": "(a)"})) == []
+
 _MOODLE_FIXED = """<?xml version="1.0" encoding="UTF-8"?>
 <quiz><question type="multichoice"><name><text>q1</text></name>
 <questiontext format="html"><text>Pick one</text></questiontext>

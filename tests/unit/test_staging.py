@@ -8,7 +8,13 @@ from pathlib import Path
 import pytest
 
 from quizgen.bank import service as svc
-from quizgen.bank.staging import Batches, StagedRows, read_rows, write_rows
+from quizgen.bank.staging import (
+    STAGED_PAGE_SIZE,
+    Batches,
+    StagedRows,
+    read_rows,
+    write_rows,
+)
 from quizgen.domain.items import parse_item
 
 
@@ -32,6 +38,8 @@ def test_staged_rows_read_back_as_written(tmp_path: Path) -> None:
         assert conn.execute("SELECT min(k), max(k), count(*) FROM rows").fetchone() == (0, 8, 9)
         assert conn.execute("SELECT count(*) FROM tags").fetchone() == (
             sum(len(r.tags) for r in batch),)
+        # written in large pages: a batch is a few megabytes, written and read once
+        assert conn.execute("PRAGMA page_size").fetchone() == (STAGED_PAGE_SIZE,)
 
 
 def test_a_file_left_by_a_killed_writer_is_replaced(tmp_path: Path) -> None:

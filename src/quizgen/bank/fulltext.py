@@ -86,29 +86,67 @@ def _fold_non_ascii(text: str) -> str:
     The definition's steps go one character at a time (the marks NFKD would reorder are all
     dropped), but two, which depend on the whole text: whether marks are dropped (the text
     has something to decompose, or marks out of order) and a capital sigma's lower case (by
-    its place: the text is lower-cased whole)."""
+    its place: the text is lower-cased whole). What a set of characters needs is worked out
+    once (:class:`_Plan`): texts of one bank share a few such sets."""
     found = _non_ascii(text)
+    key = frozenset(found)
+    plan = _PLANS.get(key)
+    if plan is None:
+        plan = _plan(found)
+        if len(_PLANS) < _MAX_PLANS and len(key) <= _MAX_PLAN_CHARS:
+            _PLANS[key] = plan
+    if plan.sigma:
+        return _fold_with_sigma(text, found)
+    if plan.check:
+        pairs = plan.keep if unicodedata.is_normalized("NFKD", text) else plan.drop
+    else:
+        pairs = plan.drop if plan.dropping else plan.keep
+    for ch, target in pairs:
+        text = text.replace(ch, target)
+    return text
+
+
+class _Plan(NamedTuple):
+    """The replacements one set of non-ASCII characters needs (:func:`_fold_non_ascii`)."""
+
+    sigma: bool  # a capital sigma: the text is lower-cased whole
+    check: bool  # only marks to drop, if any: whether they are dropped depends on the text
+    dropping: bool  # marks dropped (where ``check`` is false)
+    drop: tuple[tuple[str, str], ...]  # (character, replacement) where marks are dropped
+    keep: tuple[tuple[str, str], ...]  # ... where nothing is decomposed
+
+
+def _plan(found: set[str]) -> _Plan:
+    foldings = [(ch, _folding(ch)) for ch in found]
+    stable = all(f.stable for _, f in foldings)
+    return _Plan(any(f.sigma for _, f in foldings),
+                 stable and any(f.mark for _, f in foldings), not stable,
+                 tuple((ch, f.drop) for ch, f in foldings if f.drop != ch),
+                 tuple((ch, f.keep) for ch, f in foldings if f.keep != ch))
+
+
+def _fold_with_sigma(text: str, found: set[str]) -> str:
+    """:func:`_fold_non_ascii` of a text holding a capital sigma (in itself or decomposed)."""
     foldings = [_folding(ch) for ch in found]
     stable = all(f.stable for f in foldings)
     if stable and any(f.mark for f in foldings):
         drop = not unicodedata.is_normalized("NFKD", text)
     else:
         drop = not stable
-    if any(f.sigma for f in foldings):
-        if drop:
-            for ch, f in zip(found, foldings, strict=True):
-                if f.dropped != ch:
-                    text = text.replace(ch, f.dropped)
-        text = text.lower()
-        for ch in _non_ascii(text):
-            if not ch.isalnum():
-                text = text.replace(ch, " ")
-        return text
-    for ch, f in zip(found, foldings, strict=True):
-        target = f.drop if drop else f.keep
-        if target != ch:
-            text = text.replace(ch, target)
+    if drop:
+        for ch, f in zip(found, foldings, strict=True):
+            if f.dropped != ch:
+                text = text.replace(ch, f.dropped)
+    text = text.lower()
+    for ch in _non_ascii(text):
+        if not ch.isalnum():
+            text = text.replace(ch, " ")
     return text
+
+
+_PLANS: dict[frozenset[str], _Plan] = {}
+_MAX_PLANS = 4_096  # sets of characters remembered
+_MAX_PLAN_CHARS = 64  # ... of at most this many characters (a hostile text cannot grow it)
 
 
 _FOLDINGS: dict[str, _Folding] = {}

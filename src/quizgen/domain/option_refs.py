@@ -210,10 +210,18 @@ def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
     options = item.__dict__.get("options") or []
     if not options:
         return []
-    texts = [("explanation", item.explanation), ("general feedback", item.general_feedback)]
-    texts += [(f"feedback of option {k + 1}", o.feedback) for k, o in enumerate(options)]
-    return [(label, found, k) for label, text in texts
-            for _, found, k in literal_letter_refs(text, len(options))]
+    n = len(options)
+    out: list[tuple[str, str, int]] = []
+    # Every item an import reads passes here: a text is labelled only once it names a letter.
+    for k, text in enumerate((item.explanation, item.general_feedback,
+                              *(o.feedback for o in options))):
+        if text and _maybe_literal(text):
+            label = _EXPLAINING[k] if k < 2 else f"feedback of option {k - 1}"
+            out += [(label, found, j) for _, found, j in literal_letter_refs(text, n)]
+    return out
+
+
+_EXPLAINING = ("explanation", "general feedback")
 
 
 def _letters_to_refs(text: str, n_options: int) -> str:
