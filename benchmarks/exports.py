@@ -10,7 +10,8 @@ wall seconds. Target: the end-to-end import at most 2× the export's CPU time, j
 slowest format. The export and the import end to end run in pairs, ``--repeat`` times (3), each
 after every in-process cache is emptied (a first export and a first import, as a user's): the
 figures are the medians, and each pair's ratio is kept beside them (these machines' CPU speed
-drifts by half within minutes; a pair shares its minute).
+drifts by half within minutes; a pair shares its minute), with the ratio of the fastest import
+to the fastest export; the target is judged on the larger of that and the pairs' median.
 
     python benchmarks/exports.py                       # all formats, 10,000 items
     python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
@@ -233,6 +234,13 @@ def run(count: int, formats: list[str], repeat: int = 3) -> list[dict[str, Any]]
                 "stored": stored,
                 "end_to_end_over_export": None if e2e_cpu is None else round(e2e_cpu / cpu, 2),
                 "end_to_end_over_export_each_pair": [round(r, 2) for r in pair_ratios],
+                # Noise only ever adds time: the fastest export and the fastest import are
+                # each the nearest to their cost, and their ratio does not depend on a pair
+                # having shared a fast or a slow minute.
+                "end_to_end_over_export_of_minima": (
+                    None if e2e_cpu is None else round(
+                        min(i[0] for i in imports if i[0] is not None)
+                        / min(e[1] for e in exports), 2)),
                 "end_to_end_wall_over_export": (None if e2e_wall is None
                                                 else round(e2e_wall / seconds, 2)),
             }
@@ -245,7 +253,8 @@ def run(count: int, formats: list[str], repeat: int = 3) -> list[dict[str, Any]]
                      else f"{imp_seconds:6.2f} s (cpu {imp_cpu:5.2f}, {imported} items)")
                   + ("" if e2e_cpu is None or e2e_wall is None else
                      f"  end to end into SQLite cpu {e2e_cpu:5.2f} ({e2e_cpu / cpu:.2f}× export"
-                     f"{spread}), wall {e2e_wall:5.2f} ({e2e_wall / seconds:.2f}×)"),
+                     f"{spread}; minima {row['end_to_end_over_export_of_minima']:.2f}×), "
+                     f"wall {e2e_wall:5.2f} ({e2e_wall / seconds:.2f}×)"),
                   file=sys.stderr)
     return rows
 
@@ -266,11 +275,13 @@ def main() -> None:
     if args.json:
         json.dump(rows, sys.stdout, indent=2)
         sys.stdout.write("\n")
-    ratios = [(r["end_to_end_over_export"], r["format"]) for r in rows
-              if r["end_to_end_over_export"] is not None]
+    # Judged on the larger of the two estimates (median of the pairs, ratio of the minima).
+    ratios = [(max(r["end_to_end_over_export"], r["end_to_end_over_export_of_minima"]),
+               r["format"]) for r in rows if r["end_to_end_over_export"] is not None]
     if ratios:
         worst = max(ratios)
-        print(f"slowest import end to end: {worst[1]} at {worst[0]:.2f}× its export "
+        print(f"slowest import end to end: {worst[1]} at {worst[0]:.2f}× its export, the "
+              "larger of the pairs' median and the minima's ratio "
               f"(target ≤ 2×: {'met' if worst[0] <= 2 else 'NOT met'})", file=sys.stderr)
     slow = [r for r in rows if r["target_s"] is not None and r["export_cpu_s"] > r["target_s"]]
     if slow and os.environ.get("QUIZGEN_BENCH_STRICT"):
