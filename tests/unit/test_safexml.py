@@ -39,6 +39,14 @@ def test_undeclared_entity_reference_is_refused() -> None:
         parse_xml(doc, filename="evil.xml")
 
 
+@pytest.mark.parametrize("doc", [b"<quiz>&ext;</quiz>", b"<quiz><a>&amp;&ext;</a></quiz>",
+                                 b'<?xml version="1.0" encoding="UTF-8"?><quiz>&ext;</quiz>',
+                                 b"<?xml version='1.0' encoding='ISO-8859-1'?><quiz>&e;</quiz>"])
+def test_an_entity_reference_without_a_doctype_is_refused(doc: bytes) -> None:
+    with pytest.raises(ImportError_, match="entity|not well-formed"):
+        parse_xml(doc, filename="evil.xml")
+
+
 def test_external_dtd_is_not_loaded_but_document_reads() -> None:
     doc = b'<?xml version="1.0"?>\n<!DOCTYPE quiz SYSTEM "http://127.0.0.1:1/q.dtd">\n<quiz><a>x</a></quiz>'
     root = parse_xml(doc, filename="ok.xml")
