@@ -203,7 +203,7 @@ def parse_xml(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> etre
         raise ImportError_(f"{filename}: the document declares XML entities; refused")
     # An entity reference stays a node only where a DTD could declare it: without a
     # DOCTYPE an undeclared one is a well-formedness error, refused by the parse above.
-    node = next(root.iter(etree.Entity), None) if docinfo.doctype else None
+    node = next(root.iter(etree.Entity), None) if getattr(docinfo, "doctype", True) else None
     if node is not None:
         raise ImportError_(
             f"{filename}:{node.sourceline or 0}: entity reference "
