@@ -52,21 +52,20 @@ def words(text: str) -> list[str]:
     pass in Python over the characters (this runs for every stored item): each distinct
     non-ASCII character is replaced by its folding (:func:`_folding`, one ``replace``), and
     the ASCII ones are sorted out bytewise."""
+    raw = text.encode("utf-8", "surrogatepass")
     if not text.isascii():
-        text = _fold_non_ascii(text)
-    return text.encode("utf-8", "surrogatepass").translate(_ASCII_FOLD).decode(
-        "utf-8", "surrogatepass").split()
+        raw = _fold_non_ascii(text, raw)
+    return raw.translate(_ASCII_FOLD).decode("utf-8", "surrogatepass").split()
 
 
 _ASCII_BYTES = bytes(range(128))
 _SIGMA = "\u03a3"  # lower-cases by its neighbours (final sigma), not one character at a time
 
 
-def _non_ascii(text: str) -> set[str]:
-    """The distinct non-ASCII characters of ``text`` (its UTF-8 bytes less the ASCII ones:
-    half a regular expression's time)."""
-    return set(text.encode("utf-8", "surrogatepass").translate(None, _ASCII_BYTES).decode(
-        "utf-8", "surrogatepass"))
+def _non_ascii(raw: bytes) -> set[str]:
+    """The distinct non-ASCII characters of a text's UTF-8 bytes ``raw`` (less the ASCII
+    ones: half a regular expression's time)."""
+    return set(raw.translate(None, _ASCII_BYTES).decode("utf-8", "surrogatepass"))
 
 
 class _Folding(NamedTuple):
@@ -80,15 +79,17 @@ class _Folding(NamedTuple):
     keep: str  # itself lower-cased, a non-alphanumeric as a space (nothing to decompose)
 
 
-def _fold_non_ascii(text: str) -> str:
-    """``text`` with its non-ASCII characters folded as :func:`words` defines.
+def _fold_non_ascii(text: str, raw: bytes) -> bytes:
+    """The UTF-8 bytes of ``text`` (``raw``) with its non-ASCII characters folded as
+    :func:`words` defines.
 
     The definition's steps go one character at a time (the marks NFKD would reorder are all
     dropped), but two, which depend on the whole text: whether marks are dropped (the text
     has something to decompose, or marks out of order) and a capital sigma's lower case (by
     its place: the text is lower-cased whole). What a set of characters needs is worked out
-    once (:class:`_Plan`): texts of one bank share a few such sets."""
-    found = _non_ascii(text)
+    once (:class:`_Plan`): texts of one bank share a few such sets. The replacements are made
+    in the bytes (a character's UTF-8 bytes appear nowhere but where it stands)."""
+    found = _non_ascii(raw)
     key = frozenset(found)
     plan = _PLANS.get(key)
     if plan is None:
@@ -96,14 +97,14 @@ def _fold_non_ascii(text: str) -> str:
         if len(_PLANS) < _MAX_PLANS and len(key) <= _MAX_PLAN_CHARS:
             _PLANS[key] = plan
     if plan.sigma:
-        return _fold_with_sigma(text, found)
+        return _fold_with_sigma(text, found).encode("utf-8", "surrogatepass")
     if plan.check:
         pairs = plan.keep if unicodedata.is_normalized("NFKD", text) else plan.drop
     else:
         pairs = plan.drop if plan.dropping else plan.keep
     for ch, target in pairs:
-        text = text.replace(ch, target)
-    return text
+        raw = raw.replace(ch, target)
+    return raw
 
 
 class _Plan(NamedTuple):
@@ -112,8 +113,8 @@ class _Plan(NamedTuple):
     sigma: bool  # a capital sigma: the text is lower-cased whole
     check: bool  # only marks to drop, if any: whether they are dropped depends on the text
     dropping: bool  # marks dropped (where ``check`` is false)
-    drop: tuple[tuple[str, str], ...]  # (character, replacement) where marks are dropped
-    keep: tuple[tuple[str, str], ...]  # ... where nothing is decomposed
+    drop: tuple[tuple[bytes, bytes], ...]  # (character, replacement) where marks are dropped
+    keep: tuple[tuple[bytes, bytes], ...]  # ... where nothing is decomposed (UTF-8, both)
 
 
 def _plan(found: set[str]) -> _Plan:
@@ -121,8 +122,12 @@ def _plan(found: set[str]) -> _Plan:
     stable = all(f.stable for _, f in foldings)
     return _Plan(any(f.sigma for _, f in foldings),
                  stable and any(f.mark for _, f in foldings), not stable,
-                 tuple((ch, f.drop) for ch, f in foldings if f.drop != ch),
-                 tuple((ch, f.keep) for ch, f in foldings if f.keep != ch))
+                 tuple((_utf8(ch), _utf8(f.drop)) for ch, f in foldings if f.drop != ch),
+                 tuple((_utf8(ch), _utf8(f.keep)) for ch, f in foldings if f.keep != ch))
+
+
+def _utf8(text: str) -> bytes:
+    return text.encode("utf-8", "surrogatepass")
 
 
 def _fold_with_sigma(text: str, found: set[str]) -> str:
@@ -138,7 +143,7 @@ def _fold_with_sigma(text: str, found: set[str]) -> str:
             if f.dropped != ch:
                 text = text.replace(ch, f.dropped)
     text = text.lower()
-    for ch in _non_ascii(text):
+    for ch in _non_ascii(_utf8(text)):
         if not ch.isalnum():
             text = text.replace(ch, " ")
     return text
