@@ -26,7 +26,6 @@ SQLite's FTS5 and PostgreSQL's parser see only plain words and agree with the fa
 
 from __future__ import annotations
 
-import re
 import unicodedata
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -41,7 +40,6 @@ MAIN, MORE = "search_main", "search_more"
 # Applied to UTF-8 bytes (one table lookup per byte), bytes of other characters pass unchanged.
 _ASCII_FOLD = bytes(c + 32 if 65 <= c <= 90 else c if c >= 128 or chr(c).isalnum() else 32
                     for c in range(256))
-_NON_ASCII = re.compile(r"[^\x00-\x7f]")
 
 
 def words(text: str) -> list[str]:
@@ -96,13 +94,10 @@ def _fold_non_ascii(text: str, raw: bytes) -> bytes:
         plan = _plan(found)
         if len(_PLANS) < _MAX_PLANS and len(key) <= _MAX_PLAN_CHARS:
             _PLANS[key] = plan
+    dropping = not unicodedata.is_normalized("NFKD", text) if plan.check else plan.dropping
     if plan.sigma:
-        return _fold_with_sigma(text, found).encode("utf-8", "surrogatepass")
-    if plan.check:
-        pairs = plan.keep if unicodedata.is_normalized("NFKD", text) else plan.drop
-    else:
-        pairs = plan.drop if plan.dropping else plan.keep
-    for ch, target in pairs:
+        return _utf8(_fold_with_sigma(text, found, dropping))
+    for ch, target in plan.drop if dropping else plan.keep:
         raw = raw.replace(ch, target)
     return raw
 
@@ -130,18 +125,14 @@ def _utf8(text: str) -> bytes:
     return text.encode("utf-8", "surrogatepass")
 
 
-def _fold_with_sigma(text: str, found: set[str]) -> str:
-    """:func:`_fold_non_ascii` of a text holding a capital sigma (in itself or decomposed)."""
-    foldings = [_folding(ch) for ch in found]
-    stable = all(f.stable for f in foldings)
-    if stable and any(f.mark for f in foldings):
-        drop = not unicodedata.is_normalized("NFKD", text)
-    else:
-        drop = not stable
-    if drop:
-        for ch, f in zip(found, foldings, strict=True):
-            if f.dropped != ch:
-                text = text.replace(ch, f.dropped)
+def _fold_with_sigma(text: str, found: set[str], dropping: bool) -> str:
+    """:func:`_fold_non_ascii` of a text holding a capital sigma (in itself or decomposed),
+    its marks dropped or not (``dropping``, as its plan decided)."""
+    if dropping:
+        for ch in found:
+            dropped = _folding(ch).dropped
+            if dropped != ch:
+                text = text.replace(ch, dropped)
     text = text.lower()
     for ch in _non_ascii(_utf8(text)):
         if not ch.isalnum():

@@ -635,7 +635,8 @@ _IMG_ATTRIBUTE = re.compile(r'([A-Za-z-]+)="([^"<>&]*)"')
 def _img_attributes(tag: str) -> tuple[str, str] | None:
     """(src, alt) of a plain ``<img>`` tag (:data:`_IMG_TAG`), read as the HTML parser reads
     them (names in any case, the first of a repeated name), without parsing a document; None
-    where a value holds a tab, line break or carriage return (left to the parser)."""
+    where a value holds a tab, line break, form feed or carriage return (left to the
+    parser)."""
     src = alt = None
     for name, value in _IMG_ATTRIBUTE.findall(tag):
         if "\n" in value or "\r" in value or "\t" in value or "\f" in value:
