@@ -210,11 +210,15 @@ def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
     options = item.__dict__.get("options") or []
     if not options:
         return []
+    texts = (item.explanation, item.general_feedback, *[o.feedback for o in options])
+    # Every item an import reads passes here: one pre-check of all its texts at once (a match
+    # within one text is a match of the joined ones), and a text is labelled only once it
+    # names a letter.
+    if not _maybe_literal("\n".join(texts)):
+        return []
     n = len(options)
     out: list[tuple[str, str, int]] = []
-    # Every item an import reads passes here: a text is labelled only once it names a letter.
-    for k, text in enumerate((item.explanation, item.general_feedback,
-                              *(o.feedback for o in options))):
+    for k, text in enumerate(texts):
         if text and _maybe_literal(text):
             label = _EXPLAINING[k] if k < 2 else f"feedback of option {k - 1}"
             out += [(label, found, j) for _, found, j in literal_letter_refs(text, n)]
