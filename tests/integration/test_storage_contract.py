@@ -177,6 +177,26 @@ def _check_sqlite_after_bulk_load(repo: SqlRepository) -> None:
     assert database is not None and os.path.getsize(database) == pages * size
 
 
+def test_a_large_new_bank_is_loaded_as_any_bulk_load(repo: Repository) -> None:
+    """A new bank created with its items in one transaction (``import --into`` a new name),
+    a large load: on SQLite it takes the bulk-load path of ``add_items`` — its text index is
+    built after the commit on the background thread, before any search asks for it, its log
+    is checkpointed, the settings and the insert trigger are back; on every store each item
+    is found by its words."""
+    owner = repo.create_user("owner-new", "instructor").id
+    schema = sqlite_schema(repo)
+    rows = [svc.new_item(text_item(k, f"imported gamma{k}")) for k in range(ANALYZE_AFTER)]
+    bank = repo.create_bank_with_items("new", "New", owner, rows, author_id=owner)
+    assert repo.count_items(bank.id) == ANALYZE_AFTER
+    if isinstance(repo, SqlRepository) and repo.engine.dialect.name == "sqlite":
+        _check_sqlite_after_bulk_load(repo)
+        with repo.engine.connect() as conn:  # indexed without a search having asked
+            assert conn.exec_driver_sql("SELECT count(*) FROM search_pending").scalar() == 0
+        assert sqlite_schema(repo) == schema
+    assert ranked(repo, f"gamma{ANALYZE_AFTER - 1}") == [f"x{ANALYZE_AFTER - 1:03d}"]
+    assert ranked(repo, "gamma7 imported") == ["x007"]
+
+
 def test_item_hashes_and_sync(repo: Repository) -> None:
     """One lookup for a whole batch of ids (more than one query's worth), then sync_items
     sorts a file's items into added, changed (a soft-deleted one comes back) and unchanged."""

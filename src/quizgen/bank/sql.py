@@ -282,6 +282,27 @@ def _sqlite_insert(conn: Connection, table: str, columns: dict[str, Column], n: 
         cur.close()
 
 
+@contextmanager
+def _large_load(conn: Connection, large: bool) -> Iterator[None]:
+    """The settings of a large bulk transaction on SQLite (``large``), around its inserts:
+    a large page cache while the indexes grow (64 MiB at most, restored after), no checkpoint
+    inside its COMMIT (restored at check-in: the caller asks the background checkpointer),
+    and the text index's insert trigger suspended (restored before the commit; a failure
+    rolls the drop back with the rest)."""
+    if not large:
+        yield
+        return
+    conn.exec_driver_sql("PRAGMA cache_size=-65536")
+    conn.exec_driver_sql("PRAGMA wal_autocheckpoint=0")
+    conn.connection.info[_NO_AUTOCHECKPOINT] = True
+    try:
+        suspend_insert_trigger(conn)
+        yield
+        restore_insert_trigger(conn)
+    finally:
+        conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
+
+
 def _user(r: User) -> UserRec:
     return UserRec(id=r.id, name=r.name, role=r.role, created=r.created)
 
@@ -497,9 +518,18 @@ class SqlRepository:
             conn = s.connection()
             stamp: Any = now.strftime("%Y-%m-%d %H:%M:%S.%f") if conn.dialect.name == "sqlite" \
                 else now
+            large = conn.dialect.name == "sqlite" and len(items) >= ANALYZE_AFTER
             if items:
-                self._add_items(s, conn, row.id, items, author_id, stamp)
-            return _bank(row)
+                with _large_load(conn, large):
+                    self._add_items(s, conn, row.id, items, author_id, stamp)
+            bank = _bank(row)
+        # As after any bulk load (add_items): the log copied and the text index built on
+        # the background threads, after the commit.
+        if large and self._checkpointer is not None:
+            self._checkpointer.request()
+        if self._indexer is not None and len(items) >= INDEX_LATER_AFTER:
+            self._indexer.request()
+        return bank
 
     @staticmethod
     def _bank_taken(s: Session, name: str, owner_id: int) -> bool:
@@ -679,16 +709,8 @@ class SqlRepository:
             if sqlite:  # the text format SQLAlchemy's SQLite DateTime reads back
                 now = now.strftime("%Y-%m-%d %H:%M:%S.%f")
             large = sqlite and (rows >= ANALYZE_AFTER or len(batch) >= ANALYZE_AFTER)
-            if large:
-                # A large page cache while the indexes grow (restored below); 64 MiB at most.
-                conn.exec_driver_sql("PRAGMA cache_size=-65536")
-                # No checkpoint inside this COMMIT (restored at check-in; see below).
-                conn.exec_driver_sql("PRAGMA wal_autocheckpoint=0")
-                conn.connection.info[_NO_AUTOCHECKPOINT] = True
-            try:
+            with _large_load(conn, large):
                 self._check_parents(s, bank_id, author_id)
-                if large:  # restored below (a failure rolls it back with the rest)
-                    suspend_insert_trigger(conn)
                 copied += _staged_in(batch)
                 first = self._insert_batch(conn, bank_id, batch, author_id, now, None)
                 added = len(batch)
@@ -697,12 +719,7 @@ class SqlRepository:
                     if more:
                         self._insert_batch(conn, bank_id, more, author_id, now, first)
                         added += len(more)
-                if large:
-                    restore_insert_trigger(conn)
                 self._finish(conn, first, added)
-            finally:
-                if large:
-                    conn.exec_driver_sql(f"PRAGMA cache_size={SQLITE_CACHE_PAGES}")
         if large and self._checkpointer is not None:
             self._checkpointer.request()
         return added
