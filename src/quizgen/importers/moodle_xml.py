@@ -40,6 +40,7 @@ from quizgen.importers.safexml import parse_xml
 
 SUPPORTED = {"multichoice", "truefalse", "numerical", "shortanswer", "matching", "essay"}
 _BLOOM = {"remember", "understand", "apply", "analyze", "evaluate", "create"}
+_COMBINED = ("correctfeedback", "partiallycorrectfeedback", "incorrectfeedback")
 
 
 def _child(el: etree._Element, tag: str) -> etree._Element | None:
@@ -69,12 +70,23 @@ def _raw_text(el: etree._Element | None) -> tuple[str, str]:
     """(text, format) of a Moodle text element (``<x format=…><text>…</text></x>``)."""
     if el is None:
         return "", "html"
-    t = _child(el, "text")
-    holder = t if t is not None else el
-    text = holder.text or ""
-    if t is not None and len(t):  # HTML written as XML elements rather than escaped or CDATA
-        text += "".join(etree.tostring(c, encoding="unicode", with_tail=True) for c in t)
-    return text, (el.get("format") or "html")
+    for t in el:  # its <text> (:func:`_child`, inline: some ten calls per question)
+        if t.tag == "text":
+            text = t.text or ""
+            if len(t):  # HTML written as XML elements rather than escaped or CDATA
+                text += "".join(etree.tostring(c, encoding="unicode", with_tail=True) for c in t)
+            return text, (el.get("format") or "html")
+    return el.text or "", (el.get("format") or "html")
+
+
+def _has_text(el: etree._Element | None) -> bool:
+    """Whether :func:`_raw_text` of ``el`` holds more than white space."""
+    if el is None:
+        return False
+    for t in el:
+        if t.tag == "text":
+            return len(t) > 0 or not (t.text or "").isspace() and bool(t.text)
+    return not (el.text or "").isspace() and bool(el.text)
 
 
 def _truthy(value: str, default: bool) -> bool:
@@ -127,6 +139,10 @@ class _QuestionReader:
 
     def text(self, el: etree._Element | None) -> str:
         raw, fmt = _raw_text(el)
+        return self.text_of(raw, fmt, el)
+
+    def text_of(self, raw: str, fmt: str, el: etree._Element | None) -> str:
+        """:meth:`text` of ``el`` whose :func:`_raw_text` is (``raw``, ``fmt``)."""
         if fmt == "markdown":
             return raw.strip()
         if fmt == "plain_text":
@@ -175,7 +191,7 @@ def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
     data: dict[str, Any] = {"stem": r.text(r.child("questiontext"))}
     r.legacy_image()
     gf_el = r.child("generalfeedback")
-    raw, _fmt = _raw_text(gf_el)
+    raw, gf_format = _raw_text(gf_el)
     split = split_feedback_html(raw)
     if split is not None:
         general, solution = split
@@ -184,16 +200,16 @@ def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
         if solution:
             data["explanation"] = solution
     else:
-        expl = r.text(gf_el)
+        expl = r.text_of(raw, gf_format, gf_el)
         if expl:
             data["explanation"] = expl
-    combined = [t for t in ("correctfeedback", "partiallycorrectfeedback", "incorrectfeedback")
-                if _raw_text(r.child(t))[0].strip()]
+    combined = [t for t in _COMBINED if _has_text(r.child(t))]
     if combined:
         r.warn("combined feedback (" + ", ".join(combined) + ") is not kept")
-    hints = [h for h in r.children("hint") if _raw_text(h)[0].strip()]
-    if hints:
-        r.warn(f"{len(hints)} hint(s) for interactive mode are not kept")
+    if "hint" in r.firsts:
+        hints = [h for h in r.children("hint") if _has_text(h)]
+        if hints:
+            r.warn(f"{len(hints)} hint(s) for interactive mode are not kept")
     grade = r.value("defaultgrade")
     if grade:
         try:
@@ -207,14 +223,18 @@ def _common(r: _QuestionReader, topic: str) -> dict[str, Any]:
         data["topic"] = topic
     tags: list[str] = []
     tags_el = r.child("tags")
-    for t in _children(tags_el, "tag") if tags_el is not None else []:
+    for t in tags_el.iterchildren("tag") if tags_el is not None else ():
         text = _value(t, "text")
-        if text.startswith("quizgen-difficulty:") and text.split(":", 1)[1].isdigit():
-            data["difficulty"] = int(text.split(":", 1)[1])
-        elif text.startswith("quizgen-bloom:") and text.split(":", 1)[1] in _BLOOM:
-            data["bloom"] = text.split(":", 1)[1]
-        elif text.strip():
-            tags.append(text.strip())
+        if text.startswith("quizgen-"):
+            kind, _, value = text.partition(":")
+            if kind == "quizgen-difficulty" and value.isdigit():
+                data["difficulty"] = int(value)
+                continue
+            if kind == "quizgen-bloom" and value in _BLOOM:
+                data["bloom"] = value
+                continue
+        if text:
+            tags.append(text)
     if tags:
         data["tags"] = tags
     return data
@@ -406,39 +426,49 @@ class MoodleXmlImporter:
         for q in root:
             if q.tag != "question":
                 continue
-            qtype = q.get("type") or ""
-            line = source_line(q)
-            if qtype == "category":
-                cat = _child(q, "category")
-                path = _value(cat, "text") if cat is not None else ""
-                topic = "/".join(split_category(path))
-                continue
-            if qtype not in SUPPORTED:
-                result.skipped += 1
-                result.problems.append(
-                    Problem(f"question type {qtype!r} is not supported; skipped",
-                            Location(filename, line), "warning")
-                )
-                continue
-            reader = _QuestionReader(q, filename, result)
-            try:
-                item_data = _READERS[qtype](reader, _common(reader, topic))
-                if reader.assets:
-                    item_data["assets"] = reader.assets
-                item: Item = unique_id(ensure_id(parse_built_item(item_data)), seen)
-            except (ValueError, pydantic.ValidationError) as exc:
-                result.skipped += 1
-                msg = (
-                    first_error(exc)
-                    if isinstance(exc, pydantic.ValidationError)
-                    else str(exc).splitlines()[0]
-                )
-                result.problems.append(
-                    Problem(f"{qtype} question cannot be imported: {msg}", Location(filename, line))
-                )
-                continue
-            result.items.append(item)
+            topic = self._question(q, filename, topic, result, seen)
+            # Its nodes are freed now, a few at a time while they are in the cache: the whole
+            # tree freed at the end cost the allocator a pass over every node at once.
+            q.clear()
         return result
+
+    @staticmethod
+    def _question(q: etree._Element, filename: str, topic: str, result: MediaImportResult,
+                  seen: set[str]) -> str:
+        """Read question ``q`` into ``result``; returns the topic for the questions after
+        it (a category question sets it)."""
+        qtype = q.get("type") or ""
+        line = source_line(q)
+        if qtype == "category":
+            cat = _child(q, "category")
+            path = _value(cat, "text") if cat is not None else ""
+            return "/".join(split_category(path))
+        if qtype not in SUPPORTED:
+            result.skipped += 1
+            result.problems.append(
+                Problem(f"question type {qtype!r} is not supported; skipped",
+                        Location(filename, line), "warning")
+            )
+            return topic
+        reader = _QuestionReader(q, filename, result)
+        try:
+            item_data = _READERS[qtype](reader, _common(reader, topic))
+            if reader.assets:
+                item_data["assets"] = reader.assets
+            item: Item = unique_id(ensure_id(parse_built_item(item_data)), seen)
+        except (ValueError, pydantic.ValidationError) as exc:
+            result.skipped += 1
+            msg = (
+                first_error(exc)
+                if isinstance(exc, pydantic.ValidationError)
+                else str(exc).splitlines()[0]
+            )
+            result.problems.append(
+                Problem(f"{qtype} question cannot be imported: {msg}", Location(filename, line))
+            )
+            return topic
+        result.items.append(item)
+        return topic
 
 
 register(MoodleXmlImporter())
