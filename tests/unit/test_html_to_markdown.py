@@ -30,3 +30,36 @@ def test_linked_figure_keeps_the_numbers_of_its_text() -> None:
     html_to_markdown('<p><a href="@@PLUGINFILE@@/f3.png">Figure 3</a></p>', images)
     assert images.found == [("@@PLUGINFILE@@/f10.png", "Figure 10"),
                             ("@@PLUGINFILE@@/f3.png", "Figure 3")]
+
+
+SHAPES = [
+    "<p>A mass of {a} kg falls {b} m in {c} s.</p>",
+    "<p>Speed \\(v = {a}\\) m/s, then {b}.{c} m/s</p>",
+    "<h2>Part {a}</h2><p>{b} and {c}</p>",  # a digit in a tag name: not a template
+    '<ol start="{a}"><li>{b}</li><li>{c}</li></ol>',  # numbered items: not a template
+    "<p>{a} &lt; {b} &amp; {c}</p>",  # entities: not a template
+    '<p><span style="width:{a}px">{b}</span> {c}</p>',  # a digit in an attribute
+    "<p>{a}{b}</p><p>{c}0</p>",
+    "<p>x<sub>{a}</sub> = {b}<sup>{c}</sup></p>",
+    '<p><img src="@@PLUGINFILE@@/f{a}.png" alt="fig {b}"> is {c} m</p>',
+    "<ul><li>{a}. first</li><li>{b}) second</li></ul><p>{c}</p>",
+    "{a} plain {b}\n\n{c} lines",
+]
+
+
+def test_fragments_sharing_a_number_template_convert_as_fresh_ones() -> None:
+    """Fragments that differ only in their numbers, some of whose shapes cannot be
+    templates (digits in tags, entities, numbered lists): each converts as a fresh
+    conversion does, whichever of them came first."""
+    import random
+
+    from quizgen.exporters import common
+
+    rng = random.Random(7)
+    fragments = [shape.format(a=rng.choice(["0", "7", "12", "3.5", "007"]),
+                              b=rng.randint(0, 10**6), c=rng.choice(["", "0", "42", "9"]))
+                 for _ in range(40) for shape in SHAPES]
+    common._html_to_markdown_cached.cache_clear()
+    common._convert_html.cache_clear()
+    for html in fragments:
+        assert common.html_to_markdown_found(html) == _convert(html), html
