@@ -164,3 +164,35 @@ def test_duplicate_ids_are_made_unique() -> None:
          '<answer fraction="0"><text>false</text></answer></question>')
     r = _read(f"<quiz>{q}{q}</quiz>")
     assert len({i.id for i in r.items}) == 2
+
+
+def test_what_is_not_kept_is_reported_with_its_line_and_tags_are_read() -> None:
+    """Combined feedback and hints that hold text (HTML written as elements counts, white
+    space does not) are named in a warning at their question's line; quizgen's own tags set
+    difficulty and Bloom level, any other tag (a malformed quizgen one too) stays a tag."""
+    q = ('<question type="truefalse"><name><text>T</text></name>'
+         '<questiontext><text>Is it?</text></questiontext>'
+         '<answer fraction="100"><text>true</text></answer>'
+         '<answer fraction="0"><text>false</text></answer>'
+         '<correctfeedback format="html"><text>Well done</text></correctfeedback>'
+         '<partiallycorrectfeedback format="html"><text> \n </text></partiallycorrectfeedback>'
+         '<incorrectfeedback format="html"><text><p>Try</p></text></incorrectfeedback>'
+         '<hint format="html"><text>   </text></hint><hint format="html"><text>Think</text></hint>'
+         '<hint format="html"><text><b>More</b></text></hint>'
+         '<tags><tag><text>quizgen-difficulty:4</text></tag><tag><text>quizgen-bloom:apply</text>'
+         '</tag><tag><text> quizgen-bloom:guess </text></tag><tag><text>quizgen-difficulty:x</text>'
+         '</tag><tag><text>  </text></tag><tag><text>quizgen-</text></tag></tags></question>')
+    plain = ('<question type="truefalse"><name><text>P</text></name>'
+             '<questiontext><text>Plain?</text></questiontext>'
+             '<answer fraction="100"><text>true</text></answer>'
+             '<correctfeedback><text></text></correctfeedback><hint><text/></hint></question>')
+    r = _read(f"<quiz>\n{q}\n{plain}\n</quiz>")
+    first, second = r.items
+    assert (first.difficulty, first.bloom) == (4, "apply")
+    assert first.tags == ["quizgen-bloom:guess", "quizgen-difficulty:x", "quizgen-"]
+    assert (second.difficulty, second.bloom, second.tags) == (None, None, [])
+    warnings = sorted((p.location.line, p.message) for p in r.problems)
+    assert warnings == [
+        (2, "2 hint(s) for interactive mode are not kept"),
+        (2, "combined feedback (correctfeedback, incorrectfeedback) is not kept"),
+    ]

@@ -84,9 +84,9 @@ def _has_text(el: etree._Element | None) -> bool:
     if el is None:
         return False
     for t in el:
-        if t.tag == "text":
-            return len(t) > 0 or not (t.text or "").isspace() and bool(t.text)
-    return not (el.text or "").isspace() and bool(el.text)
+        if t.tag == "text":  # elements in it are text once serialised
+            return len(t) > 0 or bool((t.text or "").strip())
+    return bool((el.text or "").strip())
 
 
 def _truthy(value: str, default: bool) -> bool:
