@@ -212,20 +212,13 @@ def explained_by_letter(item: Any) -> list[tuple[str, str, int]]:
         return []
     texts = (item.explanation, item.general_feedback, *[o.feedback for o in options])
     # Every item an import reads passes here: one pre-check of all its texts at once (a match
-    # within one text is a match of the joined ones), and a text is labelled only once it
-    # names a letter.
+    # within one text is a match of the joined ones); only the few that pass are labelled.
     if not _maybe_literal("\n".join(texts)):
         return []
     n = len(options)
-    out: list[tuple[str, str, int]] = []
-    for k, text in enumerate(texts):
-        if text and _maybe_literal(text):
-            label = _EXPLAINING[k] if k < 2 else f"feedback of option {k - 1}"
-            out += [(label, found, j) for _, found, j in literal_letter_refs(text, n)]
-    return out
-
-
-_EXPLAINING = ("explanation", "general feedback")
+    labels = ("explanation", "general feedback", *[f"feedback of option {k + 1}" for k in range(n)])
+    return [(label, found, j) for label, text in zip(labels, texts, strict=True)
+            for _, found, j in literal_letter_refs(text, n)]
 
 
 def _letters_to_refs(text: str, n_options: int) -> str:
