@@ -269,6 +269,7 @@ def _decoded(value: Any) -> Iterator[Any]:
 
 
 def _certified_values_are_storable(text: str) -> None:
+    _certified_bytes_are_storable(text.encode("utf-8", "surrogatepass"))
     if not json_texts_storable(text):
         return
     for value in _decoded(json.loads(text)):
@@ -276,6 +277,22 @@ def _certified_values_are_storable(text: str) -> None:
             assert text_problem(value) is None, text
         elif isinstance(value, int):
             assert abs(value) <= MAX_INT, text
+
+
+def _certified_bytes_are_storable(raw: bytes) -> None:
+    """The certificate of a file's bytes: what it certifies is storable, or not UTF-8 (which
+    the JSON parser then refuses, and the file is read as text)."""
+    if not json_texts_storable(raw):
+        return
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        return
+    for value in _decoded(json.loads(text)):
+        if isinstance(value, str):
+            assert text_problem(value) is None, raw
+        elif isinstance(value, int):
+            assert abs(value) <= MAX_INT, raw
 
 
 _ODD_CHARS = st.sampled_from(["\ud800", "\x01", "\x0c", "\ufffe", "\\"])
@@ -311,6 +328,7 @@ def test_the_certificate_only_certifies_storable_documents(
 ])
 def test_the_certificate_on_the_edges(text: str, certified: bool) -> None:
     assert json_texts_storable(text) is certified
+    assert json_texts_storable(text.encode("utf-8", "surrogatepass")) is certified
     _certified_values_are_storable(text)
 
 

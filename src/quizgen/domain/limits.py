@@ -178,22 +178,30 @@ _INT_TOO_LONG = b"0" * 19  # MAX_INT has 19 digits: every shorter integer is sma
 _NINETEEN_ZEROS = re.compile(_INT_TOO_LONG)  # a literal search (see _UNSTORABLE_ESCAPE)
 
 
-def json_texts_storable(text: str) -> bool:
-    """Whether every string a JSON document ``text`` decodes to is storable, and every integer
-    in it at most :data:`MAX_INT`: what :func:`check_texts` checks of each model, proved for
-    the whole document at once. False says nothing (the models then check, as ever).
+def json_texts_storable(text: str | bytes) -> bool:
+    """Whether every string a JSON document ``text`` (or its UTF-8 bytes) decodes to is
+    storable, and every integer in it at most :data:`MAX_INT`: what :func:`check_texts`
+    checks of each model, proved for the whole document at once. False says nothing (the
+    models then check, as ever).
 
     A JSON string holds no raw line break (parsers refuse control characters in strings) and
     decodes to at most as many characters as it is written with, so no line longer than
-    :data:`MAX_TEXT_CHARS` bounds every string; without the escapes ``\\b``, ``\\f`` and
-    ``\\uXXXX`` (escaped backslashes taken out first) a string decodes only to characters
-    written as they are, and those are all storable when the text's own characters are."""
-    if not _lines_at_most(text, MAX_TEXT_CHARS):
-        return False
-    try:
-        raw = text.encode("utf-8")
-    except UnicodeEncodeError:  # a lone surrogate
-        return False
+    :data:`MAX_TEXT_CHARS` bounds every string (in bytes, a line is at least as long as in
+    characters); without the escapes ``\\b``, ``\\f`` and ``\\uXXXX`` (escaped backslashes
+    taken out first) a string decodes only to characters written as they are, and those are
+    all storable when the text's own characters are. Bytes are taken as UTF-8 that the
+    caller's parser checks: invalid UTF-8 (an encoded surrogate too) fails that parse."""
+    if isinstance(text, bytes):
+        raw = text
+        if not _lines_at_most(raw, MAX_TEXT_CHARS):
+            return False
+    else:
+        if not _lines_at_most(text, MAX_TEXT_CHARS):
+            return False
+        try:
+            raw = text.encode("utf-8")
+        except UnicodeEncodeError:  # a lone surrogate
+            return False
     if not _bytes_storable(raw):
         return False
     if b"\\" in raw and _UNSTORABLE_ESCAPE.search(raw.replace(b"\\\\", b"")):
@@ -201,12 +209,14 @@ def json_texts_storable(text: str) -> bool:
     return not _NINETEEN_ZEROS.search(raw.translate(_DIGITS_AS_ZERO))
 
 
-def _lines_at_most(text: str, limit: int) -> bool:
-    """Whether no line of ``text`` is longer than ``limit`` characters: each window of
-    ``limit + 1`` characters from a line's start holds a line break, or ends the text."""
+def _lines_at_most(text: str | bytes, limit: int) -> bool:
+    """Whether no line of ``text`` is longer than ``limit`` characters (bytes): each window
+    of ``limit + 1`` from a line's start holds a line break, or ends the text."""
+    find = text.rfind
+    newline: Any = b"\n" if isinstance(text, bytes) else "\n"
     pos = 0
     while len(text) - pos > limit:
-        cut = text.rfind("\n", pos, pos + limit + 1)
+        cut = find(newline, pos, pos + limit + 1)
         if cut < 0:
             return False
         pos = cut + 1

@@ -19,7 +19,7 @@ from quizgen.errors import ImportError_, Location, Problem
 from quizgen.exporters.common import MediaImportResult, UsedIds, unique_id
 from quizgen.gc_pause import gc_paused
 from quizgen.importers.registry import register
-from quizgen.importers.safexml import read_text
+from quizgen.importers.safexml import decode_text, read_text, utf8_body
 
 SCHEMA = "quizgen-items/1"
 
@@ -60,23 +60,26 @@ class _Document(pydantic.BaseModel):
 
 
 _DOCUMENT = pydantic.TypeAdapter(_Document)
-_ARRAY_START = re.compile(r"[ \t\n\r]*\[")
+_ARRAY_START = re.compile(rb"[ \t\n\r]*\[")
 
 
-def _validate_whole(text: str) -> tuple[list[Item], int] | None:
-    """Every item, validated straight from the text, and the nesting depth of the items.
+def _validate_whole(raw: bytes) -> tuple[list[Item], int] | None:
+    """Every item, validated straight from the file's UTF-8 bytes, and the nesting depth of
+    the items.
 
     pydantic's own JSON parser builds the models without intermediate dicts, about twice as
-    fast as ``json.loads`` and a validation per item; where the whole text is proved to hold
-    only storable texts, the models skip looking at each of theirs. None if anything at all
-    is wrong: the item-by-item path then refuses the file or reports each bad item, as it
-    always did.
+    fast as ``json.loads`` and a validation per item; given bytes, it checks the UTF-8 as it
+    parses (decoded text, it would encode again first: a sixth of this call's time). Where
+    the whole file is proved to hold only storable texts, the models skip looking at each of
+    theirs. None if anything at all is wrong, invalid UTF-8 too: the item-by-item path then
+    decodes the text as every text format is (Windows-1252 where it is not UTF-8), and
+    refuses the file or reports each bad item, as it always did.
     """
-    context = {TEXTS_CERTIFIED: True} if json_texts_storable(text) else None
+    context = {TEXTS_CERTIFIED: True} if json_texts_storable(raw) else None
     try:
-        if _ARRAY_START.match(text):
-            return ITEM_LIST_ADAPTER.validate_json(text, context=context), 2
-        doc = _DOCUMENT.validate_json(text, context=context)
+        if _ARRAY_START.match(raw):
+            return ITEM_LIST_ADAPTER.validate_json(raw, context=context), 2
+        doc = _DOCUMENT.validate_json(raw, context=context)
     except (ValueError, RecursionError):  # pydantic's ValidationError is a ValueError
         return None
     return (doc.items, 3) if doc.schema_ == SCHEMA else None
@@ -104,15 +107,17 @@ def _raw_items(text: str, filename: str) -> tuple[list[Any], int]:
 
 
 class _ItemLines:
-    """Line of each item in the file, computed only when a problem needs one."""
+    """Line of each item in the file, computed only when a problem needs one (from the text,
+    or from UTF-8 bytes the parser accepted, decoded then)."""
 
-    def __init__(self, text: str, count: int, depth: int) -> None:
+    def __init__(self, text: str | bytes, count: int, depth: int) -> None:
         self.text, self.count, self.depth = text, count, depth
         self.lines: list[int] | None = None
 
     def __call__(self, k: int) -> int:
         if self.lines is None:
-            self.lines = _item_lines(self.text, self.count, self.depth)
+            text = self.text if isinstance(self.text, str) else decode_text(self.text)
+            self.lines = _item_lines(text, self.count, self.depth)
         return self.lines[k] if k < len(self.lines) else 0
 
 
@@ -122,20 +127,21 @@ class JsonImporter:
 
     @gc_paused()
     def read(self, data: bytes, *, filename: str) -> MediaImportResult:
-        text = read_text(data, filename=filename).lstrip("\ufeff")
         result = MediaImportResult()
-        whole = _validate_whole(text)
-        if whole is not None:
+        raw = utf8_body(data, filename=filename)
+        whole = None if raw is None else _validate_whole(raw)
+        if raw is not None and whole is not None:
             items, depth = whole
-            line_of = _ItemLines(text, len(items), depth)
+            line_of = _ItemLines(raw, len(items), depth)
             numbered = list(enumerate(items))
         else:
+            text = read_text(data, filename=filename).lstrip("\ufeff")
             raw_items, depth = _raw_items(text, filename)
             line_of = _ItemLines(text, len(raw_items), depth)
             numbered = []
-            for k, raw in enumerate(raw_items):
+            for k, entry in enumerate(raw_items):
                 try:
-                    numbered.append((k, parse_item(raw)))
+                    numbered.append((k, parse_item(entry)))
                 except pydantic.ValidationError as exc:
                     line = line_of(k)
                     result.skipped += 1

@@ -123,6 +123,25 @@ def read_text(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> str:
     return decode_text(data)
 
 
+def utf8_body(data: bytes, *, filename: str, max_bytes: int = MAX_BYTES) -> bytes | None:
+    """A text-format import file's bytes as a UTF-8 parser may take them, past its UTF-8
+    byte order marks (the size cap checked as :func:`read_text` does): spared the decoding
+    for a parser that checks UTF-8 itself (JSON). None where only :func:`read_text` can
+    tell: another byte order mark, or NUL bytes near the start (binary data, or UTF-16
+    without a mark). Bytes that are not UTF-8 fail the parser, whose caller then reads the
+    text with :func:`read_text` (Windows-1252 and the rest)."""
+    _check_size(data, filename, max_bytes)
+    bom = codecs.BOM_UTF8
+    start = 0
+    while data.startswith(bom, start):
+        start += len(bom)
+    if start == 0 and any(data.startswith(b) for b, _ in _BOMS):
+        return None
+    if b"\x00" in data[start:start + 4096]:
+        return None
+    return data[start:] if start else data
+
+
 def _declared_encoding(data: bytes) -> str | None:
     head = data[:200].decode("latin-1")
     m = _DECL.match(head)
