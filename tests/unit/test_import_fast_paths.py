@@ -268,10 +268,7 @@ def _decoded(value: Any) -> Iterator[Any]:
         yield value
 
 
-def _certified_values_are_storable(text: str) -> None:
-    _certified_bytes_are_storable(text.encode("utf-8", "surrogatepass"))
-    if not json_texts_storable(text):
-        return
+def _all_storable(text: str) -> None:
     for value in _decoded(json.loads(text)):
         if isinstance(value, str):
             assert text_problem(value) is None, text
@@ -279,20 +276,17 @@ def _certified_values_are_storable(text: str) -> None:
             assert abs(value) <= MAX_INT, text
 
 
-def _certified_bytes_are_storable(raw: bytes) -> None:
-    """The certificate of a file's bytes: what it certifies is storable, or not UTF-8 (which
-    the JSON parser then refuses, and the file is read as text)."""
-    if not json_texts_storable(raw):
-        return
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        return
-    for value in _decoded(json.loads(text)):
-        if isinstance(value, str):
-            assert text_problem(value) is None, raw
-        elif isinstance(value, int):
-            assert abs(value) <= MAX_INT, raw
+def _certified_values_are_storable(text: str) -> None:
+    """What the certificate certifies is storable, given the text or its bytes (bytes that
+    are not UTF-8 the JSON parser refuses, and the file is then read as text)."""
+    raw = text.encode("utf-8", "surrogatepass")
+    if json_texts_storable(raw):
+        try:
+            _all_storable(raw.decode("utf-8"))
+        except UnicodeDecodeError:
+            pass
+    if json_texts_storable(text):
+        _all_storable(text)
 
 
 _ODD_CHARS = st.sampled_from(["\ud800", "\x01", "\x0c", "\ufffe", "\\"])
