@@ -191,13 +191,11 @@ def json_texts_storable(text: str | bytes) -> bool:
     taken out first) a string decodes only to characters written as they are, and those are
     all storable when the text's own characters are. Bytes are taken as UTF-8 that the
     caller's parser checks: invalid UTF-8 (an encoded surrogate too) fails that parse."""
+    if not _lines_at_most(text, MAX_TEXT_CHARS):
+        return False
     if isinstance(text, bytes):
         raw = text
-        if not _lines_at_most(raw, MAX_TEXT_CHARS):
-            return False
     else:
-        if not _lines_at_most(text, MAX_TEXT_CHARS):
-            return False
         try:
             raw = text.encode("utf-8")
         except UnicodeEncodeError:  # a lone surrogate
