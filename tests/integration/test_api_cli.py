@@ -111,6 +111,59 @@ def test_bank_dump(cli_env: str, tmp_path: Path) -> None:
     assert run("bank", "dump", "no-such-bank", "-o", str(tmp_path / "x"))[0] != 0
 
 
+def test_serve_finishes_a_text_index_an_import_left_pending(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """``quizgen import`` exits once its rows are committed; a large load's text index is
+    built on a background thread, which ends with the process. The server's start builds
+    what such a process left (the first text search would otherwise, inside a request)."""
+    import sqlite3
+
+    from quizgen.bank.repository import ItemQuery, Reader
+    from quizgen.bank.searchindex import INDEX_LATER_AFTER
+    from quizgen.cli.serve_cmd import prepare
+
+    data = tmp_path / "data"
+    items = [{"id": f"w{k:05d}", "type": "single_choice", "stem": f"Where is wombat{k}?",
+              "options": [{"text": "here", "correct": True}, {"text": "there"}]}
+             for k in range(INDEX_LATER_AFTER)]
+    file = tmp_path / "many.json"
+    file.write_text(json.dumps({"schema": "quizgen-items/1", "items": items}))
+    env = {**os.environ, "QUIZGEN_DATA_DIR": str(data)}
+    env.pop("QUIZGEN_DATABASE_URL", None)
+    # The import's process, ended before its background pass began (as one killed then).
+    script = ("from quizgen.bank.searchindex import SearchIndexer\n"
+              "SearchIndexer.request = lambda self: None\n"
+              "from quizgen.cli import main\nmain()")
+    done = subprocess.run([sys.executable, "-c", script, "import", "json", str(file),
+                           "--into", "wombats"], env=env, capture_output=True, text=True,
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    database = data / "quizgen.sqlite3"
+
+    def pending() -> int:
+        with sqlite3.connect(database) as conn:
+            return int(conn.execute("SELECT count(*) FROM search_pending").fetchone()[0])
+
+    assert pending() == 1
+    monkeypatch.setenv("QUIZGEN_DATA_DIR", str(data))
+    monkeypatch.delenv("QUIZGEN_DATABASE_URL", raising=False)
+    get_settings.cache_clear()
+    try:
+        prepare()
+        assert "built the text index" in capsys.readouterr().err
+        assert pending() == 0  # before any search asked
+        prepare()
+        assert "built the text index" not in capsys.readouterr().err
+    finally:
+        get_settings.cache_clear()
+    repo = SqlRepository.from_url(f"sqlite:///{database}")
+    try:
+        page = repo.search(ItemQuery(reader=Reader(admin=True), q="wombat1999"))
+        assert [i.item_id for i in page.items] == ["w01999"]
+    finally:
+        repo.engine.dispose()
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

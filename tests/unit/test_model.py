@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import unicodedata
 from typing import Any
 
 import pydantic
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from quizgen.domain import (
     ITEM_ADAPTER,
@@ -128,6 +131,42 @@ def test_difficulty_range_and_topic_segments() -> None:
     rejects(single(difficulty=6), "less than or equal to 5")
     rejects(single(topic="classical-mechanics//atwood"), "empty segment")
     assert parse_item(single(topic="/a/b/")).topic == "a/b"
+
+
+# Every Unicode space but the control characters (refused in any text, for XML's sake).
+_WHITESPACE = [ch for ch in map(chr, range(0x110000))
+               if ch.isspace() and (ch in "\t\n\r" or unicodedata.category(ch) != "Cc")]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(alphabet=st.sampled_from(["a", "/", *_WHITESPACE]), max_size=10))
+def test_a_topic_is_refused_exactly_when_a_segment_is_blank(topic: str) -> None:
+    # The definition: surrounding whitespace and slashes dropped, then a segment that is
+    # empty or only whitespace (as str.strip sees it: every Unicode space) is refused.
+    path = topic.strip().strip("/")
+    blank = bool(path) and any(not seg.strip() for seg in path.split("/"))
+    try:
+        stored = parse_item(single(topic=topic)).topic
+    except pydantic.ValidationError as exc:
+        assert blank and "empty segment" in str(exc), topic
+    else:
+        assert not blank and stored == path
+
+
+def test_option_references_and_ids_are_checked_against_the_items_own_options() -> None:
+    # A numeric item declares no options: a reference in its explanation names none.
+    numeric = {"type": "numeric", "stem": "g in m/s^2?", "answer": {"value": 9.8}}
+    assert parse_item(numeric).explanation == ""
+    rejects({**numeric, "explanation": "as {{opt:1}} says"}, "names no option (the item "
+            "has no options)")
+    # A choice item's references resolve against its options, by place or by id.
+    named = single()
+    named["options"] = [{**o, "id": f"o{k}"} for k, o in enumerate(named["options"])]
+    ok = parse_item({**named, "explanation": "{{opt:2}}, i.e. {{opt:o1}}, is right"})
+    assert "{{opt:o1}}" in ok.explanation
+    rejects({**named, "explanation": "{{opt:4}}"}, "names no option (the item has 3 options)")
+    twice = [{**o, "id": "same"} for o in named["options"]]
+    rejects({**named, "options": twice}, "option ids must be distinct")
 
 
 # ---------------------------------------------------------------- answers of other types

@@ -208,6 +208,17 @@ class SearchIndexer:
         while self._chunk():
             pass
 
+    def finish(self) -> bool:
+        """Index every pending row on the caller's thread, then merge the segments; whether
+        any row was pending (a load whose process ended before its background pass did:
+        ``quizgen import`` exits once its rows are committed)."""
+        pending = False
+        while self._chunk():
+            pending = True
+        if pending:
+            self._optimize()
+        return pending
+
     def wait(self, timeout: float | None = None) -> bool:
         with self._lock:
             thread = self._thread

@@ -664,6 +664,12 @@ class SqlRepository:
         """Wait for a bulk load's background indexing (SQLite; tests and benchmarks)."""
         return self._indexer.wait(timeout) if self._indexer is not None else True
 
+    def finish_search_index(self) -> bool:
+        """Build the text index of rows an earlier process loaded and left to its background
+        pass, then ended (SQLite; the server does it as it starts); whether any were left.
+        Searches meanwhile stay correct without it: each indexes what is pending first."""
+        return self._indexer.finish() if self._indexer is not None else False
+
     @gc_paused()  # see add_items
     def add_item_batches(self, bank_id: int, batches: Iterable[Sequence[NewItem]], *,
                          author_id: int | None) -> int:

@@ -10,7 +10,8 @@ from quizgen.cli._common import cli_errors, info
 
 
 def prepare() -> None:
-    """Upgrade the schema and load the shipped banks (idempotent; safe on every start)."""
+    """Upgrade the schema, finish a text index left pending, and load the shipped banks
+    (idempotent; safe on every start)."""
     from quizgen.bank.service import load_shipped_banks
     from quizgen.bank.sql import SqlRepository
     from quizgen.db import upgrade
@@ -20,6 +21,8 @@ def prepare() -> None:
     upgrade(url)
     repo = SqlRepository.from_url(url)
     try:
+        if repo.finish_search_index():
+            info("built the text index of items an earlier import left unindexed")
         for s in load_shipped_banks(repo):
             info(f"shipped bank {s.bank}: {s}")
         from quizgen.jobs.service import JobService

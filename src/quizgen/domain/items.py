@@ -11,6 +11,7 @@ penalty); for ``multiple_choice`` the fractions of the correct options sum to 10
 from __future__ import annotations
 
 import math
+import re
 from datetime import datetime
 from typing import Annotated, Any, Literal
 
@@ -43,6 +44,9 @@ ItemType = Literal[
 ParamValue = float | int | str | bool
 
 _FRACTION_EPS = 1e-6
+# A segment of a slash path that is empty or only whitespace (``\s`` is what ``str.strip``
+# removes): one scan in C, not a split and a strip per segment.
+_EMPTY_SEGMENT = re.compile(r"(?:^|/)\s*(?:/|$)")
 
 
 class Model(BaseModel):
@@ -224,7 +228,7 @@ class ItemBase(Model):
     @classmethod
     def _topic_path(cls, v: str) -> str:
         v = v.strip().strip("/")
-        if any(not seg.strip() for seg in v.split("/")) and v:
+        if v and _EMPTY_SEGMENT.search(v) is not None:
             raise ValueError("topic path has an empty segment")
         return v
 
@@ -237,7 +241,9 @@ class ItemBase(Model):
 
     @model_validator(mode="after")
     def _option_refs_resolve(self) -> ItemBase:
-        options = getattr(self, "options", None) or []
+        # Fields are in __dict__: getattr of one this type lacks raises inside pydantic (a
+        # tenth of validating an item without options).
+        options = self.__dict__.get("options") or ()
         ids = [o.id for o in options]
         named = [i for i in ids if i]
         if len(set(named)) != len(named):
