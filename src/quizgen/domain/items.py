@@ -454,9 +454,10 @@ def _after_whole(cls: type) -> frozenset[str]:
 
 
 def _put_whole(out: dict[str, Any], figure: Any, variant: Any) -> None:
+    # model_dump(mode="json")'s serializer call, without its wrapper (as for the item).
     if figure is not None:
-        out["figure"] = figure.model_dump(mode="json")
+        out["figure"] = figure.__pydantic_serializer__.to_python(figure, mode="json")
     if variant is not None:
-        out["variant"] = variant.model_dump(mode="json")
+        out["variant"] = variant.__pydantic_serializer__.to_python(variant, mode="json")
 
 
