@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 
@@ -48,4 +49,24 @@ class _GcPause:
 
 gc_paused = _GcPause()  # ``with gc_paused():`` or ``@gc_paused()``
 
-__all__ = ["gc_paused"]
+
+def fork_frozen() -> int:
+    """``os.fork()`` for a process with other threads, the child's collector blind to every
+    object it inherited.
+
+    Another thread of the parent may be inside a C library at the fork, holding one of its
+    process-wide locks, which the child then finds held for ever. A child that keeps off
+    such a library can still enter it by collecting an inherited garbage cycle: a paper
+    job's worker, collecting a dropped SQLAlchemy connection, waited on SQLite's memory mutex
+    until its time box ran out (7 of 300 jobs under load). So the collector is paused across
+    the fork, and the child moves what it inherited into the permanent generation
+    (``gc.freeze``: never collected there) before it collects again; its own objects are
+    collected as ever. The parent's collector is untouched."""
+    with gc_paused():
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - runs in the child
+            gc.freeze()
+    return pid
+
+
+__all__ = ["fork_frozen", "gc_paused"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import threading
 
 import pytest
@@ -50,6 +51,55 @@ def test_a_plain_lock_held_at_the_fork_would_hang_the_worker() -> None:
     finally:
         done.set()
         t.join()
+
+
+class _NeedsPlainLock:
+    """Part of a garbage cycle whose finalizer takes the plain lock: as a dropped SQLite
+    connection, whose finalizer takes SQLite's memory mutex."""
+
+    other: _NeedsPlainLock
+
+    def __del__(self) -> None:
+        with SHARED["plain"]:
+            pass
+
+
+def _collect() -> int:
+    return gc.collect()
+
+
+def test_a_worker_never_collects_garbage_it_inherited() -> None:
+    """Garbage the parent had not collected yet at the fork stays uncollected in the worker:
+    collecting it would run its finalizer, which waits for ever on a lock another thread of
+    the parent held at the fork (a paper job's worker collecting a dropped database
+    connection hung until its time box ran out)."""
+    paused = gc.isenabled()
+    gc.disable()  # the cycle is still there at the fork
+    try:
+        first, second = _NeedsPlainLock(), _NeedsPlainLock()
+        first.other, second.other = second, first
+        del first, second
+        t, done = _held_elsewhere("plain")
+        try:
+            run_limited(_collect, timeout_s=10)  # a collection in the worker, then back
+        finally:
+            done.set()
+            t.join()
+    finally:
+        if paused:
+            gc.enable()
+    assert gc.collect() >= 2  # collected here, once the lock is free
+
+
+def _collects_its_own() -> int:
+    cycle: list[object] = []
+    cycle.append(cycle)
+    del cycle
+    return gc.collect()
+
+
+def test_a_worker_collects_its_own_garbage_as_ever() -> None:
+    assert run_limited(_collects_its_own, timeout_s=10) >= 1
 
 
 def test_every_lock_in_the_package_is_fork_safe() -> None:

@@ -25,6 +25,7 @@ from collections.abc import Callable
 from typing import Any, TypeVar
 
 from quizgen.errors import LimitExceeded, QuizgenError
+from quizgen.gc_pause import fork_frozen
 
 T = TypeVar("T")
 
@@ -144,7 +145,7 @@ def run_limited(
     sys.stdout.flush()
     sys.stderr.flush()
     read_fd, write_fd = os.pipe()
-    pid = os.fork()
+    pid = fork_frozen()  # the child never collects what it inherited (see there)
     if pid == 0:  # pragma: no cover - runs in the child
         os.close(read_fd)
         _child(write_fd, fn, args, kwargs, timeout_s, memory_mb)
