@@ -57,7 +57,7 @@ def fork_frozen() -> int:
     Another thread of the parent may be inside a C library at the fork, holding one of its
     process-wide locks, which the child then finds held for ever. A child that keeps off
     such a library can still enter it by collecting an inherited garbage cycle: a paper
-    job's worker, collecting a dropped SQLAlchemy connection, waited on SQLite's memory mutex
+    job's worker, collecting a dropped sqlite3 connection, waited on SQLite's memory mutex
     until its time box ran out (7 of 300 jobs under load). So the collector is paused across
     the fork, and the child moves what it inherited into the permanent generation
     (``gc.freeze``: never collected there) before it collects again; its own objects are

@@ -204,20 +204,21 @@ class SearchIndexer:
                                             daemon=True)
             self._thread.start()
 
-    def catch_up(self) -> None:
-        while self._chunk():
-            pass
-
-    def finish(self) -> bool:
-        """Index every pending row on the caller's thread, then merge the segments; whether
-        any row was pending (a load whose process ended before its background pass did:
-        ``quizgen import`` exits once its rows are committed)."""
+    def catch_up(self) -> bool:
+        """Index every pending row on the caller's thread; whether any was pending."""
         pending = False
         while self._chunk():
             pending = True
-        if pending:
-            self._optimize()
         return pending
+
+    def finish(self) -> bool:
+        """:meth:`catch_up`, then merge the segments if anything was indexed (a load whose
+        process ended before its background pass did: ``quizgen import`` exits once its
+        rows are committed)."""
+        if not self.catch_up():
+            return False
+        self._optimize()
+        return True
 
     def wait(self, timeout: float | None = None) -> bool:
         with self._lock:

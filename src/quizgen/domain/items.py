@@ -241,8 +241,7 @@ class ItemBase(Model):
 
     @model_validator(mode="after")
     def _option_refs_resolve(self) -> ItemBase:
-        # Fields are in __dict__: getattr of one this type lacks raises inside pydantic (a
-        # tenth of validating an item without options).
+        # Fields are in __dict__: getattr of one this type lacks raises inside pydantic.
         options = self.__dict__.get("options") or ()
         ids = [o.id for o in options]
         named = [i for i in ids if i]
