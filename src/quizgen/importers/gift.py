@@ -48,13 +48,27 @@ _WEIGHT = re.compile(r"^%(-?\d+(?:\.\d+)?)%")
 _ID_OK = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._:-]{0,99}$")
 
 
+_AFTER_BACKSLASH = {k[1]: v for k, v in _ESC.items() if k != "\\\\"} | {"n": "\n"}
+
+
 def _escape(text: str) -> str:
+    """``text`` with each GIFT escape (``\\\\``, ``\\~`` … ``\\n``) as its placeholder.
+
+    An escaped backslash first, as Moodle does; then every backslash left starts an escape
+    or stands for itself. One cut at those backslashes, not a copy of the text per kind of
+    escape: a formula-rich question holds most kinds."""
     if "\\" not in text:  # every escape starts with a backslash
         return text
-    for k, v in _ESC.items():
-        if k in text:  # a scan for what is absent is cheaper than a copy
-            text = text.replace(k, v)
-    return text.replace("\\n", "\n")
+    text = text.replace("\\\\", "\ue000")
+    if "\\" not in text:
+        return text
+    parts = text.split("\\")
+    mark_of = _AFTER_BACKSLASH.get
+    for i in range(1, len(parts)):
+        part = parts[i]
+        mark = mark_of(part[:1])
+        parts[i] = "\\" + part if mark is None else mark + part[1:]
+    return "".join(parts)
 
 
 _PLACEHOLDER = re.compile("[\ue000-\ue006]")
