@@ -52,6 +52,7 @@ from quizgen.exporters.qti_common import (
     shuffle_plan,
     xml_bytes,
 )
+from quizgen.exporters.qti_common import _parser as _xml_parser
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.gc_pause import gc_paused
@@ -98,6 +99,12 @@ QTI21 = V2Flavour(
 )
 
 _KEBAB = re.compile(r"(?<!^)([A-Z])")
+# A formula's place in a built item (_Builder.item_bytes), and that element as lxml writes it.
+_SLOT_NS = "urn:x-quizgen:math-slot"
+_SLOT_PREFIX = "qzm"
+_SLOT_TAG = f"{_SLOT_PREFIX}:m"
+_SLOT_BYTES = re.compile(
+    f'<{_SLOT_TAG} xmlns:{_SLOT_PREFIX}="{_SLOT_NS}" n="([0-9]+)"/>'.encode())
 
 
 @lru_cache(maxsize=1024)
@@ -113,6 +120,7 @@ class _Builder:
         self.losses = losses
         self.key = ""
         self._q = f"{{{flavour.ns}}}"
+        self.slots: list[str] = []  # the MathML of the item being built, in slot order
 
     # --- small helpers ---------------------------------------------------------------------
     def t(self, tag: str) -> str:
@@ -137,8 +145,13 @@ class _Builder:
             self.losses.warn(self.key, "math", res.warning)
         return res.xml
 
+    def slot(self, tex: str, display: bool) -> str:
+        """:meth:`math` kept aside, a slot in its place (see :meth:`item_bytes`)."""
+        self.slots.append(self.math(tex, display))
+        return f'<{_SLOT_TAG} xmlns:{_SLOT_PREFIX}="{_SLOT_NS}" n="{len(self.slots) - 1}"/>'
+
     def flow(self, parent: etree._Element, text: str, *, inline: bool = False) -> None:
-        append_xhtml(parent, html(text, self.math, inline=inline), self.f.ns)
+        append_xhtml(parent, html(text, self.slot, inline=inline), self.f.ns)
 
     def value(self, parent: etree._Element, text: str) -> None:
         self.el(parent, "value").text = text
@@ -191,6 +204,36 @@ class _Builder:
         self.flow(self.el(mf, "contentBody") if self.f.v3 else mf, text)
 
     # --- item -------------------------------------------------------------------------------
+    def item_bytes(self, item: Item, key: str, ident: str, media_href: str | None) -> bytes:
+        """The item's file: :meth:`build`, serialised, each formula's MathML written into
+        its slot.
+
+        A formula's MathML (from :func:`convert_tex`, serialised by lxml) goes into the file
+        as it is, instead of being parsed with the text around it and serialised again: it is
+        most of an item's markup, and the bytes are the same. A slot is an element of a
+        namespace of ours, serialised exactly as :data:`_SLOT_BYTES` reads it; user text can
+        never spell one (its ``<`` is escaped). Should a slot not be found once, each is
+        replaced in the tree by its parsed MathML, as the file would have been built."""
+        self.slots = []
+        root = self.build(item, key, media_href)
+        root.set("identifier", ident)
+        slots = self.slots
+        data = xml_bytes(root)
+        if not slots:
+            return data
+        pieces = _SLOT_BYTES.split(data)
+        places = [int(n) for n in pieces[1::2]]
+        if sorted(places) == list(range(len(slots))):  # each slot once
+            pieces[1::2] = [slots[k].encode("utf-8") for k in places]
+            return b"".join(pieces)
+        for el in list(root.iter(f"{{{_SLOT_NS}}}m")):
+            math = etree.fromstring(slots[int(el.get("n", "0"))], _xml_parser())
+            math.tail = el.tail
+            parent = el.getparent()
+            assert parent is not None
+            parent.replace(el, math)
+        return xml_bytes(root)
+
     def build(self, item: Item, key: str, media_href: str | None) -> etree._Element:
         self.key = key
         root = self.el(None, "assessmentItem", identifier=ncname(key),
@@ -486,10 +529,8 @@ class QtiV2Exporter:
                 zw.write(media, svg)
                 files.append(media)
                 media_href = f"../{media}"
-            root = builder.build(item, key, media_href)
-            root.set("identifier", ident)
             href = f"items/{ident}.xml"
-            zw.write(href, xml_bytes(root))
+            zw.write(href, builder.item_bytes(item, key, ident, media_href))
             refs.append((ident, href, files))
             report.items_written += 1
         zw.write("assessment.xml", xml_bytes(self._test(refs, options)))
