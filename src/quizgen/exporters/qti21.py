@@ -14,8 +14,9 @@ option on ``FEEDBACK``, general feedback and worked solution on ``FEEDBACK_GENER
 
 from __future__ import annotations
 
+import copy
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import BinaryIO
@@ -99,6 +100,7 @@ QTI21 = V2Flavour(
 )
 
 _KEBAB = re.compile(r"(?<!^)([A-Z])")
+_MAX_SHARED = 256  # shared declarations kept per export (one per marks value, mostly)
 # A formula's place in a built item (_Builder.item_bytes), and that element as lxml writes it.
 _SLOT_NS = "urn:x-quizgen:math-slot"
 _SLOT_PREFIX = "qzm"
@@ -121,6 +123,9 @@ class _Builder:
         self.key = ""
         self._q = f"{{{flavour.ns}}}"
         self.slots: list[str] = []  # the MathML of the item being built, in slot order
+        # Declarations and rules many items share, built once and copied (a copy is a
+        # quarter of the time of building the same elements one by one).
+        self._shared: dict[tuple[str, ...], etree._Element] = {}
 
     # --- small helpers ---------------------------------------------------------------------
     def t(self, tag: str) -> str:
@@ -157,7 +162,29 @@ class _Builder:
         self.el(parent, "value").text = text
 
     # --- declarations ----------------------------------------------------------------------
+    def _copy_shared(self, parent: etree._Element, key: tuple[str, ...],
+                     build: Callable[[etree._Element], None]) -> None:
+        """Append to ``parent`` what ``build(holder)`` appends to an empty holder: built once
+        per ``key`` (at most :data:`_MAX_SHARED` keys), then copied."""
+        holder = self._shared.get(key)
+        if holder is None:
+            holder = self.el(None, "responseProcessing")  # any element of the namespace
+            build(holder)
+            if len(self._shared) >= _MAX_SHARED:
+                for child in holder:
+                    parent.append(child)
+                return
+            self._shared[key] = holder
+        for child in holder:
+            parent.append(copy.deepcopy(child))
+
     def outcomes(self, root: etree._Element, item: Item, feedback_card: str | None) -> None:
+        essay = self.f.v3 and isinstance(item, EssayItem)
+        self._copy_shared(root, ("outcomes", fmt_num(item.marks), feedback_card or "",
+                                 "human" if essay else ""),
+                          lambda holder: self._outcomes(holder, item, feedback_card))
+
+    def _outcomes(self, root: etree._Element, item: Item, feedback_card: str | None) -> None:
         score = self.el(root, "outcomeDeclaration", identifier="SCORE", cardinality="single",
                         baseType="float", normalMaximum=fmt_num(item.marks))
         if self.f.v3 and isinstance(item, EssayItem):
@@ -176,6 +203,9 @@ class _Builder:
         return self.el(parent, "setOutcomeValue", identifier=ident)
 
     def score_by_mapping(self, rp: etree._Element) -> None:
+        self._copy_shared(rp, ("score_by_mapping",), self._score_by_mapping)
+
+    def _score_by_mapping(self, rp: etree._Element) -> None:
         cond = self.el(rp, "responseCondition")
         rif = self.el(cond, "responseIf")
         self.el(self.el(rif, "isNull"), "variable", identifier="RESPONSE")

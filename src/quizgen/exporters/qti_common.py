@@ -229,7 +229,7 @@ def plain_title(item: Item, limit: int = TITLE_MAX) -> str:
     def shown(word: str) -> str:
         return word.replace(_FORMULA, "").replace(_FORMULA_SPACE, " ")
 
-    full = " ".join(shown(w) for w in words)
+    full = shown(" ".join(words))  # the marks are single characters, never a space
     if len(full) <= limit:
         return full
     kept: list[str] = []

@@ -1,5 +1,6 @@
-"""QTI 2.1/3.0 items written with each formula's MathML spliced into its slot: the same bytes
-as parsing the MathML with the text around it, and no user text can pose as a slot."""
+"""QTI 2.1/3.0 writing shortcuts give the bytes of the plain way: each formula's MathML
+spliced into its slot (not parsed with the text around it; no user text can pose as a slot),
+and declarations shared by many items copied (not built element by element)."""
 
 from __future__ import annotations
 
@@ -82,3 +83,16 @@ def test_user_text_spelling_a_slot_stays_text() -> None:
         stem = next(el for el in root.iter() if etree.QName(el).localname == "p")
         assert len(list(stem.iter(M + "math"))) == 1  # and the stem's formula is MathML
         assert len(list(root.iter("{urn:x-quizgen:math-slot}m"))) == 0
+
+
+@pytest.mark.parametrize("fmt", ["qti21", "qti30"])
+def test_shared_declarations_copied_equal_declarations_built(
+        fmt: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    items = _items()
+    copied, _ = export_bytes(fmt, items)
+    with monkeypatch.context() as mp:
+        mp.setattr(qti21, "_MAX_SHARED", 0)  # nothing kept: every item builds its own
+        built, _ = export_bytes(fmt, items)
+    assert members(copied) == members(built)
+    marks = {item.marks for item in items}
+    assert len(marks) > 1  # items of different marks: their declarations must differ
