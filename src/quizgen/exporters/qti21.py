@@ -176,7 +176,7 @@ class _Builder:
                 return
             self._shared[key] = holder
         for child in holder:
-            parent.append(copy.deepcopy(child))
+            parent.append(copy.copy(child))  # lxml copies the whole subtree (no memo)
 
     def outcomes(self, root: etree._Element, item: Item, feedback_card: str | None) -> None:
         essay = self.f.v3 and isinstance(item, EssayItem)
