@@ -156,3 +156,36 @@ def test_numeric_range_without_correct_response() -> None:
     (item,) = get_importer("qti21").read(xml, filename="r.xml").items
     assert item.answer.value == pytest.approx(-9.8)
     assert item.answer.tolerance_abs == pytest.approx(0.1)
+
+
+def test_item_walks_equal_a_plain_walk_of_the_tree() -> None:
+    """The reader's walks (each element's name read once, each subtree walked once) find
+    what a walk of the tree calling ``localname`` on every node finds, in the same order;
+    comments, processing instructions and entities are not elements in either."""
+    from lxml import etree
+
+    from quizgen.importers import qti21 as reader
+    from quizgen.importers.qti_common import QtiImportResult, localname
+
+    package, _ = export_bytes("qti30", ALL_ITEMS)
+    with zipfile.ZipFile(io.BytesIO(package)) as zf:
+        bodies = [zf.read(n) for n in zf.namelist() if n.startswith("items/")]
+    bodies.append(choice_item(body_extra="<!-- a comment --><?pi x?>"))
+    names = 0
+    for body in bodies:
+        root = etree.fromstring(body)
+        r = reader.ItemReader(root, where="x", member="m.xml", archive=None,
+                              result=QtiImportResult(), used_ids=set())
+        for el in root.iter(etree.Element):
+            plain = [(c, localname(c)) for c in el.iter() if isinstance(c.tag, str)]
+            assert r.walk(el) == plain
+            assert r.walk(el) is r.walk(el)  # walked once
+            for name in {n for _, n in plain}:
+                found = [c for c, n in plain if n == name]
+                assert r.findall(el, name) == found
+                assert r.find(el, name) is found[0]
+                assert reader._find(el, name) is found[0]
+                assert reader._findall(el, name) == found
+                names += 1
+        assert r.find(root, "noSuchElement") is None
+    assert names > 1000

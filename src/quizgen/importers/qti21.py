@@ -48,6 +48,7 @@ from quizgen.importers.qti_common import (
     line_of,
     localname,
     parse_float,
+    tag_localname,
 )
 from quizgen.importers.registry import register
 from quizgen.importers.safexml import parse_xml
@@ -97,15 +98,21 @@ def _kids(el: etree._Element, name: str | None = None) -> list[etree._Element]:
     return [c for c in el if isinstance(c.tag, str) and (name is None or localname(c) == name)]
 
 
+def _walk(el: etree._Element) -> list[tuple[etree._Element, str]]:
+    """``el`` and every element below it, in document order, each with its
+    :func:`localname` (its tag read once: lxml makes a new string at each reading)."""
+    return [(c, tag_localname(c.tag)) for c in el.iter(etree.Element)]
+
+
 def _find(el: etree._Element, name: str) -> etree._Element | None:
-    for c in el.iter():
-        if isinstance(c.tag, str) and localname(c) == name:
+    for c in el.iter(etree.Element):
+        if tag_localname(c.tag) == name:
             return c
     return None
 
 
 def _findall(el: etree._Element, name: str) -> list[etree._Element]:
-    return [c for c in el.iter() if isinstance(c.tag, str) and localname(c) == name]
+    return [c for c, n in _walk(el) if n == name]
 
 
 def _alone(el: etree._Element) -> bool:
@@ -144,8 +151,23 @@ class ItemReader:
         self.gap_no: dict[int, int] = {}  # id(interaction) -> blank number
         self.feedbacks: dict[str, str] = {}
         self.general: list[str] = []
+        self._walks: dict[int, tuple[etree._Element, list[tuple[etree._Element, str]]]] = {}
 
     # --- helpers ----------------------------------------------------------------------------
+    def walk(self, el: etree._Element) -> list[tuple[etree._Element, str]]:
+        """:func:`_walk` of ``el``, once per element: an item's formulas make its tree
+        large (MathML), and reading one looks for a dozen names in it."""
+        known = self._walks.get(id(el))
+        if known is None or known[0] is not el:  # the element is kept: its id stays its own
+            known = self._walks[id(el)] = (el, _walk(el))
+        return known[1]
+
+    def find(self, el: etree._Element, name: str) -> etree._Element | None:
+        return next((c for c, n in self.walk(el) if n == name), None)
+
+    def findall(self, el: etree._Element, name: str) -> list[etree._Element]:
+        return [c for c, n in self.walk(el) if n == name]
+
     def _special(self, el: etree._Element) -> str | None:
         name = localname(el)
         if name in ("textEntryInteraction", "inlineChoiceInteraction"):
@@ -211,19 +233,19 @@ class ItemReader:
     def read(self) -> list[Item]:
         root = self.root
         for bad in ("templateDeclaration", "templateProcessing"):
-            el = _find(root, bad)
+            el = self.find(root, bad)
             if el is not None:
                 raise Skip("templated item (template variables) is not supported",
                            line_of(el))
-        for el in root.iter():
-            if isinstance(el.tag, str) and localname(el) == "customOperator":
-                raise Skip("custom operator (e.g. a MathAssess script) is not supported",
-                           line_of(el))
-        body = _find(root, "itemBody")
+        el = self.find(root, "customOperator")
+        if el is not None:
+            raise Skip("custom operator (e.g. a MathAssess script) is not supported",
+                       line_of(el))
+        body = self.find(root, "itemBody")
         if body is None:
             raise Skip("item has no itemBody", line_of(root))
-        interactions = [el for el in body.iter() if isinstance(el.tag, str)
-                        and localname(el).endswith(_INTERACTION_SUFFIX)]
+        interactions = [el for el, name in self.walk(body)
+                        if name.endswith(_INTERACTION_SUFFIX)]
         for el in interactions:
             if localname(el) not in SUPPORTED:
                 raise Skip(f"{etree.QName(el).localname} is not supported", line_of(el))
@@ -249,7 +271,7 @@ class ItemReader:
             if decl is None:
                 raise Skip(f"interaction refers to undeclared response {rid!r}",
                            line_of(inter))
-            prompts = [self.md(p) for p in _findall(body if not split else inter, "prompt")]
+            prompts = [self.md(p) for p in self.findall(body if not split else inter, "prompt")]
             parts = [stem, *prompts]
             if split and id(inter) in self.gap_no:
                 parts.append(f"Fill in blank ({self.gap_no[id(inter)]}).")
@@ -264,7 +286,7 @@ class ItemReader:
         """Fields every item of this file shares: feedback, language, images."""
         general: list[str] = []
         solution = ""
-        for mf in [*_kids(self.root, "modalFeedback"), *_findall(body, "feedbackBlock")]:
+        for mf in [*_kids(self.root, "modalFeedback"), *self.findall(body, "feedbackBlock")]:
             ident = attr(mf, "identifier") or ""
             outcome = attr(mf, "outcomeIdentifier") or ""
             content = _find(mf, "contentBody")
@@ -393,7 +415,7 @@ class ItemReader:
         fb = self.general_feedback(set())
         if decl.base_type in ("float", "integer"):
             rid = attr(inter, "responseIdentifier") or ""
-            rp = _find(self.root, "responseProcessing")
+            rp = self.find(self.root, "responseProcessing")
             bounds = _bounds(rp, rid) if rp is not None else None
             if not decl.correct and bounds is not None:  # only a range: its midpoint is the key
                 decl.correct = [str((bounds[0] + bounds[1]) / 2)]
@@ -430,7 +452,7 @@ class ItemReader:
         Reads explicit bounds (``gte``/``lte`` of the response against constants inside an
         ``and``, as quizgen writes them) or an ``equal`` with a tolerance mode.
         """
-        rp = _find(self.root, "responseProcessing")
+        rp = self.find(self.root, "responseProcessing")
         if rp is None:
             return None, None
         bounds = _bounds(rp, rid)
@@ -453,9 +475,9 @@ class ItemReader:
 
     def essay(self, inter: etree._Element, kw: dict[str, Any]) -> Item:
         grader = ""
-        body = _find(self.root, "itemBody")
+        body = self.find(self.root, "itemBody")
         if body is not None:
-            for rb in _findall(body, "rubricBlock"):
+            for rb in self.findall(body, "rubricBlock"):
                 if "scorer" in (attr(rb, "view") or ""):
                     cb = _find(rb, "contentBody")
                     grader = join_blocks([grader, self.md(cb if cb is not None else rb)])

@@ -59,11 +59,11 @@ def localname(el: etree._Element) -> str:
     tag = el.tag
     if not isinstance(tag, str):
         return ""
-    return _localname(tag)
+    return tag_localname(tag)
 
 
 @lru_cache(maxsize=4096)
-def _localname(tag: str) -> str:
+def tag_localname(tag: str) -> str:
     """Cached by the Clark-notation tag (``{ns}name``): a file uses a few dozen names."""
     name = tag.rsplit("}", 1)[-1]
     if name.startswith("qti-"):
