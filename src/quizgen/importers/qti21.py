@@ -104,6 +104,19 @@ def _walk(el: etree._Element) -> list[tuple[etree._Element, str]]:
     return [(c, tag_localname(c.tag)) for c in el.iter(etree.Element)]
 
 
+def _next_outside(el: etree._Element) -> etree._Element | None:
+    """The first element after ``el`` and its descendants, in document order."""
+    node: etree._Element | None = el
+    while node is not None:
+        sibling = node.getnext()
+        while sibling is not None and not isinstance(sibling.tag, str):  # comments, PIs
+            sibling = sibling.getnext()
+        if sibling is not None:
+            return sibling
+        node = node.getparent()
+    return None
+
+
 def _find(el: etree._Element, name: str) -> etree._Element | None:
     for c in el.iter(etree.Element):
         if tag_localname(c.tag) == name:
@@ -155,12 +168,29 @@ class ItemReader:
 
     # --- helpers ----------------------------------------------------------------------------
     def walk(self, el: etree._Element) -> list[tuple[etree._Element, str]]:
-        """:func:`_walk` of ``el``, once per element: an item's formulas make its tree
-        large (MathML), and reading one looks for a dozen names in it."""
+        """:func:`_walk` of ``el``, once per element, and for an element inside the item
+        the stretch of the item's own walk that ``el`` spans: an item's formulas make its
+        tree large (MathML), and reading one looks for a dozen names in it."""
         known = self._walks.get(id(el))
-        if known is None or known[0] is not el:  # the element is kept: its id stays its own
-            known = self._walks[id(el)] = (el, _walk(el))
-        return known[1]
+        if known is not None and known[0] is el:  # the element is kept: its id stays its own
+            return known[1]
+        found = None if el is self.root else self._stretch(el)
+        walk = found if found is not None else _walk(el)
+        self._walks[id(el)] = (el, walk)
+        return walk
+
+    def _stretch(self, el: etree._Element) -> list[tuple[etree._Element, str]] | None:
+        """``el``'s subtree as it lies in the item's walk (document order: from ``el`` to
+        the first element after its last descendant), or None if ``el`` is not in it."""
+        whole = self.walk(self.root)
+        try:
+            start = whole.index((el, tag_localname(el.tag)))
+            after = _next_outside(el)
+            end = len(whole) if after is None else whole.index(
+                (after, tag_localname(after.tag)), start)
+        except ValueError:
+            return None
+        return whole[start:end]
 
     def find(self, el: etree._Element, name: str) -> etree._Element | None:
         return next((c for c, n in self.walk(el) if n == name), None)
