@@ -52,8 +52,8 @@ from quizgen.exporters.qti_common import (
     plain_title,
     shuffle_plan,
     xml_bytes,
+    xml_parser,
 )
-from quizgen.exporters.qti_common import _parser as _xml_parser
 from quizgen.exporters.qti_common import nsmap_of as _ns
 from quizgen.exporters.registry import register
 from quizgen.gc_pause import gc_paused
@@ -257,7 +257,7 @@ class _Builder:
             pieces[1::2] = [slots[k].encode("utf-8") for k in places]
             return b"".join(pieces)
         for el in list(root.iter(f"{{{_SLOT_NS}}}m")):
-            math = etree.fromstring(slots[int(el.get("n", "0"))], _xml_parser())
+            math = etree.fromstring(slots[int(el.get("n", "0"))], xml_parser())
             math.tail = el.tail
             parent = el.getparent()
             assert parent is not None

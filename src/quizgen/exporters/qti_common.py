@@ -256,7 +256,7 @@ def html(text: str, math: MathFn | None, *, inline: bool = False) -> str:
 _PARSERS = threading.local()
 
 
-def _parser() -> etree.XMLParser:
+def xml_parser() -> etree.XMLParser:
     """One fragment parser per thread (a parser is reused, not shared across threads)."""
     parser: etree.XMLParser | None = getattr(_PARSERS, "parser", None)
     if parser is None:
@@ -273,7 +273,7 @@ def append_xhtml(parent: etree._Element, fragment: str, ns: str) -> None:
         else:
             parent.text = (parent.text or "") + fragment
         return
-    wrapper = etree.fromstring(f'<wrap xmlns="{ns}">{fragment}</wrap>'.encode(), _parser())
+    wrapper = etree.fromstring(f'<wrap xmlns="{ns}">{fragment}</wrap>'.encode(), xml_parser())
     if wrapper.text:
         if len(parent):
             parent[-1].tail = (parent[-1].tail or "") + wrapper.text
