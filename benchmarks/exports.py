@@ -15,6 +15,17 @@ to the fastest export; the target is judged on the larger of that and the pairs'
 
     python benchmarks/exports.py                       # all formats, 10,000 items
     python benchmarks/exports.py --count 2000 --formats moodle-xml gift --json
+    python benchmarks/exports.py --instructions --count 2000 --formats moodle-xml gift json
+
+``--instructions`` counts, instead of timing, the instructions of one export and of one import
+end to end (valgrind's callgrind, which must be installed): the same count on every run,
+whatever else the machine is doing, so the import's ratio to the export can be read to the
+last percent where CPU seconds wander by half. Each count is that of a process doing the whole
+step less that of the same process stopping just before it (interpreter, modules, the items
+or the file already loaded, a small warm-up export and import done in both). Instructions are
+not seconds: an instruction that waits on memory costs more, and the import, building trees
+and rows, waits more than the export; the time figures stay the ones the targets are judged
+on.
 
 Targets (issue 5): ≤ 1 s for moodle-xml, gift, aiken, blackboard, json; ≤ 10 s for qti21,
 qti30, canvas-qti/qti12.
@@ -27,10 +38,15 @@ import gc
 import io
 import json
 import os
+import pickle
+import shutil
+import subprocess
 import sys
 import tempfile
 import time
 import tracemalloc
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -118,7 +134,9 @@ def _import_end_to_end(fmt: str, path: Path,
                        db_dir: Path) -> tuple[float | None, float | None, int]:
     """(CPU seconds, wall seconds, items stored) of ``quizgen import`` into a fresh SQLite
     bank: read, validate, store. The CPU time counts every core the import used (the forked
-    row workers too): it is the work done, which a shared machine cannot inflate."""
+    row workers too, and the background threads that copy the log and build the search
+    index): it is the work done; the wall time ends when the import's rows are committed and
+    copied into the database file."""
     from quizgen.bank import service as svc
     from quizgen.bank.sql import SqlRepository
     from quizgen.db import upgrade
@@ -147,8 +165,12 @@ def _import_end_to_end(fmt: str, path: Path,
         with gc_paused():
             added = read_and_store()
         repo.wait_for_checkpoint()
-        cpu, wall = cpu_time() - c0, time.perf_counter() - t0
-        repo.wait_for_search_index()  # not the user's wait: searches work meanwhile
+        wall = time.perf_counter() - t0
+        # The search index is built on a background thread (searches work meanwhile): not
+        # the user's wait, but the import's work, counted whole (not as much of it as ran
+        # while the checkpoint was waited for).
+        repo.wait_for_search_index()
+        cpu = cpu_time() - c0
     finally:
         repo.engine.dispose()
     return cpu, wall, added
@@ -259,8 +281,95 @@ def run(count: int, formats: list[str], repeat: int = 3) -> list[dict[str, Any]]
     return rows
 
 
+# ---------------------------------------------------------------- instructions (--instructions)
+_STEPS = ("export-before", "export", "import-before", "import")
+
+
+def _step(step: str, fmt: str, items_file: Path, path: Path, db_dir: Path) -> None:
+    """One measured process of :func:`count_instructions`: everything up to ``step``'s work,
+    and the work itself unless ``step`` ends in ``-before``."""
+    from quizgen.bank import service as svc
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+    from quizgen.gc_pause import gc_paused
+    from quizgen.importers.registry import get_importer
+
+    with open(items_file, "rb") as fh:
+        items = pickle.load(fh)  # noqa: S301 - written by this benchmark's own parent
+    warm = db_dir / "warm"
+    _export(fmt, items[:50], warm)  # lazy imports and first uses, as the timed runs warm up
+    importer = get_importer(fmt)
+    importer.read(warm.read_bytes(), filename=warm.name)
+    _forget_caches()
+    gc.collect()
+    if step == "export":
+        _export(fmt, items, db_dir / "out")
+    elif step.startswith("import"):
+        url = f"sqlite:///{db_dir / 'bank.sqlite3'}"
+        upgrade(url)
+        repo = SqlRepository.from_url(url)
+        data = path.read_bytes()
+        if step == "import":
+            with gc_paused():
+                result = importer.read(data, filename=path.name)
+                svc.import_into(f"bench-{fmt}", result.items, repo=repo)
+            repo.wait_for_checkpoint()
+            repo.wait_for_search_index()  # work the import leaves: counted
+        repo.engine.dispose()
+
+
+def _callgrind(step: str, fmt: str, items_file: Path, path: Path, tmp: Path) -> int:
+    """Instructions of one :func:`_step` process (every thread), read off callgrind's file."""
+    work = tmp / f"{fmt}-{step}"
+    work.mkdir()
+    out = work / "callgrind.out"
+    env = dict(os.environ, PYTHONHASHSEED="0")  # the same dictionaries and sets every run
+    subprocess.run(
+        ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable,
+         str(Path(__file__).resolve()), "--step", step, fmt, str(items_file), str(path),
+         str(work)],
+        check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for line in out.read_text().splitlines():
+        if line.startswith(("summary:", "totals:")):
+            return int(line.split()[1])
+    raise RuntimeError(f"no instruction total in {out}")
+
+
+def count_instructions(count: int, formats: list[str]) -> list[dict[str, Any]]:
+    """Per format: instructions of the export of ``count`` items and of that file's import
+    end to end (read, validate, store into a new SQLite bank, its search index built)."""
+    if shutil.which("valgrind") is None:
+        sys.exit("--instructions needs valgrind (apt-get install valgrind)")
+    items = build_items(count)
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as name:
+        tmp = Path(name)
+        items_file = tmp / "items.pickle"
+        items_file.write_bytes(pickle.dumps(items))
+        for fmt in formats:
+            path = tmp / f"bench-{fmt}"
+            _export(fmt, items, path)
+            with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+                counts = dict(zip(_STEPS, pool.map(
+                    partial(_callgrind, fmt=fmt, items_file=items_file, path=path, tmp=tmp),
+                    _STEPS), strict=True))
+            export = counts["export"] - counts["export-before"]
+            imported = counts["import"] - counts["import-before"]
+            rows.append({"format": fmt, "items": len(items), "export_instructions": export,
+                         "import_end_to_end_instructions": imported,
+                         "end_to_end_over_export": round(imported / export, 3)})
+            print(f"{fmt:<11} export {export / 1e6:9.1f}M instructions  import end to end "
+                  f"{imported / 1e6:9.1f}M ({imported / export:.2f}× export)", file=sys.stderr)
+    return rows
+
+
 def main() -> None:
     from quizgen.exporters.registry import exporter_names
+
+    if sys.argv[1:2] == ["--step"]:  # one process of count_instructions
+        step, fmt, items_file, path, work = sys.argv[2:7]
+        _step(step, fmt, Path(items_file), Path(path), Path(work))
+        return
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--count", type=int, default=10_000)
@@ -269,8 +378,16 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=3,
                         help="export and import end to end this many times each, in pairs; "
                              "the medians are reported")
+    parser.add_argument("--instructions", action="store_true",
+                        help="count instructions (valgrind) instead of timing")
     args = parser.parse_args()
     formats = args.formats or exporter_names()
+    if args.instructions:
+        counted = count_instructions(args.count, formats)
+        if args.json:
+            json.dump(counted, sys.stdout, indent=2)
+            sys.stdout.write("\n")
+        return
     rows = run(args.count, formats, max(1, args.repeat))
     if args.json:
         json.dump(rows, sys.stdout, indent=2)
