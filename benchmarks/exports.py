@@ -324,11 +324,14 @@ def _callgrind(step: str, fmt: str, items_file: Path, path: Path, tmp: Path) -> 
     work.mkdir()
     out = work / "callgrind.out"
     env = dict(os.environ, PYTHONHASHSEED="0")  # the same dictionaries and sets every run
-    subprocess.run(
+    done = subprocess.run(
         ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}", sys.executable,
          str(Path(__file__).resolve()), "--step", step, fmt, str(items_file), str(path),
          str(work)],
-        check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    if done.returncode != 0:
+        tail = "\n".join(done.stderr.splitlines()[-5:])
+        raise RuntimeError(f"counting {fmt} {step} failed (exit {done.returncode}):\n{tail}")
     for line in out.read_text().splitlines():
         if line.startswith(("summary:", "totals:")):
             return int(line.split()[1])
@@ -383,7 +386,10 @@ def main() -> None:
     args = parser.parse_args()
     formats = args.formats or exporter_names()
     if args.instructions:
-        counted = count_instructions(args.count, formats)
+        try:
+            counted = count_instructions(args.count, formats)
+        except RuntimeError as exc:
+            sys.exit(str(exc))
         if args.json:
             json.dump(counted, sys.stdout, indent=2)
             sys.stdout.write("\n")
