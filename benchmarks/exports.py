@@ -130,6 +130,17 @@ def cpu_time() -> float:
     return t.user + t.system + t.children_user + t.children_system
 
 
+def _fresh_repository(fmt: str, db_dir: Path) -> Any:
+    """A new SQLite database for ``fmt``'s import in ``db_dir``, at the newest schema."""
+    from quizgen.bank.sql import SqlRepository
+    from quizgen.db import upgrade
+
+    db_dir.mkdir(parents=True, exist_ok=True)
+    url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
+    upgrade(url)
+    return SqlRepository.from_url(url)
+
+
 def _import_end_to_end(fmt: str, path: Path,
                        db_dir: Path) -> tuple[float | None, float | None, int]:
     """(CPU seconds, wall seconds, items stored) of ``quizgen import`` into a fresh SQLite
@@ -138,8 +149,6 @@ def _import_end_to_end(fmt: str, path: Path,
     index): it is the work done; the wall time ends when the import's rows are committed and
     copied into the database file."""
     from quizgen.bank import service as svc
-    from quizgen.bank.sql import SqlRepository
-    from quizgen.db import upgrade
     from quizgen.errors import NotFoundError
     from quizgen.gc_pause import gc_paused
     from quizgen.importers.registry import get_importer
@@ -148,10 +157,7 @@ def _import_end_to_end(fmt: str, path: Path,
         importer = get_importer(fmt)
     except NotFoundError:
         return None, None, 0
-    db_dir.mkdir(parents=True, exist_ok=True)
-    url = f"sqlite:///{db_dir / f'{fmt}.sqlite3'}"
-    upgrade(url)
-    repo = SqlRepository.from_url(url)
+    repo = _fresh_repository(fmt, db_dir)
 
     def read_and_store() -> int:
         result = importer.read(path.read_bytes(), filename=path.name)
@@ -288,10 +294,6 @@ _STEPS = ("export-before", "export", "import-before", "import")
 def _step(step: str, fmt: str, items_file: Path, path: Path, db_dir: Path) -> None:
     """One measured process of :func:`count_instructions`: everything up to ``step``'s work,
     and the work itself unless ``step`` ends in ``-before``."""
-    from quizgen.bank import service as svc
-    from quizgen.bank.sql import SqlRepository
-    from quizgen.db import upgrade
-    from quizgen.gc_pause import gc_paused
     from quizgen.importers.registry import get_importer
 
     with open(items_file, "rb") as fh:
@@ -304,17 +306,11 @@ def _step(step: str, fmt: str, items_file: Path, path: Path, db_dir: Path) -> No
     gc.collect()
     if step == "export":
         _export(fmt, items, db_dir / "out")
-    elif step.startswith("import"):
-        url = f"sqlite:///{db_dir / 'bank.sqlite3'}"
-        upgrade(url)
-        repo = SqlRepository.from_url(url)
-        data = path.read_bytes()
-        if step == "import":
-            with gc_paused():
-                result = importer.read(data, filename=path.name)
-                svc.import_into(f"bench-{fmt}", result.items, repo=repo)
-            repo.wait_for_checkpoint()
-            repo.wait_for_search_index()  # work the import leaves: counted
+    elif step == "import":  # the timed runs' import, its search index built
+        _import_end_to_end(fmt, path, db_dir)
+    elif step == "import-before":  # all that call does besides the import
+        repo = _fresh_repository(fmt, db_dir)
+        gc.collect()
         repo.engine.dispose()
 
 
